@@ -1,0 +1,1 @@
+"""SpinPhase server (FastAPI + SQLite); built on :mod:`pipeline`."""

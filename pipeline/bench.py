@@ -1,0 +1,69 @@
+"""``spinphase bench``: per-stage timings, end-to-end speed and the cost over decoding alone."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.detector import STAGES, StageTimes, analyze
+from pipeline.io.video import iter_grey, probe
+from pipeline.params import Params
+
+
+@dataclass(frozen=True, slots=True)
+class BenchResult:
+    """Medians over repeats, measured in one run."""
+
+    frames: int
+    decode_wall_s: float
+    analysis_wall_s: float
+    stage_median_ms: dict[str, float]
+    decode_median_ms: float
+
+    @property
+    def fps(self) -> float:
+        """End-to-end frames per second (decode + analysis, decode in its own thread)."""
+        return self.frames / self.analysis_wall_s
+
+    @property
+    def ratio(self) -> float:
+        """Analysis wall time over decode-only wall time."""
+        return self.analysis_wall_s / self.decode_wall_s
+
+
+def bench_video(video: Path, params: Params, repeats: int = 3) -> BenchResult:
+    """Alternate decode-only and full-analysis passes ``repeats`` times; report medians.
+
+    Decode-only decodes and scales every frame to the processing size, in the decoder
+    thread, exactly as the analysis does; the analysis pass then overlaps it with the method.
+    """
+    probe(video)
+    size = (params.process_width, params.process_height)
+    decode_walls, analysis_walls, decode_frame_ms = [], [], []
+    times = StageTimes()
+    frames = 0
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        last = t0
+        count = 0
+        for _image in iter_grey(video, *size):
+            now = time.perf_counter()
+            decode_frame_ms.append((now - last) * 1000)
+            last = now
+            count += 1
+        decode_walls.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        frames = sum(1 for _ in analyze(iter_grey(video, *size), params, times=times))
+        analysis_walls.append(time.perf_counter() - t0)
+        if frames != count:
+            raise RuntimeError(f"decoded {count} frames but analysed {frames}")
+    stage = {s: statistics.median(times.ns[s]) / 1e6 if times.ns[s] else 0.0 for s in STAGES}
+    return BenchResult(
+        frames=frames,
+        decode_wall_s=statistics.median(decode_walls),
+        analysis_wall_s=statistics.median(analysis_walls),
+        stage_median_ms=stage,
+        decode_median_ms=statistics.median(decode_frame_ms),
+    )

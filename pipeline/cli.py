@@ -1,0 +1,295 @@
+"""The ``spinphase`` command: analyze, evaluate, synth, bench.
+
+Every known kind of bad input ends in one line on stderr and exit status 2, with nothing
+written.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, NoReturn
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from pipeline.evaluation import Score, summary
+from pipeline.io.eaf import METHOD_TIER, TRUTH_TIER, EafError
+from pipeline.io.video import VideoError, probe
+from pipeline.params import Params, preset
+from pipeline.synth.scenario import SynthSpec
+from pipeline.synth.textures import TERRAINS
+
+app = typer.Typer(
+    name="spinphase",
+    help="Aircraft spin-recovery phases (rotation, diving, recovery) from on-board video.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+err = Console(stderr=True)
+out = Console()
+
+
+def fail(message: str) -> NoReturn:
+    """One line on stderr, exit status 2."""
+    err.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    raise typer.Exit(2)
+
+
+def load_params(params_file: Path | None, preset_name: str | None) -> Params:
+    """The preset (default: 'default'), with a JSON params file's fields on top."""
+    try:
+        base = preset(preset_name or "default")
+        if params_file is None:
+            return base
+        if not params_file.is_file():
+            fail(f"{params_file}: no such params file")
+        try:
+            data = json.loads(params_file.read_text(encoding="utf-8"))
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            fail(f"{params_file}: not valid JSON ({exc})")
+        if not isinstance(data, dict):
+            fail(f"{params_file}: expected a JSON object of parameters")
+        return Params.from_dict({**base.to_dict(), **data})
+    except (ValueError, TypeError) as exc:
+        fail(str(exc))
+
+
+def _progress() -> Progress:
+    return Progress(
+        TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+        console=err, transient=False,
+    )  # fmt: skip
+
+
+@app.command()
+def analyze(
+    video: Annotated[Path, typer.Argument(help="Video file to analyse.")],
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "-o", "--output", help="Output .eaf (default: VIDEO-STEM.spinphase.eaf beside the video)."
+        ),
+    ] = None,
+    json_out: Annotated[
+        Path | None, typer.Option("--json", help="Also write the per-frame records as JSON.")
+    ] = None,
+    params_file: Annotated[
+        Path | None, typer.Option("--params", help="JSON file of parameters (over the preset).")
+    ] = None,
+    preset_name: Annotated[
+        str | None, typer.Option("--preset", help="Named parameter set: default, paper.")
+    ] = None,
+    into: Annotated[
+        Path | None, typer.Option("--into", help="Merge the tier into a copy of this existing .eaf.")
+    ] = None,
+    replace: Annotated[
+        bool, typer.Option("--replace", help=f"With --into: replace an existing {METHOD_TIER!r} tier.")
+    ] = False,
+    start_frame: Annotated[int, typer.Option("--start-frame", min=0, help="First frame analysed.")] = 0,
+    end_frame: Annotated[
+        int | None, typer.Option("--end-frame", min=1, help="Frame after the last one analysed.")
+    ] = None,
+) -> None:
+    """Label every frame of VIDEO as rotation, diving or recovery; write an ELAN tier."""
+    from pipeline.run import analyze_video, check_outputs, default_output, preflight_into, write_analysis
+
+    params = load_params(params_file, preset_name)
+    eaf_out = output or default_output(video)
+    try:
+        info = probe(video)
+        inputs = [video] + ([into] if into else []) + ([params_file] if params_file else [])
+        check_outputs(inputs, [eaf_out] + ([json_out] if json_out else []))
+        if into is not None:
+            preflight_into(into, replace)
+        end = info.frame_count if end_frame is None else min(end_frame, info.frame_count)
+        if end <= start_frame:
+            fail(f"empty frame range [{start_frame}, {end}) for a video of {info.frame_count} frames")
+        with _progress() as progress:
+            task = progress.add_task(video.name, total=end - start_frame)
+            result = analyze_video(
+                video,
+                params,
+                on_frame=lambda _i: progress.advance(task),
+                start_frame=start_frame,
+                end_frame=end,
+            )
+        write_analysis(result, eaf_out, json_out, into=into, replace=replace)
+    except (VideoError, EafError, ValueError) as exc:
+        fail(str(exc))
+    durations = {s.label: 0 for s in result.segments}
+    for s in result.segments:
+        durations[s.label] += s.length
+    fps = float(info.fps)
+    parts = ", ".join(f"{k} {v / fps:.2f} s" for k, v in durations.items())
+    err.print(f"{len(result.records)} frames: {parts} -> {eaf_out}", highlight=False)
+
+
+def _fmt(value: float | None) -> str:
+    return "-" if value is None else f"{value:.3f}"
+
+
+def score_table(scores: list[Score], title: str) -> Table:
+    """Per-video overall and per-phase Jaccard, onset offsets, then the mean and minimum."""
+    table = Table(title=title)
+    for col in ("video", "Jaccard", "rotation", "diving", "recovery", "onsets (pred vs truth)"):
+        table.add_column(col, justify="left" if col in ("video", "onsets (pred vs truth)") else "right")
+    for s in scores:
+        onsets = "; ".join(o.describe() for o in s.offsets)
+        table.add_row(
+            s.name,
+            _fmt(s.jaccard),
+            *(_fmt(s.per_phase.get(p)) for p in ("rotation", "diving", "recovery")),
+            onsets,
+        )
+    mean, minimum = summary(scores)
+    table.add_section()
+    table.add_row("mean", _fmt(mean), *("" for _ in range(4)))
+    table.add_row("minimum", _fmt(minimum), *("" for _ in range(4)))
+    return table
+
+
+@app.command()
+def evaluate(
+    truth: Annotated[Path, typer.Argument(help="Ground-truth .eaf, or a folder of them.")],
+    pred: Annotated[Path, typer.Argument(help="Predicted .eaf, or a folder (paired by stem).")],
+    truth_tier: Annotated[str, typer.Option("--truth-tier")] = TRUTH_TIER,
+    pred_tier: Annotated[str, typer.Option("--pred-tier")] = METHOD_TIER,
+    fps: Annotated[
+        float | None,
+        typer.Option("--fps", help="Frame rate for offsets in frames (default: from the linked video)."),
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+) -> None:
+    """Jaccard index (overall and per phase) and onset offsets of PRED against TRUTH."""
+    from pipeline.run import evaluate_files, pair_files
+
+    try:
+        scores = [evaluate_files(t, p, truth_tier, pred_tier, fps) for _name, t, p in pair_files(truth, pred)]
+    except (EafError, ValueError) as exc:
+        fail(str(exc))
+    if as_json:
+        mean, minimum = summary(scores)
+        rows = [
+            {"video": s.name, "jaccard": s.jaccard, "per_phase": s.per_phase,
+             "offsets": [
+                 {"phase": o.phase, "frames": o.offset_frames, "ms": o.offset_ms, "text": o.describe()}
+                 for o in s.offsets
+             ]}
+            for s in scores
+        ]  # fmt: skip
+        out.print_json(json.dumps({"videos": rows, "mean": mean, "minimum": minimum}))
+        return
+    out.print(score_table(scores, f"{pred_tier!r} against {truth_tier!r}"))
+
+
+@app.command()
+def synth(
+    out_dir: Annotated[
+        Path, typer.Argument(help="Folder for the videos, their .eaf truths and manifest.json.")
+    ],
+    count: Annotated[int, typer.Option("--count", "-n", min=1)] = 1,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the first video; the others follow.")] = 0,
+    terrain: Annotated[
+        str | None, typer.Option("--terrain", help=f"One of {', '.join(TERRAINS)} (default: cycle).")
+    ] = None,
+    texture: Annotated[
+        Path | None, typer.Option("--texture", help="Aerial photograph to use as ground.")
+    ] = None,
+    width: Annotated[int, typer.Option("--width")] = 640,
+    height: Annotated[int, typer.Option("--height")] = 360,
+    fps: Annotated[float, typer.Option("--fps")] = 30.0,
+    altitude_ft: Annotated[float | None, typer.Option("--altitude-ft")] = None,
+    visibility_nm: Annotated[float | None, typer.Option("--visibility-nm")] = None,
+    hour: Annotated[float | None, typer.Option("--hour", min=0, max=24)] = None,
+    spin_rate: Annotated[float | None, typer.Option("--spin-rate", help="deg/s, signed")] = None,
+    crf: Annotated[int, typer.Option("--crf", min=0, max=51, help="H.264 quality (lower is better).")] = 20,
+) -> None:
+    """Render synthetic spin videos with exact 'human expert' ground truth."""
+    from pipeline.synth.dataset import write_manifest, write_synthetic
+
+    if texture is not None and not texture.is_file():
+        fail(f"{texture}: no such texture image")
+    if not out_dir.exists():
+        out_dir.mkdir(parents=True)
+    written = []
+    try:
+        with _progress() as progress:
+            task = progress.add_task("rendering", total=count)
+            for i in range(count):
+                chosen = "aerial" if texture else (terrain or TERRAINS[(seed + i) % len(TERRAINS)])
+                spec = SynthSpec(
+                    seed=seed + i, width=width, height=height, fps=fps, terrain=chosen,
+                    altitude_ft=altitude_ft, visibility_nm=visibility_nm, hour=hour,
+                    spin_rate_deg_s=spin_rate,
+                )  # fmt: skip
+                written.append(write_synthetic(out_dir, spec, texture, crf=crf))
+                progress.advance(task)
+    except ValueError as exc:
+        fail(str(exc))
+    manifest = write_manifest(out_dir, written)
+    err.print(f"{count} video(s) with ground truth in {out_dir} ({manifest.name})", highlight=False)
+
+
+@app.command()
+def bench(
+    video: Annotated[
+        Path | None, typer.Argument(help="Video to time (default: a 1080p H.264 synthetic spin).")
+    ] = None,
+    repeats: Annotated[int, typer.Option("--repeats", min=1)] = 3,
+    params_file: Annotated[Path | None, typer.Option("--params")] = None,
+    preset_name: Annotated[str | None, typer.Option("--preset")] = None,
+    cache: Annotated[Path, typer.Option("--cache", help="Where the default video is rendered once.")] = Path(
+        "data/cache"
+    ),
+) -> None:
+    """Per-stage median ms, end-to-end fps, and analysis wall time over decode-only wall time."""
+    from pipeline.bench import bench_video
+
+    params = load_params(params_file, preset_name)
+    if video is None:
+        video = _bench_video(cache)
+    try:
+        result = bench_video(video, params, repeats)
+    except (VideoError, ValueError) as exc:
+        fail(str(exc))
+    table = Table(
+        title=(
+            f"{video.name}: {result.frames} frames at {params.process_width}x{params.process_height}, "
+            f"median of {repeats}"
+        )
+    )
+    table.add_column("stage")
+    table.add_column("median ms/frame", justify="right")
+    table.add_row("decode (+ scale to grey)", f"{result.decode_median_ms:.2f}")
+    for stage, ms in result.stage_median_ms.items():
+        table.add_row(stage, f"{ms:.2f}")
+    table.add_section()
+    table.add_row("decode-only wall", f"{result.decode_wall_s:.2f} s")
+    table.add_row("analysis wall (decode overlapped)", f"{result.analysis_wall_s:.2f} s")
+    table.add_row("end-to-end", f"{result.fps:.0f} frames/s")
+    table.add_row("analysis / decode-only", f"{result.ratio:.2f}x")
+    out.print(table)
+
+
+def _bench_video(cache: Path) -> Path:
+    from pipeline.synth.dataset import write_synthetic
+
+    path = cache / "bench_1080p_0007_fields.mp4"
+    if not path.is_file():
+        cache.mkdir(parents=True, exist_ok=True)
+        err.print(f"rendering the 1080p benchmark video once into {path} ...")
+        write_synthetic(cache, SynthSpec(seed=7, width=1920, height=1080, terrain="fields"), name=path.stem)
+    return path
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app(prog_name="spinphase")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,324 @@
+"""The one orchestrator: grey frames in, one :class:`FrameRecord` per frame out.
+
+:func:`analyze` consumes any iterable of processing-size grey frames (a decoded video, or
+synthetic frames in tests) and streams records. :func:`frame_detail` recomputes one frame
+pair with everything the review app draws: matched pairs with their kept flags and both
+accumulators with their axes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import cv2
+import numpy as np
+
+from pipeline.features import FrameFeatures, detect, match
+from pipeline.filtering import reject_faulty
+from pipeline.params import Params
+from pipeline.rules import Evidence, Flags, decide, ordered_states
+from pipeline.spread import spread_direction, spread_rotation
+from pipeline.types import (
+    BoolArray,
+    DirectionAccumulator,
+    GreyImage,
+    Grid,
+    Matches,
+    Phase,
+    RotationAccumulator,
+)
+from pipeline.voting import make_grid, vote_direction, vote_rotation
+
+STAGES = ("detect", "match", "filter", "vote", "spread", "rules")
+
+
+@dataclass(frozen=True, slots=True)
+class FrameRecord:
+    """Everything the method measured and decided for one frame.
+
+    Attributes
+    ----------
+    frame : int
+        Frame index (0-based, in the analysed sequence).
+    keypoints : int
+        Keypoints detected in this frame.
+    matches, kept : int
+        Pairs matched with the previous frame, and those kept by Eq. 2.
+    hs_r, hs_t : float or None
+        HS(A_R) and HS(A_T) by the configured measure (None: nothing voted).
+    ar_peak_x, ar_peak_y : float or None
+        A_R peak (estimated rotation axis) in image coordinates, pixels.
+    at_peak_bin : int or None
+        A_T peak, beta in 1..360 (270 = downward).
+    rotation_deg_s : float or None
+        Image rotation rate from a robust similarity fit, degrees per second (+ = clockwise
+        on screen, since y points down).
+    shift_down_px : float or None
+        Median downward displacement of the kept pairs, pixels per frame.
+    median_motion_px : float or None
+        Median displacement length of the kept pairs, pixels per frame.
+    rotation, recovery : bool
+        Rule flags (Eq. 6, 7).
+    state : Phase
+        Eq. 8 with rotation-over-recovery priority.
+    """
+
+    frame: int
+    keypoints: int
+    matches: int
+    kept: int
+    hs_r: float | None
+    hs_t: float | None
+    ar_peak_x: float | None
+    ar_peak_y: float | None
+    at_peak_bin: int | None
+    rotation_deg_s: float | None
+    shift_down_px: float | None
+    median_motion_px: float | None
+    rotation: bool
+    recovery: bool
+    state: Phase
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able dict (state as its string value)."""
+        data = asdict(self)
+        data["state"] = self.state.value
+        return data
+
+
+@dataclass(frozen=True, slots=True)
+class PairMeasure:
+    """Steps 2-5 applied to one frame pair."""
+
+    matches: Matches
+    kept: BoolArray
+    a_r: RotationAccumulator
+    a_t: DirectionAccumulator
+    evidence: Evidence
+    median_motion_px: float | None
+
+
+@dataclass
+class StageTimes:
+    """Wall time per stage, nanoseconds, one entry per frame pair (for ``spinphase bench``)."""
+
+    ns: dict[str, list[int]] = field(default_factory=lambda: {s: [] for s in STAGES})
+
+    def add(self, stage: str, started_ns: int) -> int:
+        """Record the time since ``started_ns`` under ``stage``; return now."""
+        now = time.perf_counter_ns()
+        self.ns[stage].append(now - started_ns)
+        return now
+
+
+def measure_pair(
+    matches: Matches, params: Params, grid: Grid, fps: float, times: StageTimes | None = None
+) -> PairMeasure:
+    """Faulty-match rejection, both accumulators, both spreads and the similarity fit.
+
+    Parameters
+    ----------
+    matches : Matches
+        Pairs of frames t-1 and t.
+    params : Params
+    grid : Grid
+        A_R axes (:func:`pipeline.voting.make_grid`).
+    fps : float
+        Frame rate, to turn the fitted inter-frame rotation into degrees per second.
+    times : StageTimes, optional
+        Receives the filter, vote and spread durations.
+    """
+    t0 = time.perf_counter_ns()
+    kept = reject_faulty(matches.prev_pts, matches.cur_pts, params.k_sigma)
+    p0, p1 = matches.prev_pts[kept], matches.cur_pts[kept]
+    d = p1 - p0
+    median_motion = float(np.median(np.hypot(d[:, 0], d[:, 1]))) if len(d) else None
+    static = median_motion is not None and median_motion < params.min_motion_px
+    if times:
+        t0 = times.add("filter", t0)
+    if static:
+        p0 = p1 = p0[:0]
+    eps = params.ar_eps_px if params.ar_eps_mode == "normalised" else params.ar_eps_literal
+    a_r = vote_rotation(p0, p1, grid, eps, params.ar_eps_mode)
+    a_t = vote_direction(p0, p1)
+    if times:
+        t0 = times.add("vote", t0)
+    voters = len(p0)
+    hs_r = spread_rotation(params.spread, a_r.votes, voters, params.spread_levels, params.peak_radius_cells)
+    hs_t = spread_direction(params.spread, a_t.votes, voters, params.spread_levels, params.peak_radius_deg)
+    rotation_deg_s, shift_down = _similarity(p0, p1, fps)
+    down_rate = None if shift_down is None else shift_down * fps / grid.frame_height
+    if times:
+        times.add("spread", t0)
+    evidence = Evidence(hs_r, hs_t, a_t.peak_bin(), rotation_deg_s, shift_down, down_rate, static)
+    return PairMeasure(matches, kept, a_r, a_t, evidence, median_motion)
+
+
+def _similarity(p0: np.ndarray, p1: np.ndarray, fps: float) -> tuple[float | None, float | None]:
+    """Rotation rate (deg/s) of a RANSAC similarity fit, and the median downward shift (px)."""
+    if len(p0) < 3:
+        return None, (float(np.median(p1[:, 1] - p0[:, 1])) if len(p0) else None)
+    model, _ = cv2.estimateAffinePartial2D(
+        p0, p1, method=cv2.RANSAC, ransacReprojThreshold=1.0, maxIters=200, refineIters=5
+    )
+    shift = float(np.median(p1[:, 1] - p0[:, 1]))
+    if model is None:
+        return None, shift
+    return math.degrees(math.atan2(model[1, 0], model[0, 0])) * fps, shift
+
+
+def _record(index: int, m: PairMeasure, keypoints: int, flags: Flags) -> FrameRecord:
+    peak = m.a_r.peak()
+    e = m.evidence
+    return FrameRecord(
+        frame=index,
+        keypoints=keypoints,
+        matches=m.matches.count,
+        kept=int(m.kept.sum()),
+        hs_r=e.hs_r,
+        hs_t=e.hs_t,
+        ar_peak_x=None if peak is None else peak[0],
+        ar_peak_y=None if peak is None else peak[1],
+        at_peak_bin=e.at_peak_bin,
+        rotation_deg_s=e.rotation_deg_s,
+        shift_down_px=e.shift_down_px,
+        median_motion_px=m.median_motion_px,
+        rotation=flags.rotation,
+        recovery=flags.recovery,
+        state=flags.state,
+    )
+
+
+def analyze(
+    frames: Iterable[GreyImage],
+    params: Params,
+    fps: float = 30.0,
+    times: StageTimes | None = None,
+    on_frame: Callable[[int], None] | None = None,
+) -> Iterator[FrameRecord]:
+    """Stream one record per frame of ``frames``.
+
+    Parameters
+    ----------
+    frames : iterable of GreyImage
+        ``(H, W)`` uint8 frames at the processing size, in order.
+    params : Params
+    fps : float
+        Frame rate of the sequence (for the rotation rate in degrees per second).
+    times : StageTimes, optional
+        Receives per-stage durations.
+    on_frame : callable, optional
+        Called with each frame index once it has been consumed (progress).
+
+    Yields
+    ------
+    FrameRecord
+        In frame order. Frame 0 has no predecessor: it is yielded with frame 1 and takes its
+        state. A single-frame sequence yields one ``diving`` record with no measures.
+    """
+    grid: Grid | None = None
+    prev: FrameFeatures | None = None
+    flags: Flags | None = None
+    first_keypoints = 0
+    index = -1
+    for index, image in enumerate(frames):
+        t0 = time.perf_counter_ns()
+        feats = detect(image, params)
+        if times:
+            t0 = times.add("detect", t0)
+        if prev is None:
+            grid = make_grid(image.shape[1], image.shape[0], params.ar_cell_px, params.ar_coverage)
+            prev, first_keypoints = feats, len(feats.points)
+            if on_frame:
+                on_frame(index)
+            continue
+        pairs = match(prev, feats, params)
+        if times:
+            t0 = times.add("match", t0)
+        assert grid is not None
+        measure = measure_pair(pairs, params, grid, fps, times)
+        t0 = time.perf_counter_ns()
+        flags = decide(measure.evidence, flags, params)
+        record = _record(index, measure, len(feats.points), flags)
+        if times:
+            times.add("rules", t0)
+        if index == 1:
+            yield FrameRecord(
+                0,
+                first_keypoints,
+                0,
+                0,
+                None,
+                None,
+                None,
+                None,
+                None,
+                None,
+                None,
+                None,
+                flags.rotation,
+                flags.recovery,
+                flags.state,
+            )
+        yield record
+        prev = feats
+        if on_frame:
+            on_frame(index)
+    if index == 0:
+        yield FrameRecord(
+            0,
+            first_keypoints,
+            0,
+            0,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+            False,
+            False,
+            Phase.DIVING,
+        )
+
+
+def final_states(records: Iterable[FrameRecord], params: Params) -> list[Phase]:
+    """The analysed timeline: per-frame states, cleaned by the ordered segmentation if enabled."""
+    states = [r.state for r in records]
+    return ordered_states(states) if params.ordered else states
+
+
+@dataclass(frozen=True, slots=True)
+class FrameDetail:
+    """One frame pair in full, for drawing (the paper's Figures 3, 4 and 8)."""
+
+    prev_pts: np.ndarray
+    cur_pts: np.ndarray
+    kept: BoolArray
+    a_r: RotationAccumulator
+    a_t: DirectionAccumulator
+    evidence: Evidence
+
+
+def frame_detail(
+    prev_image: GreyImage, cur_image: GreyImage, params: Params, fps: float = 30.0
+) -> FrameDetail:
+    """Matched pairs (kept or rejected) and both accumulators with axes for frames t-1, t.
+
+    Parameters
+    ----------
+    prev_image, cur_image : GreyImage
+        Frames t-1 and t at the processing size.
+    params : Params
+    fps : float
+    """
+    grid = make_grid(cur_image.shape[1], cur_image.shape[0], params.ar_cell_px, params.ar_coverage)
+    pairs = match(detect(prev_image, params), detect(cur_image, params), params)
+    m = measure_pair(pairs, params, grid, fps)
+    return FrameDetail(pairs.prev_pts, pairs.cur_pts, m.kept, m.a_r, m.a_t, m.evidence)

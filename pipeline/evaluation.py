@@ -1,0 +1,159 @@
+"""Agreement between two layers: the paper's Jaccard index (Eq. 9) and boundary offsets.
+
+Layers are lists of :class:`~pipeline.timeline.Segment` in one unit (frames, or ms from an
+ELAN file). Within a layer, segments must not overlap (as on an ELAN alignable tier).
+"""
+
+from __future__ import annotations
+
+import itertools
+import statistics
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from pipeline.timeline import FpsLike, Segment, frame_to_ms
+from pipeline.types import PHASES
+
+
+def _sorted_checked(layer: Sequence[Segment], name: str) -> list[Segment]:
+    ordered = sorted((s for s in layer if s.length > 0), key=lambda s: (s.start, s.end))
+    for a, b in itertools.pairwise(ordered):
+        if b.start < a.end:
+            raise ValueError(f"{name} has overlapping segments: {a} and {b}")
+    return ordered
+
+
+def overlap(a: Sequence[Segment], b: Sequence[Segment], label: str | None = None) -> int:
+    """Total length where both layers carry the same label (only ``label``, when given)."""
+    xs, ys = _sorted_checked(a, "first layer"), _sorted_checked(b, "second layer")
+    i = j = total = 0
+    while i < len(xs) and j < len(ys):
+        x, y = xs[i], ys[j]
+        if x.label == y.label and (label is None or x.label == label):
+            total += max(0, min(x.end, y.end) - max(x.start, y.start))
+        if x.end <= y.end:
+            i += 1
+        else:
+            j += 1
+    return total
+
+
+def jaccard(truth: Sequence[Segment], pred: Sequence[Segment], label: str | None = None) -> float | None:
+    """The paper's Jaccard index of two layers (Eq. 9).
+
+    ``J = |A n B| / (|A| + |B| - |A n B|)`` where ``|A n B|`` is the total length where both
+    layers carry the same label and ``|A|``, ``|B|`` the layers' annotated lengths.
+
+    Parameters
+    ----------
+    truth, pred : sequence of Segment
+        Ground truth ('human expert') and prediction ('our method'), same unit.
+    label : str, optional
+        Restrict to one phase: lengths and overlap counted for that label only.
+
+    Returns
+    -------
+    float or None
+        In [0, 1]; None when both layers are empty (for ``label``: neither has it).
+    """
+    inter = overlap(truth, pred, label)
+    size_a = sum(s.length for s in truth if label is None or s.label == label)
+    size_b = sum(s.length for s in pred if label is None or s.label == label)
+    union = size_a + size_b - inter
+    return None if union == 0 else inter / union
+
+
+@dataclass(frozen=True, slots=True)
+class BoundaryOffset:
+    """Signed onset difference of one phase: positive means the prediction is late."""
+
+    phase: str
+    truth_frame: int | None
+    pred_frame: int | None
+    offset_frames: int | None
+    offset_ms: int | None
+    truth_ms: int | None = None
+    pred_ms: int | None = None
+
+    def describe(self) -> str:
+        """A reviewer's sentence, e.g. 'recovery onset 7 frames late (233 ms)'."""
+        if self.offset_ms is None:
+            missing = "prediction" if self.pred_frame is None and self.pred_ms is None else "truth"
+            return f"{self.phase} onset: absent from the {missing}"
+        if self.offset_ms == 0 and not self.offset_frames:
+            return f"{self.phase} onset exact"
+        sign = self.offset_frames if self.offset_frames is not None else self.offset_ms
+        word = "late" if sign > 0 else "early"
+        if self.offset_frames is None:
+            return f"{self.phase} onset {abs(self.offset_ms)} ms {word}"
+        n = abs(self.offset_frames)
+        if n == 0:
+            return f"{self.phase} onset exact"
+        return f"{self.phase} onset {n} frame{'s' if n != 1 else ''} {word} ({abs(self.offset_ms)} ms)"
+
+
+def onsets(layer: Sequence[Segment]) -> dict[str, int]:
+    """First start of each label."""
+    first: dict[str, int] = {}
+    for seg in sorted(layer):
+        first.setdefault(seg.label, seg.start)
+    return first
+
+
+def boundary_offsets(
+    truth: Sequence[Segment], pred: Sequence[Segment], fps: FpsLike, phases: Sequence[str] = PHASES
+) -> list[BoundaryOffset]:
+    """Onset offsets (pred - truth) of each phase, in frames and ms; layers in frames."""
+    t_on, p_on = onsets(truth), onsets(pred)
+    out = []
+    for phase in phases:
+        t, p = t_on.get(phase), p_on.get(phase)
+        if t is None and p is None:
+            continue
+        t_ms = None if t is None else frame_to_ms(t, fps)
+        p_ms = None if p is None else frame_to_ms(p, fps)
+        if t is None or p is None or t_ms is None or p_ms is None:
+            out.append(BoundaryOffset(str(phase), t, p, None, None, t_ms, p_ms))
+        else:
+            out.append(BoundaryOffset(str(phase), t, p, p - t, p_ms - t_ms, t_ms, p_ms))
+    return out
+
+
+def boundary_offsets_ms(
+    truth_ms: Sequence[Segment], pred_ms: Sequence[Segment], phases: Sequence[str] = PHASES
+) -> list[BoundaryOffset]:
+    """Onset offsets (pred - truth) of each phase for layers in ms (frames unknown)."""
+    t_on, p_on = onsets(truth_ms), onsets(pred_ms)
+    out = []
+    for phase in phases:
+        t, p = t_on.get(phase), p_on.get(phase)
+        if t is None and p is None:
+            continue
+        offset = None if t is None or p is None else p - t
+        out.append(BoundaryOffset(str(phase), None, None, None, offset, t, p))
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class Score:
+    """Agreement of one video's prediction with its truth."""
+
+    name: str
+    jaccard: float | None
+    per_phase: dict[str, float | None] = field(default_factory=dict)
+    offsets: tuple[BoundaryOffset, ...] = ()
+
+
+def score(name: str, truth: Sequence[Segment], pred: Sequence[Segment], fps: FpsLike | None = None) -> Score:
+    """Overall and per-phase Jaccard, and onset offsets when ``fps`` is given (frame layers)."""
+    per_phase = {str(p): jaccard(truth, pred, str(p)) for p in PHASES}
+    offsets = tuple(boundary_offsets(truth, pred, fps)) if fps is not None else ()
+    return Score(name, jaccard(truth, pred), per_phase, offsets)
+
+
+def summary(scores: Sequence[Score]) -> tuple[float | None, float | None]:
+    """Mean and minimum Jaccard over a dataset (videos without a score left out)."""
+    values = [s.jaccard for s in scores if s.jaccard is not None]
+    if not values:
+        return None, None
+    return statistics.fmean(values), min(values)

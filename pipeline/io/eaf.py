@@ -1,0 +1,352 @@
+"""ELAN ``.eaf`` files: read any tier, write EAF 3.0, merge a tier into an existing file.
+
+The only module that imports pympi. Reading goes through three gates, each with one clear
+message: a size limit; no DOCTYPE or entity declarations (refused before any parser runs);
+well-formed XML with an ``ANNOTATION_DOCUMENT`` root whose references resolve. Then pympi
+reads the tiers, and reference annotations (also chained ones) are resolved to the times
+of the alignable annotation they hang from.
+
+Writing edits the XML tree with lxml, so a merge keeps every other element of the
+original (tiers, types, vocabularies, languages, linked files, properties, comments)
+byte-for-byte in content.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import re
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pympi
+from lxml import etree
+
+from pipeline.timeline import Segment
+
+METHOD_TIER = "our method"
+TRUTH_TIER = "human expert"
+PHASE_TYPE = "spinphase-phase"
+MAX_EAF_BYTES = 50 * 1024 * 1024
+XSI = "http://www.w3.org/2001/XMLSchema-instance"
+_FORBIDDEN = re.compile(rb"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
+
+
+class EafError(ValueError):
+    """An ``.eaf`` file that cannot be used; the message names the defect."""
+
+
+@dataclass(frozen=True, slots=True)
+class Tier:
+    """One tier: its attributes and its annotations as ms segments (value as label)."""
+
+    name: str
+    linguistic_type: str
+    parent: str | None
+    annotator: str | None
+    participant: str | None
+    segments: tuple[Segment, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class EafDocument:
+    """What SpinPhase reads from an ``.eaf``: tiers by name, media and the format version."""
+
+    path: Path
+    version: str
+    tiers: dict[str, Tier] = field(default_factory=dict)
+    media: tuple[dict[str, str], ...] = ()
+
+    def tier(self, name: str) -> Tier:
+        """The tier called ``name``; EafError listing the tiers when there is none."""
+        try:
+            return self.tiers[name]
+        except KeyError:
+            known = ", ".join(repr(t) for t in self.tiers) or "none"
+            raise EafError(f"{self.path}: no tier named {name!r} (tiers: {known})") from None
+
+
+def _safe_parser() -> etree.XMLParser:
+    return etree.XMLParser(
+        resolve_entities=False, no_network=True, load_dtd=False, huge_tree=False, remove_blank_text=False
+    )
+
+
+def parse_tree(path: str | Path, max_bytes: int = MAX_EAF_BYTES) -> etree._ElementTree:
+    """Parse an ``.eaf`` safely into an lxml tree (size, DOCTYPE/entity, root checks)."""
+    path = Path(path)
+    if not path.is_file():
+        raise EafError(f"{path}: no such file")
+    size = path.stat().st_size
+    if size > max_bytes:
+        raise EafError(f"{path}: {size} bytes is over the {max_bytes}-byte limit for .eaf files")
+    data = path.read_bytes()
+    if _FORBIDDEN.search(data):
+        raise EafError(f"{path}: DOCTYPE and entity declarations are not accepted in .eaf files")
+    try:
+        tree = etree.ElementTree(etree.fromstring(data, _safe_parser()))
+    except etree.XMLSyntaxError as exc:
+        raise EafError(f"{path}: not well-formed XML ({exc})") from None
+    root = tree.getroot()
+    if root.tag != "ANNOTATION_DOCUMENT":
+        raise EafError(f"{path}: not an ELAN file (root element is <{root.tag}>, not <ANNOTATION_DOCUMENT>)")
+    _check_references(path, root)
+    return tree
+
+
+def _check_references(path: Path, root: etree._Element) -> None:
+    slots = {ts.get("TIME_SLOT_ID") for ts in root.iterfind("TIME_ORDER/TIME_SLOT")}
+    ids: set[str | None] = set()
+    for tier in root.iterfind("TIER"):
+        name = tier.get("TIER_ID")
+        if name is None:
+            raise EafError(f"{path}: a <TIER> has no TIER_ID")
+        for ann in tier.iterfind("ANNOTATION/ALIGNABLE_ANNOTATION"):
+            for ref in ("TIME_SLOT_REF1", "TIME_SLOT_REF2"):
+                if ann.get(ref) not in slots:
+                    raise EafError(
+                        f"{path}: annotation {ann.get('ANNOTATION_ID')} on tier {name!r} refers to "
+                        f"time slot {ann.get(ref)!r}, which does not exist"
+                    )
+            ids.add(ann.get("ANNOTATION_ID"))
+        ids.update(a.get("ANNOTATION_ID") for a in tier.iterfind("ANNOTATION/REF_ANNOTATION"))
+    for ann in root.iterfind("TIER/ANNOTATION/REF_ANNOTATION"):
+        if ann.get("ANNOTATION_REF") not in ids:
+            raise EafError(
+                f"{path}: reference annotation {ann.get('ANNOTATION_ID')} points to "
+                f"{ann.get('ANNOTATION_REF')!r}, which does not exist"
+            )
+    for ts in root.iterfind("TIME_ORDER/TIME_SLOT"):
+        value = ts.get("TIME_VALUE")
+        if value is not None and not value.strip().isdigit():
+            raise EafError(f"{path}: time slot {ts.get('TIME_SLOT_ID')} has a bad TIME_VALUE {value!r}")
+
+
+def read_eaf(path: str | Path, max_bytes: int = MAX_EAF_BYTES) -> EafDocument:
+    """Read every tier of an ``.eaf`` file as ms segments.
+
+    Unaligned time slots take times interpolated between their aligned neighbours (in
+    document order); reference annotations take the times of the annotation they refer to,
+    split evenly among siblings in a symbolic subdivision.
+
+    Raises
+    ------
+    EafError
+        With one line naming the defect (size, DOCTYPE, malformed XML, wrong root,
+        dangling reference).
+    """
+    path = Path(path)
+    root = parse_tree(path, max_bytes).getroot()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # pympi warns on versions it does not know
+        try:
+            eaf = pympi.Elan.Eaf(str(path), suppress_version_warning=True)
+        except Exception as exc:  # pympi raises bare KeyError/ValueError on defects
+            raise EafError(f"{path}: unreadable ELAN content ({exc.__class__.__name__}: {exc})") from None
+    times = _slot_times(list(eaf.timeslots.items()))
+    spans: dict[str, tuple[int, int]] = {}
+    for tier in eaf.tiers.values():
+        for aid, (ts1, ts2, _value, _svg) in tier[0].items():
+            spans[aid] = (times[ts1], times[ts2])
+    refs = {aid: ref for t in eaf.tiers.values() for aid, (ref, *_rest) in t[1].items()}
+    children: dict[str, list[str]] = {}
+    for aid, ref in refs.items():
+        children.setdefault(ref, []).append(aid)
+
+    def span(aid: str, depth: int = 0) -> tuple[int, int]:
+        if aid in spans:
+            return spans[aid]
+        if depth > 64 or aid not in refs:
+            raise EafError(f"{path}: annotation {aid} has no resolvable time (reference cycle or dangling)")
+        start, end = span(refs[aid], depth + 1)
+        siblings = children[refs[aid]]
+        if len(siblings) > 1:  # symbolic subdivision: split the parent evenly, in order
+            k, n = siblings.index(aid), len(siblings)
+            start, end = start + (end - start) * k // n, start + (end - start) * (k + 1) // n
+        spans[aid] = (start, end)
+        return start, end
+
+    tiers: dict[str, Tier] = {}
+    for name, (aligned, ref_anns, attrs, _order) in eaf.tiers.items():
+        segs = [Segment(*spans[aid], value or "") for aid, (_a, _b, value, _s) in aligned.items()]
+        segs += [Segment(*span(aid), value or "") for aid, (_r, value, _p, _s) in ref_anns.items()]
+        tiers[name] = Tier(
+            name=name, linguistic_type=attrs.get("LINGUISTIC_TYPE_REF", ""), parent=attrs.get("PARENT_REF"),
+            annotator=attrs.get("ANNOTATOR"), participant=attrs.get("PARTICIPANT"),
+            segments=tuple(sorted(segs)),
+        )  # fmt: skip
+    version = root.get("VERSION") or root.get("FORMAT") or "?"
+    return EafDocument(path=path, version=version, tiers=tiers, media=tuple(eaf.media_descriptors))
+
+
+def _slot_times(slots: list[tuple[str, int | None]]) -> dict[str, int]:
+    """Slot times; unaligned slots interpolated between aligned neighbours in document order."""
+    known = [(i, v) for i, (_sid, v) in enumerate(slots) if v is not None]
+    out: dict[str, int] = {}
+    k = 0
+    for i, (sid, value) in enumerate(slots):
+        if value is not None:
+            out[sid] = int(value)
+            continue
+        while k < len(known) and known[k][0] < i:
+            k += 1
+        before = known[k - 1] if k > 0 else None
+        after = known[k] if k < len(known) else None
+        if before and after:
+            out[sid] = before[1] + (after[1] - before[1]) * (i - before[0]) // (after[0] - before[0])
+        else:
+            out[sid] = (before or after or (0, 0))[1]
+    return out
+
+
+def read_tier(path: str | Path, tier: str) -> list[Segment]:
+    """The ms segments of one tier (EafError naming the tiers when it is missing)."""
+    return list(read_eaf(path).tier(tier).segments)
+
+
+# --- writing -----------------------------------------------------------------------------
+
+
+def new_document(
+    media_path: str | Path | None, mime_type: str = "video/mp4", author: str = "SpinPhase"
+) -> etree._ElementTree:
+    """An empty EAF 3.0 document, linked to ``media_path`` when given."""
+    root = etree.Element("ANNOTATION_DOCUMENT", nsmap={"xsi": XSI})
+    root.set("AUTHOR", author)
+    root.set("DATE", dt.datetime.now(dt.UTC).replace(microsecond=0).isoformat())
+    root.set("FORMAT", "3.0")
+    root.set("VERSION", "3.0")
+    root.set(f"{{{XSI}}}noNamespaceSchemaLocation", "http://www.mpi.nl/tools/elan/EAFv3.0.xsd")
+    header = etree.SubElement(root, "HEADER", MEDIA_FILE="", TIME_UNITS="milliseconds")
+    if media_path is not None:
+        media = Path(media_path)
+        etree.SubElement(
+            header, "MEDIA_DESCRIPTOR",
+            MEDIA_URL=media.resolve().as_uri(), MIME_TYPE=mime_type, RELATIVE_MEDIA_URL=f"./{media.name}",
+        )  # fmt: skip
+    etree.SubElement(header, "PROPERTY", NAME="lastUsedAnnotationId").text = "0"
+    etree.SubElement(root, "TIME_ORDER")
+    return etree.ElementTree(root)
+
+
+def _max_number(values: Sequence[str | None], prefix: str) -> int:
+    pattern = re.compile(rf"^{re.escape(prefix)}(\d+)$")
+    numbers = [int(m.group(1)) for v in values if v and (m := pattern.match(v))]
+    return max(numbers, default=0)
+
+
+def add_tier(
+    tree: etree._ElementTree,
+    name: str,
+    segments: Sequence[Segment],
+    replace: bool = False,
+    annotator: str | None = None,
+) -> None:
+    """Add (or with ``replace``, replace) an alignable tier of ms ``segments`` in place.
+
+    Everything else in the document is left as it was. A linguistic type ``spinphase-phase``
+    is added when missing; new IDs continue after the highest existing ones, and ELAN's
+    ``lastUsedAnnotationId`` property follows.
+    """
+    root = tree.getroot()
+    existing = root.find(f"TIER[@TIER_ID={_xpath_literal(name)}]")
+    if existing is not None:
+        if not replace:
+            raise EafError(f"a tier named {name!r} already exists (ask to replace it)")
+        _remove_tier(root, existing)
+    time_order = root.find("TIME_ORDER")
+    if time_order is None:
+        raise EafError("the document has no TIME_ORDER")
+    slot_ids = [ts.get("TIME_SLOT_ID") for ts in time_order.iterfind("TIME_SLOT")]
+    ann_ids = [a.get("ANNOTATION_ID") for a in root.iterfind("TIER/ANNOTATION/*")]
+    next_slot, next_ann = _max_number(slot_ids, "ts") + 1, _max_number(ann_ids, "a") + 1
+
+    tier = etree.Element("TIER", LINGUISTIC_TYPE_REF=PHASE_TYPE, TIER_ID=name)
+    if annotator:
+        tier.set("ANNOTATOR", annotator)
+    for seg in sorted(segments):
+        if seg.length <= 0:
+            continue
+        ids = []
+        for t in (seg.start, seg.end):
+            sid = f"ts{next_slot}"
+            next_slot += 1
+            etree.SubElement(time_order, "TIME_SLOT", TIME_SLOT_ID=sid, TIME_VALUE=str(t))
+            ids.append(sid)
+        ann = etree.SubElement(etree.SubElement(tier, "ANNOTATION"), "ALIGNABLE_ANNOTATION")
+        ann.set("ANNOTATION_ID", f"a{next_ann}")
+        ann.set("TIME_SLOT_REF1", ids[0])
+        ann.set("TIME_SLOT_REF2", ids[1])
+        etree.SubElement(ann, "ANNOTATION_VALUE").text = seg.label
+        next_ann += 1
+    tiers = root.findall("TIER")
+    (tiers[-1] if tiers else time_order).addnext(tier)
+    _ensure_phase_type(root)
+    last = root.find("HEADER/PROPERTY[@NAME='lastUsedAnnotationId']")
+    if last is not None:
+        last.text = str(max(next_ann - 1, int(last.text or 0) if (last.text or "").isdigit() else 0))
+
+
+def _xpath_literal(text: str) -> str:
+    if "'" not in text:
+        return f"'{text}'"
+    if '"' not in text:
+        return f'"{text}"'
+    return "concat('" + "', \"'\", '".join(text.split("'")) + "')"
+
+
+def _remove_tier(root: etree._Element, tier: etree._Element) -> None:
+    """Remove a tier and the time slots only it used."""
+    used = {
+        a.get(r)
+        for t in root.iterfind("TIER")
+        if t is not tier
+        for a in t.iterfind("ANNOTATION/ALIGNABLE_ANNOTATION")
+        for r in ("TIME_SLOT_REF1", "TIME_SLOT_REF2")
+    }
+    mine = {
+        a.get(r)
+        for a in tier.iterfind("ANNOTATION/ALIGNABLE_ANNOTATION")
+        for r in ("TIME_SLOT_REF1", "TIME_SLOT_REF2")
+    }
+    for ts in root.iterfind("TIME_ORDER/TIME_SLOT"):
+        parent = ts.getparent()
+        if ts.get("TIME_SLOT_ID") in mine - used and parent is not None:
+            parent.remove(ts)
+    root.remove(tier)
+
+
+def _ensure_phase_type(root: etree._Element) -> None:
+    if root.find(f"LINGUISTIC_TYPE[@LINGUISTIC_TYPE_ID='{PHASE_TYPE}']") is not None:
+        return
+    lt = etree.Element(
+        "LINGUISTIC_TYPE", GRAPHIC_REFERENCES="false", LINGUISTIC_TYPE_ID=PHASE_TYPE, TIME_ALIGNABLE="true"
+    )
+    anchor = (root.findall("LINGUISTIC_TYPE") or root.findall("TIER"))[-1]
+    anchor.addnext(lt)
+
+
+def write_tree(tree: etree._ElementTree, path: str | Path) -> None:
+    """Write a document as UTF-8 with an XML declaration (atomically: temp file, rename)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tree.write(str(tmp), xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    tmp.replace(path)
+
+
+def write_method_eaf(
+    path: str | Path,
+    segments_ms: Sequence[Segment],
+    media_path: str | Path | None,
+    tier: str = METHOD_TIER,
+    into: str | Path | None = None,
+    replace: bool = False,
+) -> None:
+    """Write ``segments_ms`` as tier ``tier`` to a new EAF 3.0 file, or merged into a copy of ``into``.
+
+    ``into`` is never modified; its copy at ``path`` keeps every other element.
+    """
+    tree = parse_tree(into) if into is not None else new_document(media_path)
+    add_tier(tree, tier, segments_ms, replace=replace)
+    write_tree(tree, path)

@@ -1,0 +1,257 @@
+"""Video files: probe, iterate downscaled grey frames (decoded in a thread), random access.
+
+The only module that opens video containers. Decoding uses PyAV (FFmpeg): faster than
+OpenCV's reader, with exact timestamps. Frame counts come from a demux pass (packets are
+counted, not decoded), since container headers are often wrong.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+from collections.abc import Iterator
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import av
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from pipeline.types import GreyImage
+
+
+class VideoError(ValueError):
+    """A file that cannot be analysed as a video; the message says why."""
+
+
+@dataclass(frozen=True, slots=True)
+class VideoInfo:
+    """What a probe learns about a video file.
+
+    Attributes
+    ----------
+    fps : Fraction
+        Average frame rate (exact, e.g. 30000/1001).
+    frame_count : int
+        Video packets counted in a demux pass.
+    start_time_s : float
+        Start-time offset of the video stream in seconds.
+    rotation_deg : int
+        Display-rotation tag (0 when absent).
+    """
+
+    width: int
+    height: int
+    fps: Fraction
+    frame_count: int
+    duration_s: float
+    codec: str
+    start_time_s: float
+    rotation_deg: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able dict (fps as a float and as num/den)."""
+        return {
+            "width": self.width, "height": self.height, "fps": float(self.fps),
+            "fps_num": self.fps.numerator, "fps_den": self.fps.denominator,
+            "frame_count": self.frame_count, "duration_s": self.duration_s, "codec": self.codec,
+            "start_time_s": self.start_time_s, "rotation_deg": self.rotation_deg,
+        }  # fmt: skip
+
+
+def _open(path: Path) -> Any:
+    if not path.exists():
+        raise VideoError(f"{path}: no such file")
+    if not path.is_file():
+        raise VideoError(f"{path}: not a file")
+    try:
+        return av.open(str(path))
+    except (av.FFmpegError, UnicodeDecodeError) as exc:
+        raise VideoError(f"{path}: not a video file ({exc.__class__.__name__})") from None
+
+
+def probe(path: str | Path) -> VideoInfo:
+    """Probe a video file.
+
+    Raises
+    ------
+    VideoError
+        Missing file, not a container, no video stream, unsupported codec, or no frames.
+    """
+    path = Path(path)
+    with _open(path) as container:
+        if not container.streams.video:
+            raise VideoError(f"{path}: contains no video stream")
+        stream = container.streams.video[0]
+        codec = stream.codec_context
+        if codec is None or not codec.name:
+            raise VideoError(f"{path}: unsupported video codec")
+        if stream.average_rate:
+            fps = Fraction(stream.average_rate)
+        elif stream.guessed_rate:
+            fps = Fraction(stream.guessed_rate)
+        else:
+            raise VideoError(f"{path}: no frame rate in the video stream")
+        try:
+            count = sum(1 for p in container.demux(stream) if p.size > 0)
+        except av.FFmpegError as exc:
+            raise VideoError(f"{path}: damaged video data ({exc})") from None
+        if count == 0 or codec.width <= 0 or codec.height <= 0:
+            raise VideoError(f"{path}: the video has no frames")
+        tb = stream.time_base or Fraction(1, 1)
+        start = float(stream.start_time * tb) if stream.start_time is not None else 0.0
+        rotation = 0
+        try:
+            # The display matrix side data gives the rotation tag of phone and action cameras.
+            rotation = round(float(stream.metadata.get("rotate", 0)))
+        except (TypeError, ValueError):
+            rotation = 0
+        return VideoInfo(
+            width=codec.width, height=codec.height, fps=fps, frame_count=count,
+            duration_s=float(count / fps), codec=codec.name, start_time_s=start, rotation_deg=rotation,
+        )  # fmt: skip
+
+
+def to_grey(bgr_or_grey: npt.NDArray[np.uint8], width: int, height: int) -> GreyImage:
+    """Grey frame at ``width`` x ``height`` (area interpolation: no aliasing when shrinking)."""
+    grey = bgr_or_grey if bgr_or_grey.ndim == 2 else cv2.cvtColor(bgr_or_grey, cv2.COLOR_BGR2GRAY)
+    if grey.shape != (height, width):
+        grey = cv2.resize(grey, (width, height), interpolation=cv2.INTER_AREA)
+    return np.ascontiguousarray(grey)
+
+
+def _luma(frame: Any, width: int, height: int) -> GreyImage:
+    # The Y plane of a YUV frame is the grey image: no colour conversion needed.
+    if frame.format.name in ("yuv420p", "yuvj420p", "yuv422p", "yuv444p", "nv12", "gray"):
+        plane = frame.planes[0]
+        rows = np.frombuffer(plane, np.uint8).reshape(-1, plane.line_size)
+        y = rows[: frame.height, : frame.width]
+    else:
+        y = frame.to_ndarray(format="gray")
+    return to_grey(y, width, height)
+
+
+def iter_grey(
+    path: str | Path,
+    width: int,
+    height: int,
+    start_frame: int = 0,
+    end_frame: int | None = None,
+    threaded: bool = True,
+) -> Iterator[GreyImage]:
+    """Decode frames ``[start_frame, end_frame)`` as grey images at ``width`` x ``height``.
+
+    With ``threaded`` the decoder runs in its own thread, a few frames ahead, so decoding
+    overlaps the analysis. Closing the generator stops the thread.
+    """
+    path = Path(path)
+    if not threaded:
+        yield from _decode(path, width, height, start_frame, end_frame)
+        return
+    ready: queue.Queue[GreyImage | BaseException | None] = queue.Queue(maxsize=8)
+    stop = threading.Event()
+
+    def produce() -> None:
+        try:
+            for image in _decode(path, width, height, start_frame, end_frame):
+                while not stop.is_set():
+                    try:
+                        ready.put(image, timeout=0.1)
+                        break
+                    except queue.Full:
+                        continue
+                if stop.is_set():
+                    return
+            ready.put(None)
+        except BaseException as exc:  # handed to the consumer, which re-raises it
+            ready.put(exc)
+
+    thread = threading.Thread(target=produce, name="spinphase-decode", daemon=True)
+    thread.start()
+    try:
+        while True:
+            item = ready.get()
+            if item is None:
+                return
+            if isinstance(item, BaseException):
+                raise item
+            yield item
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+
+
+def _decode(path: Path, width: int, height: int, start: int, end: int | None) -> Iterator[GreyImage]:
+    with _open(path) as container:
+        if not container.streams.video:
+            raise VideoError(f"{path}: contains no video stream")
+        stream = container.streams.video[0]
+        stream.thread_type = "AUTO"
+        for index, frame in enumerate(container.decode(stream)):
+            if end is not None and index >= end:
+                return
+            if index >= start:
+                yield _luma(frame, width, height)
+
+
+def read_frame(path: str | Path, index: int) -> npt.NDArray[np.uint8]:
+    """Frame ``index`` (0-based, decode order) as a full-size BGR image.
+
+    Seeks to the nearest keyframe at or before the frame's timestamp, then decodes forward.
+    """
+    path = Path(path)
+    if index < 0:
+        raise VideoError(f"frame index must be >= 0, got {index}")
+    with _open(path) as container:
+        stream = container.streams.video[0]
+        fps = Fraction(stream.average_rate or stream.guessed_rate or 30)
+        tb = stream.time_base or Fraction(1, 1)
+        start_pts = stream.start_time or 0
+        target_pts = start_pts + int(Fraction(index) / fps / tb)
+        container.seek(max(start_pts, target_pts), stream=stream, backward=True, any_frame=False)
+        for frame in container.decode(stream):
+            if frame.pts is None:
+                continue
+            current = round(float((frame.pts - start_pts) * tb * fps))
+            if current >= index:
+                return np.ascontiguousarray(frame.to_ndarray(format="bgr24"))
+    raise VideoError(f"{path}: frame {index} is past the end of the video")
+
+
+def write_video(
+    path: str | Path,
+    frames: Iterator[npt.NDArray[np.uint8]] | list[npt.NDArray[np.uint8]],
+    fps: Fraction | float,
+    crf: int = 20,
+    preset: str = "veryfast",
+    gop: int = 60,
+) -> int:
+    """Encode BGR frames as H.264 (yuv420p) in an MP4; returns the number of frames written.
+
+    Written to a temporary name and renamed, so a failed encode leaves no partial file.
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
+    rate = fps if isinstance(fps, Fraction) else Fraction(fps).limit_denominator(1001)
+    count = 0
+    try:
+        with av.open(str(tmp), mode="w") as container:
+            stream = container.add_stream("libx264", rate=rate)
+            stream.pix_fmt = "yuv420p"
+            stream.options = {"crf": str(crf), "preset": preset, "g": str(gop)}
+            for image in frames:
+                if count == 0:
+                    stream.height, stream.width = image.shape[:2]
+                frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(image), format="bgr24")
+                for packet in stream.encode(frame):
+                    container.mux(packet)
+                count += 1
+            for packet in stream.encode():
+                container.mux(packet)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return count

@@ -1,0 +1,245 @@
+"""Params: every tunable of the method, with units, the paper's Table 2 ranges and presets.
+
+The paper used SURF (non-free, absent from OpenCV wheels). Its SURF parameters map to the
+nearest equivalents of the detectors offered here:
+
+==================  =====================================================================
+paper (Table 2)     SpinPhase
+==================  =====================================================================
+MetricThreshold     ``metric_threshold``: SIFT ``contrastThreshold = v / 25000`` (100 ->
+                    0.004), ORB ``fastThreshold = v / 50``, AKAZE ``threshold = v / 1e5``,
+                    GFTT ``qualityLevel = v / 10000`` (100 -> 0.01)
+NumOctaves          ``num_octaves``: SIFT octaves are automatic; ORB ``nlevels = 2 * v``;
+                    AKAZE ``nOctaves``; KLT pyramid ``maxLevel = v - 1``
+NumScaleLevels      ``num_scale_levels``: SIFT ``nOctaveLayers``, AKAZE
+                    ``nOctaveLayers``; ORB ``scaleFactor = 2 ** (1 / v)``
+FeatureSize         ``feature_size``: 64 or 128; ORB ``patchSize = edgeThreshold = v / 2``;
+                    AKAZE descriptor bits ``v * 4`` (64 -> 256, 128 -> 486 = full)
+MatchThreshold      ``match_threshold_pct``: a match is kept when its descriptor distance
+                    is within this percent of the largest possible distance (binary) or of
+                    the frame's largest observed distance (float)
+Metric              ``metric``: SSD -> L2, SAD -> L1 (float descriptors; binary ones use
+                    Hamming)
+==================  =====================================================================
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import MISSING, asdict, dataclass, field, fields, replace
+from typing import Any, Literal
+
+Detector = Literal["klt", "orb", "sift", "akaze"]
+Matcher = Literal["bf", "flann"]
+Metric = Literal["ssd", "sad"]
+EpsMode = Literal["normalised", "literal"]
+SpreadName = Literal["intensity", "cumulative", "peak"]
+RuleSet = Literal["paper", "motion"]
+
+
+def _p(default: Any, unit: str, table2: str, doc: str) -> Any:
+    """A dataclass field carrying its unit, its paper Table 2 range and a one-line doc."""
+    return field(default=default, metadata={"unit": unit, "table2": table2, "doc": doc})
+
+
+@dataclass(frozen=True, slots=True)
+class Params:
+    """Every parameter of the method; serialised into every result so it can be reproduced.
+
+    Each field's metadata holds ``unit``, ``table2`` (the paper's tested range, or ``-`` for
+    parameters the paper does not have) and ``doc``.
+    """
+
+    # Processing size (Section 3: FullHD scaled down 4x).
+    process_width: int = _p(480, "px", "-", "width frames are scaled to before analysis")
+    process_height: int = _p(270, "px", "-", "height frames are scaled to before analysis")
+    static_mask: tuple[tuple[float, float, float, float], ...] = _p(
+        (),
+        "frame fraction",
+        "-",
+        "rectangles (x0, y0, x1, y1) in [0, 1] where keypoints are ignored "
+        "(aircraft parts, burned-in timestamps)",
+    )
+    # Step 1: keypoints and matching.
+    detector: Detector = _p("klt", "-", "SURF", "keypoint detector / tracker")
+    matcher: Matcher = _p("bf", "-", "approx. NN", "descriptor matcher (not used by klt)")
+    metric_threshold: float = _p(
+        100.0, "SURF units", "100..1500 step 100", "detector strength threshold (MetricThreshold)"
+    )
+    num_octaves: int = _p(4, "-", "1..4", "pyramid octaves (NumOctaves)")
+    num_scale_levels: int = _p(6, "-", "3..6", "scale levels per octave (NumScaleLevels)")
+    feature_size: int = _p(64, "-", "64, 128", "descriptor size (FeatureSize)")
+    match_threshold_pct: float = _p(
+        10.0, "%", "1, 10..100 step 10", "largest accepted descriptor distance (MatchThreshold)"
+    )
+    metric: Metric = _p("ssd", "-", "SAD, SSD", "float-descriptor distance (Metric)")
+    ratio: float = _p(0.8, "-", "-", "Lowe ratio test: best / second-best distance")
+    max_keypoints: int = _p(500, "count", "-", "keypoints kept per frame, strongest first")
+    klt_window_px: int = _p(21, "px", "-", "Lucas-Kanade window side")
+    klt_fb_max_px: float = _p(0.5, "px", "-", "forward-backward error above which a track is dropped")
+    klt_min_distance_px: float = _p(8.0, "px", "-", "minimum spacing of GFTT corners")
+    # Step 2: faulty matches (Eq. 2).
+    k_sigma: float = _p(1.0, "sigma", "1..6", "keep |r_i - mu| <= k sigma (k)")
+    # Step 3: A_R (Eq. 3).
+    ar_eps_px: float = _p(0.5, "px", "-", "half-width of a bisector line (normalised mode)")
+    ar_eps_mode: EpsMode = _p(
+        "normalised", "-", "-", "normalised: distance in px; literal: Eq. 3 units (px^2)"
+    )
+    ar_eps_literal: float = _p(2.0, "px^2", "-", "epsilon of Eq. 3 taken literally")
+    ar_cell_px: float = _p(2.0, "px", "-", "side of one A_R cell")
+    ar_coverage: float = _p(
+        2.0, "x frame", "-", "A_R covers this multiple of the frame, centred (paper: 1, 2 for gliders)"
+    )
+    # Step 5: histogram spread (Eq. 5).
+    spread: SpreadName = _p("peak", "-", "-", "histogram-spread measure, see pipeline.spread")
+    spread_levels: int = _p(256, "levels", "-", "intensity levels of the 'intensity' reading")
+    peak_radius_cells: int = _p(2, "cells", "-", "neighbourhood of the A_R peak ('peak' measure)")
+    peak_radius_deg: int = _p(15, "deg", "-", "neighbourhood of the A_T peak ('peak' measure)")
+    # Step 6: rules (Eq. 6-8).
+    rules: RuleSet = _p("motion", "-", "-", "paper: HS rules; motion: similarity-fit rules")
+    t_r: float = _p(0.13, "HS", "0.05..0.15 step 0.01", "threshold on HS(A_R) (T_R)")
+    dead_r: float = _p(0.02, "HS", "0.01..0.05 step 0.01", "dead band of HS(A_R) (Delta_R)")
+    t_t: float = _p(0.10, "HS", "0.01..0.10 step 0.01", "threshold on HS(A_T) (T_T)")
+    dead_t: float = _p(0.03, "HS", "0.01..0.05 step 0.01", "dead band of HS(A_T) (Delta_T)")
+    eps_f_deg: float = _p(40.0, "deg", "0..45 step 5", "allowed deviation from downward (eps)")
+    min_motion_px: float = _p(
+        0.0,
+        "px",
+        "-",
+        "motion gate: a frame whose median displacement is below this votes for nothing and reads as diving",
+    )
+    # 'motion' rule set: robust similarity fit.
+    rot_rate_deg_s: float = _p(30.0, "deg/s", "-", "rotation if |fitted rotation rate| >= this")
+    dead_rot_deg_s: float = _p(10.0, "deg/s", "-", "dead band below rot_rate_deg_s")
+    down_rate_fh_s: float = _p(
+        0.12, "frame heights/s", "-", "recovery if the median downward shift rate >= this"
+    )
+    dead_down_fh_s: float = _p(0.05, "frame heights/s", "-", "dead band below down_rate_fh_s")
+    ordered: bool = _p(
+        True,
+        "-",
+        "-",
+        "clean the per-frame states by the best ordered segmentation rotation -> diving -> recovery",
+    )
+
+    def __post_init__(self) -> None:
+        problems = validate(self)
+        if problems:
+            raise ValueError("invalid params: " + "; ".join(problems))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-able dict of every field."""
+        data = asdict(self)
+        data["static_mask"] = [list(r) for r in self.static_mask]
+        return data
+
+    def to_json(self) -> str:
+        """JSON text of :meth:`to_dict`, keys sorted."""
+        return json.dumps(self.to_dict(), sort_keys=True, indent=2)
+
+    def with_(self, **changes: Any) -> Params:
+        """A copy with some fields changed (validated)."""
+        return replace(self, **changes)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Params:
+        """Build from a dict, rejecting unknown keys by name; missing keys take defaults."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown parameter(s): {', '.join(unknown)}")
+        values = dict(data)
+        if "static_mask" in values:
+            values["static_mask"] = tuple(tuple(float(v) for v in r) for r in values["static_mask"])
+        return cls(**values)
+
+
+_CHOICES: dict[str, tuple[str, ...]] = {
+    "detector": ("klt", "orb", "sift", "akaze"),
+    "matcher": ("bf", "flann"),
+    "metric": ("ssd", "sad"),
+    "ar_eps_mode": ("normalised", "literal"),
+    "spread": ("intensity", "cumulative", "peak"),
+    "rules": ("paper", "motion"),
+}
+
+
+def validate(params: Params) -> list[str]:
+    """Return human-readable problems with ``params`` (empty when valid)."""
+    problems: list[str] = []
+    for name, choices in _CHOICES.items():
+        value = getattr(params, name)
+        if value not in choices:
+            problems.append(f"{name}={value!r} is not one of {', '.join(choices)}")
+    positive = (
+        "process_width",
+        "process_height",
+        "max_keypoints",
+        "klt_window_px",
+        "ar_cell_px",
+        "ar_coverage",
+        "ar_eps_px",
+        "ar_eps_literal",
+        "spread_levels",
+        "num_octaves",
+        "num_scale_levels",
+        "ratio",
+    )
+    for name in positive:
+        if not getattr(params, name) > 0:
+            problems.append(f"{name} must be > 0, got {getattr(params, name)!r}")
+    if params.k_sigma < 0:
+        problems.append(f"k_sigma must be >= 0, got {params.k_sigma}")
+    if not 0 <= params.eps_f_deg <= 180:
+        problems.append(f"eps_f_deg must be in [0, 180], got {params.eps_f_deg}")
+    for rect in params.static_mask:
+        if len(rect) != 4 or not (0 <= rect[0] < rect[2] <= 1 and 0 <= rect[1] < rect[3] <= 1):
+            problems.append(f"static_mask rectangle {rect!r} must be (x0, y0, x1, y1) in [0, 1]")
+    return problems
+
+
+def describe() -> list[dict[str, Any]]:
+    """Every field with its default, unit, Table 2 range and doc (for help and the UI)."""
+    out = []
+    for f in fields(Params):
+        default = f.default if f.default is not MISSING else None
+        out.append({"name": f.name, "default": default, **f.metadata})
+    return out
+
+
+#: The paper's Table 3 selection. SURF is mapped to SIFT (the nearest scale-invariant float
+#: descriptor), matched by FLANN with SSD, the 'intensity' reading of HS on a frame-sized A_R.
+PAPER = Params(
+    detector="sift",
+    matcher="flann",
+    metric_threshold=100,
+    num_octaves=4,
+    num_scale_levels=6,
+    feature_size=64,
+    match_threshold_pct=10,
+    metric="ssd",
+    k_sigma=1,
+    ar_cell_px=1.0,
+    ar_coverage=1.0,
+    spread="intensity",
+    rules="paper",
+    t_r=0.13,
+    dead_r=0.02,
+    t_t=0.10,
+    dead_t=0.03,
+    eps_f_deg=40,
+    min_motion_px=0.0,
+)
+
+#: What measures best on synthetic spins (see README, "Choosing the defaults").
+DEFAULT = Params()
+
+PRESETS: dict[str, Params] = {"default": DEFAULT, "paper": PAPER}
+
+
+def preset(name: str) -> Params:
+    """Look up a named preset; raises ValueError listing the known names."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(f"unknown preset {name!r}; known: {', '.join(sorted(PRESETS))}") from None

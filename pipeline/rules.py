@@ -1,0 +1,152 @@
+"""Step 6 of the method: the state rules with dead bands (Eq. 6-8), as data.
+
+``paper`` rules read the histogram spreads; ``motion`` rules read the robust similarity fit
+(rotation rate and downward shift). Both are hysteresis rules of the same shape: a flag
+turns on at or past its threshold, off at or past threshold plus (or minus) its dead band,
+and keeps its previous value in between or when its measure is missing.
+
+Decisions METHOD.md takes where the paper is silent:
+
+* rotation wins when rotation and recovery are both 1 (the rotation must be stopped first);
+* the first decided frame uses the plain thresholds (no previous value yet);
+* frame 0 has no predecessor and takes frame 1's state (done by the detector).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pipeline.params import Params
+from pipeline.types import DOWNWARD_DEG, Phase
+
+
+@dataclass(frozen=True, slots=True)
+class Flags:
+    """The two rule outputs of one frame; the state follows from them."""
+
+    rotation: bool
+    recovery: bool
+
+    @property
+    def state(self) -> Phase:
+        """Eq. 8 with rotation-over-recovery priority."""
+        if self.rotation:
+            return Phase.ROTATION
+        return Phase.RECOVERY if self.recovery else Phase.DIVING
+
+
+@dataclass(frozen=True, slots=True)
+class Evidence:
+    """What the rules read for one frame (None: not measurable, e.g. no votes)."""
+
+    hs_r: float | None
+    hs_t: float | None
+    at_peak_bin: int | None
+    rotation_deg_s: float | None
+    shift_down_px: float | None
+    down_rate_fh_s: float | None = None
+    static: bool = False
+
+
+def circular_distance_deg(a: float, b: float) -> float:
+    """Shortest angular distance between two directions, degrees in [0, 180]."""
+    d = abs(a - b) % 360.0
+    return min(d, 360.0 - d)
+
+
+def hysteresis_low(value: float | None, on_at: float, off_at: float, prev: bool | None) -> bool:
+    """On when ``value <= on_at``, off when ``value >= off_at``, else previous (Eq. 6)."""
+    if value is None:
+        return bool(prev)
+    if value <= on_at:
+        return True
+    if value >= off_at or prev is None:
+        return False
+    return prev
+
+
+def hysteresis_high(value: float | None, on_at: float, off_at: float, prev: bool | None) -> bool:
+    """On when ``value >= on_at``, off when ``value <= off_at``, else previous."""
+    if value is None:
+        return bool(prev)
+    if value >= on_at:
+        return True
+    if value <= off_at or prev is None:
+        return False
+    return prev
+
+
+def decide(evidence: Evidence, prev: Flags | None, params: Params) -> Flags:
+    """The flags of one frame from its evidence and the previous frame's flags.
+
+    Parameters
+    ----------
+    evidence : Evidence
+        Spreads, A_T peak, similarity-fit measures of the frame.
+    prev : Flags or None
+        The previous frame's flags; None for the first decided frame, which then uses the
+        plain thresholds (no dead band).
+    params : Params
+        ``rules`` selects the rule set; thresholds and dead bands.
+
+    Returns
+    -------
+    Flags
+    """
+    if evidence.static:
+        return Flags(rotation=False, recovery=False)
+    prev_rot = None if prev is None else prev.rotation
+    prev_rec = None if prev is None else prev.recovery
+    if params.rules == "motion":
+        rate = None if evidence.rotation_deg_s is None else abs(evidence.rotation_deg_s)
+        rotation = hysteresis_high(
+            rate, params.rot_rate_deg_s, params.rot_rate_deg_s - params.dead_rot_deg_s, prev_rot
+        )
+        down = evidence.down_rate_fh_s
+        recovery = hysteresis_high(
+            down, params.down_rate_fh_s, params.down_rate_fh_s - params.dead_down_fh_s, prev_rec
+        )
+        return Flags(rotation, recovery)
+
+    # Eq. 6
+    rotation = hysteresis_low(evidence.hs_r, params.t_r, params.t_r + params.dead_r, prev_rot)
+    # Eq. 7: a peak away from F (downward) switches recovery off regardless of the spread.
+    if evidence.hs_t is None or evidence.at_peak_bin is None:
+        recovery = bool(prev_rec)
+    elif circular_distance_deg(evidence.at_peak_bin, DOWNWARD_DEG) > params.eps_f_deg:
+        recovery = False
+    else:
+        recovery = hysteresis_low(evidence.hs_t, params.t_t, params.t_t + params.dead_t, prev_rec)
+    return Flags(rotation, recovery)
+
+
+_ORDER = (Phase.ROTATION, Phase.DIVING, Phase.RECOVERY)
+
+
+def ordered_states(states: list[Phase]) -> list[Phase]:
+    """The sequence rotation^a diving^b recovery^c closest to ``states`` (most frames agreeing).
+
+    The phases of a recovery occur once each and in this order, so this cleans isolated
+    per-frame errors. Any of a, b, c may be 0. O(n): with prefix counts P_s, the agreement
+    of boundaries b1 <= b2 is (P_rot[b1] - P_div[b1]) + (P_div[b2] - P_rec[b2]) + P_rec[n],
+    maximised by a running maximum over b1.
+    """
+    n = len(states)
+    if n == 0:
+        return []
+    prefix = {p: [0] * (n + 1) for p in _ORDER}
+    for i, s in enumerate(states):
+        for p in _ORDER:
+            prefix[p][i + 1] = prefix[p][i] + (s == p)
+    rot, div, rec = (prefix[p] for p in _ORDER)
+    best_score, best = -1, (0, 0)
+    best_b1, best_f = 0, rot[0] - div[0]
+    for b2 in range(n + 1):
+        f = rot[b2] - div[b2]
+        if f > best_f:
+            best_f, best_b1 = f, b2
+        total = best_f + div[b2] - rec[b2] + rec[n]
+        if total > best_score:
+            best_score, best = total, (best_b1, b2)
+    b1, b2 = best
+    return [Phase.ROTATION] * b1 + [Phase.DIVING] * (b2 - b1) + [Phase.RECOVERY] * (n - b2)

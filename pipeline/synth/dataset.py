@@ -1,0 +1,60 @@
+"""Write synthetic spin videos with their exact ground truth (through :mod:`pipeline.io`)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pipeline.io.eaf import TRUTH_TIER, write_method_eaf
+from pipeline.io.images import read_texture
+from pipeline.io.video import write_video
+from pipeline.synth.render import render_video
+from pipeline.synth.scenario import Scenario, SynthSpec, resolve
+from pipeline.synth.textures import procedural_texture
+from pipeline.timeline import segments_to_ms
+
+
+@dataclass(frozen=True, slots=True)
+class Written:
+    """One synthetic video on disk."""
+
+    video: Path
+    eaf: Path
+    scenario: Scenario
+
+    def manifest_entry(self) -> dict[str, Any]:
+        """The manifest row: files, resolved scenario and truth in frames."""
+        truth = [
+            {"start_frame": s.start, "end_frame": s.end, "phase": s.label}
+            for s in self.scenario.flight.truth()
+        ]
+        return {"video": self.video.name, "eaf": self.eaf.name, **self.scenario.describe(), "truth": truth}
+
+
+def write_synthetic(
+    out_dir: Path, spec: SynthSpec, texture_path: Path | None = None, name: str | None = None, crf: int = 20
+) -> Written:
+    """Render ``spec`` to ``OUT_DIR/NAME.mp4`` with ``NAME.eaf`` holding the 'human expert' tier."""
+    scenario = resolve(spec)
+    if texture_path is not None:
+        texture = read_texture(texture_path)
+    else:
+        texture = procedural_texture(spec.terrain, spec.seed)
+    name = name or f"spin_{spec.seed:04d}_{spec.terrain}"
+    video, eaf = out_dir / f"{name}.mp4", out_dir / f"{name}.eaf"
+    frames = render_video(
+        scenario.flight, scenario.camera, scenario.look, texture, scenario.gsd_m(texture.shape[1])
+    )
+    write_video(video, frames, spec.fps, crf=crf)
+    truth_ms = segments_to_ms(scenario.flight.truth(), spec.fps)
+    write_method_eaf(eaf, truth_ms, video, tier=TRUTH_TIER)
+    return Written(video, eaf, scenario)
+
+
+def write_manifest(out_dir: Path, written: list[Written]) -> Path:
+    """``manifest.json`` listing every video with its scenario and truth."""
+    path = out_dir / "manifest.json"
+    path.write_text(json.dumps({"videos": [w.manifest_entry() for w in written]}, indent=2), encoding="utf-8")
+    return path
