@@ -229,6 +229,7 @@ PAPER = Params(
     dead_t=0.03,
     eps_f_deg=40,
     min_motion_px=0.0,
+    ordered=False,
 )
 
 #: What measures best on synthetic spins (see README, "Choosing the defaults").

@@ -1,10 +1,12 @@
 """ELAN ``.eaf`` files: read any tier, write EAF 3.0, merge a tier into an existing file.
 
-The only module that imports pympi. Reading goes through three gates, each with one clear
+The only module that parses ELAN XML. Reading goes through three gates, each with one clear
 message: a size limit; no DOCTYPE or entity declarations (refused before any parser runs);
-well-formed XML with an ``ANNOTATION_DOCUMENT`` root whose references resolve. Then pympi
-reads the tiers, and reference annotations (also chained ones) are resolved to the times
-of the alignable annotation they hang from.
+well-formed XML with an ``ANNOTATION_DOCUMENT`` root whose references resolve. Tiers are then
+read from the same tree, and reference annotations (also chained ones) are resolved to the
+times of the alignable annotation they hang from. (pympi, the usual Python ELAN library,
+fails on chained reference tiers and on files without ``xsi:noNamespaceSchemaLocation``, and
+rewrites whole files on save; lxml does neither.)
 
 Writing edits the XML tree with lxml, so a merge keeps every other element of the
 original (tiers, types, vocabularies, languages, linked files, properties, comments)
@@ -15,12 +17,10 @@ from __future__ import annotations
 
 import datetime as dt
 import re
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import pympi
 from lxml import etree
 
 from pipeline.timeline import Segment
@@ -127,8 +127,8 @@ def read_eaf(path: str | Path, max_bytes: int = MAX_EAF_BYTES) -> EafDocument:
     """Read every tier of an ``.eaf`` file as ms segments.
 
     Unaligned time slots take times interpolated between their aligned neighbours (in
-    document order); reference annotations take the times of the annotation they refer to,
-    split evenly among siblings in a symbolic subdivision.
+    document order); reference annotations (also chains of them) take the times of the
+    annotation they refer to, split evenly among siblings in a symbolic subdivision.
 
     Raises
     ------
@@ -138,46 +138,54 @@ def read_eaf(path: str | Path, max_bytes: int = MAX_EAF_BYTES) -> EafDocument:
     """
     path = Path(path)
     root = parse_tree(path, max_bytes).getroot()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # pympi warns on versions it does not know
-        try:
-            eaf = pympi.Elan.Eaf(str(path), suppress_version_warning=True)
-        except Exception as exc:  # pympi raises bare KeyError/ValueError on defects
-            raise EafError(f"{path}: unreadable ELAN content ({exc.__class__.__name__}: {exc})") from None
-    times = _slot_times(list(eaf.timeslots.items()))
+    raw_slots = [
+        (ts.get("TIME_SLOT_ID", ""), ts.get("TIME_VALUE")) for ts in root.iterfind("TIME_ORDER/TIME_SLOT")
+    ]
+    times = _slot_times([(sid, None if v is None else int(v)) for sid, v in raw_slots])
     spans: dict[str, tuple[int, int]] = {}
-    for tier in eaf.tiers.values():
-        for aid, (ts1, ts2, _value, _svg) in tier[0].items():
-            spans[aid] = (times[ts1], times[ts2])
-    refs = {aid: ref for t in eaf.tiers.values() for aid, (ref, *_rest) in t[1].items()}
+    refs: dict[str, str] = {}
     children: dict[str, list[str]] = {}
-    for aid, ref in refs.items():
+    for ann in root.iterfind("TIER/ANNOTATION/ALIGNABLE_ANNOTATION"):
+        spans[ann.get("ANNOTATION_ID", "")] = (
+            times[ann.get("TIME_SLOT_REF1", "")],
+            times[ann.get("TIME_SLOT_REF2", "")],
+        )
+    for ann in root.iterfind("TIER/ANNOTATION/REF_ANNOTATION"):
+        aid, ref = ann.get("ANNOTATION_ID", ""), ann.get("ANNOTATION_REF", "")
+        refs[aid] = ref
         children.setdefault(ref, []).append(aid)
 
-    def span(aid: str, depth: int = 0) -> tuple[int, int]:
-        if aid in spans:
-            return spans[aid]
-        if depth > 64 or aid not in refs:
-            raise EafError(f"{path}: annotation {aid} has no resolvable time (reference cycle or dangling)")
-        start, end = span(refs[aid], depth + 1)
-        siblings = children[refs[aid]]
-        if len(siblings) > 1:  # symbolic subdivision: split the parent evenly, in order
-            k, n = siblings.index(aid), len(siblings)
-            start, end = start + (end - start) * k // n, start + (end - start) * (k + 1) // n
-        spans[aid] = (start, end)
-        return start, end
+    def span(aid: str) -> tuple[int, int]:
+        chain = []
+        while aid not in spans:  # walk up to an alignable annotation, then fill in going down
+            if aid in chain or aid not in refs:
+                raise EafError(f"{path}: annotation {aid} has no resolvable time (reference cycle)")
+            chain.append(aid)
+            aid = refs[aid]
+        for child in reversed(chain):
+            start, end = spans[refs[child]]
+            siblings = children[refs[child]]
+            if len(siblings) > 1:  # symbolic subdivision: split the parent evenly, in order
+                k, n = siblings.index(child), len(siblings)
+                start, end = start + (end - start) * k // n, start + (end - start) * (k + 1) // n
+            spans[child] = (start, end)
+        return spans[aid if not chain else chain[0]]
 
     tiers: dict[str, Tier] = {}
-    for name, (aligned, ref_anns, attrs, _order) in eaf.tiers.items():
-        segs = [Segment(*spans[aid], value or "") for aid, (_a, _b, value, _s) in aligned.items()]
-        segs += [Segment(*span(aid), value or "") for aid, (_r, value, _p, _s) in ref_anns.items()]
+    for tier in root.iterfind("TIER"):
+        name = tier.get("TIER_ID", "")
+        segs = []
+        for ann in tier.iterfind("ANNOTATION/*"):
+            value = ann.findtext("ANNOTATION_VALUE") or ""
+            segs.append(Segment(*span(ann.get("ANNOTATION_ID", "")), value))
         tiers[name] = Tier(
-            name=name, linguistic_type=attrs.get("LINGUISTIC_TYPE_REF", ""), parent=attrs.get("PARENT_REF"),
-            annotator=attrs.get("ANNOTATOR"), participant=attrs.get("PARTICIPANT"),
+            name=name, linguistic_type=tier.get("LINGUISTIC_TYPE_REF", ""), parent=tier.get("PARENT_REF"),
+            annotator=tier.get("ANNOTATOR"), participant=tier.get("PARTICIPANT"),
             segments=tuple(sorted(segs)),
         )  # fmt: skip
+    media = tuple(dict(m.attrib) for m in root.iterfind("HEADER/MEDIA_DESCRIPTOR"))
     version = root.get("VERSION") or root.get("FORMAT") or "?"
-    return EafDocument(path=path, version=version, tiers=tiers, media=tuple(eaf.media_descriptors))
+    return EafDocument(path=path, version=version, tiers=tiers, media=media)
 
 
 def _slot_times(slots: list[tuple[str, int | None]]) -> dict[str, int]:

@@ -20,7 +20,9 @@ def reference(a: list[str | None], b: list[str | None], label: str | None = None
     """Eq. 9 counted frame by frame."""
     n = max(len(a), len(b))
     a, b = a + [None] * (n - len(a)), b + [None] * (n - len(b))
-    hit = sum(1 for x, y in zip(a, b, strict=True) if x is not None and x == y and (label is None or x == label))
+    hit = sum(
+        1 for x, y in zip(a, b, strict=True) if x is not None and x == y and (label is None or x == label)
+    )
     size_a = sum(1 for x in a if x is not None and (label is None or x == label))
     size_b = sum(1 for y in b if y is not None and (label is None or y == label))
     union = size_a + size_b - hit

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from fractions import Fraction
 
 import pytest
@@ -59,7 +60,7 @@ states = st.lists(st.sampled_from(["rotation", "diving", "recovery"]), max_size=
 def test_segments_tile_the_frames_and_give_back_the_states(labels: list[str], start: int) -> None:
     segments = states_to_segments(labels, start)
     assert sum(s.length for s in segments) == len(labels)
-    for a, b in zip(segments, segments[1:], strict=False):
+    for a, b in itertools.pairwise(segments):
         assert a.end == b.start and a.label != b.label
     if segments:
         assert segments[0].start == start and segments[-1].end == start + len(labels)

@@ -47,11 +47,15 @@ def test_rotation_puts_the_peak_at_the_centre(points: np.ndarray, centre: tuple[
         assert acc.votes.max() == len(points)
 
 
-@pytest.mark.parametrize("mode,eps", [("normalised", 0.5), ("normalised", 1.5), ("literal", 3.0), ("literal", 40.0)])
+@pytest.mark.parametrize(
+    "mode,eps", [("normalised", 0.5), ("normalised", 1.5), ("literal", 3.0), ("literal", 40.0)]
+)
 @pytest.mark.parametrize("cell,coverage", [(1.0, 1.0), (2.0, 2.0), (3.0, 1.5)])
 def test_vectorised_votes_equal_the_brute_force_reference(points, mode, eps, cell, coverage) -> None:
     moved = rotate(points, (60.0, 20.0), 3.0) + np.float32([1.5, -0.7])
-    moved[:5] = points[:5] + np.float32([[2, 0], [0, 3], [-1, -1], [0, 0], [5, 5]])  # axis-aligned and zero vectors
+    moved[:5] = points[:5] + np.float32(
+        [[2, 0], [0, 3], [-1, -1], [0, 0], [5, 5]]
+    )  # axis-aligned and zero vectors
     grid = make_grid(160, 90, cell, coverage)
     got = vote_rotation(points, moved, grid, eps, mode).votes
     assert got.shape == (grid.rows, grid.cols)
@@ -79,7 +83,8 @@ def test_grid_covers_the_frame_centred() -> None:
 
 
 @pytest.mark.parametrize(
-    "shift,beta", [((0, 3), DOWNWARD_DEG), ((3, 0), 180), ((0, -3), 90), ((-3, 0), 360), ((2, 2), 225), ((-2, -2), 45)]
+    "shift,beta",
+    [((0, 3), DOWNWARD_DEG), ((3, 0), 180), ((0, -3), 90), ((-3, 0), 360), ((2, 2), 225), ((-2, -2), 45)],
 )
 def test_translation_puts_the_direction_peak_at_its_beta(points, shift, beta) -> None:
     acc = vote_direction(points, points + np.float32(shift))
