@@ -213,19 +213,29 @@ def synth(
 
     if texture is not None and not texture.is_file():
         fail(f"{texture}: no such texture image")
-    if not out_dir.exists():
-        out_dir.mkdir(parents=True)
+    try:  # every spec is validated before anything is written
+        specs = [
+            SynthSpec(
+                seed=seed + i,
+                width=width,
+                height=height,
+                fps=fps,
+                terrain="aerial" if texture else (terrain or TERRAINS[(seed + i) % len(TERRAINS)]),
+                altitude_ft=altitude_ft,
+                visibility_nm=visibility_nm,
+                hour=hour,
+                spin_rate_deg_s=spin_rate,
+            )  # fmt: skip
+            for i in range(count)
+        ]
+    except ValueError as exc:
+        fail(str(exc))
+    out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     try:
         with _progress() as progress:
             task = progress.add_task("rendering", total=count)
-            for i in range(count):
-                chosen = "aerial" if texture else (terrain or TERRAINS[(seed + i) % len(TERRAINS)])
-                spec = SynthSpec(
-                    seed=seed + i, width=width, height=height, fps=fps, terrain=chosen,
-                    altitude_ft=altitude_ft, visibility_nm=visibility_nm, hour=hour,
-                    spin_rate_deg_s=spin_rate,
-                )  # fmt: skip
+            for spec in specs:
                 written.append(write_synthetic(out_dir, spec, texture, crf=crf))
                 progress.advance(task)
     except ValueError as exc:

@@ -69,6 +69,8 @@ def _open(path: Path) -> Any:
         raise VideoError(f"{path}: not a file")
     try:
         return av.open(str(path))
+    except av.EOFError:
+        raise VideoError(f"{path}: the file ends before any video data (empty or truncated)") from None
     except (av.FFmpegError, UnicodeDecodeError) as exc:
         raise VideoError(f"{path}: not a video file ({exc.__class__.__name__})") from None
 
@@ -123,15 +125,22 @@ def to_grey(bgr_or_grey: npt.NDArray[np.uint8], width: int, height: int) -> Grey
     return np.ascontiguousarray(grey)
 
 
+# Limited-range ("MPEG", 16-235) luma to full range, so grey matches OpenCV's BGR2GRAY.
+_LIMITED_TO_FULL = np.clip((np.arange(256) - 16) * (255.0 / 219.0) + 0.5, 0, 255).astype(np.uint8)
+_JPEG_RANGE = 2  # AVCOL_RANGE_JPEG
+_YUV = ("yuv420p", "yuv422p", "yuv444p", "nv12", "yuvj420p", "yuvj422p", "yuvj444p")
+
+
 def _luma(frame: Any, width: int, height: int) -> GreyImage:
-    # The Y plane of a YUV frame is the grey image: no colour conversion needed.
-    if frame.format.name in ("yuv420p", "yuvj420p", "yuv422p", "yuv444p", "nv12", "gray"):
+    # The Y plane of a YUV frame is the grey image: no colour conversion of the full frame.
+    name = frame.format.name
+    if name in _YUV:
         plane = frame.planes[0]
         rows = np.frombuffer(plane, np.uint8).reshape(-1, plane.line_size)
-        y = rows[: frame.height, : frame.width]
-    else:
-        y = frame.to_ndarray(format="gray")
-    return to_grey(y, width, height)
+        grey = to_grey(rows[: frame.height, : frame.width], width, height)
+        full = name.startswith("yuvj") or frame.color_range == _JPEG_RANGE
+        return grey if full else np.asarray(cv2.LUT(grey, _LIMITED_TO_FULL), np.uint8)
+    return to_grey(frame.to_ndarray(format="gray"), width, height)
 
 
 def iter_grey(

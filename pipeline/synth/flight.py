@@ -32,7 +32,7 @@ class Flight:
 
     fps: float
     altitude_m: float
-    spin_rate_deg_s: float  # signed: + is clockwise seen from above
+    spin_rate_deg_s: float  # signed: + turns the heading from east towards north (anticlockwise from above)
     pitch_deg: float  # nose below the horizon, positive
     rotation_s: float
     diving_s: float

@@ -1,0 +1,172 @@
+"""The ``spinphase`` command end to end, and each bad input: one line, exit 2, nothing written."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from pipeline.cli import app
+from pipeline.io.eaf import METHOD_TIER, TRUTH_TIER, read_eaf
+
+runner = CliRunner()
+
+
+def run(*args: str | Path) -> tuple[int, str, str]:
+    result = runner.invoke(app, [str(a) for a in args])
+    return result.exit_code, result.stdout, result.stderr
+
+
+@pytest.fixture
+def workdir(short_spin, tmp_path: Path) -> Path:
+    for path in (short_spin.video, short_spin.eaf):
+        shutil.copy(path, tmp_path / path.name)
+    return tmp_path
+
+
+def files(folder: Path) -> set[str]:
+    return {p.name for p in folder.iterdir()}
+
+
+def test_analyze_then_evaluate_agrees_with_the_truth(workdir: Path, short_spin) -> None:
+    video = workdir / short_spin.video.name
+    code, _, err = run("analyze", video, "--json", workdir / "frames.json")
+    assert code == 0, err
+    out = workdir / f"{video.stem}.spinphase.eaf"
+    doc = read_eaf(out)
+    labels = [s.label for s in doc.tier(METHOD_TIER).segments]
+    assert set(labels) <= {"rotation", "diving", "recovery"} and labels[0] == "rotation"
+    data = json.loads((workdir / "frames.json").read_text())
+    assert len(data["frames"]) == short_spin.scenario.flight.frame_count
+    first = data["frames"][5]
+    for key in ("keypoints", "matches", "kept", "hs_r", "hs_t", "ar_peak_x", "ar_peak_y", "at_peak_bin",
+                "rotation", "recovery", "state"):  # fmt: skip
+        assert key in first
+    assert data["params"]["detector"] == "klt"
+
+    code, table, err = run("evaluate", workdir / short_spin.eaf.name, out, "--json")
+    assert code == 0, err
+    result = json.loads(table)
+    assert result["mean"] >= 0.85, result
+    assert result["videos"][0]["per_phase"]["rotation"] >= 0.85
+
+    code, table, _ = run("evaluate", workdir, workdir)  # folders, paired by name
+    assert code == 0 and "mean" in table and short_spin.video.stem in table
+
+
+def test_analyze_into_keeps_the_expert_tier_and_never_touches_the_input(workdir: Path, short_spin) -> None:
+    video, truth = workdir / short_spin.video.name, workdir / short_spin.eaf.name
+    before = truth.read_bytes()
+    merged = workdir / "both.eaf"
+    code, _, err = run("analyze", video, "--into", truth, "-o", merged)
+    assert code == 0, err
+    assert truth.read_bytes() == before
+    doc = read_eaf(merged)
+    assert {TRUTH_TIER, METHOD_TIER} <= set(doc.tiers)
+    code, _, err = run("analyze", video, "--into", merged, "-o", workdir / "again.eaf")
+    assert code == 2 and "already has a tier 'our method'" in err and "--replace" in err
+    assert not (workdir / "again.eaf").exists()
+    code, _, err = run("analyze", video, "--into", merged, "-o", workdir / "again.eaf", "--replace")
+    assert code == 0, err
+
+
+def test_the_paper_preset_and_a_params_file(workdir: Path, short_spin) -> None:
+    video = workdir / short_spin.video.name
+    params = workdir / "p.json"
+    params.write_text(json.dumps({"detector": "orb", "k_sigma": 2}))
+    code, _, err = run(
+        "analyze", video, "--preset", "paper", "--params", params, "--json", workdir / "p.out.json"
+    )
+    assert code == 0, err
+    used = json.loads((workdir / "p.out.json").read_text())["params"]
+    assert used["detector"] == "orb" and used["k_sigma"] == 2 and used["rules"] == "paper"
+
+
+def test_analyze_part_of_a_video(workdir: Path, short_spin) -> None:
+    video = workdir / short_spin.video.name
+    code, _, err = run(
+        "analyze", video, "--start-frame", "30", "--end-frame", "90", "--json", workdir / "part.json"
+    )
+    assert code == 0, err
+    data = json.loads((workdir / "part.json").read_text())
+    assert len(data["frames"]) == 60 and data["segments"][0]["start_frame"] == 30
+    assert data["segments"][-1]["end_frame"] == 90
+
+
+def bad_cases(workdir: Path, short_spin) -> dict[str, tuple[list[str | Path], str]]:
+    video = workdir / short_spin.video.name
+    text = workdir / "notes.mp4"
+    text.write_text("hello\n")
+    doctype = workdir / "evil.eaf"
+    doctype.write_text('<?xml version="1.0"?><!DOCTYPE a [<!ENTITY x "y">]><ANNOTATION_DOCUMENT/>')
+    bad_json = workdir / "bad.json"
+    bad_json.write_text("{detector: klt")
+    unknown = workdir / "unknown.json"
+    unknown.write_text('{"colour": 1}')
+    truth = workdir / short_spin.eaf.name
+    return {
+        "missing video": (["analyze", workdir / "none.mp4"], "no such file"),
+        "not a video": (["analyze", text], "not a video file"),
+        "overwrite the video": (["analyze", video, "-o", video], "refusing to overwrite an input file"),
+        "overwrite the into file": (
+            ["analyze", video, "--into", truth, "-o", truth],
+            "refusing to overwrite",
+        ),
+        "unreadable into": (["analyze", video, "--into", doctype], "DOCTYPE and entity declarations"),
+        "unknown preset": (["analyze", video, "--preset", "fastest"], "unknown preset 'fastest'"),
+        "bad params json": (["analyze", video, "--params", bad_json], "not valid JSON"),
+        "unknown param": (["analyze", video, "--params", unknown], "unknown parameter(s): colour"),
+        "empty range": (["analyze", video, "--start-frame", "5000"], "empty frame range"),
+        "unknown tier": (["evaluate", truth, truth, "--pred-tier", "nobody"], "no tier named 'nobody'"),
+        "unreadable truth": (["evaluate", doctype, truth], "DOCTYPE"),
+        "missing truth": (["evaluate", workdir / "x.eaf", truth], "no such file"),
+        "bad terrain": (["synth", workdir / "out", "--terrain", "moon"], "unknown terrain 'moon'"),
+        "bench not a video": (["bench", text, "--repeats", "1"], "not a video file"),
+    }
+
+
+def test_bad_input_gives_one_line_and_writes_nothing(workdir: Path, short_spin) -> None:
+    for name, (args, message) in bad_cases(workdir, short_spin).items():
+        before = {p.name: p.read_bytes() for p in workdir.iterdir() if p.is_file()}
+        code, out, err = run(*args)
+        assert code == 2, (name, code, out, err)
+        assert message in err, (name, err)
+        assert len(err.strip().splitlines()) == 1, (name, err)
+        after = {p.name: p.read_bytes() for p in workdir.iterdir() if p.is_file()}
+        assert after == before, name
+
+
+def test_synth_writes_videos_truth_and_manifest(tmp_path: Path) -> None:
+    code, _, err = run(
+        "synth", tmp_path / "set", "--count", "2", "--seed", "4", "--width", "160", "--height", "90"
+    )
+    assert code == 0, err
+    manifest = json.loads((tmp_path / "set" / "manifest.json").read_text())
+    assert len(manifest["videos"]) == 2
+    for entry in manifest["videos"]:
+        doc = read_eaf(tmp_path / "set" / entry["eaf"])
+        frames = [(s["start_frame"], s["end_frame"]) for s in entry["truth"]]
+        assert [s.label for s in doc.tier(TRUTH_TIER).segments] == ["rotation", "diving", "recovery"]
+        assert frames[0][0] == 0 and frames[-1][1] == entry["frames"]
+
+
+def test_bench_reports_stages_speed_and_ratio(tiny_video: Path) -> None:
+    code, out, err = run("bench", tiny_video, "--repeats", "1")
+    assert code == 0, err
+    for word in ("decode", "detect", "match", "filter", "vote", "spread", "rules", "frames/s", "decode-only"):
+        assert word in out
+
+
+def test_the_installed_console_script(tmp_path: Path) -> None:
+    script = Path(sys.executable).with_name("spinphase")
+    done = subprocess.run(
+        [str(script), "analyze", str(tmp_path / "gone.mp4")], capture_output=True, text=True
+    )
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [f"error: {tmp_path / 'gone.mp4'}: no such file"]
+    assert "Usage" in subprocess.run([str(script), "--help"], capture_output=True, text=True).stdout

@@ -1,0 +1,78 @@
+"""Step 1: every detector and matcher recovers a known shift; the static mask is respected."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.features import detect, match, static_mask_image
+from pipeline.params import Params
+from pipeline.synth.textures import procedural_texture
+
+
+@pytest.fixture(scope="module")
+def frames() -> tuple[np.ndarray, np.ndarray]:
+    import cv2
+
+    grey = cv2.cvtColor(procedural_texture("urban-grid", 5, 512), cv2.COLOR_BGR2GRAY)
+    shift = np.float32([[1, 0, 3.0], [0, 1, 2.0]])  # content moves 3 px right, 2 px down
+    a = grey[100:370, 20:500].copy()
+    b = cv2.warpAffine(grey, shift, (512, 512))[100:370, 20:500].copy()
+    return a, b
+
+
+@pytest.mark.parametrize(
+    "detector,matcher",
+    [("klt", "bf"), ("orb", "bf"), ("orb", "flann"), ("sift", "bf"), ("sift", "flann"), ("akaze", "bf")],
+)
+def test_the_known_shift_is_recovered(frames, detector: str, matcher: str) -> None:
+    params = Params(detector=detector, matcher=matcher, match_threshold_pct=50)
+    a, b = frames
+    pairs = match(detect(a, params), detect(b, params), params)
+    assert pairs.count >= 30, pairs.count
+    d = pairs.cur_pts - pairs.prev_pts
+    median = np.median(d, axis=0)
+    assert np.allclose(median, [3.0, 2.0], atol=0.25), median
+    assert pairs.keypoints_prev > 0 and pairs.keypoints_cur > 0
+
+
+def test_sad_metric_and_match_threshold(frames) -> None:
+    a, b = frames
+    loose = Params(detector="sift", metric="sad", match_threshold_pct=100)
+    strict = loose.with_(match_threshold_pct=1)
+    n_loose = match(detect(a, loose), detect(b, loose), loose).count
+    n_strict = match(detect(a, strict), detect(b, strict), strict).count
+    assert n_loose > n_strict
+
+
+def test_no_keypoints_inside_the_static_mask(frames) -> None:
+    a, _ = frames
+    rects = ((0.0, 0.8, 1.0, 1.0), (0.0, 0.0, 0.25, 0.1))  # a cowling and a burned-in clock
+    for detector in ("klt", "orb", "sift"):
+        params = Params(detector=detector, static_mask=rects)
+        pts = detect(a, params).points
+        assert len(pts) > 20
+        assert not (pts[:, 1] >= 0.8 * 270 - 0.5).any()
+        assert not ((pts[:, 0] < 0.25 * 480) & (pts[:, 1] < 0.1 * 270)).any()
+    mask = static_mask_image(480, 270, rects)
+    assert mask is not None and mask[269, 0] == 0 and mask[100, 240] == 255
+    assert static_mask_image(480, 270, ()) is None
+
+
+def test_klt_forward_backward_check_drops_unreliable_tracks(frames) -> None:
+    a, b = frames
+    rng = np.random.default_rng(0)
+    noise = rng.integers(0, 255, a.shape, dtype=np.uint8)  # the next frame shows something else
+    params = Params()
+    good = match(detect(a, params), detect(b, params), params).count
+    bad = match(detect(a, params), detect(noise, params), params).count
+    assert bad < good / 5
+
+
+def test_a_blank_frame_gives_no_pairs_and_bad_images_are_refused() -> None:
+    blank = np.full((270, 480), 128, np.uint8)
+    for detector in ("klt", "orb", "sift", "akaze"):
+        params = Params(detector=detector)
+        assert match(detect(blank, params), detect(blank, params), params).count == 0
+    with pytest.raises(ValueError, match=r"\(H, W\) uint8 grey image"):
+        detect(np.zeros((270, 480, 3), np.uint8), Params())

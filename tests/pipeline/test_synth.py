@@ -1,0 +1,126 @@
+"""Synthetic spins move as physics says: dense optical flow shows curl in the rotation,
+divergence in the dive and downward flow in the pull-up; truth and determinism hold."""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from pipeline.synth.flight import attitude, poses
+from pipeline.synth.render import render_frame, texture_pyramid
+from pipeline.synth.scenario import SynthSpec, resolve
+from pipeline.synth.textures import TERRAINS, procedural_texture
+
+
+def affine_flow(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
+    """Least-squares affine model of the dense (Farneback) flow from a to b, per frame pair."""
+    ga, gb = (cv2.cvtColor(x, cv2.COLOR_BGR2GRAY) for x in (a, b))
+    flow = cv2.calcOpticalFlowFarneback(ga, gb, None, 0.5, 4, 21, 5, 7, 1.5, 0)
+    h, w = ga.shape
+    ys, xs = np.mgrid[8 : h - 8 : 4, 8 : w - 8 : 4]
+    u, v = flow[ys, xs, 0].ravel(), flow[ys, xs, 1].ravel()
+    design = np.column_stack([np.ones(u.size), (xs.ravel() - w / 2), (ys.ravel() - h / 2)])
+    (u0, ux, uy), *_ = np.linalg.lstsq(design, u, rcond=None)
+    (v0, vx, vy), *_ = np.linalg.lstsq(design, v, rcond=None)
+    return {"curl": vx - uy, "div": ux + vy, "u": u0, "v": v0}
+
+
+def phase_flows(spin_rate: float) -> tuple[dict[str, dict[str, float]], float]:
+    spec = SynthSpec(
+        seed=11, width=320, height=180, terrain="urban-grid", altitude_ft=2500, visibility_nm=30, hour=12,
+        spin_rate_deg_s=spin_rate, pitch_deg=70, noise_sigma=0.0, mount_pitch_deg=0, mount_roll_deg=0,
+    )  # fmt: skip
+    sc = resolve(spec)
+    positions, rotations = poses(sc.flight)
+    pyramid = texture_pyramid(procedural_texture("urban-grid", 11))
+    gsd = sc.gsd_m(pyramid[0].shape[1])
+    rng = np.random.default_rng(0)
+
+    def frame(i: int) -> np.ndarray:
+        return render_frame(pyramid, gsd, positions[i], rotations[i], sc.camera, sc.look, rng)
+
+    n1, n2, n3 = sc.flight.frame_counts
+    mid = {"rotation": n1 // 3, "diving": n1 + n2 // 2, "recovery": n1 + n2 + n3 // 3}
+    step = {"rotation": 1, "diving": 6, "recovery": 1}
+    flows = {p: affine_flow(frame(i), frame(i + step[p])) for p, i in mid.items()}
+    expected_curl = 2 * math.radians(spin_rate) / sc.flight.fps * math.sin(math.radians(70))
+    return flows, expected_curl
+
+
+@pytest.fixture(scope="module")
+def flows() -> tuple[dict[str, dict[str, float]], float]:
+    return phase_flows(180.0)
+
+
+def test_the_rotation_shows_curl(flows) -> None:
+    f, expected = flows
+    rot = f["rotation"]
+    assert abs(rot["curl"]) == pytest.approx(abs(expected), rel=0.35)
+    assert abs(rot["curl"]) > 10 * abs(rot["div"])
+
+
+def test_the_dive_shows_divergence_and_no_rotation(flows) -> None:
+    f, _ = flows
+    dive = f["diving"]
+    assert dive["div"] > 0.004  # the ground expands
+    assert dive["div"] > 3 * abs(dive["curl"])
+    assert abs(dive["v"]) < 0.5 * f["recovery"]["v"]
+
+
+def test_the_pull_up_shows_downward_flow(flows) -> None:
+    f, _ = flows
+    rec = f["recovery"]
+    assert rec["v"] > 1.5  # pixels per frame, downward
+    assert rec["v"] > 3 * abs(rec["u"])
+    assert abs(rec["curl"]) < 0.2 * abs(f["rotation"]["curl"])
+
+
+def test_the_spin_direction_flips_the_curl(flows) -> None:
+    f, _ = flows
+    g, _ = phase_flows(-180.0)
+    assert np.sign(f["rotation"]["curl"]) == -np.sign(g["rotation"]["curl"])
+
+
+def test_the_horizon_enters_from_the_top_in_the_pull_up() -> None:
+    sc = resolve(SynthSpec(seed=2, pitch_deg=60, hfov_deg=60))
+    _, rotations = poses(sc.flight)
+    n1, n2, _ = sc.flight.frame_counts
+    assert all(rotations[i][2, 2] < -0.8 for i in range(n1 + n2))  # nose steeply down until the pull-up
+    assert rotations[-1][2, 2] > -0.1  # level (or nearly) at the end
+    # the camera's up (minus image y) points to the sky, so the horizon is at the top of the frame
+    assert -rotations[-1][2, 1] > 0.9
+
+
+def test_truth_tiles_the_video_and_scenarios_are_deterministic() -> None:
+    a, b = resolve(SynthSpec(seed=5)), resolve(SynthSpec(seed=5))
+    assert a == b and a != resolve(SynthSpec(seed=6))
+    truth = a.flight.truth()
+    assert [s.label for s in truth] == ["rotation", "diving", "recovery"]
+    assert truth[0].start == 0 and truth[-1].end == a.flight.frame_count
+    assert all(x.end == y.start for x, y in zip(truth, truth[1:], strict=False))
+    d = a.describe()
+    assert 120 <= abs(d["spin_rate_deg_s"]) <= 240 and 50 <= d["pitch_deg"] <= 80
+    assert np.array_equal(procedural_texture("sea", 3, 256), procedural_texture("sea", 3, 256))
+
+
+def test_attitude_axes() -> None:
+    level_east = attitude(0.0, 0.0)
+    assert np.allclose(level_east[:, 2], [1, 0, 0]) and np.allclose(level_east[:, 1], [0, 0, -1])
+    assert np.allclose(attitude(0.0, -90.0)[:, 2], [0, 0, -1])
+    assert np.allclose(level_east.T @ level_east, np.eye(3))
+
+
+@pytest.mark.parametrize("terrain", TERRAINS)
+def test_every_terrain_renders(terrain: str) -> None:
+    tex = procedural_texture(terrain, 1, 256)
+    assert tex.shape == (256, 256, 3) and tex.dtype == np.uint8 and tex.std() > 1.0
+
+
+def test_bad_specs_are_named() -> None:
+    with pytest.raises(ValueError, match="unknown terrain 'moon'"):
+        SynthSpec(terrain="moon")
+    with pytest.raises(ValueError, match="size must be even"):
+        SynthSpec(width=641)

@@ -1,0 +1,109 @@
+"""Video files: probe, threaded decoding, random access, writing, and each kind of bad file."""
+
+from __future__ import annotations
+
+import wave
+from fractions import Fraction
+from pathlib import Path
+
+import av
+import numpy as np
+import pytest
+
+from pipeline.io.video import VideoError, iter_grey, probe, read_frame, to_grey, write_video
+
+
+def test_probe_reads_the_metadata(short_spin) -> None:
+    info = probe(short_spin.video)
+    assert (info.width, info.height, info.codec) == (320, 180, "h264")
+    assert info.fps == Fraction(30)
+    assert info.frame_count == short_spin.scenario.flight.frame_count
+    assert info.duration_s == pytest.approx(info.frame_count / 30)
+    assert info.to_dict()["fps_num"] == 30
+
+
+def test_threaded_and_plain_decoding_give_the_same_frames(tiny_video: Path) -> None:
+    threaded = list(iter_grey(tiny_video, 160, 90))
+    plain = list(iter_grey(tiny_video, 160, 90, threaded=False))
+    assert len(threaded) == probe(tiny_video).frame_count
+    assert threaded[0].shape == (90, 160) and threaded[0].dtype == np.uint8
+    assert all(np.array_equal(a, b) for a, b in zip(threaded, plain, strict=True))
+    part = list(iter_grey(tiny_video, 160, 90, start_frame=10, end_frame=20))
+    assert len(part) == 10 and np.array_equal(part[0], plain[10])
+
+
+def test_closing_the_iterator_early_stops_the_decoder(tiny_video: Path) -> None:
+    import threading
+
+    frames = iter_grey(tiny_video, 160, 90)
+    next(frames)
+    frames.close()
+    assert not any(t.name == "spinphase-decode" and t.is_alive() for t in threading.enumerate())
+
+
+def test_random_access_returns_the_decoded_frame(tiny_video: Path) -> None:
+    plain = list(iter_grey(tiny_video, 320, 180, threaded=False))
+    for index in (0, 1, 37, len(plain) - 1):
+        bgr = read_frame(tiny_video, index)
+        assert bgr.shape == (180, 320, 3)
+        # The grey of the BGR conversion differs from the Y plane only by rounding.
+        diff = np.abs(to_grey(bgr, 320, 180).astype(int) - plain[index].astype(int))
+        assert diff.mean() < 1.5, index
+    with pytest.raises(VideoError, match="past the end"):
+        read_frame(tiny_video, len(plain) + 5)
+
+
+def test_write_video_round_trip(tmp_path: Path) -> None:
+    frames = [np.full((64, 96, 3), 40 * i, np.uint8) for i in range(6)]
+    assert write_video(tmp_path / "g.mp4", frames, Fraction(25)) == 6
+    got = list(iter_grey(tmp_path / "g.mp4", 96, 64))
+    assert len(got) == 6
+    assert [round(float(g.mean()) / 40) for g in got] == [0, 1, 2, 3, 4, 5]  # full range restored
+    assert not list(tmp_path.glob(".*partial*"))
+
+
+def test_a_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(VideoError, match="no such file"):
+        probe(tmp_path / "none.mp4")
+    with pytest.raises(VideoError, match="not a file"):
+        probe(tmp_path)
+
+
+def test_a_text_file_is_not_a_video(tmp_path: Path) -> None:
+    path = tmp_path / "notes.mp4"
+    path.write_text("this is not a video\n" * 50)
+    with pytest.raises(VideoError, match="not a video file"):
+        probe(path)
+
+
+def test_audio_only_has_no_video_stream(tmp_path: Path) -> None:
+    path = tmp_path / "sound.wav"
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(8000)
+        w.writeframes(b"\x00\x00" * 8000)
+    with pytest.raises(VideoError, match="contains no video stream"):
+        probe(path)
+
+
+def test_a_video_with_no_frames(tmp_path: Path) -> None:
+    path = tmp_path / "empty.mkv"
+    with av.open(str(path), "w") as container:
+        stream = container.add_stream("libx264", rate=30)
+        stream.width, stream.height, stream.pix_fmt = 64, 64, "yuv420p"
+        container.start_encoding()  # header only
+    assert path.stat().st_size > 0
+    with pytest.raises(VideoError, match="no frames|ends before any video data"):
+        probe(path)
+    empty = tmp_path / "zero.mp4"
+    empty.write_bytes(b"")
+    with pytest.raises(VideoError, match="ends before any video data|not a video"):
+        probe(empty)
+
+
+def test_a_truncated_video(tiny_video: Path, tmp_path: Path) -> None:
+    path = tmp_path / "cut.mp4"
+    path.write_bytes(tiny_video.read_bytes()[:2000])
+    with pytest.raises(VideoError):
+        probe(path)

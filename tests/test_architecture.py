@@ -1,0 +1,63 @@
+"""The dependency direction of DESIGN.md, checked on the source: the pipeline is pure."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PIPELINE = ROOT / "pipeline"
+FORBIDDEN_IN_PIPELINE = {"fastapi", "starlette", "sqlite3", "viser", "backend", "uvicorn"}
+# Codec and file-format libraries belong to pipeline/io (synth writes through it too).
+IO_ONLY = {"av": "pipeline/io", "lxml": "pipeline/io/eaf.py", "pympi": "pipeline/io/eaf.py"}
+
+
+def imports(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(a.name.split(".")[0] for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.add(node.module.split(".")[0])
+    return names
+
+
+def test_the_pipeline_imports_no_web_database_or_backend() -> None:
+    offenders = {
+        str(p.relative_to(ROOT)): sorted(imports(p) & FORBIDDEN_IN_PIPELINE) for p in PIPELINE.rglob("*.py")
+    }
+    assert {k: v for k, v in offenders.items() if v} == {}
+
+
+def test_codecs_and_file_formats_stay_in_pipeline_io() -> None:
+    wrong = []
+    for path in PIPELINE.rglob("*.py"):
+        rel = path.relative_to(ROOT).as_posix()
+        for module in imports(path) & set(IO_ONLY):
+            if not rel.startswith(IO_ONLY[module]):
+                wrong.append(f"{rel} imports {module}")
+    assert wrong == []
+
+
+def test_core_algorithms_do_no_file_io() -> None:
+    core = ["types", "params", "features", "filtering", "voting", "spread", "rules", "detector", "timeline",
+            "evaluation"]  # fmt: skip
+    for name in core:
+        source = (PIPELINE / f"{name}.py").read_text(encoding="utf-8")
+        tree = ast.parse(source)
+        calls = {
+            n.func.id for n in ast.walk(tree) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)
+        }
+        assert not calls & {"open", "print", "input"}, name
+        assert "pathlib" not in imports(PIPELINE / f"{name}.py"), name
+
+
+def test_every_public_pipeline_function_has_a_docstring() -> None:
+    missing = []
+    for path in PIPELINE.rglob("*.py"):
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if isinstance(node, ast.FunctionDef | ast.ClassDef) and not node.name.startswith("_"):
+                if ast.get_docstring(node) is None:
+                    missing.append(f"{path.relative_to(ROOT)}:{node.name}")
+    assert missing == []
