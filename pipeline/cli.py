@@ -225,7 +225,7 @@ def synth(
                 visibility_nm=visibility_nm,
                 hour=hour,
                 spin_rate_deg_s=spin_rate,
-            )  # fmt: skip
+            )
             for i in range(count)
         ]
     except ValueError as exc:

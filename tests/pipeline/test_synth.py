@@ -3,6 +3,7 @@ divergence in the dive and downward flow in the pull-up; truth and determinism h
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import cv2
@@ -100,7 +101,7 @@ def test_truth_tiles_the_video_and_scenarios_are_deterministic() -> None:
     truth = a.flight.truth()
     assert [s.label for s in truth] == ["rotation", "diving", "recovery"]
     assert truth[0].start == 0 and truth[-1].end == a.flight.frame_count
-    assert all(x.end == y.start for x, y in zip(truth, truth[1:], strict=False))
+    assert all(x.end == y.start for x, y in itertools.pairwise(truth))
     d = a.describe()
     assert 120 <= abs(d["spin_rate_deg_s"]) <= 240 and 50 <= d["pitch_deg"] <= 80
     assert np.array_equal(procedural_texture("sea", 3, 256), procedural_texture("sea", 3, 256))

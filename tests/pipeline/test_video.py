@@ -94,11 +94,11 @@ def test_a_video_with_no_frames(tmp_path: Path) -> None:
         stream.width, stream.height, stream.pix_fmt = 64, 64, "yuv420p"
         container.start_encoding()  # header only
     assert path.stat().st_size > 0
-    with pytest.raises(VideoError, match="no frames|ends before any video data"):
+    with pytest.raises(VideoError, match=r"no frames|ends before any video data"):
         probe(path)
     empty = tmp_path / "zero.mp4"
     empty.write_bytes(b"")
-    with pytest.raises(VideoError, match="ends before any video data|not a video"):
+    with pytest.raises(VideoError, match=r"ends before any video data|not a video"):
         probe(empty)
 
 
