@@ -33,7 +33,7 @@ class BenchResult:
         return self.analysis_wall_s / self.decode_wall_s
 
 
-def bench_video(video: Path, params: Params, repeats: int = 3) -> BenchResult:
+def bench_video(video: Path, params: Params, repeats: int = 3, codec_threads: int = 1) -> BenchResult:
     """Alternate decode-only and full-analysis passes ``repeats`` times; report medians.
 
     Decode-only decodes and scales every frame to the processing size, in the decoder
@@ -48,14 +48,15 @@ def bench_video(video: Path, params: Params, repeats: int = 3) -> BenchResult:
         t0 = time.perf_counter()
         last = t0
         count = 0
-        for _image in iter_grey(video, *size):
+        for _image in iter_grey(video, *size, codec_threads=codec_threads):
             now = time.perf_counter()
             decode_frame_ms.append((now - last) * 1000)
             last = now
             count += 1
         decode_walls.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        frames = sum(1 for _ in analyze(iter_grey(video, *size), params, times=times))
+        decoded = iter_grey(video, *size, codec_threads=codec_threads)
+        frames = sum(1 for _ in analyze(decoded, params, times=times))
         analysis_walls.append(time.perf_counter() - t0)
         if frames != count:
             raise RuntimeError(f"decoded {count} frames but analysed {frames}")

@@ -255,6 +255,9 @@ def bench(
     cache: Annotated[Path, typer.Option("--cache", help="Where the default video is rendered once.")] = Path(
         "data/cache"
     ),
+    codec_threads: Annotated[
+        int, typer.Option("--codec-threads", min=0, help="FFmpeg decoding threads (0: auto).")
+    ] = 1,
 ) -> None:
     """Per-stage median ms, end-to-end fps, and analysis wall time over decode-only wall time."""
     from pipeline.bench import bench_video
@@ -263,13 +266,13 @@ def bench(
     if video is None:
         video = _bench_video(cache)
     try:
-        result = bench_video(video, params, repeats)
+        result = bench_video(video, params, repeats, codec_threads)
     except (VideoError, ValueError) as exc:
         fail(str(exc))
     table = Table(
         title=(
             f"{video.name}: {result.frames} frames at {params.process_width}x{params.process_height}, "
-            f"median of {repeats}"
+            f"median of {repeats}, {codec_threads or 'auto'} codec thread(s)"
         )
     )
     table.add_column("stage")

@@ -6,7 +6,9 @@ Two families:
   test and the paper's MatchThreshold;
 * ``klt``: Shi-Tomasi (GFTT) corners in t-1 tracked into t by pyramidal Lucas-Kanade, kept
   only when tracking back lands within ``klt_fb_max_px`` of the start (forward-backward
-  check). Sub-pixel and cheap: the default.
+  check). Sub-pixel and cheap, but it loses the patches when the image turns more than a
+  few degrees a frame over low texture (a fast spin over desert), where the rotation-invariant
+  ORB, the default, keeps matching.
 
 Features of a frame are computed once and reused as the "previous" side of the next pair.
 """

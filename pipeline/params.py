@@ -61,12 +61,12 @@ class Params:
         "(aircraft parts, burned-in timestamps)",
     )
     # Step 1: keypoints and matching.
-    detector: Detector = _p("klt", "-", "SURF", "keypoint detector / tracker")
+    detector: Detector = _p("orb", "-", "SURF", "keypoint detector / tracker")
     matcher: Matcher = _p("bf", "-", "approx. NN", "descriptor matcher (not used by klt)")
     metric_threshold: float = _p(
         100.0, "SURF units", "100..1500 step 100", "detector strength threshold (MetricThreshold)"
     )
-    num_octaves: int = _p(4, "-", "1..4", "pyramid octaves (NumOctaves)")
+    num_octaves: int = _p(2, "-", "1..4", "pyramid octaves (NumOctaves)")
     num_scale_levels: int = _p(6, "-", "3..6", "scale levels per octave (NumScaleLevels)")
     feature_size: int = _p(64, "-", "64, 128", "descriptor size (FeatureSize)")
     match_threshold_pct: float = _p(
@@ -86,7 +86,7 @@ class Params:
         "normalised", "-", "-", "normalised: distance in px; literal: Eq. 3 units (px^2)"
     )
     ar_eps_literal: float = _p(2.0, "px^2", "-", "epsilon of Eq. 3 taken literally")
-    ar_cell_px: float = _p(2.0, "px", "-", "side of one A_R cell")
+    ar_cell_px: float = _p(4.0, "px", "-", "side of one A_R cell")
     ar_coverage: float = _p(
         2.0, "x frame", "-", "A_R covers this multiple of the frame, centred (paper: 1, 2 for gliders)"
     )

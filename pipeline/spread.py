@@ -24,6 +24,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import cv2
 import numpy as np
 import numpy.typing as npt
 
@@ -68,14 +69,9 @@ def peak_spread_rotation(votes: Votes, voters: int, radius_cells: int = 2) -> fl
     if voters <= 0 or votes.size == 0 or int(votes.max()) <= 0:
         return None
     side = 2 * radius_cells + 1
-    integral = np.pad(votes.astype(np.int64), ((1, 0), (1, 0))).cumsum(0).cumsum(1)
-    rows, cols = votes.shape
-    s = min(side, rows), min(side, cols)
-    box = (
-        integral[s[0] :, s[1] :]
-        - integral[: rows + 1 - s[0], s[1] :]
-        - integral[s[0] :, : cols + 1 - s[1]]
-        + integral[: rows + 1 - s[0], : cols + 1 - s[1]]
+    # Box sums by OpenCV (exact: float32 holds integers up to 2**24).
+    box = cv2.boxFilter(
+        votes.astype(np.float32), -1, (side, side), normalize=False, borderType=cv2.BORDER_CONSTANT
     )
     share = float(box.max()) / (voters * side)
     return float(np.clip(1.0 - share, 0.0, 1.0))

@@ -109,19 +109,22 @@ def _runs(
         return np.zeros(shape, np.int32)
     s = grid.cell_px
     u = o_u + (np.arange(n_u) + 0.5) * s  # cell centres along u
-    centre = (c[:, None] - a[:, None] * u[None, :]) / b[:, None]  # v on the line
-    half = (tol / np.abs(b))[:, None]
-    lo = np.ceil((centre - half - o_v) / s - 0.5)
-    hi = np.floor((centre + half - o_v) / s - 0.5)
-    lo = np.clip(lo, 0, n_v)
-    hi = np.clip(hi, -1, n_v - 1)
-    ok = lo <= hi
-    u_idx = np.broadcast_to(np.arange(n_u), lo.shape)[ok]
-    lo_i, end_i = lo[ok].astype(np.intp), hi[ok].astype(np.intp) + 1
-    # Difference array over v (n_v + 1 slots), one column per u.
-    diff = np.bincount(lo_i * n_u + u_idx, minlength=(n_v + 1) * n_u)
-    diff -= np.bincount(end_i * n_u + u_idx, minlength=(n_v + 1) * n_u)
-    runs = np.cumsum(diff.reshape(n_v + 1, n_u), axis=0)[:n_v].astype(np.int32)
+    # The line's v at each u, in cell-index units (cell i has its centre at i): k0 - k1 * u.
+    k0 = ((c / b - o_v) / s - 0.5)[:, None]
+    k1 = (a / (b * s))[:, None]
+    half = (tol / (np.abs(b) * s))[:, None]
+    centre = k0 - k1 * u
+    lo = np.ceil(centre - half)
+    end = np.floor(centre + half)
+    end += 1.0
+    np.clip(lo, 0.0, float(n_v), out=lo)
+    np.clip(end, 0.0, float(n_v), out=end)
+    np.maximum(end, lo, out=end)  # an empty run adds +1 and -1 in one slot: nothing
+    cols = np.arange(n_u, dtype=np.int32)
+    size = (n_v + 1) * n_u
+    diff = np.bincount((lo.astype(np.int32) * n_u + cols).ravel(), minlength=size)
+    diff -= np.bincount((end.astype(np.int32) * n_u + cols).ravel(), minlength=size)
+    runs = np.cumsum(diff.reshape(n_v + 1, n_u)[:n_v], axis=0, dtype=np.int32)
     return runs if along_x else np.ascontiguousarray(runs.T)
 
 

@@ -150,22 +150,25 @@ def iter_grey(
     start_frame: int = 0,
     end_frame: int | None = None,
     threaded: bool = True,
+    codec_threads: int = 1,
 ) -> Iterator[GreyImage]:
     """Decode frames ``[start_frame, end_frame)`` as grey images at ``width`` x ``height``.
 
     With ``threaded`` the decoder runs in its own thread, a few frames ahead, so decoding
-    overlaps the analysis. Closing the generator stops the thread.
+    overlaps the analysis. Closing the generator stops the thread. ``codec_threads`` is
+    FFmpeg's own decoding threads (0: one per core); one is the fastest end to end on two
+    cores, where the analysis keeps the other core busy (see README, "Speed").
     """
     path = Path(path)
     if not threaded:
-        yield from _decode(path, width, height, start_frame, end_frame)
+        yield from _decode(path, width, height, start_frame, end_frame, codec_threads)
         return
     ready: queue.Queue[GreyImage | BaseException | None] = queue.Queue(maxsize=8)
     stop = threading.Event()
 
     def produce() -> None:
         try:
-            for image in _decode(path, width, height, start_frame, end_frame):
+            for image in _decode(path, width, height, start_frame, end_frame, codec_threads):
                 while not stop.is_set():
                     try:
                         ready.put(image, timeout=0.1)
@@ -193,12 +196,15 @@ def iter_grey(
         thread.join(timeout=5)
 
 
-def _decode(path: Path, width: int, height: int, start: int, end: int | None) -> Iterator[GreyImage]:
+def _decode(
+    path: Path, width: int, height: int, start: int, end: int | None, codec_threads: int
+) -> Iterator[GreyImage]:
     with _open(path) as container:
         if not container.streams.video:
             raise VideoError(f"{path}: contains no video stream")
         stream = container.streams.video[0]
         stream.thread_type = "AUTO"
+        stream.codec_context.thread_count = codec_threads
         for index, frame in enumerate(container.decode(stream)):
             if end is not None and index >= end:
                 return

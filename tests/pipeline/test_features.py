@@ -63,7 +63,7 @@ def test_klt_forward_backward_check_drops_unreliable_tracks(frames) -> None:
     a, b = frames
     rng = np.random.default_rng(0)
     noise = rng.integers(0, 255, a.shape, dtype=np.uint8)  # the next frame shows something else
-    params = Params()
+    params = Params(detector="klt")
     good = match(detect(a, params), detect(b, params), params).count
     bad = match(detect(a, params), detect(noise, params), params).count
     assert bad < good / 5
