@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from pipeline import __version__
-from pipeline.detector import FrameRecord, StageTimes, analyze, final_states
+from pipeline.detector import FrameDetail, FrameRecord, StageTimes, analyze, final_states, frame_detail
 from pipeline.evaluation import Score, boundary_offsets, boundary_offsets_ms, jaccard
 from pipeline.io.eaf import (
     METHOD_TIER,
@@ -76,6 +76,26 @@ def analyze_video(
     return Analysis(path, info, params, records, states_to_segments(states, start_frame))
 
 
+def detail_at(video: str | Path, frame: int, params: Params) -> FrameDetail:
+    """Frame ``frame``'s pairs (kept and rejected) and both accumulators with their axes.
+
+    Recomputed from frames ``frame - 1`` and ``frame`` exactly as the analysis saw them.
+    Raises ValueError for frame 0 (no predecessor) or a frame past the end.
+    """
+    path = Path(video)
+    info = probe(path)
+    if not 1 <= frame < info.frame_count:
+        raise ValueError(
+            f"frame must be in 1..{info.frame_count - 1} (frame 0 has no predecessor), got {frame}"
+        )
+    pair = list(
+        iter_grey(path, params.process_width, params.process_height, frame - 1, frame + 1, threaded=False)
+    )
+    if len(pair) != 2:
+        raise VideoError(f"{path}: could not decode frames {frame - 1} and {frame}")
+    return frame_detail(pair[0], pair[1], params, fps=float(info.fps))
+
+
 def default_output(video: Path) -> Path:
     """``VIDEO-STEM.spinphase.eaf`` beside the video."""
     return video.with_name(f"{video.stem}.spinphase.eaf")
@@ -116,30 +136,31 @@ def preflight_into(into: Path, replace: bool) -> None:
 
 
 def pair_files(truth: Path, pred: Path) -> list[tuple[str, Path, Path]]:
-    """Truth and prediction files: two files, or two folders paired by stem.
+    """Truth and prediction files: two files, or two folders paired by name.
 
-    In folders, ``NAME.eaf`` (truth) pairs with ``NAME.spinphase.eaf`` or ``NAME.eaf`` (pred);
-    the truth folder's own ``*.spinphase.eaf`` files are not truths.
+    In folders, the truth for NAME is ``NAME.eaf``; its prediction is ``NAME.spinphase.eaf``
+    in the prediction folder or, when that folder is another one, ``NAME.eaf`` there.
     """
     if truth.is_file() and pred.is_file():
         return [(truth.stem, truth, pred)]
-    if not truth.is_dir() or not pred.is_dir():
-        missing = truth if not truth.exists() else pred
-        if not missing.exists():
-            raise ValueError(f"{missing}: no such file or folder")
+    for path in (truth, pred):
+        if not path.exists():
+            raise ValueError(f"{path}: no such file or folder")
+    if not (truth.is_dir() and pred.is_dir()):
         raise ValueError("TRUTH and PRED must be two files or two folders")
-
-    def stem(p: Path) -> str:
-        return p.name.removesuffix(".eaf").removesuffix(".spinphase")
-
-    truths = {stem(p): p for p in sorted(truth.glob("*.eaf")) if not p.name.endswith(".spinphase.eaf")}
-    preds: dict[str, Path] = {}
-    for p in sorted(pred.glob("*.eaf")):
-        if p.name.endswith(".spinphase.eaf") or p.resolve() not in {t.resolve() for t in truths.values()}:
-            preds.setdefault(stem(p), p)
-            if p.name.endswith(".spinphase.eaf"):
-                preds[stem(p)] = p
-    pairs = [(name, truths[name], preds[name]) for name in sorted(truths) if name in preds]
+    truths = {
+        p.name.removesuffix(".eaf"): p
+        for p in sorted(truth.glob("*.eaf"))
+        if not p.name.endswith(".spinphase.eaf")
+    }
+    pairs = []
+    for name, truth_file in truths.items():
+        candidates = [pred / f"{name}.spinphase.eaf"]
+        if pred.resolve() != truth.resolve():
+            candidates.append(pred / f"{name}.eaf")
+        found = next((c for c in candidates if c.is_file()), None)
+        if found is not None:
+            pairs.append((name, truth_file, found))
     if not pairs:
         raise ValueError(f"no files pair by name between {truth} and {pred}")
     return pairs

@@ -42,7 +42,7 @@ for threshold in (50, 100, 300, 600, 1000):
 
 def main() -> None:
     folder = Path(sys.argv[1])
-    names = sys.argv[2:] or list(CONFIGS)
+    names = sys.argv[2:] or [n for n in CONFIGS if not n.startswith("orb/t")]
     videos = sorted(folder.glob("*.mp4"))
     truths = {v: list(read_eaf(v.with_suffix(".eaf")).tier(TRUTH_TIER).segments) for v in videos}
     print(f"{'configuration':38s} {'mean J':>7s} {'min J':>7s} {'fps':>6s}   per video")

@@ -216,9 +216,19 @@ def read_tier(path: str | Path, tier: str) -> list[Segment]:
 # --- writing -----------------------------------------------------------------------------
 
 
-def new_document(
-    media_path: str | Path | None, mime_type: str = "video/mp4", author: str = "SpinPhase"
-) -> etree._ElementTree:
+_MIME_TYPES = {
+    ".mp4": "video/mp4", ".m4v": "video/mp4", ".mov": "video/quicktime", ".mkv": "video/x-matroska",
+    ".avi": "video/x-msvideo", ".mpg": "video/mpeg", ".mpeg": "video/mpeg", ".webm": "video/webm",
+    ".wav": "audio/x-wav",
+}  # fmt: skip
+
+
+def mime_type(media: Path) -> str:
+    """ELAN's MIME_TYPE for a media file, from its suffix ("unknown" as ELAN writes it)."""
+    return _MIME_TYPES.get(media.suffix.lower(), "unknown")
+
+
+def new_document(media_path: str | Path | None, author: str = "SpinPhase") -> etree._ElementTree:
     """An empty EAF 3.0 document, linked to ``media_path`` when given."""
     root = etree.Element("ANNOTATION_DOCUMENT", nsmap={"xsi": XSI})
     root.set("AUTHOR", author)
@@ -231,7 +241,8 @@ def new_document(
         media = Path(media_path)
         etree.SubElement(
             header, "MEDIA_DESCRIPTOR",
-            MEDIA_URL=media.resolve().as_uri(), MIME_TYPE=mime_type, RELATIVE_MEDIA_URL=f"./{media.name}",
+            MEDIA_URL=media.resolve().as_uri(), MIME_TYPE=mime_type(media),
+            RELATIVE_MEDIA_URL=f"./{media.name}",
         )  # fmt: skip
     etree.SubElement(header, "PROPERTY", NAME="lastUsedAnnotationId").text = "0"
     etree.SubElement(root, "TIME_ORDER")

@@ -170,3 +170,26 @@ def test_the_installed_console_script(tmp_path: Path) -> None:
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == [f"error: {tmp_path / 'gone.mp4'}: no such file"]
     assert "Usage" in subprocess.run([str(script), "--help"], capture_output=True, text=True).stdout
+
+
+def test_folders_pair_by_name(tmp_path: Path) -> None:
+    from pipeline.run import pair_files
+
+    truth, pred = tmp_path / "truth", tmp_path / "pred"
+    truth.mkdir()
+    pred.mkdir()
+    for name in ("a.eaf", "b.eaf", "c.eaf", "a.spinphase.eaf"):
+        (truth / name).write_text("x")
+    (pred / "b.eaf").write_text("x")
+    (pred / "c.spinphase.eaf").write_text("x")
+    assert [(n, t.name, p.name) for n, t, p in pair_files(truth, truth)] == [
+        ("a", "a.eaf", "a.spinphase.eaf")
+    ]
+    assert [(n, p.name) for n, _t, p in pair_files(truth, pred)] == [("b", "b.eaf"), ("c", "c.spinphase.eaf")]
+    with pytest.raises(ValueError, match="no such file or folder"):
+        pair_files(truth, tmp_path / "missing")
+    with pytest.raises(ValueError, match="two files or two folders"):
+        pair_files(truth, truth / "a.eaf")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ValueError, match="no files pair by name"):
+        pair_files(tmp_path / "empty", pred)

@@ -101,7 +101,10 @@ def test_written_files_validate_against_the_eaf_3_schema(tmp_path: Path, schema:
     assert [s.label for s in doc.tier(METHOD_TIER).segments] == ["rotation", "diving", "recovery"]
     assert list(doc.tier(METHOD_TIER).segments) == SEGMENTS
     assert doc.media[0]["RELATIVE_MEDIA_URL"] == "./v.mp4"
-    assert doc.media[0]["MEDIA_URL"].startswith("file:///")
+    assert doc.media[0]["MEDIA_URL"].startswith("file:///") and doc.media[0]["MIME_TYPE"] == "video/mp4"
+    write_method_eaf(tmp_path / "w.eaf", SEGMENTS, tmp_path / "flight 2.MOV")
+    media = read_eaf(tmp_path / "w.eaf").media[0]
+    assert media["MIME_TYPE"] == "video/quicktime" and media["MEDIA_URL"].endswith("flight%202.MOV")
 
 
 @pytest.mark.shared_data

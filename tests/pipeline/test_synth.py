@@ -125,3 +125,38 @@ def test_bad_specs_are_named() -> None:
         SynthSpec(terrain="moon")
     with pytest.raises(ValueError, match="size must be even"):
         SynthSpec(width=641)
+
+
+@pytest.mark.shared_data
+@pytest.mark.parametrize(
+    "name", ["opengeos_naip_m_4709963_se_14_1_20150926.tif", "opencv_aero1.jpg", "rasterio_RGB.byte.tif"]
+)
+def test_aerial_photographs_become_textures(shared_data, name: str, tmp_path) -> None:
+    from pipeline.io.eaf import TRUTH_TIER, read_eaf
+    from pipeline.io.images import read_texture
+    from pipeline.io.video import probe
+    from pipeline.synth.dataset import write_synthetic
+
+    path = shared_data / "aerial" / name
+    texture = read_texture(path)
+    assert texture.ndim == 3 and texture.shape[2] == 3 and texture.shape[0] == texture.shape[1] <= 2048
+    assert texture.std() > 5
+    spec = SynthSpec(
+        seed=1, width=160, height=90, terrain="aerial", rotation_s=0.5, diving_s=0.3, pull_rate_deg_s=60
+    )
+    written = write_synthetic(tmp_path, spec, path)
+    assert probe(written.video).frame_count == written.scenario.flight.frame_count
+    assert [s.label for s in read_eaf(written.eaf).tier(TRUTH_TIER).segments] == [
+        "rotation",
+        "diving",
+        "recovery",
+    ]
+
+
+def test_an_unreadable_texture_is_named(tmp_path) -> None:
+    from pipeline.io.images import read_texture
+
+    bad = tmp_path / "x.png"
+    bad.write_text("not an image")
+    with pytest.raises(ValueError, match="not a readable image"):
+        read_texture(bad)

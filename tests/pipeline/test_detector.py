@@ -1,0 +1,71 @@
+"""The orchestrator on synthetic frames: streaming records, frame 0, single frames, details."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.detector import StageTimes, analyze, final_states, frame_detail
+from pipeline.params import Params
+from pipeline.run import analyze_video, detail_at
+from pipeline.synth.textures import procedural_texture
+from pipeline.types import Phase
+
+
+def rotating_frames(n: int, deg_per_frame: float) -> list[np.ndarray]:
+    import cv2
+
+    grey = cv2.cvtColor(procedural_texture("urban-grid", 3, 768), cv2.COLOR_BGR2GRAY)
+    out = []
+    for i in range(n):
+        m = cv2.getRotationMatrix2D((384.0, 384.0), deg_per_frame * i, 1.0)
+        out.append(cv2.warpAffine(grey, m, (768, 768))[249:519, 144:624].copy())  # 480 x 270
+    return out
+
+
+def test_a_rotating_scene_is_rotation_with_the_axis_found() -> None:
+    frames = rotating_frames(8, 3.0)
+    times = StageTimes()
+    records = list(analyze(frames, Params(), fps=30.0, times=times))
+    assert [r.frame for r in records] == list(range(8))
+    assert all(r.state == Phase.ROTATION for r in records)
+    assert records[0].matches == 0 and records[0].state == records[1].state  # frame 0 takes frame 1's state
+    for r in records[1:]:
+        assert r.kept > 30 and r.rotation_deg_s == pytest.approx(-90.0, abs=6)  # 3 deg/frame, anticlockwise
+        assert abs(r.ar_peak_x - 240) < 12 and abs(r.ar_peak_y - 135) < 12  # rotation centre: frame centre
+    assert (
+        all(len(times.ns[s]) == 7 for s in ("detect", "match", "filter", "vote", "spread", "rules")) is False
+    )
+    assert len(times.ns["match"]) == 7 and len(times.ns["detect"]) == 8
+
+
+def test_a_still_scene_is_diving_and_one_frame_gives_one_record() -> None:
+    frame = rotating_frames(1, 0.0)[0]
+    records = list(analyze([frame] * 5, Params()))
+    assert all(r.state == Phase.DIVING for r in records)
+    single = list(analyze([frame], Params()))
+    assert len(single) == 1 and single[0].state == Phase.DIVING
+    assert list(analyze([], Params())) == []
+
+
+def test_frame_detail_returns_pairs_flags_and_both_accumulators() -> None:
+    a, b = rotating_frames(2, 3.0)
+    detail = frame_detail(a, b, Params(k_sigma=1.0))
+    n = len(detail.prev_pts)
+    assert n > 30 and detail.cur_pts.shape == (n, 2) and detail.kept.shape == (n,)
+    assert 0 < detail.kept.sum() < n  # k = 1 rejects some
+    assert detail.a_r.votes.shape == (detail.a_r.grid.rows, detail.a_r.grid.cols)
+    assert detail.a_t.votes.shape == (360,) and detail.a_t.votes.sum() <= detail.kept.sum()
+    assert detail.a_r.grid.frame_width == 480 and detail.a_r.grid.cell_px == Params().ar_cell_px
+
+
+def test_detail_at_matches_the_streamed_record(tiny_video) -> None:
+    params = Params()
+    analysis = analyze_video(tiny_video, params)
+    detail = detail_at(tiny_video, 40, params)
+    record = analysis.records[40]
+    assert len(detail.prev_pts) == record.matches and int(detail.kept.sum()) == record.kept
+    assert detail.evidence.hs_r == record.hs_r and detail.evidence.at_peak_bin == record.at_peak_bin
+    with pytest.raises(ValueError, match="frame 0 has no predecessor"):
+        detail_at(tiny_video, 0, params)
+    assert final_states(analysis.records, params.with_(ordered=False)) == [r.state for r in analysis.records]
