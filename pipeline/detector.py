@@ -193,12 +193,21 @@ def _record(index: int, m: PairMeasure, keypoints: int, flags: Flags) -> FrameRe
     )
 
 
+def _unmeasured(frame: int, keypoints: int, flags: Flags) -> FrameRecord:
+    """A frame without a predecessor: no measures, the given flags."""
+    return FrameRecord(
+        frame, keypoints, 0, 0, None, None, None, None, None, None, None, None,
+        flags.rotation, flags.recovery, flags.state,
+    )  # fmt: skip
+
+
 def analyze(
     frames: Iterable[GreyImage],
     params: Params,
     fps: float = 30.0,
     times: StageTimes | None = None,
     on_frame: Callable[[int], None] | None = None,
+    first_frame: int = 0,
 ) -> Iterator[FrameRecord]:
     """Stream one record per frame of ``frames``.
 
@@ -213,6 +222,8 @@ def analyze(
         Receives per-stage durations.
     on_frame : callable, optional
         Called with each frame index once it has been consumed (progress).
+    first_frame : int
+        Index of the first frame in its video, so records carry the video's frame numbers.
 
     Yields
     ------
@@ -243,49 +254,17 @@ def analyze(
         measure = measure_pair(pairs, params, grid, fps, times)
         t0 = time.perf_counter_ns()
         flags = decide(measure.evidence, flags, params)
-        record = _record(index, measure, len(feats.points), flags)
+        record = _record(first_frame + index, measure, len(feats.points), flags)
         if times:
             times.add("rules", t0)
         if index == 1:
-            yield FrameRecord(
-                0,
-                first_keypoints,
-                0,
-                0,
-                None,
-                None,
-                None,
-                None,
-                None,
-                None,
-                None,
-                None,
-                flags.rotation,
-                flags.recovery,
-                flags.state,
-            )
+            yield _unmeasured(first_frame, first_keypoints, flags)
         yield record
         prev = feats
         if on_frame:
             on_frame(index)
     if index == 0:
-        yield FrameRecord(
-            0,
-            first_keypoints,
-            0,
-            0,
-            None,
-            None,
-            None,
-            None,
-            None,
-            None,
-            None,
-            None,
-            False,
-            False,
-            Phase.DIVING,
-        )
+        yield _unmeasured(first_frame, first_keypoints, Flags(rotation=False, recovery=False))
 
 
 def final_states(records: Iterable[FrameRecord], params: Params) -> list[Phase]:

@@ -71,7 +71,9 @@ def analyze_video(
     path = Path(video)
     info = probe(path)
     frames = iter_grey(path, params.process_width, params.process_height, start_frame, end_frame)
-    records = list(analyze(frames, params, fps=float(info.fps), times=times, on_frame=on_frame))
+    records = list(
+        analyze(frames, params, fps=float(info.fps), times=times, on_frame=on_frame, first_frame=start_frame)
+    )
     states = [s.value for s in final_states(records, params)]
     return Analysis(path, info, params, records, states_to_segments(states, start_frame))
 

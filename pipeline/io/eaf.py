@@ -269,7 +269,7 @@ def add_tier(
     ``lastUsedAnnotationId`` property follows.
     """
     root = tree.getroot()
-    existing = root.find(f"TIER[@TIER_ID={_xpath_literal(name)}]")
+    existing = next((t for t in root.iterfind("TIER") if t.get("TIER_ID") == name), None)
     if existing is not None:
         if not replace:
             raise EafError(f"a tier named {name!r} already exists (ask to replace it)")
@@ -305,14 +305,6 @@ def add_tier(
     last = root.find("HEADER/PROPERTY[@NAME='lastUsedAnnotationId']")
     if last is not None:
         last.text = str(max(next_ann - 1, int(last.text or 0) if (last.text or "").isdigit() else 0))
-
-
-def _xpath_literal(text: str) -> str:
-    if "'" not in text:
-        return f"'{text}'"
-    if '"' not in text:
-        return f'"{text}"'
-    return "concat('" + "', \"'\", '".join(text.split("'")) + "')"
 
 
 def _remove_tier(root: etree._Element, tier: etree._Element) -> None:

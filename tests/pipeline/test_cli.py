@@ -95,6 +95,7 @@ def test_analyze_part_of_a_video(workdir: Path, short_spin) -> None:
     assert code == 0, err
     data = json.loads((workdir / "part.json").read_text())
     assert len(data["frames"]) == 60 and data["segments"][0]["start_frame"] == 30
+    assert [f["frame"] for f in data["frames"]] == list(range(30, 90))  # the video's own frame numbers
     assert data["segments"][-1]["end_frame"] == 90
 
 

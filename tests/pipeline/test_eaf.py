@@ -16,6 +16,7 @@ from pipeline.io.eaf import (
     read_eaf,
     read_tier,
     write_method_eaf,
+    write_tree,
 )
 from pipeline.timeline import Segment
 from tests.conftest import SHARED_DATA
@@ -137,6 +138,17 @@ def test_an_existing_tier_is_replaced_only_when_asked(tmp_path: Path) -> None:
     assert read_tier(tmp_path / "b.eaf", METHOD_TIER) == [Segment(0, 500, "diving")]
     slots = parse_tree(tmp_path / "b.eaf").getroot().findall("TIME_ORDER/TIME_SLOT")
     assert len(slots) == 2  # the replaced tier's slots went with it
+
+
+def test_any_tier_name_works(tmp_path: Path) -> None:
+    tree = parse_tree_from_text(tmp_path, BASIC)
+    odd = """pilot's "view" <2>"""
+    add_tier(tree, odd, SEGMENTS)
+    with pytest.raises(EafError, match="already exists"):
+        add_tier(tree, odd, SEGMENTS)
+    path = tmp_path / "odd.eaf"
+    write_tree(tree, path)
+    assert list(read_eaf(path).tier(odd).segments) == SEGMENTS
 
 
 def test_new_ids_continue_after_existing_ones(tmp_path: Path) -> None:
