@@ -208,6 +208,7 @@ def analyze(
     times: StageTimes | None = None,
     on_frame: Callable[[int], None] | None = None,
     first_frame: int = 0,
+    on_measure: Callable[[int, PairMeasure], None] | None = None,
 ) -> Iterator[FrameRecord]:
     """Stream one record per frame of ``frames``.
 
@@ -224,6 +225,9 @@ def analyze(
         Called with each frame index once it has been consumed (progress).
     first_frame : int
         Index of the first frame in its video, so records carry the video's frame numbers.
+    on_measure : callable, optional
+        Called with each frame number and its :class:`PairMeasure` (pairs, kept flags,
+        accumulators), for callers that store more than the records.
 
     Yields
     ------
@@ -252,6 +256,8 @@ def analyze(
             t0 = times.add("match", t0)
         assert grid is not None
         measure = measure_pair(pairs, params, grid, fps, times)
+        if on_measure:
+            on_measure(first_frame + index, measure)
         t0 = time.perf_counter_ns()
         flags = decide(measure.evidence, flags, params)
         record = _record(first_frame + index, measure, len(feats.points), flags)

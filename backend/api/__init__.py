@@ -1,0 +1,1 @@
+"""HTTP API: pydantic models and one router per resource."""

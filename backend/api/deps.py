@@ -1,0 +1,63 @@
+"""Shared request dependencies: settings, a database connection, the job runner, the author."""
+
+from __future__ import annotations
+
+import sqlite3
+from collections.abc import Iterator
+from typing import Annotated
+
+from fastapi import Depends, HTTPException, Request
+
+from backend import store
+from backend.db import connect
+from backend.jobs import JobRunner
+from backend.settings import Settings
+
+LOCAL_USER = "local"  # one local user until accounts exist; every write records it
+
+
+def settings(request: Request) -> Settings:
+    """The app's settings."""
+    value: Settings = request.app.state.settings
+    return value
+
+
+def runner(request: Request) -> JobRunner:
+    """The app's job runner."""
+    value: JobRunner = request.app.state.runner
+    return value
+
+
+def db(request: Request) -> Iterator[sqlite3.Connection]:
+    """A connection for this request."""
+    conn = connect(request.app.state.settings.db_path)
+    try:
+        yield conn
+    finally:
+        conn.close()
+
+
+Db = Annotated[sqlite3.Connection, Depends(db)]
+AppSettings = Annotated[Settings, Depends(settings)]
+Runner = Annotated[JobRunner, Depends(runner)]
+
+
+def author() -> str:
+    """Who makes this change."""
+    return LOCAL_USER
+
+
+def video_or_404(conn: sqlite3.Connection, video_id: int) -> store.VideoRow:
+    """The video, or a 404 naming it."""
+    video = store.get_video(conn, video_id)
+    if video is None:
+        raise HTTPException(404, f"no video {video_id}")
+    return video
+
+
+def analysis_or_404(conn: sqlite3.Connection, analysis_id: int) -> store.AnalysisRow:
+    """The analysis, or a 404 naming it."""
+    row = store.get_analysis(conn, analysis_id)
+    if row is None:
+        raise HTTPException(404, f"no analysis {analysis_id}")
+    return row

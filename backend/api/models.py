@@ -1,0 +1,160 @@
+"""Request and response models of the API (the OpenAPI schema is generated from these)."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, Field
+
+from backend.store import AnalysisRow, VideoRow
+
+
+class ErrorOut(BaseModel):
+    """Every error: a message a person can act on."""
+
+    detail: str
+
+
+class VideoOut(BaseModel):
+    """A stored video."""
+
+    id: int
+    title: str
+    original_name: str
+    sha256: str
+    size_bytes: int
+    width: int
+    height: int
+    fps: float
+    fps_num: int
+    fps_den: int
+    frame_count: int
+    duration_s: float
+    codec: str
+    start_time_s: float
+    rotation_deg: int
+    start_frame: int | None
+    end_frame: int | None
+    tags: list[str]
+    created_at: str
+    created_by: str
+
+    @classmethod
+    def of(cls, row: VideoRow) -> VideoOut:
+        """From a store row (same field names, plus the float fps)."""
+        data = {name: getattr(row, name) for name in cls.model_fields if hasattr(row, name)}
+        return cls(**{**data, "fps": float(row.fps), "tags": list(row.tags)})
+
+
+class VideoPage(BaseModel):
+    """A page of videos."""
+
+    items: list[VideoOut]
+    total: int
+    limit: int
+    offset: int
+
+
+class VideoPatch(BaseModel):
+    """Changes to a video; absent fields stay as they are."""
+
+    title: str | None = Field(default=None, min_length=1, max_length=300)
+    tags: list[str] | None = None
+    start_frame: int | None = Field(default=None, ge=0)
+    end_frame: int | None = Field(default=None, ge=1)
+
+
+class AnalysisIn(BaseModel):
+    """A preset name, or params over the default preset (empty: the default preset)."""
+
+    preset: str | None = None
+    params: dict[str, Any] | None = None
+
+
+class AnalysisOut(BaseModel):
+    """An analysis job and its progress."""
+
+    id: int
+    video_id: int
+    status: Literal["queued", "running", "done", "failed", "cancelled"]
+    preset: str | None
+    params: dict[str, Any]
+    code_version: str
+    frames_done: int
+    frames_total: int
+    frames_per_s: float | None
+    eta_s: float | None
+    error: str | None
+    cancel_requested: bool
+    timings_ms: dict[str, float] | None
+    created_at: str
+    started_at: str | None
+    finished_at: str | None
+
+    @classmethod
+    def of(cls, row: AnalysisRow) -> AnalysisOut:
+        """From a store row, with the ETA derived from progress."""
+        eta = None
+        if row.status == "running" and row.frames_per_s:
+            eta = max(0.0, (row.frames_total - row.frames_done) / row.frames_per_s)
+        return cls(
+            id=row.id, video_id=row.video_id, status=row.status, preset=row.preset, params=row.params,
+            code_version=row.code_version, frames_done=row.frames_done, frames_total=row.frames_total,
+            frames_per_s=row.frames_per_s, eta_s=eta, error=row.error, cancel_requested=row.cancel_requested,
+            timings_ms=row.timings, created_at=row.created_at, started_at=row.started_at,
+            finished_at=row.finished_at,
+        )  # fmt: skip
+
+
+class SegmentOut(BaseModel):
+    """One run of a phase, frames half-open, with its times in ms."""
+
+    start_frame: int
+    end_frame: int
+    phase: str
+    start_ms: int
+    end_ms: int
+
+
+class FrameColumns(BaseModel):
+    """Per-frame records for a range, one list per field (columnar)."""
+
+    start: int
+    end: int
+    columns: dict[str, list[Any]]
+
+
+class AccumulatorAxes(BaseModel):
+    """Where the A_R cells lie in the image."""
+
+    origin_x: float
+    origin_y: float
+    cell_px: float
+    cols: int
+    rows: int
+    frame_width: int
+    frame_height: int
+
+
+class FrameDetailOut(BaseModel):
+    """One frame in full: pairs, both accumulators with axes, spreads and thresholds."""
+
+    frame: int
+    pairs: list[list[float]]
+    kept: list[bool]
+    a_r_axes: AccumulatorAxes
+    a_r_values: list[list[int]]
+    a_r_peak: list[float] | None
+    a_t: list[int]
+    a_t_peak_bin: int | None
+    hs_r: float | None
+    hs_t: float | None
+    thresholds: dict[str, float]
+
+
+class Health(BaseModel):
+    """Liveness and versions."""
+
+    status: Literal["ok"]
+    version: str
+    database_version: int

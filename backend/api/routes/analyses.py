@@ -1,0 +1,235 @@
+"""Analyses: queue, read, follow (server-sent events), cancel; their results."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+from collections.abc import AsyncIterator
+from typing import Annotated
+
+import numpy as np
+from fastapi import APIRouter, Body, HTTPException, Query, Request
+from fastapi.responses import StreamingResponse
+
+from backend import store
+from backend.api.deps import AppSettings, Db, Runner, analysis_or_404, author, video_or_404
+from backend.api.models import (
+    AccumulatorAxes,
+    AnalysisIn,
+    AnalysisOut,
+    ErrorOut,
+    FrameColumns,
+    FrameDetailOut,
+    SegmentOut,
+)
+from backend.db import connect
+from backend.jobs import results_dir
+from backend.results import COLUMNS, read_columns, read_json, read_pairs
+from pipeline import __version__
+from pipeline.params import Params, preset
+from pipeline.spread import spread_direction, spread_rotation
+from pipeline.timeline import frame_to_ms
+from pipeline.voting import make_grid, vote_direction, vote_rotation
+
+router = APIRouter(tags=["analyses"])
+TERMINAL = ("done", "failed", "cancelled")
+
+
+@router.post(
+    "/api/videos/{video_id}/analyses",
+    status_code=202,
+    responses={404: {"model": ErrorOut}, 422: {"model": ErrorOut}},
+)
+def start_analysis(
+    conn: Db, jobs: Runner, video_id: int, body: Annotated[AnalysisIn | None, Body()] = None
+) -> AnalysisOut:
+    """Queue an analysis with a preset, or params over the default preset (empty body: default)."""
+    video = video_or_404(conn, video_id)
+    request = body or AnalysisIn()
+    try:
+        base = preset(request.preset or "default")
+        params = Params.from_dict({**base.to_dict(), **(request.params or {})}) if request.params else base
+    except (ValueError, TypeError) as exc:
+        raise HTTPException(422, str(exc)) from None
+    start = video.start_frame or 0
+    end = video.end_frame if video.end_frame is not None else video.frame_count
+    row = store.insert_analysis(
+        conn, video_id, request.preset or "default", params.to_dict(), __version__, end - start, author()
+    )
+    jobs.notify()
+    return AnalysisOut.of(row)
+
+
+@router.get("/api/videos/{video_id}/analyses", responses={404: {"model": ErrorOut}})
+def list_analyses(conn: Db, video_id: int) -> list[AnalysisOut]:
+    """A video's analyses, newest first."""
+    video_or_404(conn, video_id)
+    return [AnalysisOut.of(r) for r in store.list_analyses(conn, video_id)]
+
+
+@router.get("/api/analyses/{analysis_id}", responses={404: {"model": ErrorOut}})
+def get_analysis(conn: Db, analysis_id: int) -> AnalysisOut:
+    """Status, progress (frames done, total, frames per second, ETA), error."""
+    return AnalysisOut.of(analysis_or_404(conn, analysis_id))
+
+
+@router.post("/api/analyses/{analysis_id}/cancel", responses={404: {"model": ErrorOut}})
+def cancel_analysis(conn: Db, jobs: Runner, analysis_id: int) -> AnalysisOut:
+    """Cancel a queued analysis, or ask a running one to stop (it stops within a few frames)."""
+    analysis_or_404(conn, analysis_id)
+    row = store.request_cancel(conn, analysis_id)
+    jobs.notify()
+    assert row is not None
+    return AnalysisOut.of(row)
+
+
+@router.get(
+    "/api/analyses/{analysis_id}/events",
+    response_class=StreamingResponse,
+    responses={200: {"content": {"text/event-stream": {}}}, 404: {"model": ErrorOut}},
+)
+async def analysis_events(
+    request: Request, settings: AppSettings, conn: Db, analysis_id: int
+) -> StreamingResponse:
+    """Progress as server-sent events (``event: progress``), ending with ``event: end``."""
+    analysis_or_404(conn, analysis_id)
+
+    async def events() -> AsyncIterator[str]:
+        # Its own connection: request dependencies are closed before a streamed body is sent.
+        watch = connect(settings.db_path)
+        last = None
+        try:
+            while not await request.is_disconnected():
+                row = store.get_analysis(watch, analysis_id)
+                if row is None:
+                    yield 'event: error\ndata: {"detail": "the analysis was deleted"}\n\n'
+                    return
+                data = AnalysisOut.of(row).model_dump_json()
+                if data != last:
+                    yield f"event: progress\ndata: {data}\n\n"
+                    last = data
+                if row.status in TERMINAL:
+                    yield f"event: end\ndata: {json.dumps({'status': row.status})}\n\n"
+                    return
+                await asyncio.sleep(0.25)
+        finally:
+            watch.close()
+
+    return StreamingResponse(events(), media_type="text/event-stream", headers={"Cache-Control": "no-store"})
+
+
+def done_results(
+    settings: AppSettings, conn: Db, analysis_id: int
+) -> tuple[store.AnalysisRow, store.VideoRow]:
+    """The analysis and its video, or 409 while it has no complete results."""
+    row = analysis_or_404(conn, analysis_id)
+    if row.status != "done" or not results_dir(settings, analysis_id).is_dir():
+        raise HTTPException(409, f"analysis {analysis_id} is {row.status}: it has no results yet")
+    return row, video_or_404(conn, row.video_id)
+
+
+@router.get(
+    "/api/analyses/{analysis_id}/frames", responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}}
+)
+def frame_records(
+    settings: AppSettings,
+    conn: Db,
+    analysis_id: int,
+    start: Annotated[int, Query(ge=0)] = 0,
+    end: Annotated[int | None, Query(ge=0)] = None,
+    fields: Annotated[str | None, Query(description="comma-separated column names")] = None,
+) -> FrameColumns:
+    """Per-frame records of ``[start, end)``, columnar (one list per field)."""
+    _row, video = done_results(settings, conn, analysis_id)
+    names = tuple(f.strip() for f in fields.split(",")) if fields else COLUMNS
+    unknown = sorted(set(names) - set(COLUMNS))
+    if unknown:
+        raise HTTPException(422, f"unknown field(s) {', '.join(unknown)}; known: {', '.join(COLUMNS)}")
+    stop = video.frame_count if end is None else end
+    columns = read_columns(results_dir(settings, analysis_id), start, stop, names)
+    return FrameColumns(start=start, end=stop, columns=columns)
+
+
+@router.get(
+    "/api/analyses/{analysis_id}/frames/{frame}",
+    responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
+)
+def frame_detail(settings: AppSettings, conn: Db, analysis_id: int, frame: int) -> FrameDetailOut:
+    """Frame ``frame`` in full: its pairs (kept or rejected), A_R with axes, A_T, spreads, thresholds.
+
+    Recomputed from the stored pairs by the same pure functions as the analysis.
+    """
+    row, _video = done_results(settings, conn, analysis_id)
+    params = Params.from_dict(row.params)
+    found = read_pairs(results_dir(settings, analysis_id), frame)
+    if found is None:
+        raise HTTPException(404, f"frame {frame} has no predecessor in analysis {analysis_id}")
+    pairs, kept = found
+    p0, p1 = pairs[kept, :2], pairs[kept, 2:]
+    grid = make_grid(params.process_width, params.process_height, params.ar_cell_px, params.ar_coverage)
+    eps = params.ar_eps_px if params.ar_eps_mode == "normalised" else params.ar_eps_literal
+    a_r = vote_rotation(p0, p1, grid, eps, params.ar_eps_mode)
+    a_t = vote_direction(p0, p1)
+    voters = len(p0)
+    peak = a_r.peak()
+    return FrameDetailOut(
+        frame=frame,
+        pairs=np.round(pairs, 3).tolist(),
+        kept=kept.tolist(),
+        a_r_axes=AccumulatorAxes(
+            origin_x=grid.origin_x,
+            origin_y=grid.origin_y,
+            cell_px=grid.cell_px,
+            cols=grid.cols,
+            rows=grid.rows,
+            frame_width=grid.frame_width,
+            frame_height=grid.frame_height,
+        ),
+        a_r_values=a_r.votes.tolist(),
+        a_r_peak=None if peak is None else list(peak),
+        a_t=a_t.votes.tolist(),
+        a_t_peak_bin=a_t.peak_bin(),
+        hs_r=spread_rotation(
+            params.spread, a_r.votes, voters, params.spread_levels, params.peak_radius_cells
+        ),
+        hs_t=spread_direction(params.spread, a_t.votes, voters, params.spread_levels, params.peak_radius_deg),
+        thresholds={
+            "t_r": params.t_r,
+            "dead_r": params.dead_r,
+            "t_t": params.t_t,
+            "dead_t": params.dead_t,
+            "eps_f_deg": params.eps_f_deg,
+            "rot_rate_deg_s": params.rot_rate_deg_s,
+            "dead_rot_deg_s": params.dead_rot_deg_s,
+            "down_rate_fh_s": params.down_rate_fh_s,
+            "dead_down_fh_s": params.dead_down_fh_s,
+        },
+    )
+
+
+@router.get(
+    "/api/analyses/{analysis_id}/segments", responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}}
+)
+def segments(settings: AppSettings, conn: Db, analysis_id: int) -> list[SegmentOut]:
+    """The phase timeline, frames half-open with ms."""
+    _row, video = done_results(settings, conn, analysis_id)
+    return [
+        SegmentOut(
+            start_frame=s["start_frame"],
+            end_frame=s["end_frame"],
+            phase=s["phase"],
+            start_ms=frame_to_ms(s["start_frame"], video.fps),
+            end_ms=frame_to_ms(s["end_frame"], video.fps),
+        )
+        for s in read_json(results_dir(settings, analysis_id), "segments.json")
+    ]
+
+
+@router.get(
+    "/api/analyses/{analysis_id}/summary", responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}}
+)
+def summary(settings: AppSettings, conn: Db, analysis_id: int) -> dict[str, object]:
+    """Phase durations, the median rotation rate and the turns of the spin."""
+    done_results(settings, conn, analysis_id)
+    result: dict[str, object] = read_json(results_dir(settings, analysis_id), "summary.json")
+    return result

@@ -1,0 +1,18 @@
+"""``GET /api/health``: answers without side effects."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from backend.api.deps import Db
+from backend.api.models import Health
+from pipeline import __version__
+
+router = APIRouter(tags=["health"])
+
+
+@router.get("/api/health")
+def health(conn: Db) -> Health:
+    """The server is up; its version and database version."""
+    version = int(conn.execute("PRAGMA user_version").fetchone()[0])
+    return Health(status="ok", version=__version__, database_version=version)

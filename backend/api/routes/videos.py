@@ -1,0 +1,127 @@
+"""Videos: upload (streamed, limited, probed), list, read, change, delete."""
+
+from __future__ import annotations
+
+import shutil
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, UploadFile
+
+from backend import store
+from backend.api.deps import AppSettings, Db, author, video_or_404
+from backend.api.models import ErrorOut, VideoOut, VideoPage, VideoPatch
+from backend.jobs import results_dir
+from backend.media import UploadTooLargeError, store_upload
+from pipeline.io.video import VideoError
+
+router = APIRouter(tags=["videos"])
+
+
+def parse_tags(text: str | None) -> list[str]:
+    """Comma-separated tags, trimmed, empty ones dropped."""
+    return sorted({t.strip() for t in (text or "").split(",") if t.strip()})
+
+
+@router.post(
+    "/api/videos",
+    status_code=201,
+    responses={413: {"model": ErrorOut}, 415: {"model": ErrorOut}, 422: {"model": ErrorOut}},
+)
+async def upload_video(
+    request: Request,
+    settings: AppSettings,
+    conn: Db,
+    file: UploadFile,
+    title: Annotated[str | None, Form(max_length=300)] = None,
+    tags: Annotated[str | None, Form(description="comma-separated")] = None,
+) -> VideoOut:
+    """Store a flight video: refused with the reason if it is not a decodable video with frames."""
+    declared = int(request.headers.get("content-length") or 0)
+    if declared > settings.max_upload_bytes + 64 * 1024:
+        raise HTTPException(413, f"the upload is larger than the {settings.max_upload_bytes}-byte limit")
+    name = file.filename or "upload"
+    try:
+        stored = await store_upload(file, name, settings.media_dir, settings.max_upload_bytes)
+    except UploadTooLargeError as exc:
+        raise HTTPException(413, str(exc)) from None
+    except VideoError as exc:
+        reason = str(exc).replace(str(settings.media_dir), "").lstrip("/")
+        reason = reason.split(": ", 1)[-1]  # the stored (generated) name means nothing to the user
+        raise HTTPException(415, f"{name}: {reason}") from None
+    info = stored.info
+    row = store.insert_video(
+        conn,
+        {
+            "title": title or name.rsplit(".", 1)[0],
+            "original_name": name,
+            "stored_name": stored.path.name,
+            "sha256": stored.sha256,
+            "size_bytes": stored.size_bytes,
+            "width": info.width,
+            "height": info.height,
+            "fps_num": info.fps.numerator,
+            "fps_den": info.fps.denominator,
+            "frame_count": info.frame_count,
+            "duration_s": info.duration_s,
+            "codec": info.codec,
+            "start_time_s": info.start_time_s,
+            "rotation_deg": info.rotation_deg,
+            "created_at": store.now(),
+            "created_by": author(),
+        },
+        parse_tags(tags),
+    )
+    return VideoOut.of(row)
+
+
+@router.get("/api/videos")
+def list_videos(
+    conn: Db,
+    tag: str | None = None,
+    sort: Literal["created_at", "title", "duration_s"] = "created_at",
+    order: Literal["asc", "desc"] = "desc",
+    limit: Annotated[int, Query(ge=1, le=500)] = 50,
+    offset: Annotated[int, Query(ge=0)] = 0,
+) -> VideoPage:
+    """Videos, optionally with one tag, sorted and paginated."""
+    rows, total = store.list_videos(conn, tag, sort, order == "desc", limit, offset)
+    return VideoPage(items=[VideoOut.of(r) for r in rows], total=total, limit=limit, offset=offset)
+
+
+@router.get("/api/videos/{video_id}", responses={404: {"model": ErrorOut}})
+def get_video(conn: Db, video_id: int) -> VideoOut:
+    """One video."""
+    return VideoOut.of(video_or_404(conn, video_id))
+
+
+@router.patch("/api/videos/{video_id}", responses={404: {"model": ErrorOut}, 422: {"model": ErrorOut}})
+def patch_video(conn: Db, video_id: int, patch: VideoPatch) -> VideoOut:
+    """Change the title, the tags, or the analysed fragment ``[start_frame, end_frame)``."""
+    video = video_or_404(conn, video_id)
+    changes = patch.model_dump(exclude_unset=True)
+    start = changes.get("start_frame", video.start_frame) or 0
+    end = changes.get("end_frame", video.end_frame)
+    end = video.frame_count if end is None else end
+    if end > video.frame_count:
+        raise HTTPException(422, f"end_frame {end} is past the video's {video.frame_count} frames")
+    if start >= end:
+        raise HTTPException(
+            422, f"the fragment [{start}, {end}) is empty: start_frame must be below end_frame"
+        )
+    tags = changes.pop("tags", None)
+    store.update_video(
+        conn, video_id, changes, None if tags is None else sorted({t.strip() for t in tags if t.strip()})
+    )
+    return VideoOut.of(video_or_404(conn, video_id))
+
+
+@router.delete("/api/videos/{video_id}", status_code=204, responses={404: {"model": ErrorOut}})
+def delete_video(settings: AppSettings, conn: Db, video_id: int) -> Response:
+    """Delete a video, its analyses and every derived file."""
+    video = video_or_404(conn, video_id)
+    analysis_ids = [a.id for a in store.list_analyses(conn, video_id)]
+    store.delete_video(conn, video_id)
+    (settings.media_dir / video.stored_name).unlink(missing_ok=True)
+    for analysis_id in analysis_ids:
+        shutil.rmtree(results_dir(settings, analysis_id), ignore_errors=True)
+    return Response(status_code=204)

@@ -1,0 +1,106 @@
+"""SQLite: one file, WAL, foreign keys, migrations numbered by ``PRAGMA user_version``."""
+
+from __future__ import annotations
+
+import sqlite3
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+MIGRATIONS: tuple[str, ...] = (
+    # 1: videos, their tags, analyses as job rows.
+    """
+    CREATE TABLE videos (
+        id INTEGER PRIMARY KEY,
+        title TEXT NOT NULL,
+        original_name TEXT NOT NULL,
+        stored_name TEXT NOT NULL UNIQUE,
+        sha256 TEXT NOT NULL,
+        size_bytes INTEGER NOT NULL,
+        width INTEGER NOT NULL,
+        height INTEGER NOT NULL,
+        fps_num INTEGER NOT NULL,
+        fps_den INTEGER NOT NULL,
+        frame_count INTEGER NOT NULL,
+        duration_s REAL NOT NULL,
+        codec TEXT NOT NULL,
+        start_time_s REAL NOT NULL,
+        rotation_deg INTEGER NOT NULL,
+        start_frame INTEGER,
+        end_frame INTEGER,
+        created_at TEXT NOT NULL,
+        created_by TEXT NOT NULL
+    );
+    CREATE TABLE video_tags (
+        video_id INTEGER NOT NULL REFERENCES videos(id) ON DELETE CASCADE,
+        tag TEXT NOT NULL,
+        PRIMARY KEY (video_id, tag)
+    );
+    CREATE INDEX video_tags_by_tag ON video_tags(tag);
+    CREATE TABLE analyses (
+        id INTEGER PRIMARY KEY,
+        video_id INTEGER NOT NULL REFERENCES videos(id) ON DELETE CASCADE,
+        status TEXT NOT NULL CHECK (status IN ('queued', 'running', 'done', 'failed', 'cancelled')),
+        preset TEXT,
+        params_json TEXT NOT NULL,
+        code_version TEXT NOT NULL,
+        frames_done INTEGER NOT NULL DEFAULT 0,
+        frames_total INTEGER NOT NULL,
+        frames_per_s REAL,
+        error TEXT,
+        cancel_requested INTEGER NOT NULL DEFAULT 0,
+        attempts INTEGER NOT NULL DEFAULT 0,
+        timings_json TEXT,
+        created_at TEXT NOT NULL,
+        started_at TEXT,
+        finished_at TEXT,
+        created_by TEXT NOT NULL
+    );
+    CREATE INDEX analyses_by_status ON analyses(status, id);
+    CREATE INDEX analyses_by_video ON analyses(video_id, id);
+    """,
+)
+
+
+def connect(path: Path) -> sqlite3.Connection:
+    """A connection with WAL, foreign keys and a busy timeout; rows by column name."""
+    conn = sqlite3.connect(path, timeout=10.0, isolation_level=None, check_same_thread=False)
+    conn.row_factory = sqlite3.Row
+    conn.execute("PRAGMA journal_mode=WAL")
+    conn.execute("PRAGMA foreign_keys=ON")
+    conn.execute("PRAGMA busy_timeout=10000")
+    conn.execute("PRAGMA synchronous=NORMAL")
+    return conn
+
+
+def migrate(conn: sqlite3.Connection) -> int:
+    """Apply the migrations the database has not seen, each in one transaction; return the version."""
+    version = int(conn.execute("PRAGMA user_version").fetchone()[0])
+    if version > len(MIGRATIONS):
+        raise RuntimeError(
+            f"the database is at version {version}, newer than this SpinPhase ({len(MIGRATIONS)}): upgrade"
+        )
+    for number, script in enumerate(MIGRATIONS[version:], start=version + 1):
+        conn.execute("BEGIN IMMEDIATE")
+        try:
+            for statement in script.split(";"):
+                if statement.strip():
+                    conn.execute(statement)
+            conn.execute(f"PRAGMA user_version={number}")
+            conn.execute("COMMIT")
+        except BaseException:
+            conn.execute("ROLLBACK")
+            raise
+    return len(MIGRATIONS)
+
+
+@contextmanager
+def transaction(conn: sqlite3.Connection) -> Iterator[sqlite3.Connection]:
+    """One write transaction (BEGIN IMMEDIATE): all of it commits, or none of it."""
+    conn.execute("BEGIN IMMEDIATE")
+    try:
+        yield conn
+    except BaseException:
+        conn.execute("ROLLBACK")
+        raise
+    conn.execute("COMMIT")

@@ -1,0 +1,63 @@
+"""The SpinPhase server: ``create_app(settings)`` builds everything from its arguments."""
+
+from __future__ import annotations
+
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+
+from backend.api.routes import analyses, health, videos
+from backend.db import connect, migrate
+from backend.jobs import JobRunner
+from backend.settings import Settings
+from pipeline import __version__
+
+
+def create_app(settings: Settings | None = None, start_worker: bool = True) -> FastAPI:
+    """The application: data folders and database prepared at startup, the job runner alongside."""
+    settings = settings or Settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        settings.prepare()
+        conn = connect(settings.db_path)
+        try:
+            migrate(conn)
+        finally:
+            conn.close()
+        runner = JobRunner(settings)
+        app.state.runner = runner
+        if start_worker:
+            runner.start()
+        try:
+            yield
+        finally:
+            if start_worker:
+                runner.stop()
+
+    app = FastAPI(
+        title="SpinPhase",
+        version=__version__,
+        summary="Aircraft spin-recovery phases from on-board video.",
+        docs_url="/api/docs",
+        openapi_url="/api/openapi.json",
+        redoc_url=None,
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+
+    @app.exception_handler(RequestValidationError)
+    async def validation_error(_request: Request, exc: RequestValidationError) -> JSONResponse:
+        # One sentence per problem, naming the field, instead of pydantic's nested structure.
+        problems = []
+        for err in exc.errors():
+            where = ".".join(str(p) for p in err.get("loc", ()) if p not in ("body", "query", "path"))
+            problems.append(f"{where}: {err.get('msg', 'invalid')}" if where else str(err.get("msg")))
+        return JSONResponse(status_code=422, content={"detail": "; ".join(problems)})
+
+    for module in (health, videos, analyses):
+        app.include_router(module.router)
+    return app

@@ -1,0 +1,133 @@
+"""An analysis's results on disk: columnar per-frame records and every frame's matched pairs.
+
+Columns are ``.npy`` files read with memory mapping, so a range of 100,000 frames costs a
+slice, not a parse. Results are written into a temporary folder renamed into place at the
+end: a folder that exists is complete.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from pipeline.detector import FrameRecord, PairMeasure
+from pipeline.timeline import Segment
+from pipeline.types import PHASES, Phase
+
+STATE_CODES = {p: i for i, p in enumerate(PHASES)}
+FLOAT_COLUMNS = (
+    "hs_r",
+    "hs_t",
+    "ar_peak_x",
+    "ar_peak_y",
+    "rotation_deg_s",
+    "shift_down_px",
+    "median_motion_px",
+)
+INT_COLUMNS = ("frame", "keypoints", "matches", "kept", "at_peak_bin")
+BOOL_COLUMNS = ("rotation", "recovery")
+COLUMNS = (*INT_COLUMNS, *FLOAT_COLUMNS, *BOOL_COLUMNS, "state")
+assert set(COLUMNS) == {f.name for f in fields(FrameRecord)}
+
+
+@dataclass
+class PairStore:
+    """Collects every frame's matched pairs during an analysis (``on_measure`` hook)."""
+
+    frames: list[int]
+    pairs: list[npt.NDArray[np.float32]]
+    kept: list[npt.NDArray[np.bool_]]
+
+    @classmethod
+    def empty(cls) -> PairStore:
+        """A store with nothing yet."""
+        return cls([], [], [])
+
+    def __call__(self, frame: int, measure: PairMeasure) -> None:
+        m = measure.matches
+        self.frames.append(frame)
+        self.pairs.append(np.hstack([m.prev_pts, m.cur_pts]).astype(np.float32).reshape(-1, 4))
+        self.kept.append(measure.kept)
+
+
+def write_results(
+    folder: Path,
+    records: list[FrameRecord],
+    pairs: PairStore,
+    segments: list[Segment],
+    summary: dict[str, Any],
+) -> None:
+    """Write everything into ``folder`` (which must not exist yet) through a temporary folder."""
+    tmp = folder.with_name(folder.name + ".partial")
+    shutil.rmtree(tmp, ignore_errors=True)
+    (tmp / "columns").mkdir(parents=True)
+    for name in COLUMNS:
+        values = [getattr(r, name) for r in records]
+        if name in FLOAT_COLUMNS:
+            column = np.array([np.nan if v is None else v for v in values], np.float64)
+        elif name == "at_peak_bin":
+            column = np.array([-1 if v is None else v for v in values], np.int32)
+        elif name == "state":
+            column = np.array([STATE_CODES[Phase(v)] for v in values], np.int8)
+        elif name in BOOL_COLUMNS:
+            column = np.array(values, np.bool_)
+        else:
+            column = np.array(values, np.int64)
+        np.save(tmp / "columns" / f"{name}.npy", column)
+    offsets = np.zeros(len(pairs.pairs) + 1, np.int64)
+    offsets[1:] = np.cumsum([len(p) for p in pairs.pairs])
+    np.save(tmp / "pair_frames.npy", np.array(pairs.frames, np.int64))
+    np.save(tmp / "pair_offsets.npy", offsets)
+    np.save(tmp / "pairs.npy", np.concatenate(pairs.pairs) if pairs.pairs else np.empty((0, 4), np.float32))
+    np.save(tmp / "kept.npy", np.concatenate(pairs.kept) if pairs.kept else np.empty(0, np.bool_))
+    (tmp / "segments.json").write_text(
+        json.dumps([{"start_frame": s.start, "end_frame": s.end, "phase": s.label} for s in segments])
+    )
+    (tmp / "summary.json").write_text(json.dumps(summary))
+    tmp.rename(folder)
+
+
+def read_columns(
+    folder: Path, start: int, end: int, names: tuple[str, ...] = COLUMNS
+) -> dict[str, list[Any]]:
+    """Columns of the frames ``start <= frame < end`` (None where a measure is missing)."""
+    frame = np.load(folder / "columns" / "frame.npy", mmap_mode="r")
+    lo, hi = int(np.searchsorted(frame, start)), int(np.searchsorted(frame, end))
+    out: dict[str, list[Any]] = {}
+    for name in names:
+        column = np.load(folder / "columns" / f"{name}.npy", mmap_mode="r")[lo:hi]
+        if name in FLOAT_COLUMNS:
+            out[name] = [None if np.isnan(v) else float(v) for v in column]
+        elif name == "at_peak_bin":
+            out[name] = [None if v < 0 else int(v) for v in column]
+        elif name == "state":
+            out[name] = [PHASES[int(v)].value for v in column]
+        elif name in BOOL_COLUMNS:
+            out[name] = [bool(v) for v in column]
+        else:
+            out[name] = [int(v) for v in column]
+    return out
+
+
+def read_pairs(folder: Path, frame: int) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.bool_]] | None:
+    """Frame ``frame``'s pairs ``(N, 4)`` as ``x0, y0, x1, y1`` and kept flags, or None."""
+    frames = np.load(folder / "pair_frames.npy", mmap_mode="r")
+    i = int(np.searchsorted(frames, frame))
+    if i >= len(frames) or int(frames[i]) != frame:
+        return None
+    offsets = np.load(folder / "pair_offsets.npy", mmap_mode="r")
+    a, b = int(offsets[i]), int(offsets[i + 1])
+    pairs = np.asarray(np.load(folder / "pairs.npy", mmap_mode="r")[a:b], np.float32)
+    kept = np.asarray(np.load(folder / "kept.npy", mmap_mode="r")[a:b], np.bool_)
+    return pairs, kept
+
+
+def read_json(folder: Path, name: str) -> Any:
+    """``segments.json`` or ``summary.json``."""
+    return json.loads((folder / name).read_text())

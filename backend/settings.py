@@ -1,0 +1,40 @@
+"""Server settings: every value defaulted, overridable by ``SPINPHASE_*`` environment variables."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+class Settings(BaseSettings):
+    """Where data lives and the limits the server enforces."""
+
+    model_config = SettingsConfigDict(env_prefix="SPINPHASE_", frozen=True)
+
+    data_dir: Path = Path("data")
+    host: str = "127.0.0.1"
+    port: int = 8000
+    max_upload_bytes: int = 4 * 1024**3
+    analysis_workers: int = 1
+    progress_every_frames: int = 10
+
+    @property
+    def db_path(self) -> Path:
+        """The SQLite database file."""
+        return self.data_dir / "spinphase.db"
+
+    @property
+    def media_dir(self) -> Path:
+        """Uploaded videos, stored under generated names."""
+        return self.data_dir / "media"
+
+    @property
+    def analyses_dir(self) -> Path:
+        """One folder of results per analysis."""
+        return self.data_dir / "analyses"
+
+    def prepare(self) -> None:
+        """Create the data folders (first start)."""
+        for folder in (self.data_dir, self.media_dir, self.analyses_dir):
+            folder.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,159 @@
+"""Analyses as jobs in their own processes: progress, results, events, cancel, restart, failure."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+from pathlib import Path
+
+import numpy as np
+from fastapi.testclient import TestClient
+
+from backend import store
+from pipeline.evaluation import jaccard
+from pipeline.io.eaf import TRUTH_TIER, read_eaf
+from pipeline.timeline import Segment
+from tests.backend.conftest import make_client, upload, wait_for
+
+
+def test_an_analysis_runs_and_its_results_are_served(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video).json()
+    queued = client.post(f"/api/videos/{video['id']}/analyses")
+    assert queued.status_code == 202 and queued.json()["status"] == "queued"
+    assert queued.json()["params"]["detector"] == "orb" and queued.json()["preset"] == "default"
+    done = wait_for(client, queued.json()["id"])
+    assert done["status"] == "done", done
+    n = video["frame_count"]
+    assert done["frames_done"] == done["frames_total"] == n and done["frames_per_s"] > 0
+    assert set(done["timings_ms"]) >= {"detect", "match", "vote", "wall_s"}
+    aid = done["id"]
+
+    columns = client.get(f"/api/analyses/{aid}/frames").json()["columns"]
+    assert len(columns["frame"]) == n and columns["frame"][:3] == [0, 1, 2]
+    assert set(columns["state"]) <= {"rotation", "diving", "recovery"}
+    part = client.get(
+        f"/api/analyses/{aid}/frames", params={"start": 10, "end": 20, "fields": "hs_r,state"}
+    ).json()
+    assert set(part["columns"]) == {"hs_r", "state"} and len(part["columns"]["state"]) == 10
+    bad = client.get(f"/api/analyses/{aid}/frames", params={"fields": "colour"})
+    assert bad.status_code == 422 and "unknown field(s) colour" in bad.json()["detail"]
+
+    detail = client.get(f"/api/analyses/{aid}/frames/30").json()
+    assert len(detail["pairs"]) == columns["matches"][30] and sum(detail["kept"]) == columns["kept"][30]
+    axes = detail["a_r_axes"]
+    assert np.array(detail["a_r_values"]).shape == (axes["rows"], axes["cols"]) and len(detail["a_t"]) == 360
+    assert detail["hs_r"] == columns["hs_r"][30] and detail["a_t_peak_bin"] == columns["at_peak_bin"][30]
+    assert client.get(f"/api/analyses/{aid}/frames/0").status_code == 404  # no predecessor
+
+    segments = client.get(f"/api/analyses/{aid}/segments").json()
+    assert segments[0]["start_frame"] == 0 and segments[-1]["end_frame"] == n
+    pred = [Segment(s["start_ms"], s["end_ms"], s["phase"]) for s in segments]
+    truth = list(read_eaf(short_spin.eaf).tier(TRUTH_TIER).segments)
+    assert jaccard(truth, pred) > 0.85
+    summary = client.get(f"/api/analyses/{aid}/summary").json()
+    assert summary["rotation_rate_deg_s"] > 60 and summary["turns"] > 0.5
+    assert [a["id"] for a in client.get(f"/api/videos/{video['id']}/analyses").json()] == [aid]
+
+
+def test_progress_events_stream_to_the_end(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video).json()
+    aid = client.post(f"/api/videos/{video['id']}/analyses", json={"preset": "paper"}).json()["id"]
+    with client.stream("GET", f"/api/analyses/{aid}/events") as stream:
+        text = "".join(stream.iter_text())
+    events = [block for block in text.split("\n\n") if block.strip()]
+    assert events[0].startswith("event: progress") and events[-1].startswith("event: end")
+    last = json.loads(events[-2].split("data: ", 1)[1])
+    assert last["status"] == "done" and last["params"]["detector"] == "sift"
+
+
+def test_bad_requests_are_named(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video).json()
+    url = f"/api/videos/{video['id']}/analyses"
+    assert "unknown preset 'fast'" in client.post(url, json={"preset": "fast"}).json()["detail"]
+    assert "unknown parameter(s): colour" in client.post(url, json={"params": {"colour": 1}}).json()["detail"]
+    assert "detector='surf'" in client.post(url, json={"params": {"detector": "surf"}}).json()["detail"]
+    assert client.post("/api/videos/999/analyses").status_code == 404
+    assert client.get("/api/analyses/999").json()["detail"] == "no analysis 999"
+    assert client.get(f"/api/analyses/{video['id']}/segments").status_code == 404
+
+
+def test_cancel_a_queued_and_a_running_analysis(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video).json()
+    url = f"/api/videos/{video['id']}/analyses"
+    slow = {
+        "params": {"detector": "sift", "max_keypoints": 2000, "process_width": 960, "process_height": 540}
+    }
+    running = client.post(url, json=slow).json()["id"]
+    queued = client.post(url).json()["id"]  # one worker: this one waits
+    assert client.post(f"/api/analyses/{queued}/cancel").json()["status"] == "cancelled"
+    for _ in range(300):
+        if client.get(f"/api/analyses/{running}").json()["frames_done"] > 0:
+            break
+        time.sleep(0.1)
+    client.post(f"/api/analyses/{running}/cancel")
+    final = wait_for(client, running)
+    assert final["status"] == "cancelled" and final["frames_done"] < final["frames_total"]
+    assert client.get(f"/api/analyses/{running}/segments").status_code == 409  # no half results
+    assert not list(client.app.state.settings.analyses_dir.iterdir())
+
+
+def test_a_failing_analysis_fails_alone(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video).json()
+    stored = client.app.state.settings.media_dir / next(client.app.state.settings.media_dir.iterdir()).name
+    original = stored.read_bytes()
+    stored.write_bytes(original[: len(original) // 3])  # damaged on disk after upload
+    failed = wait_for(client, client.post(f"/api/videos/{video['id']}/analyses").json()["id"])
+    assert failed["status"] == "failed" and failed["error"]
+    stored.write_bytes(original)
+    ok = wait_for(client, client.post(f"/api/videos/{video['id']}/analyses").json()["id"])
+    assert ok["status"] == "done"  # the server and its worker carried on
+
+
+def test_deleting_a_video_stops_its_analysis(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video).json()
+    slow = {
+        "params": {"detector": "sift", "max_keypoints": 2000, "process_width": 960, "process_height": 540}
+    }
+    aid = client.post(f"/api/videos/{video['id']}/analyses", json=slow).json()["id"]
+    for _ in range(300):
+        if client.get(f"/api/analyses/{aid}").json()["status"] == "running":
+            break
+        time.sleep(0.1)
+    assert client.delete(f"/api/videos/{video['id']}").status_code == 204
+    runner = client.app.state.runner
+    for _ in range(100):
+        if not runner._running:
+            break
+        time.sleep(0.1)
+    assert not runner._running
+    assert not list(client.app.state.settings.analyses_dir.iterdir())
+
+
+def test_a_restart_requeues_what_was_running(tmp_path: Path, short_spin) -> None:
+    data = tmp_path / "data"
+    with make_client(data) as client:
+        video = upload(client, short_spin.video).json()
+    conn = sqlite3.connect(data / "spinphase.db")
+    conn.row_factory = sqlite3.Row
+    for attempts in (0, 5):  # one left running once, one already tried too often
+        conn.execute(
+            "INSERT INTO analyses (video_id, status, params_json, code_version, frames_total, created_at,"
+            " created_by, attempts, started_at)"
+            " VALUES (?, 'running', '{}', 'x', ?, 'now', 'local', ?, 'now')",
+            (video["id"], video["frame_count"], attempts),
+        )
+    conn.commit()
+    conn.close()
+    with make_client(data) as client:
+        first, second = (client.get(f"/api/analyses/{i}").json() for i in (1, 2))
+        assert second["status"] == "failed" and "interrupted" in second["error"]
+        assert wait_for(client, first["id"])["status"] == "done"
+
+
+def test_recover_interrupted_in_the_store(tmp_path: Path) -> None:
+    from backend.db import connect, migrate
+
+    conn = connect(tmp_path / "x.db")
+    migrate(conn)
+    assert store.recover_interrupted(conn) == (0, 0)

@@ -1,0 +1,105 @@
+"""Videos over HTTP: upload, metadata, list, change, delete, and every refused upload."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+from fastapi.testclient import TestClient
+
+from tests.backend.conftest import make_client, upload
+
+
+def media_files(client: TestClient) -> list[Path]:
+    return sorted(client.app.state.settings.media_dir.iterdir())
+
+
+def test_health_has_no_side_effects(client: TestClient) -> None:
+    first = client.get("/api/health").json()
+    assert first["status"] == "ok" and first["database_version"] >= 1
+    assert client.get("/api/health").json() == first
+
+
+def test_upload_stores_the_probed_metadata(client: TestClient, short_spin) -> None:
+    response = upload(client, short_spin.video, title="Training spin 3", tags="spin, left ,,cessna")
+    assert response.status_code == 201, response.text
+    video = response.json()
+    assert video["title"] == "Training spin 3" and video["tags"] == ["cessna", "left", "spin"]
+    assert (video["width"], video["height"], video["fps"], video["codec"]) == (320, 180, 30.0, "h264")
+    assert video["frame_count"] == short_spin.scenario.flight.frame_count
+    assert video["sha256"] == hashlib.sha256(short_spin.video.read_bytes()).hexdigest()
+    stored = media_files(client)
+    assert len(stored) == 1 and stored[0].name != short_spin.video.name  # a generated name
+    assert client.get(f"/api/videos/{video['id']}").json() == video
+
+
+def test_list_filters_sorts_and_pages(client: TestClient, short_spin) -> None:
+    ids = [upload(client, short_spin.video, title=t, tags=g).json()["id"] for t, g in
+           [("b", "x"), ("a", "x,y"), ("c", "y")]]  # fmt: skip
+    page = client.get("/api/videos", params={"sort": "title", "order": "asc"}).json()
+    assert [v["title"] for v in page["items"]] == ["a", "b", "c"] and page["total"] == 3
+    tagged = client.get("/api/videos", params={"tag": "x"}).json()
+    assert sorted(v["id"] for v in tagged["items"]) == sorted(ids[:2])
+    second = client.get(
+        "/api/videos", params={"limit": 1, "offset": 1, "sort": "title", "order": "asc"}
+    ).json()
+    assert [v["title"] for v in second["items"]] == ["b"] and second["total"] == 3
+
+
+def test_patch_title_tags_and_fragment(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video).json()
+    url = f"/api/videos/{video['id']}"
+    changed = client.patch(
+        url, json={"title": "Spin 1", "tags": ["a", "b"], "start_frame": 10, "end_frame": 100}
+    )
+    assert changed.status_code == 200, changed.text
+    assert changed.json()["start_frame"] == 10 and changed.json()["tags"] == ["a", "b"]
+    bad = client.patch(url, json={"start_frame": 120})
+    assert bad.status_code == 422 and "empty" in bad.json()["detail"]
+    past = client.patch(url, json={"end_frame": 100000})
+    assert past.status_code == 422 and "past the video's" in past.json()["detail"]
+    assert client.get(url).json()["start_frame"] == 10  # refused changes change nothing
+    assert client.patch(url, json={"title": ""}).status_code == 422
+
+
+def test_delete_removes_the_row_and_the_file(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video).json()
+    assert client.delete(f"/api/videos/{video['id']}").status_code == 204
+    assert client.get(f"/api/videos/{video['id']}").status_code == 404
+    assert media_files(client) == []
+    assert client.delete(f"/api/videos/{video['id']}").json()["detail"] == f"no video {video['id']}"
+
+
+def test_refused_uploads_say_why_and_leave_nothing(client: TestClient, short_spin, tmp_path: Path) -> None:
+    text = tmp_path / "notes.mp4"
+    text.write_text("not a video\n" * 100)
+    empty = tmp_path / "empty.mp4"
+    empty.write_bytes(b"")
+    truncated = tmp_path / "cut.mp4"
+    truncated.write_bytes(short_spin.video.read_bytes()[:3000])
+    for path, words in [(text, "not a video file"), (empty, "empty"), (truncated, "")]:
+        response = upload(client, path)
+        assert response.status_code == 415, (path.name, response.text)
+        detail = response.json()["detail"]
+        assert detail.startswith(f"{path.name}: ") and words in detail
+        assert client.app.state.settings.media_dir.name not in detail
+    assert media_files(client) == []
+    assert client.get("/api/videos").json()["total"] == 0
+    assert client.post("/api/videos", data={"title": "no file"}).status_code == 422
+
+
+def test_the_size_limit(tmp_path: Path, short_spin) -> None:
+    with make_client(tmp_path / "data", max_upload_bytes=10_000) as client:
+        response = upload(client, short_spin.video)
+        assert response.status_code == 413 and "10000-byte limit" in response.json()["detail"]
+        assert media_files(client) == []
+
+
+def test_the_openapi_schema_documents_every_route(client: TestClient) -> None:
+    schema = client.get("/api/openapi.json").json()
+    paths = schema["paths"]
+    for path in ("/api/videos", "/api/videos/{video_id}", "/api/videos/{video_id}/analyses",
+                 "/api/analyses/{analysis_id}", "/api/analyses/{analysis_id}/frames",
+                 "/api/analyses/{analysis_id}/frames/{frame}", "/api/health"):  # fmt: skip
+        assert path in paths
+    assert client.get("/api/docs").status_code == 200
