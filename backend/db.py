@@ -59,6 +59,36 @@ MIGRATIONS: tuple[str, ...] = (
     CREATE INDEX analyses_by_status ON analyses(status, id);
     CREATE INDEX analyses_by_video ON analyses(video_id, id);
     """,
+    # 2: tiers (expert, and one read-only per finished analysis) with their full history.
+    """
+    CREATE TABLE tiers (
+        id INTEGER PRIMARY KEY,
+        video_id INTEGER NOT NULL REFERENCES videos(id) ON DELETE CASCADE,
+        name TEXT NOT NULL,
+        kind TEXT NOT NULL CHECK (kind IN ('expert', 'method')),
+        annotator TEXT,
+        analysis_id INTEGER REFERENCES analyses(id) ON DELETE CASCADE,
+        vocabulary_json TEXT NOT NULL,
+        segments_json TEXT NOT NULL,
+        version INTEGER NOT NULL DEFAULT 1,
+        deleted INTEGER NOT NULL DEFAULT 0,
+        created_at TEXT NOT NULL,
+        updated_at TEXT NOT NULL,
+        updated_by TEXT NOT NULL
+    );
+    CREATE UNIQUE INDEX tiers_live_names ON tiers(video_id, name) WHERE deleted = 0;
+    CREATE TABLE tier_history (
+        id INTEGER PRIMARY KEY,
+        tier_id INTEGER NOT NULL REFERENCES tiers(id) ON DELETE CASCADE,
+        version INTEGER NOT NULL,
+        action TEXT NOT NULL,
+        author TEXT NOT NULL,
+        at TEXT NOT NULL,
+        before_json TEXT,
+        after_json TEXT NOT NULL
+    );
+    CREATE INDEX tier_history_by_tier ON tier_history(tier_id, version);
+    """,
 )
 
 

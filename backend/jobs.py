@@ -20,11 +20,12 @@ from dataclasses import dataclass
 from multiprocessing.process import BaseProcess
 from pathlib import Path
 
-from backend import store
+from backend import store, tiers
 from backend.db import connect
 from backend.results import PairStore, write_results
 from backend.settings import Settings
 from pipeline.detector import STAGES, StageTimes, analyze, final_states
+from pipeline.io.eaf import METHOD_TIER
 from pipeline.io.video import iter_grey
 from pipeline.params import Params
 from pipeline.timeline import states_to_segments
@@ -101,6 +102,17 @@ def run_job(job: JobSpec) -> None:
         shutil.rmtree(job.results_dir, ignore_errors=True)
         write_results(job.results_dir, records, pairs, segments, summary)
         store.set_progress(conn, job.analysis_id, len(records), len(records) / max(wall, 1e-6))
+        row = store.get_analysis(conn, job.analysis_id)
+        if row is not None:  # None: the video was deleted meanwhile
+            tiers.create_tier(
+                conn,
+                row.video_id,
+                f"{METHOD_TIER} #{job.analysis_id}",
+                "method",
+                segments,
+                "spinphase",
+                analysis_id=job.analysis_id,
+            )
         store.finish(conn, job.analysis_id, "done", timings=timings, frames_done=len(records))
     except CancelledError:
         store.finish(conn, job.analysis_id, "cancelled")

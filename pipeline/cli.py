@@ -7,6 +7,7 @@ written.
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import Annotated, NoReturn
 
@@ -30,7 +31,8 @@ app = typer.Typer(
     add_completion=False,
 )
 err = Console(stderr=True)
-out = Console()
+# Tables stay one row per video when piped or logged (rich assumes 80 columns off a terminal).
+out = Console() if sys.stdout.isatty() else Console(width=180)
 
 
 def fail(message: str) -> NoReturn:

@@ -13,7 +13,6 @@ from pipeline.synth.scenario import SynthSpec
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATA = Path(os.environ.get("SPINPHASE_SHARED_DATA", ROOT.parent / "shared" / "data"))
-_left_out: list[str] = []
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -29,12 +28,14 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     if drop:
         config.hook.pytest_deselected(items=drop)
         items[:] = keep
-        _left_out.append(f"{len(drop)} tests that need {SHARED_DATA} were left out: the folder is not there")
 
 
 def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
-    for line in _left_out:
-        terminalreporter.write_line(line)
+    # Decided here, not at collection: with xdist, collection happens in the workers.
+    if not SHARED_DATA.is_dir():
+        terminalreporter.write_line(
+            f"tests marked shared_data (ELAN corpus, aerial images) were left out: {SHARED_DATA} is not there"
+        )
 
 
 @pytest.fixture(scope="session")

@@ -158,3 +158,78 @@ class Health(BaseModel):
     status: Literal["ok"]
     version: str
     database_version: int
+
+
+class SegmentIn(BaseModel):
+    """One labelled run of frames, half-open."""
+
+    start_frame: int = Field(ge=0)
+    end_frame: int = Field(ge=1)
+    label: str = Field(min_length=1, max_length=200)
+
+
+class TierSegmentOut(SegmentIn):
+    """A stored segment with its times in ms (ELAN's rounding)."""
+
+    start_ms: int
+    end_ms: int
+
+
+class TierIn(BaseModel):
+    """A new tier: empty, given segments, or a copy of another tier of the same video."""
+
+    name: str = Field(min_length=1, max_length=200)
+    annotator: str | None = Field(default=None, max_length=200)
+    segments: list[SegmentIn] | None = None
+    copy_from: int | None = Field(default=None, description="id of a tier of the same video to copy")
+
+
+class TierPut(BaseModel):
+    """A new version of a tier, based on the version the client last saw."""
+
+    version: int = Field(ge=1)
+    segments: list[SegmentIn]
+    name: str | None = Field(default=None, min_length=1, max_length=200)
+    annotator: str | None = Field(default=None, max_length=200)
+
+
+class TierOut(BaseModel):
+    """A tier at its current version."""
+
+    id: int
+    video_id: int
+    name: str
+    kind: Literal["expert", "method"]
+    annotator: str | None
+    analysis_id: int | None
+    vocabulary: list[str]
+    version: int
+    segments: list[TierSegmentOut]
+    updated_at: str
+    updated_by: str
+
+
+class ConflictOut(BaseModel):
+    """A write based on a stale version: the message and the state it would have overwritten."""
+
+    detail: str
+    current: TierOut
+
+
+class HistoryOut(BaseModel):
+    """One change of a tier."""
+
+    id: int
+    version: int
+    action: str
+    author: str
+    at: str
+    before: dict[str, Any] | None
+    after: dict[str, Any]
+
+
+class RestoreIn(BaseModel):
+    """Make an earlier version the newest."""
+
+    to_version: int = Field(ge=1)
+    version: int = Field(ge=1, description="the current version the client saw")

@@ -1,0 +1,161 @@
+"""Tiers of a video: expert tiers (versioned, with history) and the method's read-only tiers."""
+
+from __future__ import annotations
+
+import sqlite3
+from typing import Annotated
+
+from fastapi import APIRouter, HTTPException, Query, Response
+from fastapi.responses import JSONResponse
+
+from backend import tiers
+from backend.api.deps import Db, author, video_or_404
+from backend.api.models import (
+    ConflictOut,
+    ErrorOut,
+    HistoryOut,
+    RestoreIn,
+    TierIn,
+    TierOut,
+    TierPut,
+    TierSegmentOut,
+)
+from pipeline.timeline import Segment, frame_to_ms
+
+router = APIRouter(tags=["tiers"])
+ERRORS: dict[int | str, dict[str, object]] = {404: {"model": ErrorOut}, 422: {"model": ErrorOut}}
+
+
+def tier_out(conn: sqlite3.Connection, row: tiers.TierRow) -> TierOut:
+    """A tier with ms times from its video's frame rate."""
+    fps = video_or_404(conn, row.video_id).fps
+    segments = [
+        TierSegmentOut(
+            start_frame=s.start, end_frame=s.end, label=s.label,
+            start_ms=frame_to_ms(s.start, fps), end_ms=frame_to_ms(s.end, fps),
+        )
+        for s in row.segments
+    ]  # fmt: skip
+    return TierOut(
+        id=row.id, video_id=row.video_id, name=row.name, kind=row.kind, annotator=row.annotator,
+        analysis_id=row.analysis_id, vocabulary=list(row.vocabulary), version=row.version, segments=segments,
+        updated_at=row.updated_at, updated_by=row.updated_by,
+    )  # fmt: skip
+
+
+def tier_or_404(conn: sqlite3.Connection, tier_id: int) -> tiers.TierRow:
+    """The live tier, or a 404 naming it."""
+    row = tiers.get_tier(conn, tier_id)
+    if row is None:
+        raise HTTPException(404, f"no tier {tier_id}")
+    return row
+
+
+def conflict(conn: sqlite3.Connection, exc: tiers.StaleVersionError, based_on: int) -> JSONResponse:
+    """409 with the current state, so the client can show both versions."""
+    current = tier_out(conn, exc.current)
+    message = (
+        f"tier {current.id} was changed by {current.updated_by} at {current.updated_at}: it is at version "
+        f"{current.version}, your change was based on version {based_on}. Nothing was overwritten."
+    )
+    return JSONResponse(status_code=409, content=ConflictOut(detail=message, current=current).model_dump())
+
+
+@router.get("/api/videos/{video_id}/tiers", responses=ERRORS)
+def list_tiers(conn: Db, video_id: int) -> list[TierOut]:
+    """Every live tier of a video: expert tiers, then the method's."""
+    video_or_404(conn, video_id)
+    return [tier_out(conn, t) for t in tiers.list_tiers(conn, video_id)]
+
+
+@router.post("/api/videos/{video_id}/tiers", status_code=201, responses=ERRORS)
+def create_tier(conn: Db, video_id: int, body: TierIn) -> TierOut:
+    """A new expert tier: empty, with segments, or a copy of another tier of this video."""
+    video = video_or_404(conn, video_id)
+    if body.copy_from is not None:
+        source = tier_or_404(conn, body.copy_from)
+        if source.video_id != video_id:
+            raise HTTPException(422, f"tier {body.copy_from} belongs to another video")
+        segments: list[Segment] = list(source.segments)
+        vocabulary = source.vocabulary
+    else:
+        segments = [Segment(s.start_frame, s.end_frame, s.label) for s in body.segments or []]
+        vocabulary = tiers.PHASE_VOCABULARY
+    try:
+        checked = tiers.validate_segments(segments, video.frame_count, vocabulary)
+        row = tiers.create_tier(
+            conn,
+            video_id,
+            body.name,
+            "expert",
+            checked,
+            author(),
+            annotator=body.annotator,
+            vocabulary=vocabulary,
+        )
+    except ValueError as exc:
+        raise HTTPException(422, str(exc)) from None
+    return tier_out(conn, row)
+
+
+@router.get("/api/tiers/{tier_id}", responses=ERRORS)
+def get_tier(conn: Db, tier_id: int) -> TierOut:
+    """One tier at its current version."""
+    return tier_out(conn, tier_or_404(conn, tier_id))
+
+
+@router.put("/api/tiers/{tier_id}", response_model=TierOut, responses={**ERRORS, 409: {"model": ConflictOut}})
+def put_tier(conn: Db, tier_id: int, body: TierPut) -> TierOut | JSONResponse:
+    """Save a new version; 409 with the current state when ``version`` is stale."""
+    row = tier_or_404(conn, tier_id)
+    video = video_or_404(conn, row.video_id)
+    segments = [Segment(s.start_frame, s.end_frame, s.label) for s in body.segments]
+    try:
+        checked = tiers.validate_segments(segments, video.frame_count, row.vocabulary)
+        updated = tiers.update_tier(conn, tier_id, body.version, author(), checked, body.name, body.annotator)
+    except tiers.StaleVersionError as exc:
+        return conflict(conn, exc, body.version)
+    except ValueError as exc:
+        raise HTTPException(422, str(exc)) from None
+    return tier_out(conn, updated)
+
+
+@router.delete("/api/tiers/{tier_id}", status_code=204, responses={**ERRORS, 409: {"model": ConflictOut}})
+def delete_tier(conn: Db, tier_id: int, version: Annotated[int, Query(ge=1)]) -> Response:
+    """Hide a tier (its history stays, and restoring any version brings it back)."""
+    tier_or_404(conn, tier_id)
+    try:
+        tiers.update_tier(conn, tier_id, version, author(), action="delete", deleted=True)
+    except tiers.StaleVersionError as exc:
+        return conflict(conn, exc, version)
+    except ValueError as exc:
+        raise HTTPException(422, str(exc)) from None
+    return Response(status_code=204)
+
+
+@router.get("/api/tiers/{tier_id}/history", responses=ERRORS)
+def tier_history(conn: Db, tier_id: int) -> list[HistoryOut]:
+    """Every change: who, when, before and after (also for a deleted tier)."""
+    if tiers.get_tier(conn, tier_id, include_deleted=True) is None:
+        raise HTTPException(404, f"no tier {tier_id}")
+    return [
+        HistoryOut(id=h.id, version=h.version, action=h.action, author=h.author, at=h.at, before=h.before,
+                   after=h.after)
+        for h in tiers.history(conn, tier_id)
+    ]  # fmt: skip
+
+
+@router.post(
+    "/api/tiers/{tier_id}/restore", response_model=TierOut, responses={**ERRORS, 409: {"model": ConflictOut}}
+)
+def restore_tier(conn: Db, tier_id: int, body: RestoreIn) -> TierOut | JSONResponse:
+    """Make an earlier version's state the newest version (also undeletes)."""
+    if tiers.get_tier(conn, tier_id, include_deleted=True) is None:
+        raise HTTPException(404, f"no tier {tier_id}")
+    try:
+        row = tiers.restore(conn, tier_id, body.to_version, body.version, author())
+    except tiers.StaleVersionError as exc:
+        return conflict(conn, exc, body.version)
+    except ValueError as exc:
+        raise HTTPException(422, str(exc)) from None
+    return tier_out(conn, row)
