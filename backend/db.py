@@ -89,6 +89,18 @@ MIGRATIONS: tuple[str, ...] = (
     );
     CREATE INDEX tier_history_by_tier ON tier_history(tier_id, version);
     """,
+    # 3: imported ELAN documents, kept whole so an export returns them with our tiers added.
+    """
+    CREATE TABLE eaf_documents (
+        id INTEGER PRIMARY KEY,
+        video_id INTEGER NOT NULL REFERENCES videos(id) ON DELETE CASCADE,
+        original_name TEXT NOT NULL,
+        content BLOB NOT NULL,
+        imported_at TEXT NOT NULL,
+        imported_by TEXT NOT NULL
+    );
+    CREATE INDEX eaf_documents_by_video ON eaf_documents(video_id, id);
+    """,
 )
 
 

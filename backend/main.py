@@ -9,7 +9,7 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
-from backend.api.routes import analyses, health, tiers, videos
+from backend.api.routes import agreement, analyses, eaf, health, tiers, videos
 from backend.db import connect, migrate
 from backend.jobs import JobRunner
 from backend.settings import Settings
@@ -58,6 +58,6 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
             problems.append(f"{where}: {err.get('msg', 'invalid')}" if where else str(err.get("msg")))
         return JSONResponse(status_code=422, content={"detail": "; ".join(problems)})
 
-    for module in (health, videos, analyses, tiers):
+    for module in (health, videos, analyses, tiers, eaf, agreement):
         app.include_router(module.router)
     return app

@@ -165,12 +165,15 @@ class SegmentIn(BaseModel):
 
     start_frame: int = Field(ge=0)
     end_frame: int = Field(ge=1)
-    label: str = Field(min_length=1, max_length=200)
+    label: str = Field(min_length=1, max_length=10_000)
 
 
-class TierSegmentOut(SegmentIn):
+class TierSegmentOut(BaseModel):
     """A stored segment with its times in ms (ELAN's rounding)."""
 
+    start_frame: int
+    end_frame: int
+    label: str
     start_ms: int
     end_ms: int
 

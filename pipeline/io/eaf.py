@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import datetime as dt
 import re
+import urllib.parse
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -81,7 +82,14 @@ def parse_tree(path: str | Path, max_bytes: int = MAX_EAF_BYTES) -> etree._Eleme
     size = path.stat().st_size
     if size > max_bytes:
         raise EafError(f"{path}: {size} bytes is over the {max_bytes}-byte limit for .eaf files")
-    data = path.read_bytes()
+    return parse_bytes(path.read_bytes(), str(path))
+
+
+def parse_bytes(data: bytes, name: str = "the .eaf", max_bytes: int = MAX_EAF_BYTES) -> etree._ElementTree:
+    """Parse ``.eaf`` content safely (as :func:`parse_tree`); ``name`` labels the messages."""
+    path = name
+    if len(data) > max_bytes:
+        raise EafError(f"{path}: {len(data)} bytes is over the {max_bytes}-byte limit for .eaf files")
     if _FORBIDDEN.search(data):
         raise EafError(f"{path}: DOCTYPE and entity declarations are not accepted in .eaf files")
     try:
@@ -95,7 +103,7 @@ def parse_tree(path: str | Path, max_bytes: int = MAX_EAF_BYTES) -> etree._Eleme
     return tree
 
 
-def _check_references(path: Path, root: etree._Element) -> None:
+def _check_references(path: str, root: etree._Element) -> None:
     slots = {ts.get("TIME_SLOT_ID") for ts in root.iterfind("TIME_ORDER/TIME_SLOT")}
     ids: set[str | None] = set()
     for tier in root.iterfind("TIER"):
@@ -137,7 +145,12 @@ def read_eaf(path: str | Path, max_bytes: int = MAX_EAF_BYTES) -> EafDocument:
         dangling reference).
     """
     path = Path(path)
-    root = parse_tree(path, max_bytes).getroot()
+    return read_document(parse_tree(path, max_bytes), path)
+
+
+def read_document(tree: etree._ElementTree, path: Path) -> EafDocument:
+    """Every tier of a parsed document (see :func:`read_eaf`); ``path`` names it in messages."""
+    root = tree.getroot()
     raw_slots = [
         (ts.get("TIME_SLOT_ID", ""), ts.get("TIME_VALUE")) for ts in root.iterfind("TIME_ORDER/TIME_SLOT")
     ]
@@ -228,8 +241,14 @@ def mime_type(media: Path) -> str:
     return _MIME_TYPES.get(media.suffix.lower(), "unknown")
 
 
-def new_document(media_path: str | Path | None, author: str = "SpinPhase") -> etree._ElementTree:
-    """An empty EAF 3.0 document, linked to ``media_path`` when given."""
+def new_document(
+    media_path: str | Path | None, author: str = "SpinPhase", media_name: str | None = None
+) -> etree._ElementTree:
+    """An empty EAF 3.0 document, linked to ``media_path`` when given.
+
+    ``media_name`` links a file by name only (``./NAME`` beside the ``.eaf``), for documents
+    that leave this machine, where the absolute path means nothing.
+    """
     root = etree.Element("ANNOTATION_DOCUMENT", nsmap={"xsi": XSI})
     root.set("AUTHOR", author)
     root.set("DATE", dt.datetime.now(dt.UTC).replace(microsecond=0).isoformat())
@@ -237,7 +256,13 @@ def new_document(media_path: str | Path | None, author: str = "SpinPhase") -> et
     root.set("VERSION", "3.0")
     root.set(f"{{{XSI}}}noNamespaceSchemaLocation", "http://www.mpi.nl/tools/elan/EAFv3.0.xsd")
     header = etree.SubElement(root, "HEADER", MEDIA_FILE="", TIME_UNITS="milliseconds")
-    if media_path is not None:
+    if media_name is not None:
+        quoted = urllib.parse.quote(media_name)
+        etree.SubElement(
+            header, "MEDIA_DESCRIPTOR", MEDIA_URL=f"file:///{quoted}", MIME_TYPE=mime_type(Path(media_name)),
+            RELATIVE_MEDIA_URL=f"./{quoted}",
+        )  # fmt: skip
+    elif media_path is not None:
         media = Path(media_path)
         etree.SubElement(
             header, "MEDIA_DESCRIPTOR",
@@ -361,3 +386,8 @@ def write_method_eaf(
     tree = parse_tree(into) if into is not None else new_document(media_path)
     add_tier(tree, tier, segments_ms, replace=replace)
     write_tree(tree, path)
+
+
+def to_bytes(tree: etree._ElementTree) -> bytes:
+    """A document as UTF-8 bytes with an XML declaration."""
+    return bytes(etree.tostring(tree, xml_declaration=True, encoding="UTF-8", pretty_print=True))

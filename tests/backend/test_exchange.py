@@ -1,0 +1,97 @@
+"""ELAN exchange and agreement over HTTP, with the real corpus where it is there."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+from lxml import etree
+
+from pipeline.io.eaf import parse_bytes, read_document
+from tests.backend.conftest import upload, wait_for
+from tests.conftest import SHARED_DATA
+
+
+def import_file(client: TestClient, video_id: int, path: Path, tiers: str | None = None):
+    with path.open("rb") as f:
+        data = {"tiers": tiers} if tiers else {}
+        return client.post(
+            f"/api/videos/{video_id}/eaf", files={"file": (path.name, f, "application/xml")}, data=data
+        )
+
+
+def test_import_the_truth_then_score_an_analysis(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video, tags="synthetic").json()
+    response = import_file(client, video["id"], short_spin.eaf)
+    assert response.status_code == 201, response.text
+    (truth,) = response.json()["imported"]
+    assert truth["name"] == "human expert" and truth["vocabulary"] == ["rotation", "diving", "recovery"]
+    expected = short_spin.scenario.flight.truth()
+    assert [(s["start_frame"], s["end_frame"], s["label"]) for s in truth["segments"]] == [
+        (s.start, s.end, s.label) for s in expected
+    ]  # frame-exact through ELAN's milliseconds
+    wait_for(client, client.post(f"/api/videos/{video['id']}/analyses").json()["id"])
+    method = next(t for t in client.get(f"/api/videos/{video['id']}/tiers").json() if t["kind"] == "method")
+    result = client.get(
+        f"/api/videos/{video['id']}/agreement", params={"truth": truth["id"], "pred": method["id"]}
+    )
+    body = result.json()
+    assert body["jaccard"] > 0.85 and set(body["per_phase"]) == {"rotation", "diving", "recovery"}
+    assert {o["phase"] for o in body["offsets"]} == {"rotation", "diving", "recovery"}
+    assert all("onset" in o["text"] for o in body["offsets"])
+
+    table = client.get("/api/agreement", params={"tag": "synthetic"}).json()
+    assert (
+        table["mean"] == pytest.approx(body["jaccard"])
+        and table["per_tag"]["synthetic"]["minimum"] == table["mean"]
+    )
+    csv_text = client.get("/api/agreement", params={"format": "csv"}).text
+    assert csv_text.splitlines()[0].startswith("video_id,title") and "mean" in csv_text
+
+
+def test_export_is_eaf_with_the_video_linked_and_tiers_chosen(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video).json()
+    a = client.post(f"/api/videos/{video['id']}/tiers", json={"name": "A", "segments": [
+        {"start_frame": 0, "end_frame": 30, "label": "rotation"}]}).json()  # fmt: skip
+    client.post(f"/api/videos/{video['id']}/tiers", json={"name": "B"})
+    response = client.get(f"/api/videos/{video['id']}/eaf", params={"tiers": str(a["id"])})
+    assert response.status_code == 200 and response.headers["content-type"].startswith("application/xml")
+    doc = read_document(parse_bytes(response.content), Path("x.eaf"))
+    assert list(doc.tiers) == ["A"] and doc.tiers["A"].segments[0].end == 1000  # 30 frames at 30 fps
+    assert doc.media[0]["RELATIVE_MEDIA_URL"] == f"./{short_spin.video.name}"
+    assert client.get(f"/api/videos/{video['id']}/eaf", params={"tiers": "999"}).status_code == 404
+    assert client.get(f"/api/videos/{video['id']}/eaf", params={"tiers": "x"}).status_code == 422
+
+
+def test_bad_eaf_uploads_are_named(client: TestClient, short_spin, tmp_path: Path) -> None:
+    video = upload(client, short_spin.video).json()
+    evil = tmp_path / "evil.eaf"
+    evil.write_text('<?xml version="1.0"?><!DOCTYPE a [<!ENTITY x "y">]><ANNOTATION_DOCUMENT/>')
+    response = import_file(client, video["id"], evil)
+    assert response.status_code == 422 and "DOCTYPE and entity declarations" in response.json()["detail"]
+    response = import_file(client, video["id"], short_spin.eaf, tiers="nobody")
+    assert response.status_code == 422 and "no tier named 'nobody'" in response.json()["detail"]
+    assert client.get(f"/api/videos/{video['id']}/tiers").json() == []  # nothing half-imported
+
+
+@pytest.mark.shared_data
+@pytest.mark.parametrize("name", sorted(p.name for p in (SHARED_DATA / "eaf").rglob("*.eaf")) or ["(none)"])
+def test_corpus_round_trip_keeps_the_document(
+    client: TestClient, short_spin, shared_data: Path, name: str
+) -> None:
+    source = next((shared_data / "eaf").rglob(name))
+    schema = etree.XMLSchema(etree.parse(str(shared_data / "schema" / "EAFv3.0.xsd")))
+    video = upload(client, short_spin.video).json()
+    response = import_file(client, video["id"], source)
+    assert response.status_code == 201, response.text
+    body = response.json()
+    tiers = client.get(f"/api/videos/{video['id']}/tiers").json()
+    assert len(tiers) == len(body["imported"])
+    exported = client.get(f"/api/videos/{video['id']}/eaf").content
+    original = parse_bytes(source.read_bytes())
+    back = parse_bytes(exported)
+    # Unchanged tiers keep their original elements: the export is the document itself.
+    assert etree.tostring(back.getroot(), method="c14n") == etree.tostring(original.getroot(), method="c14n")
+    if original.getroot().get("VERSION", "").startswith("3") and schema.validate(original):
+        assert schema.validate(back)
