@@ -9,8 +9,9 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
-from backend.api.routes import agreement, analyses, eaf, health, tiers, videos
+from backend.api.routes import agreement, analyses, eaf, frames, health, tiers, videos
 from backend.db import connect, migrate
+from backend.frames import FrameServer
 from backend.jobs import JobRunner
 from backend.settings import Settings
 from pipeline import __version__
@@ -32,11 +33,13 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         app.state.runner = runner
         if start_worker:
             runner.start()
+        app.state.frames = FrameServer()
         try:
             yield
         finally:
             if start_worker:
                 runner.stop()
+            app.state.frames.close()
 
     app = FastAPI(
         title="SpinPhase",
@@ -58,6 +61,6 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
             problems.append(f"{where}: {err.get('msg', 'invalid')}" if where else str(err.get("msg")))
         return JSONResponse(status_code=422, content={"detail": "; ".join(problems)})
 
-    for module in (health, videos, analyses, tiers, eaf, agreement):
+    for module in (health, videos, analyses, tiers, eaf, agreement, frames):
         app.include_router(module.router)
     return app

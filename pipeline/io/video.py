@@ -213,27 +213,13 @@ def _decode(
 
 
 def read_frame(path: str | Path, index: int) -> npt.NDArray[np.uint8]:
-    """Frame ``index`` (0-based, decode order) as a full-size BGR image.
-
-    Seeks to the nearest keyframe at or before the frame's timestamp, then decodes forward.
-    """
-    path = Path(path)
+    """Frame ``index`` (0-based, presentation order) as a full-size BGR image."""
     if index < 0:
         raise VideoError(f"frame index must be >= 0, got {index}")
-    with _open(path) as container:
-        stream = container.streams.video[0]
-        fps = Fraction(stream.average_rate or stream.guessed_rate or 30)
-        tb = stream.time_base or Fraction(1, 1)
-        start_pts = stream.start_time or 0
-        target_pts = start_pts + int(Fraction(index) / fps / tb)
-        container.seek(max(start_pts, target_pts), stream=stream, backward=True, any_frame=False)
-        for frame in container.decode(stream):
-            if frame.pts is None:
-                continue
-            current = round(float((frame.pts - start_pts) * tb * fps))
-            if current >= index:
-                return np.ascontiguousarray(frame.to_ndarray(format="bgr24"))
-    raise VideoError(f"{path}: frame {index} is past the end of the video")
+    with FrameReader(path) as reader:
+        if index >= reader.frame_count:
+            raise VideoError(f"{path}: frame {index} is past the end of the video")
+        return reader.read(index)
 
 
 def write_video(
@@ -270,3 +256,84 @@ def write_video(
     finally:
         tmp.unlink(missing_ok=True)
     return count
+
+
+class FrameReader:
+    """Exact random access to one video's frames, kept open between reads.
+
+    A demux pass indexes every frame's presentation timestamp (frame n is the n-th smallest)
+    and the keyframes. A read of frame n decodes forward from the current position when n
+    is just ahead; otherwise it seeks to the last keyframe at or before n and decodes until
+    the decoded timestamp is exactly n's (open-GOP files put other frames first). Not
+    thread-safe: one reader per thread, or a lock around it.
+    """
+
+    def __init__(self, path: str | Path, max_forward: int = 48) -> None:
+        self.path = Path(path)
+        self._container = _open(self.path)
+        if not self._container.streams.video:
+            self._container.close()
+            raise VideoError(f"{self.path}: contains no video stream")
+        self._stream = self._container.streams.video[0]
+        pts, keys = [], []
+        for packet in self._container.demux(self._stream):
+            if packet.pts is None or packet.size == 0:
+                continue
+            pts.append(packet.pts)
+            if packet.is_keyframe:
+                keys.append(packet.pts)
+        if not pts:
+            self._container.close()
+            raise VideoError(f"{self.path}: the video has no frames")
+        self.frame_pts = np.array(sorted(pts), np.int64)
+        self.keyframe_pts = np.array(sorted(keys) or [int(self.frame_pts[0])], np.int64)
+        self.max_forward = max_forward
+        self._frames: Iterator[Any] | None = None
+        self._next_index = -1  # index the decoder yields next, when known
+
+    @property
+    def frame_count(self) -> int:
+        """Frames in presentation order."""
+        return len(self.frame_pts)
+
+    def read(self, index: int) -> npt.NDArray[np.uint8]:
+        """Frame ``index`` as a full-size BGR image."""
+        if not 0 <= index < self.frame_count:
+            raise VideoError(f"{self.path}: frame {index} is outside 0..{self.frame_count - 1}")
+        target = int(self.frame_pts[index])
+        if self._frames is None or not (0 <= index - self._next_index <= self.max_forward):
+            self._seek(target)
+        assert self._frames is not None
+        for frame in self._frames:
+            if frame.pts is None:
+                continue
+            if frame.pts == target:
+                self._next_index = index + 1
+                return np.ascontiguousarray(frame.to_ndarray(format="bgr24"))
+            if frame.pts > target:  # went past it: the keyframe was after the target
+                break
+        self._seek(target, earlier=True)
+        for frame in self._frames:
+            if frame.pts == target:
+                self._next_index = index + 1
+                return np.ascontiguousarray(frame.to_ndarray(format="bgr24"))
+        raise VideoError(f"{self.path}: frame {index} could not be decoded")
+
+    def _seek(self, target: int, earlier: bool = False) -> None:
+        k = int(np.searchsorted(self.keyframe_pts, target, side="right")) - 1
+        if earlier:
+            k -= 1
+        key = int(self.keyframe_pts[max(k, 0)])
+        self._container.seek(key, stream=self._stream, backward=True, any_frame=False)
+        self._frames = self._container.decode(self._stream)
+        self._next_index = -1
+
+    def close(self) -> None:
+        """Release the decoder."""
+        self._container.close()
+
+    def __enter__(self) -> FrameReader:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()

@@ -103,3 +103,26 @@ def test_the_openapi_schema_documents_every_route(client: TestClient) -> None:
                  "/api/analyses/{analysis_id}/frames/{frame}", "/api/health"):  # fmt: skip
         assert path in paths
     assert client.get("/api/docs").status_code == 200
+
+
+def test_frames_as_jpeg_are_exact_and_scaled(client: TestClient, short_spin) -> None:
+    import cv2
+    import numpy as np
+
+    from pipeline.io.video import iter_grey
+
+    video = upload(client, short_spin.video).json()
+    plain = list(iter_grey(short_spin.video, 160, 90, threaded=False))
+    for n in (0, 77, 76, 200, 3):
+        response = client.get(f"/api/videos/{video['id']}/frames/{n}.jpg", params={"width": 160})
+        assert response.status_code == 200 and response.headers["content-type"] == "image/jpeg"
+        image = cv2.imdecode(np.frombuffer(response.content, np.uint8), cv2.IMREAD_GRAYSCALE)
+        assert image.shape == (90, 160)
+        errors = [
+            np.abs(image.astype(int) - plain[k].astype(int)).mean() for k in range(n - 2, n + 3) if k >= 0
+        ]
+        assert int(np.argmin(errors)) + max(0, n - 2) == n
+    full = client.get(f"/api/videos/{video['id']}/frames/5.jpg")
+    assert cv2.imdecode(np.frombuffer(full.content, np.uint8), cv2.IMREAD_COLOR).shape == (180, 320, 3)
+    missing = client.get(f"/api/videos/{video['id']}/frames/{video['frame_count']}.jpg")
+    assert missing.status_code == 404 and "outside" in missing.json()["detail"]

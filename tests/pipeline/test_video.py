@@ -107,3 +107,19 @@ def test_a_truncated_video(tiny_video: Path, tmp_path: Path) -> None:
     path.write_bytes(tiny_video.read_bytes()[:2000])
     with pytest.raises(VideoError):
         probe(path)
+
+
+def test_the_frame_reader_is_exact_in_any_order(tiny_video: Path) -> None:
+    from pipeline.io.video import FrameReader
+
+    plain = [np.asarray(f) for f in iter_grey(tiny_video, 320, 180, threaded=False)]
+    order = [0, 1, 2, 150, 151, 61, 60, 59, 200, 5, len(plain) - 1, 3]
+    with FrameReader(tiny_video) as reader:
+        assert reader.frame_count == len(plain)
+        for index in order:
+            grey = to_grey(reader.read(index), 320, 180).astype(int)
+            errors = [np.abs(grey - p.astype(int)).mean() for p in plain[max(0, index - 2) : index + 3]]
+            best = int(np.argmin(errors)) + max(0, index - 2)
+            assert best == index, (index, best)  # exactly this frame, not a neighbour
+        with pytest.raises(VideoError, match="outside"):
+            reader.read(len(plain))

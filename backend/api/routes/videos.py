@@ -116,9 +116,10 @@ def patch_video(conn: Db, video_id: int, patch: VideoPatch) -> VideoOut:
 
 
 @router.delete("/api/videos/{video_id}", status_code=204, responses={404: {"model": ErrorOut}})
-def delete_video(settings: AppSettings, conn: Db, video_id: int) -> Response:
+def delete_video(request: Request, settings: AppSettings, conn: Db, video_id: int) -> Response:
     """Delete a video, its analyses and every derived file."""
     video = video_or_404(conn, video_id)
+    request.app.state.frames.forget(settings.media_dir / video.stored_name)
     analysis_ids = [a.id for a in store.list_analyses(conn, video_id)]
     store.delete_video(conn, video_id)
     (settings.media_dir / video.stored_name).unlink(missing_ok=True)

@@ -1,0 +1,39 @@
+"""Exact frames of a video as JPEG for the browser."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, HTTPException, Query, Request, Response
+
+from backend.api.deps import AppSettings, Db, video_or_404
+from backend.api.models import ErrorOut
+from backend.frames import FrameServer
+from pipeline.io.video import VideoError
+
+router = APIRouter(tags=["frames"])
+
+
+@router.get(
+    "/api/videos/{video_id}/frames/{frame}.jpg",
+    response_class=Response,
+    responses={200: {"content": {"image/jpeg": {}}}, 404: {"model": ErrorOut}},
+)
+def frame_jpeg(
+    request: Request,
+    settings: AppSettings,
+    conn: Db,
+    video_id: int,
+    frame: int,
+    width: Annotated[int | None, Query(ge=16, le=7680)] = None,
+) -> Response:
+    """Exactly frame ``frame`` (presentation order), optionally scaled to ``width`` pixels."""
+    video = video_or_404(conn, video_id)
+    if not 0 <= frame < video.frame_count:
+        raise HTTPException(404, f"frame {frame} is outside 0..{video.frame_count - 1} of video {video_id}")
+    server: FrameServer = request.app.state.frames
+    try:
+        data = server.jpeg(settings.media_dir / video.stored_name, frame, width)
+    except VideoError as exc:
+        raise HTTPException(422, str(exc).split(": ", 1)[-1]) from None
+    return Response(data, media_type="image/jpeg", headers={"Cache-Control": "private, max-age=86400"})
