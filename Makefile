@@ -23,9 +23,15 @@ $(VENV)/.synced: $(UV) uv.lock pyproject.toml
 	$(UV) sync --locked --python $(PYTHON)
 	@touch $@
 
-run: setup demo
+HOST ?= 127.0.0.1
+PORT ?= 8000
 
-# Until the server exists: render a demo spin (once), analyse it, print the Jaccard table.
+# Demo data, then the server on it (API docs at http://$(HOST):$(PORT)/api/docs).
+run: setup demo
+	$(BIN)/spinphase import $(DATA)/demo --data $(DATA) --tag demo
+	$(BIN)/spinphase serve --host $(HOST) --port $(PORT) --data $(DATA)
+
+# Render three demo spins with their expert .eaf (once), analyse them, print the Jaccard table.
 demo: setup
 	@if [ ! -f $(DATA)/demo/manifest.json ]; then \
 		$(BIN)/spinphase synth $(DATA)/demo --count 3 --seed 1; fi

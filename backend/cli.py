@@ -29,6 +29,31 @@ def serve(
     uvicorn.run(create_app(settings), host=host, port=port, log_level="info")
 
 
+@app.command("import")
+def import_command(
+    folder: Annotated[Path, typer.Argument(help="Folder of videos (and NAME.eaf files beside them).")],
+    data: Annotated[Path, typer.Option("--data", help="Data folder of the server.")] = Path("data"),
+    tag: Annotated[
+        list[str] | None, typer.Option("--tag", help="Tag for every imported video (repeatable).")
+    ] = None,
+) -> None:
+    """Register a folder of videos with their .eaf tiers in the server's data folder."""
+    from backend.importer import import_folder
+    from backend.settings import Settings
+    from pipeline.cli import err, fail
+
+    if not folder.is_dir():
+        fail(f"{folder}: no such folder")
+    report = import_folder(folder, Settings(data_dir=data), sorted(set(tag or [])), "local")
+    for name, reason in report.refused.items():
+        err.print(f"refused {name}: {reason}", highlight=False)
+    err.print(
+        f"{len(report.added)} video(s) added with {report.tiers} tier(s), "
+        f"{len(report.already)} already there, {len(report.refused)} refused -> {data}",
+        highlight=False,
+    )
+
+
 def main() -> None:
     """Console-script entry point."""
     app(prog_name="spinphase")

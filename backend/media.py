@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
+from backend.store import now
 from pipeline.io.video import VideoError, VideoInfo, probe
 
 CHUNK = 1024 * 1024
@@ -38,6 +39,40 @@ def stored_name(original_name: str) -> str:
     suffix = Path(original_name).suffix.lower()
     safe = suffix if suffix[1:].isalnum() and len(suffix) <= 6 else ".bin"
     return f"{secrets.token_hex(16)}{safe}"
+
+
+def store_file(source: Path, media_dir: Path, max_bytes: int) -> StoredUpload:
+    """Copy a local video into ``media_dir`` under a generated name and probe it (as an upload)."""
+    path = media_dir / stored_name(source.name)
+    digest, size = hashlib.sha256(), 0
+    try:
+        with source.open("rb") as src, path.open("xb") as out:
+            while chunk := src.read(CHUNK):
+                size += len(chunk)
+                if size > max_bytes:
+                    raise UploadTooLargeError(f"{source.name} is larger than the {max_bytes}-byte limit")
+                digest.update(chunk)
+                out.write(chunk)
+        info = probe(path)
+    except BaseException:
+        path.unlink(missing_ok=True)
+        raise
+    return StoredUpload(path=path, size_bytes=size, sha256=digest.hexdigest(), info=info)
+
+
+def video_values(
+    stored: StoredUpload, original_name: str, title: str | None, author: str
+) -> dict[str, object]:
+    """The ``videos`` row of a stored upload."""
+    info = stored.info
+    return {
+        "title": title or original_name.rsplit(".", 1)[0], "original_name": original_name,
+        "stored_name": stored.path.name, "sha256": stored.sha256, "size_bytes": stored.size_bytes,
+        "width": info.width, "height": info.height, "fps_num": info.fps.numerator,
+        "fps_den": info.fps.denominator, "frame_count": info.frame_count, "duration_s": info.duration_s,
+        "codec": info.codec, "start_time_s": info.start_time_s, "rotation_deg": info.rotation_deg,
+        "created_at": now(), "created_by": author,
+    }  # fmt: skip
 
 
 async def store_upload(

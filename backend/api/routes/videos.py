@@ -11,7 +11,7 @@ from backend import store
 from backend.api.deps import AppSettings, Db, author, video_or_404
 from backend.api.models import ErrorOut, VideoOut, VideoPage, VideoPatch
 from backend.jobs import results_dir
-from backend.media import UploadTooLargeError, store_upload
+from backend.media import UploadTooLargeError, store_upload, video_values
 from pipeline.io.video import VideoError
 
 router = APIRouter(tags=["videos"])
@@ -48,29 +48,7 @@ async def upload_video(
         reason = str(exc).replace(str(settings.media_dir), "").lstrip("/")
         reason = reason.split(": ", 1)[-1]  # the stored (generated) name means nothing to the user
         raise HTTPException(415, f"{name}: {reason}") from None
-    info = stored.info
-    row = store.insert_video(
-        conn,
-        {
-            "title": title or name.rsplit(".", 1)[0],
-            "original_name": name,
-            "stored_name": stored.path.name,
-            "sha256": stored.sha256,
-            "size_bytes": stored.size_bytes,
-            "width": info.width,
-            "height": info.height,
-            "fps_num": info.fps.numerator,
-            "fps_den": info.fps.denominator,
-            "frame_count": info.frame_count,
-            "duration_s": info.duration_s,
-            "codec": info.codec,
-            "start_time_s": info.start_time_s,
-            "rotation_deg": info.rotation_deg,
-            "created_at": store.now(),
-            "created_by": author(),
-        },
-        parse_tags(tags),
-    )
+    row = store.insert_video(conn, video_values(stored, name, title, author()), parse_tags(tags))
     return VideoOut.of(row)
 
 

@@ -1,0 +1,77 @@
+"""The real thing: ``spinphase serve`` in a subprocess, driven over HTTP like a client would."""
+
+from __future__ import annotations
+
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import pytest
+from lxml import etree
+
+from pipeline.io.eaf import METHOD_TIER, TRUTH_TIER, parse_bytes, read_document
+from tests.conftest import SHARED_DATA
+
+pytestmark = pytest.mark.e2e
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture
+def server(tmp_path: Path) -> Iterator[str]:
+    port = free_port()
+    script = Path(sys.executable).with_name("spinphase")
+    log = (tmp_path / "server.log").open("w")
+    process = subprocess.Popen(
+        [str(script), "serve", "--port", str(port), "--data", str(tmp_path / "data")], stdout=log, stderr=log
+    )
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            try:
+                if httpx.get(f"{base}/api/health", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.2)
+        else:
+            raise AssertionError("the server did not start: " + (tmp_path / "server.log").read_text())
+        yield base
+    finally:
+        process.terminate()
+        process.wait(timeout=20)
+        log.close()
+
+
+def test_upload_analyse_and_export_through_a_real_server(server: str, short_spin, tmp_path: Path) -> None:
+    with httpx.Client(base_url=server, timeout=30) as client:
+        with short_spin.video.open("rb") as f:
+            video = client.post(
+                "/api/videos", files={"file": (short_spin.video.name, f)}, data={"tags": "e2e"}
+            )
+        assert video.status_code == 201, video.text
+        vid = video.json()["id"]
+        with short_spin.eaf.open("rb") as f:
+            assert (
+                client.post(f"/api/videos/{vid}/eaf", files={"file": (short_spin.eaf.name, f)}).status_code
+                == 201
+            )
+        analysis = client.post(f"/api/videos/{vid}/analyses").json()
+        with client.stream("GET", f"/api/analyses/{analysis['id']}/events", timeout=120) as events:
+            text = "".join(events.iter_text())
+        assert '"status":"done"' in text.replace(" ", "")
+        exported = client.get(f"/api/videos/{vid}/eaf")
+        assert exported.status_code == 200
+    doc = read_document(parse_bytes(exported.content), Path("export.eaf"))
+    assert TRUTH_TIER in doc.tiers and f"{METHOD_TIER} #{analysis['id']}" in doc.tiers
+    if SHARED_DATA.is_dir():
+        schema = etree.XMLSchema(etree.parse(str(SHARED_DATA / "schema" / "EAFv3.0.xsd")))
+        assert schema.validate(parse_bytes(exported.content)), schema.error_log
