@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 import multiprocessing as mp
+import os
 import shutil
 import sqlite3
 import statistics
@@ -22,6 +23,7 @@ from pathlib import Path
 
 from backend import store, tiers
 from backend.db import connect
+from backend.previews import PREVIEW_WIDTH, PreviewWriter, preview_dir
 from backend.results import PairStore, write_results
 from backend.settings import Settings
 from pipeline.detector import STAGES, StageTimes, analyze, final_states
@@ -32,6 +34,7 @@ from pipeline.timeline import states_to_segments
 
 log = logging.getLogger("spinphase.jobs")
 CANCEL_GRACE_S = 10.0
+ANALYSIS_NICENESS = 10
 
 
 class CancelledError(Exception):
@@ -51,6 +54,7 @@ class JobSpec:
     start_frame: int
     end_frame: int
     progress_every: int
+    previews_dir: Path | None = None
 
 
 def results_dir(settings: Settings, analysis_id: int) -> Path:
@@ -60,7 +64,10 @@ def results_dir(settings: Settings, analysis_id: int) -> Path:
 
 def run_job(job: JobSpec) -> None:
     """Body of an analysis process: analyse, write results, mark the row."""
+    # A background job: reviewers' requests come first when the cores are busy.
+    os.nice(ANALYSIS_NICENESS)
     conn = connect(job.db_path)
+    previews = None if job.previews_dir is None else PreviewWriter(job.previews_dir, f"a{job.analysis_id}")
     try:
         params = Params.from_dict(dict(job.params))
         times, pairs, done = StageTimes(), PairStore.empty(), 0
@@ -75,8 +82,9 @@ def run_job(job: JobSpec) -> None:
                     raise CancelledError
 
         frames = iter_grey(
-            job.video_path, params.process_width, params.process_height, job.start_frame, job.end_frame
-        )
+            job.video_path, params.process_width, params.process_height, job.start_frame, job.end_frame,
+            on_preview=previews, preview_width=PREVIEW_WIDTH,
+        )  # fmt: skip
         records = list(
             analyze(frames, params, job.fps, times, on_frame, first_frame=job.start_frame, on_measure=pairs)
         )
@@ -101,6 +109,9 @@ def run_job(job: JobSpec) -> None:
         }
         shutil.rmtree(job.results_dir, ignore_errors=True)
         write_results(job.results_dir, records, pairs, segments, summary)
+        if previews is not None:
+            previews.finish()
+            previews = None
         store.set_progress(conn, job.analysis_id, len(records), len(records) / max(wall, 1e-6))
         row = store.get_analysis(conn, job.analysis_id)
         if row is not None:  # None: the video was deleted meanwhile
@@ -119,6 +130,8 @@ def run_job(job: JobSpec) -> None:
     except Exception as exc:  # the job fails with a message; the server is not affected
         store.finish(conn, job.analysis_id, "failed", error=f"{exc.__class__.__name__}: {exc}")
     finally:
+        if previews is not None:
+            previews.abandon()
         conn.close()
 
 
@@ -183,6 +196,7 @@ class JobRunner:
             results_dir=results_dir(self.settings, row.id),
             params=row.params, fps=float(video.fps), start_frame=start, end_frame=end,
             progress_every=self.settings.progress_every_frames,
+            previews_dir=preview_dir(self.settings.previews_dir, video.id),
         )  # fmt: skip
         process = self._context.Process(
             target=run_job, args=(job,), name=f"spinphase-analysis-{row.id}", daemon=True

@@ -34,7 +34,12 @@ class Settings(BaseSettings):
         """One folder of results per analysis."""
         return self.data_dir / "analyses"
 
+    @property
+    def previews_dir(self) -> Path:
+        """Frame previews written by analyses, one folder per video."""
+        return self.data_dir / "previews"
+
     def prepare(self) -> None:
         """Create the data folders (first start)."""
-        for folder in (self.data_dir, self.media_dir, self.analyses_dir):
+        for folder in (self.data_dir, self.media_dir, self.analyses_dir, self.previews_dir):
             folder.mkdir(parents=True, exist_ok=True)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sqlite3
+import threading
 from collections.abc import Iterator
 from typing import Annotated
 
@@ -28,13 +29,19 @@ def runner(request: Request) -> JobRunner:
     return value
 
 
+_local = threading.local()
+
+
 def db(request: Request) -> Iterator[sqlite3.Connection]:
-    """A connection for this request."""
-    conn = connect(request.app.state.settings.db_path)
-    try:
-        yield conn
-    finally:
-        conn.close()
+    """This thread's connection to the app's database (opened once per thread, then reused)."""
+    path = request.app.state.settings.db_path
+    conn = getattr(_local, "connections", {}).get(path)
+    if conn is None:
+        conn = connect(path)
+        _local.connections = {**getattr(_local, "connections", {}), path: conn}
+    if conn.in_transaction:  # a request that failed mid-write must not leave one open
+        conn.execute("ROLLBACK")
+    yield conn
 
 
 Db = Annotated[sqlite3.Connection, Depends(db)]

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import queue
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -143,6 +143,17 @@ def _luma(frame: Any, width: int, height: int) -> GreyImage:
     return to_grey(frame.to_ndarray(format="gray"), width, height)
 
 
+def _preview_jpeg(frame: Any, width: int, quality: int = 80) -> bytes:
+    """A colour JPEG of a decoded frame, scaled and converted by swscale in one pass."""
+    scaled_w = min(width, frame.width)
+    scaled_h = max(2, round(frame.height * scaled_w / frame.width / 2) * 2)
+    bgr = frame.reformat(width=scaled_w, height=scaled_h, format="bgr24").to_ndarray()
+    ok, data = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, quality])
+    if not ok:
+        raise VideoError("JPEG encoding of a preview failed")
+    return bytes(data.tobytes())
+
+
 def iter_grey(
     path: str | Path,
     width: int,
@@ -151,6 +162,8 @@ def iter_grey(
     end_frame: int | None = None,
     threaded: bool = True,
     codec_threads: int = 1,
+    on_preview: Callable[[int, bytes], None] | None = None,
+    preview_width: int = 640,
 ) -> Iterator[GreyImage]:
     """Decode frames ``[start_frame, end_frame)`` as grey images at ``width`` x ``height``.
 
@@ -158,17 +171,20 @@ def iter_grey(
     overlaps the analysis. Closing the generator stops the thread. ``codec_threads`` is
     FFmpeg's own decoding threads (0: one per core); one is the fastest end to end on two
     cores, where the analysis keeps the other core busy (see README, "Speed").
+    ``on_preview`` receives each frame's index and a colour JPEG ``preview_width`` pixels
+    wide, made in the decoder thread from the frame already decoded (for the browser).
     """
     path = Path(path)
+    previews = None if on_preview is None else (on_preview, preview_width)
     if not threaded:
-        yield from _decode(path, width, height, start_frame, end_frame, codec_threads)
+        yield from _decode(path, width, height, start_frame, end_frame, codec_threads, previews)
         return
     ready: queue.Queue[GreyImage | BaseException | None] = queue.Queue(maxsize=8)
     stop = threading.Event()
 
     def produce() -> None:
         try:
-            for image in _decode(path, width, height, start_frame, end_frame, codec_threads):
+            for image in _decode(path, width, height, start_frame, end_frame, codec_threads, previews):
                 while not stop.is_set():
                     try:
                         ready.put(image, timeout=0.1)
@@ -197,7 +213,13 @@ def iter_grey(
 
 
 def _decode(
-    path: Path, width: int, height: int, start: int, end: int | None, codec_threads: int
+    path: Path,
+    width: int,
+    height: int,
+    start: int,
+    end: int | None,
+    codec_threads: int,
+    previews: tuple[Callable[[int, bytes], None], int] | None = None,
 ) -> Iterator[GreyImage]:
     with _open(path) as container:
         if not container.streams.video:
@@ -209,6 +231,8 @@ def _decode(
             if end is not None and index >= end:
                 return
             if index >= start:
+                if previews is not None:
+                    previews[0](index, _preview_jpeg(frame, previews[1]))
                 yield _luma(frame, width, height)
 
 

@@ -9,6 +9,7 @@ from fastapi import APIRouter, HTTPException, Query, Request, Response
 from backend.api.deps import AppSettings, Db, video_or_404
 from backend.api.models import ErrorOut
 from backend.frames import FrameServer
+from backend.previews import PREVIEW_WIDTH, preview_dir, read_preview
 from pipeline.io.video import VideoError
 
 router = APIRouter(tags=["frames"])
@@ -27,10 +28,19 @@ def frame_jpeg(
     frame: int,
     width: Annotated[int | None, Query(ge=16, le=7680)] = None,
 ) -> Response:
-    """Exactly frame ``frame`` (presentation order), optionally scaled to ``width`` pixels."""
+    """Exactly frame ``frame`` (presentation order), optionally scaled to ``width`` pixels.
+
+    At ``width=640`` an analysed video's frames come from the previews its analysis wrote.
+    """
     video = video_or_404(conn, video_id)
     if not 0 <= frame < video.frame_count:
         raise HTTPException(404, f"frame {frame} is outside 0..{video.frame_count - 1} of video {video_id}")
+    if width is not None and width == PREVIEW_WIDTH:  # written by an analysis: no decoding
+        stored = read_preview(preview_dir(settings.previews_dir, video_id), frame)
+        if stored is not None:
+            return Response(
+                stored, media_type="image/jpeg", headers={"Cache-Control": "private, max-age=86400"}
+            )
     server: FrameServer = request.app.state.frames
     try:
         data = server.jpeg(settings.media_dir / video.stored_name, frame, width)

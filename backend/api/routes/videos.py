@@ -12,6 +12,7 @@ from backend.api.deps import AppSettings, Db, author, video_or_404
 from backend.api.models import ErrorOut, VideoOut, VideoPage, VideoPatch
 from backend.jobs import results_dir
 from backend.media import UploadTooLargeError, store_upload, video_values
+from backend.previews import preview_dir
 from pipeline.io.video import VideoError
 
 router = APIRouter(tags=["videos"])
@@ -101,6 +102,7 @@ def delete_video(request: Request, settings: AppSettings, conn: Db, video_id: in
     analysis_ids = [a.id for a in store.list_analyses(conn, video_id)]
     store.delete_video(conn, video_id)
     (settings.media_dir / video.stored_name).unlink(missing_ok=True)
+    shutil.rmtree(preview_dir(settings.previews_dir, video_id), ignore_errors=True)
     for analysis_id in analysis_ids:
         shutil.rmtree(results_dir(settings, analysis_id), ignore_errors=True)
     return Response(status_code=204)

@@ -1,0 +1,138 @@
+"""Load test: concurrent reviewers on one analysed video while another analysis runs.
+
+Usage: python scripts/load_test.py [--clients 50] [--seconds 20] [--video PATH]
+
+Starts `spinphase serve` on a free loopback port with a fresh data folder, uploads VIDEO
+(default: a synthetic spin rendered for the purpose), analyses it, starts a second analysis
+to keep a worker busy, then runs CLIENTS concurrent clients for SECONDS. Each client behaves
+like a reviewer: it fetches the timeline and windows of frame records, and steps through
+frames one by one as JPEG (with a jump now and then), RATE requests per second each (a
+reviewer stepping frames; 0 means no pause at all, which measures throughput instead).
+Prints p50/p95/p99 latency per kind of request and the error count. Traffic stays on
+127.0.0.1 and stops by itself.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import random
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import httpx
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def percentile(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
+
+
+async def reviewer(base: str, vid: int, aid: int, frames: int, until: float, seed: int, rate: float,
+                   latencies: dict[str, list[float]], errors: list[str]) -> None:  # fmt: skip
+    rng = random.Random(seed)
+    await asyncio.sleep(rng.random() / max(rate, 1.0))  # clients do not start in lockstep
+    async with httpx.AsyncClient(base_url=base, timeout=10) as client:
+
+        async def get(kind: str, url: str, **params: object) -> None:
+            t0 = time.perf_counter()
+            try:
+                response = await client.get(url, params=params)
+                if response.status_code != 200:
+                    errors.append(f"{kind} {response.status_code}")
+            except httpx.HTTPError as exc:
+                errors.append(f"{kind} {exc.__class__.__name__}")
+            latencies.setdefault(kind, []).append((time.perf_counter() - t0) * 1000)
+
+        frame = rng.randrange(frames)
+        while time.perf_counter() < until:
+            started = time.perf_counter()
+            step = rng.random()
+            if step < 0.1:
+                await get("timeline", f"/api/analyses/{aid}/segments")
+            elif step < 0.25:
+                start = rng.randrange(max(1, frames - 300))
+                await get("records", f"/api/analyses/{aid}/frames", start=start, end=start + 300)
+            else:
+                frame = rng.randrange(frames) if rng.random() < 0.05 else min(frames - 1, frame + 1)
+                await get("frame.jpg", f"/api/videos/{vid}/frames/{frame}.jpg", width=640)
+            if rate > 0:
+                await asyncio.sleep(max(0.0, 1.0 / rate - (time.perf_counter() - started)))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--clients", type=int, default=50)
+    parser.add_argument("--seconds", type=float, default=20.0)
+    parser.add_argument("--rate", type=float, default=2.0, help="requests per second per client")
+    parser.add_argument("--video", type=Path)
+    args = parser.parse_args()
+    work = Path(tempfile.mkdtemp(prefix="spinphase-load-"))
+    video = args.video
+    if video is None:
+        from pipeline.synth.dataset import write_synthetic
+        from pipeline.synth.scenario import SynthSpec
+
+        video = write_synthetic(work, SynthSpec(seed=3, width=1280, height=720, terrain="urban-grid")).video
+    port = free_port()
+    base = f"http://127.0.0.1:{port}"
+    script = Path(sys.executable).with_name("spinphase")
+    log = (work / "server.log").open("w")
+    server = subprocess.Popen([str(script), "serve", "--port", str(port), "--data", str(work / "data")],
+                              stdout=log, stderr=log)  # fmt: skip
+    try:
+        for _ in range(150):
+            try:
+                httpx.get(f"{base}/api/health", timeout=1)
+                break
+            except httpx.HTTPError:
+                time.sleep(0.2)
+        with video.open("rb") as f:
+            v = httpx.post(f"{base}/api/videos", files={"file": (video.name, f)}, timeout=120).json()
+        aid = httpx.post(f"{base}/api/videos/{v['id']}/analyses", timeout=10).json()["id"]
+        while httpx.get(f"{base}/api/analyses/{aid}").json()["status"] not in ("done", "failed", "cancelled"):
+            time.sleep(0.5)
+        busy = httpx.post(f"{base}/api/videos/{v['id']}/analyses", json={"preset": "paper"}).json()["id"]
+        latencies: dict[str, list[float]] = {}
+        errors: list[str] = []
+        until = time.perf_counter() + args.seconds
+
+        async def run() -> None:
+            clients = (
+                reviewer(base, v["id"], aid, v["frame_count"], until, i, args.rate, latencies, errors)
+                for i in range(args.clients)
+            )
+            await asyncio.gather(*clients)
+
+        asyncio.run(run())
+        still = httpx.get(f"{base}/api/analyses/{busy}").json()["status"]
+        total = sum(len(x) for x in latencies.values())
+        print(
+            f"{args.clients} clients at {args.rate:g} requests/s each for {args.seconds:.0f} s on "
+            f"{v['width']}x{v['height']}, {v['frame_count']} frames; a second analysis was {still} at the end"
+        )
+        print(f"{'request':12s} {'count':>7s} {'p50 ms':>8s} {'p95 ms':>8s} {'p99 ms':>8s}")
+        every = [x for values in latencies.values() for x in values]
+        for kind, values in [*sorted(latencies.items()), ("all", every)]:
+            p50, p95, p99 = statistics.median(values), percentile(values, 0.95), percentile(values, 0.99)
+            print(f"{kind:12s} {len(values):7d} {p50:8.1f} {p95:8.1f} {p99:8.1f}")
+        print(f"{total} requests, errors: {len(errors)} {sorted(set(errors))[:5]}")
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+        log.close()
+
+
+if __name__ == "__main__":
+    main()
