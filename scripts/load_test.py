@@ -77,6 +77,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=20.0)
     parser.add_argument("--rate", type=float, default=2.0, help="requests per second per client")
     parser.add_argument("--video", type=Path)
+    parser.add_argument("--no-busy", action="store_true", help="no second analysis during the load")
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="spinphase-load-"))
     video = args.video
@@ -103,7 +104,9 @@ def main() -> None:
         aid = httpx.post(f"{base}/api/videos/{v['id']}/analyses", timeout=10).json()["id"]
         while httpx.get(f"{base}/api/analyses/{aid}").json()["status"] not in ("done", "failed", "cancelled"):
             time.sleep(0.5)
-        busy = httpx.post(f"{base}/api/videos/{v['id']}/analyses", json={"preset": "paper"}).json()["id"]
+        busy = None
+        if not args.no_busy:
+            busy = httpx.post(f"{base}/api/videos/{v['id']}/analyses", json={"preset": "paper"}).json()["id"]
         latencies: dict[str, list[float]] = {}
         errors: list[str] = []
         until = time.perf_counter() + args.seconds
@@ -116,7 +119,7 @@ def main() -> None:
             await asyncio.gather(*clients)
 
         asyncio.run(run())
-        still = httpx.get(f"{base}/api/analyses/{busy}").json()["status"]
+        still = "not started" if busy is None else httpx.get(f"{base}/api/analyses/{busy}").json()["status"]
         total = sum(len(x) for x in latencies.values())
         print(
             f"{args.clients} clients at {args.rate:g} requests/s each for {args.seconds:.0f} s on "

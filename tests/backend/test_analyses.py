@@ -7,6 +7,7 @@ import sqlite3
 import time
 from pathlib import Path
 
+import cv2
 import numpy as np
 from fastapi.testclient import TestClient
 
@@ -45,6 +46,25 @@ def test_an_analysis_runs_and_its_results_are_served(client: TestClient, short_s
     assert np.array(detail["a_r_values"]).shape == (axes["rows"], axes["cols"]) and len(detail["a_t"]) == 360
     assert detail["hs_r"] == columns["hs_r"][30] and detail["a_t_peak_bin"] == columns["at_peak_bin"][30]
     assert client.get(f"/api/analyses/{aid}/frames/0").status_code == 404  # no predecessor
+    heatmap = client.get(f"/api/analyses/{aid}/frames/30/a_r.png")
+    assert heatmap.status_code == 200 and heatmap.headers["content-type"] == "image/png"
+    image = cv2.imdecode(np.frombuffer(heatmap.content, np.uint8), cv2.IMREAD_COLOR)
+    assert image.shape[:2] == (axes["rows"], axes["cols"])
+    votes = np.array(detail["a_r_values"])
+    peak_row, peak_col = np.unravel_index(int(votes.argmax()), votes.shape)
+    assert image[peak_row, peak_col].sum() == image.sum(axis=2).max()  # brightest at the peak
+
+    # The analysis wrote previews: the 640-px frames come without decoding, and match the video.
+    previews = client.app.state.settings.previews_dir / str(video["id"])
+    assert (previews / "frames.npy").is_file()
+    from pipeline.io.video import read_frame
+
+    for index in (0, 45, n - 1):
+        jpeg = client.get(f"/api/videos/{video['id']}/frames/{index}.jpg", params={"width": 640}).content
+        shown = cv2.imdecode(np.frombuffer(jpeg, np.uint8), cv2.IMREAD_COLOR)
+        exact = read_frame(short_spin.video, index)
+        assert shown.shape == exact.shape  # 320 px wide: previews never upscale
+        assert np.abs(shown.astype(int) - exact.astype(int)).mean() < 4
 
     segments = client.get(f"/api/analyses/{aid}/segments").json()
     assert segments[0]["start_frame"] == 0 and segments[-1]["end_frame"] == n

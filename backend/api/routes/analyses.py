@@ -7,9 +7,10 @@ import json
 from collections.abc import AsyncIterator
 from typing import Annotated
 
+import cv2
 import numpy as np
 from fastapi import APIRouter, Body, HTTPException, Query, Request
-from fastapi.responses import StreamingResponse
+from fastapi.responses import Response, StreamingResponse
 
 from backend import store
 from backend.api.deps import AppSettings, Db, Runner, analysis_or_404, author, video_or_404
@@ -29,6 +30,7 @@ from pipeline import __version__
 from pipeline.params import Params, preset
 from pipeline.spread import spread_direction, spread_rotation
 from pipeline.timeline import frame_to_ms
+from pipeline.types import DirectionAccumulator, RotationAccumulator
 from pipeline.voting import make_grid, vote_direction, vote_rotation
 
 router = APIRouter(tags=["analyses"])
@@ -150,15 +152,10 @@ def frame_records(
     return FrameColumns(start=start, end=stop, columns=columns)
 
 
-@router.get(
-    "/api/analyses/{analysis_id}/frames/{frame}",
-    responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
-)
-def frame_detail(settings: AppSettings, conn: Db, analysis_id: int, frame: int) -> FrameDetailOut:
-    """Frame ``frame`` in full: its pairs (kept or rejected), A_R with axes, A_T, spreads, thresholds.
-
-    Recomputed from the stored pairs by the same pure functions as the analysis.
-    """
+def recompute(
+    settings: AppSettings, conn: Db, analysis_id: int, frame: int
+) -> tuple[Params, np.ndarray, np.ndarray, RotationAccumulator, DirectionAccumulator]:
+    """A frame's params, pairs, kept flags and both accumulators, from the stored pairs."""
     row, _video = done_results(settings, conn, analysis_id)
     params = Params.from_dict(row.params)
     found = read_pairs(results_dir(settings, analysis_id), frame)
@@ -168,22 +165,54 @@ def frame_detail(settings: AppSettings, conn: Db, analysis_id: int, frame: int) 
     p0, p1 = pairs[kept, :2], pairs[kept, 2:]
     grid = make_grid(params.process_width, params.process_height, params.ar_cell_px, params.ar_coverage)
     eps = params.ar_eps_px if params.ar_eps_mode == "normalised" else params.ar_eps_literal
-    a_r = vote_rotation(p0, p1, grid, eps, params.ar_eps_mode)
-    a_t = vote_direction(p0, p1)
-    voters = len(p0)
+    return params, pairs, kept, vote_rotation(p0, p1, grid, eps, params.ar_eps_mode), vote_direction(p0, p1)
+
+
+@router.get(
+    "/api/analyses/{analysis_id}/frames/{frame}/a_r.png",
+    response_class=Response,
+    responses={200: {"content": {"image/png": {}}}, 404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
+)
+def rotation_heatmap(settings: AppSettings, conn: Db, analysis_id: int, frame: int) -> Response:
+    """A_R of a frame as a heatmap (inferno: black is no votes, brightest the peak), a pixel per cell.
+
+    Its axes are those of ``GET .../frames/{frame}`` (``a_r_axes``).
+    """
+    _params, _pairs, _kept, a_r, _a_t = recompute(settings, conn, analysis_id, frame)
+    top = max(int(a_r.votes.max()), 1)
+    scaled = (a_r.votes.astype(np.float32) * (255.0 / top)).astype(np.uint8)
+    ok, png = cv2.imencode(".png", cv2.applyColorMap(scaled, cv2.COLORMAP_INFERNO))
+    if not ok:
+        raise HTTPException(500, "PNG encoding failed")
+    return Response(
+        png.tobytes(), media_type="image/png", headers={"Cache-Control": "private, max-age=86400"}
+    )
+
+
+@router.get(
+    "/api/analyses/{analysis_id}/frames/{frame}",
+    responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
+)
+def frame_detail(settings: AppSettings, conn: Db, analysis_id: int, frame: int) -> FrameDetailOut:
+    """Frame ``frame`` in full: its pairs (kept or rejected), A_R with axes, A_T, spreads, thresholds.
+
+    Recomputed from the stored pairs by the same pure functions as the analysis.
+    """
+    params, pairs, kept, a_r, a_t = recompute(settings, conn, analysis_id, frame)
+    voters = int(kept.sum())
     peak = a_r.peak()
     return FrameDetailOut(
         frame=frame,
         pairs=np.round(pairs, 3).tolist(),
         kept=kept.tolist(),
         a_r_axes=AccumulatorAxes(
-            origin_x=grid.origin_x,
-            origin_y=grid.origin_y,
-            cell_px=grid.cell_px,
-            cols=grid.cols,
-            rows=grid.rows,
-            frame_width=grid.frame_width,
-            frame_height=grid.frame_height,
+            origin_x=a_r.grid.origin_x,
+            origin_y=a_r.grid.origin_y,
+            cell_px=a_r.grid.cell_px,
+            cols=a_r.grid.cols,
+            rows=a_r.grid.rows,
+            frame_width=a_r.grid.frame_width,
+            frame_height=a_r.grid.frame_height,
         ),
         a_r_values=a_r.votes.tolist(),
         a_r_peak=None if peak is None else list(peak),
