@@ -51,6 +51,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         lifespan=lifespan,
     )
     app.state.settings = settings
+    app.state.loop_connections = {}
 
     @app.exception_handler(RequestValidationError)
     async def validation_error(_request: Request, exc: RequestValidationError) -> JSONResponse:

@@ -100,18 +100,17 @@ def read_columns(
     frame = np.load(folder / "columns" / "frame.npy", mmap_mode="r")
     lo, hi = int(np.searchsorted(frame, start)), int(np.searchsorted(frame, end))
     out: dict[str, list[Any]] = {}
+    labels = [p.value for p in PHASES]
     for name in names:
-        column = np.load(folder / "columns" / f"{name}.npy", mmap_mode="r")[lo:hi]
+        values = np.load(folder / "columns" / f"{name}.npy", mmap_mode="r")[lo:hi].tolist()  # one C pass
         if name in FLOAT_COLUMNS:
-            out[name] = [None if np.isnan(v) else float(v) for v in column]
+            out[name] = [None if v != v else v for v in values]  # NaN is the only value unequal to itself
         elif name == "at_peak_bin":
-            out[name] = [None if v < 0 else int(v) for v in column]
+            out[name] = [None if v < 0 else v for v in values]
         elif name == "state":
-            out[name] = [PHASES[int(v)].value for v in column]
-        elif name in BOOL_COLUMNS:
-            out[name] = [bool(v) for v in column]
+            out[name] = [labels[v] for v in values]
         else:
-            out[name] = [int(v) for v in column]
+            out[name] = values
     return out
 
 

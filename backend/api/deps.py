@@ -44,8 +44,29 @@ def db(request: Request) -> Iterator[sqlite3.Connection]:
     yield conn
 
 
+async def loop_db(request: Request) -> sqlite3.Connection:
+    """The event loop's own connection, for ``async`` routes: no thread hop for quick reads.
+
+    Safe because async routes run one at a time on the loop and never await mid-query.
+    """
+    path = request.app.state.settings.db_path
+    conns: dict[object, sqlite3.Connection] = request.app.state.loop_connections
+    conn = conns.get(path)
+    if conn is None:
+        conn = conns[path] = connect(path)
+    return conn
+
+
+async def loop_settings(request: Request) -> Settings:
+    """The app's settings, without a thread hop."""
+    value: Settings = request.app.state.settings
+    return value
+
+
 Db = Annotated[sqlite3.Connection, Depends(db)]
 AppSettings = Annotated[Settings, Depends(settings)]
+LoopDb = Annotated[sqlite3.Connection, Depends(loop_db)]
+LoopSettings = Annotated[Settings, Depends(loop_settings)]
 Runner = Annotated[JobRunner, Depends(runner)]
 
 

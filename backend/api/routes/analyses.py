@@ -13,7 +13,16 @@ from fastapi import APIRouter, Body, HTTPException, Query, Request
 from fastapi.responses import Response, StreamingResponse
 
 from backend import store
-from backend.api.deps import AppSettings, Db, Runner, analysis_or_404, author, video_or_404
+from backend.api.deps import (
+    AppSettings,
+    Db,
+    LoopDb,
+    LoopSettings,
+    Runner,
+    analysis_or_404,
+    author,
+    video_or_404,
+)
 from backend.api.models import (
     AccumulatorAxes,
     AnalysisIn,
@@ -133,9 +142,9 @@ def done_results(
 @router.get(
     "/api/analyses/{analysis_id}/frames", responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}}
 )
-def frame_records(
-    settings: AppSettings,
-    conn: Db,
+async def frame_records(
+    settings: LoopSettings,
+    conn: LoopDb,
     analysis_id: int,
     start: Annotated[int, Query(ge=0)] = 0,
     end: Annotated[int | None, Query(ge=0)] = None,
@@ -239,7 +248,7 @@ def frame_detail(settings: AppSettings, conn: Db, analysis_id: int, frame: int) 
 @router.get(
     "/api/analyses/{analysis_id}/segments", responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}}
 )
-def segments(settings: AppSettings, conn: Db, analysis_id: int) -> list[SegmentOut]:
+async def segments(settings: LoopSettings, conn: LoopDb, analysis_id: int) -> list[SegmentOut]:
     """The phase timeline, frames half-open with ms."""
     _row, video = done_results(settings, conn, analysis_id)
     return [

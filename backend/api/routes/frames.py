@@ -5,8 +5,9 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, HTTPException, Query, Request, Response
+from starlette.concurrency import run_in_threadpool
 
-from backend.api.deps import AppSettings, Db, video_or_404
+from backend.api.deps import LoopDb, LoopSettings, video_or_404
 from backend.api.models import ErrorOut
 from backend.frames import FrameServer
 from backend.previews import PREVIEW_WIDTH, preview_dir, read_preview
@@ -20,17 +21,18 @@ router = APIRouter(tags=["frames"])
     response_class=Response,
     responses={200: {"content": {"image/jpeg": {}}}, 404: {"model": ErrorOut}},
 )
-def frame_jpeg(
+async def frame_jpeg(
     request: Request,
-    settings: AppSettings,
-    conn: Db,
+    settings: LoopSettings,
+    conn: LoopDb,
     video_id: int,
     frame: int,
     width: Annotated[int | None, Query(ge=16, le=7680)] = None,
 ) -> Response:
     """Exactly frame ``frame`` (presentation order), optionally scaled to ``width`` pixels.
 
-    At ``width=640`` an analysed video's frames come from the previews its analysis wrote.
+    At ``width=640`` an analysed video's frames come from the previews its analysis wrote,
+    answered on the event loop (a lookup and a read); other frames are decoded in a thread.
     """
     video = video_or_404(conn, video_id)
     if not 0 <= frame < video.frame_count:
@@ -42,8 +44,8 @@ def frame_jpeg(
                 stored, media_type="image/jpeg", headers={"Cache-Control": "private, max-age=86400"}
             )
     server: FrameServer = request.app.state.frames
-    try:
-        data = server.jpeg(settings.media_dir / video.stored_name, frame, width)
+    try:  # decoding is slow: off the event loop
+        data = await run_in_threadpool(server.jpeg, settings.media_dir / video.stored_name, frame, width)
     except VideoError as exc:
         raise HTTPException(422, str(exc).split(": ", 1)[-1]) from None
     return Response(data, media_type="image/jpeg", headers={"Cache-Control": "private, max-age=86400"})
