@@ -13,6 +13,7 @@ from backend.api.routes import agreement, analyses, eaf, frames, health, tiers, 
 from backend.db import connect, migrate
 from backend.frames import FrameServer
 from backend.jobs import JobRunner
+from backend.proxies import ProxyRunner
 from backend.settings import Settings
 from pipeline import __version__
 
@@ -30,15 +31,18 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         finally:
             conn.close()
         runner = JobRunner(settings)
-        app.state.runner = runner
+        proxies = ProxyRunner(settings)
+        app.state.runner, app.state.proxies = runner, proxies
         if start_worker:
             runner.start()
+            proxies.start()
         app.state.frames = FrameServer()
         try:
             yield
         finally:
             if start_worker:
                 runner.stop()
+                proxies.stop()
             app.state.frames.close()
 
     app = FastAPI(

@@ -361,3 +361,40 @@ class FrameReader:
 
     def __exit__(self, *_exc: object) -> None:
         self.close()
+
+
+def write_proxy(
+    source: str | Path, target: str | Path, width: int = 960, gop: int = 15, crf: int = 26
+) -> int:
+    """A browser-playable copy: H.264 (yuv420p) in MP4, ``width`` wide, a keyframe every ``gop``.
+
+    Short GOPs make scrubbing cheap; ``faststart`` lets playback begin before the download
+    ends. Written under a temporary name and renamed. Returns the number of frames.
+    """
+    source, target = Path(source), Path(target)
+    tmp = target.with_name(f".{target.stem}.partial{target.suffix}")
+    count = 0
+    try:
+        with _open(source) as src, av.open(str(tmp), mode="w", options={"movflags": "+faststart"}) as out:
+            stream_in = src.streams.video[0]
+            stream_in.thread_type = "AUTO"
+            rate = Fraction(stream_in.average_rate or stream_in.guessed_rate or 30)
+            out_w = min(width, stream_in.codec_context.width) // 2 * 2
+            out_h = max(
+                2, round(stream_in.codec_context.height * out_w / stream_in.codec_context.width / 2) * 2
+            )
+            stream = out.add_stream("libx264", rate=rate)
+            stream.width, stream.height, stream.pix_fmt = out_w, out_h, "yuv420p"
+            stream.options = {"crf": str(crf), "preset": "veryfast", "g": str(gop), "bf": "0"}
+            for frame in src.decode(stream_in):
+                scaled = frame.reformat(width=out_w, height=out_h, format="yuv420p")
+                scaled.pts = None
+                for packet in stream.encode(scaled):
+                    out.mux(packet)
+                count += 1
+            for packet in stream.encode():
+                out.mux(packet)
+        tmp.replace(target)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return count

@@ -126,3 +126,30 @@ def test_frames_as_jpeg_are_exact_and_scaled(client: TestClient, short_spin) -> 
     assert cv2.imdecode(np.frombuffer(full.content, np.uint8), cv2.IMREAD_COLOR).shape == (180, 320, 3)
     missing = client.get(f"/api/videos/{video['id']}/frames/{video['frame_count']}.jpg")
     assert missing.status_code == 404 and "outside" in missing.json()["detail"]
+
+
+def test_a_playback_proxy_is_made_and_served_with_ranges(
+    client: TestClient, short_spin, tmp_path: Path
+) -> None:
+    import time
+
+    from pipeline.io.video import probe
+
+    video = upload(client, short_spin.video).json()
+    url = f"/api/videos/{video['id']}/proxy.mp4"
+    deadline = time.monotonic() + 60
+    response = client.get(url)
+    while response.status_code == 409 and time.monotonic() < deadline:
+        assert "still being made" in response.json()["detail"]
+        time.sleep(0.3)
+        response = client.get(url)
+    assert response.status_code == 200 and response.headers["content-type"] == "video/mp4"
+    copy = tmp_path / "proxy.mp4"
+    copy.write_bytes(response.content)
+    info = probe(copy)
+    assert info.codec == "h264" and info.width <= 960 and info.frame_count == video["frame_count"]
+    part = client.get(url, headers={"Range": "bytes=100-199"})
+    assert part.status_code == 206 and len(part.content) == 100
+    assert part.content == response.content[100:200]
+    client.delete(f"/api/videos/{video['id']}")
+    assert client.get(url).status_code == 404

@@ -5,12 +5,14 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, HTTPException, Query, Request, Response
+from fastapi.responses import FileResponse
 from starlette.concurrency import run_in_threadpool
 
-from backend.api.deps import LoopDb, LoopSettings, video_or_404
+from backend.api.deps import AppSettings, Db, LoopDb, LoopSettings, video_or_404
 from backend.api.models import ErrorOut
 from backend.frames import FrameServer
 from backend.previews import PREVIEW_WIDTH, preview_dir, read_preview
+from backend.proxies import proxy_path
 from pipeline.io.video import VideoError
 
 router = APIRouter(tags=["frames"])
@@ -49,3 +51,19 @@ async def frame_jpeg(
     except VideoError as exc:
         raise HTTPException(422, str(exc).split(": ", 1)[-1]) from None
     return Response(data, media_type="image/jpeg", headers={"Cache-Control": "private, max-age=86400"})
+
+
+@router.get(
+    "/api/videos/{video_id}/proxy.mp4",
+    response_class=FileResponse,
+    responses={200: {"content": {"video/mp4": {}}}, 404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
+)
+def proxy(settings: AppSettings, conn: Db, video_id: int) -> FileResponse:
+    """The browser-playable copy for smooth playback (H.264 in MP4; HTTP range requests)."""
+    video_or_404(conn, video_id)
+    path = proxy_path(settings, video_id)
+    if not path.is_file():
+        raise HTTPException(
+            409, f"the playback copy of video {video_id} is still being made: try again shortly"
+        )
+    return FileResponse(path, media_type="video/mp4")

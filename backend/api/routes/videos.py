@@ -13,6 +13,7 @@ from backend.api.models import ErrorOut, VideoOut, VideoPage, VideoPatch
 from backend.jobs import results_dir
 from backend.media import UploadTooLargeError, store_upload, video_values
 from backend.previews import preview_dir
+from backend.proxies import proxy_path
 from pipeline.io.video import VideoError
 
 router = APIRouter(tags=["videos"])
@@ -50,6 +51,7 @@ async def upload_video(
         reason = reason.split(": ", 1)[-1]  # the stored (generated) name means nothing to the user
         raise HTTPException(415, f"{name}: {reason}") from None
     row = store.insert_video(conn, video_values(stored, name, title, author()), parse_tags(tags))
+    request.app.state.proxies.notify()
     return VideoOut.of(row)
 
 
@@ -103,6 +105,7 @@ def delete_video(request: Request, settings: AppSettings, conn: Db, video_id: in
     store.delete_video(conn, video_id)
     (settings.media_dir / video.stored_name).unlink(missing_ok=True)
     shutil.rmtree(preview_dir(settings.previews_dir, video_id), ignore_errors=True)
+    proxy_path(settings, video_id).unlink(missing_ok=True)
     for analysis_id in analysis_ids:
         shutil.rmtree(results_dir(settings, analysis_id), ignore_errors=True)
     return Response(status_code=204)
