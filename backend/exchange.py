@@ -123,8 +123,5 @@ def export_eaf(conn: sqlite3.Connection, video: VideoRow, chosen: list[tiers.Tie
             has_children = any(t.get("PARENT_REF") == name for t in root.iterfind("TIER"))
             if has_children:  # replacing would orphan its dependent tiers: write beside it
                 name = f"{name} (SpinPhase)"
-        try:
-            add_tier(tree, name, segments_ms, replace=True, annotator=tier.annotator)
-        except EafError as exc:  # pragma: no cover - add_tier only refuses without replace
-            raise ValueError(str(exc)) from None
+        add_tier(tree, name, segments_ms, replace=True, annotator=tier.annotator)
     return to_bytes(tree)

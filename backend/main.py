@@ -10,7 +10,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from backend.api.routes import agreement, analyses, eaf, frames, health, tiers, videos
-from backend.db import connect, migrate
+from backend.db import ConnectionPool, connect, migrate
 from backend.frames import FrameServer
 from backend.jobs import JobRunner
 from backend.proxies import ProxyRunner
@@ -44,6 +44,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
                 runner.stop()
                 proxies.stop()
             app.state.frames.close()
+            app.state.db_pool.close_all()
 
     app = FastAPI(
         title="SpinPhase",
@@ -55,7 +56,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         lifespan=lifespan,
     )
     app.state.settings = settings
-    app.state.loop_connections = {}
+    app.state.db_pool = ConnectionPool(settings.db_path)
 
     @app.exception_handler(RequestValidationError)
     async def validation_error(_request: Request, exc: RequestValidationError) -> JSONResponse:

@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import sqlite3
-import threading
 from collections.abc import Iterator
 from typing import Annotated
 
 from fastapi import Depends, HTTPException, Request
 
 from backend import store
-from backend.db import connect
 from backend.jobs import JobRunner
 from backend.settings import Settings
 
@@ -29,31 +27,20 @@ def runner(request: Request) -> JobRunner:
     return value
 
 
-_local = threading.local()
-
-
 def db(request: Request) -> Iterator[sqlite3.Connection]:
     """This thread's connection to the app's database (opened once per thread, then reused)."""
-    path = request.app.state.settings.db_path
-    conn = getattr(_local, "connections", {}).get(path)
-    if conn is None:
-        conn = connect(path)
-        _local.connections = {**getattr(_local, "connections", {}), path: conn}
+    conn: sqlite3.Connection = request.app.state.db_pool.get()
     if conn.in_transaction:  # a request that failed mid-write must not leave one open
         conn.execute("ROLLBACK")
     yield conn
 
 
 async def loop_db(request: Request) -> sqlite3.Connection:
-    """The event loop's own connection, for ``async`` routes: no thread hop for quick reads.
+    """The event loop thread's connection, for ``async`` routes: no thread hop for quick reads.
 
     Safe because async routes run one at a time on the loop and never await mid-query.
     """
-    path = request.app.state.settings.db_path
-    conns: dict[object, sqlite3.Connection] = request.app.state.loop_connections
-    conn = conns.get(path)
-    if conn is None:
-        conn = conns[path] = connect(path)
+    conn: sqlite3.Connection = request.app.state.db_pool.get()  # the loop's thread has its own
     return conn
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import queue
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -246,6 +246,18 @@ def read_frame(path: str | Path, index: int) -> npt.NDArray[np.uint8]:
         return reader.read(index)
 
 
+def _encode_all(container: Any, stream: Any, frames: Iterable[Any]) -> int:
+    """Encode and mux every frame, then flush the encoder; returns the frame count."""
+    count = 0
+    for frame in frames:
+        for packet in stream.encode(frame):
+            container.mux(packet)
+        count += 1
+    for packet in stream.encode():
+        container.mux(packet)
+    return count
+
+
 def write_video(
     path: str | Path,
     frames: Iterator[npt.NDArray[np.uint8]] | list[npt.NDArray[np.uint8]],
@@ -267,15 +279,14 @@ def write_video(
             stream = container.add_stream("libx264", rate=rate)
             stream.pix_fmt = "yuv420p"
             stream.options = {"crf": str(crf), "preset": preset, "g": str(gop)}
-            for image in frames:
-                if count == 0:
-                    stream.height, stream.width = image.shape[:2]
-                frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(image), format="bgr24")
-                for packet in stream.encode(frame):
-                    container.mux(packet)
-                count += 1
-            for packet in stream.encode():
-                container.mux(packet)
+
+            def encoded() -> Iterator[Any]:
+                for i, image in enumerate(frames):
+                    if i == 0:  # the size is known from the first frame
+                        stream.height, stream.width = image.shape[:2]
+                    yield av.VideoFrame.from_ndarray(np.ascontiguousarray(image), format="bgr24")
+
+            count = _encode_all(container, stream, encoded())
         tmp.replace(path)
     finally:
         tmp.unlink(missing_ok=True)
@@ -386,14 +397,8 @@ def write_proxy(
             stream = out.add_stream("libx264", rate=rate)
             stream.width, stream.height, stream.pix_fmt = out_w, out_h, "yuv420p"
             stream.options = {"crf": str(crf), "preset": "veryfast", "g": str(gop), "bf": "0"}
-            for frame in src.decode(stream_in):
-                scaled = frame.reformat(width=out_w, height=out_h, format="yuv420p")
-                scaled.pts = None
-                for packet in stream.encode(scaled):
-                    out.mux(packet)
-                count += 1
-            for packet in stream.encode():
-                out.mux(packet)
+            scaled = (f.reformat(width=out_w, height=out_h, format="yuv420p") for f in src.decode(stream_in))
+            count = _encode_all(out, stream, scaled)
         tmp.replace(target)
     finally:
         tmp.unlink(missing_ok=True)

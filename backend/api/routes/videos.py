@@ -50,7 +50,11 @@ async def upload_video(
         reason = str(exc).replace(str(settings.media_dir), "").lstrip("/")
         reason = reason.split(": ", 1)[-1]  # the stored (generated) name means nothing to the user
         raise HTTPException(415, f"{name}: {reason}") from None
-    row = store.insert_video(conn, video_values(stored, name, title, author()), parse_tags(tags))
+    try:
+        row = store.insert_video(conn, video_values(stored, name, title, author()), parse_tags(tags))
+    except BaseException:
+        stored.path.unlink(missing_ok=True)  # not registered: keep no orphan file
+        raise
     request.app.state.proxies.notify()
     return VideoOut.of(row)
 
