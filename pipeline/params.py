@@ -74,7 +74,7 @@ class Params:
     )
     metric: Metric = _p("ssd", "-", "SAD, SSD", "float-descriptor distance (Metric)")
     ratio: float = _p(0.8, "-", "-", "Lowe ratio test: best / second-best distance")
-    max_keypoints: int = _p(500, "count", "-", "keypoints kept per frame, strongest first")
+    max_keypoints: int = _p(400, "count", "-", "keypoints kept per frame, strongest first")
     klt_window_px: int = _p(21, "px", "-", "Lucas-Kanade window side")
     klt_fb_max_px: float = _p(0.5, "px", "-", "forward-backward error above which a track is dropped")
     klt_min_distance_px: float = _p(8.0, "px", "-", "minimum spacing of GFTT corners")

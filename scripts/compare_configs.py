@@ -33,6 +33,8 @@ for detector in ("klt", "orb", "sift", "akaze"):
         )
     CONFIGS[f"{detector}/motion-rules"] = DEFAULT.with_(detector=detector)
     CONFIGS[f"{detector}/motion-rules/unordered"] = DEFAULT.with_(detector=detector, ordered=False)
+for keypoints in (300, 400):
+    CONFIGS[f"orb/k{keypoints}"] = DEFAULT.with_(max_keypoints=keypoints)
 for threshold in (50, 100, 300, 600, 1000):
     for octaves in (2, 3, 4):
         CONFIGS[f"orb/t{threshold}/o{octaves}"] = DEFAULT.with_(
