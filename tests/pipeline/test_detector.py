@@ -32,7 +32,11 @@ def test_a_rotating_scene_is_rotation_with_the_axis_found() -> None:
     assert records[0].matches == 0 and records[0].state == records[1].state  # frame 0 takes frame 1's state
     for r in records[1:]:
         assert r.kept > 30 and r.rotation_deg_s == pytest.approx(-90.0, abs=6)  # 3 deg/frame, anticlockwise
-        assert abs(r.ar_peak_x - 240) < 12 and abs(r.ar_peak_y - 135) < 12  # rotation centre: frame centre
+        # Half a pixel of keypoint error on a ~5 px vector tilts its bisector by ~0.1 rad: the peak of
+        # one frame wanders ~10 px around the centre (5 % of the width at most), their median less.
+        assert abs(r.ar_peak_x - 240) < 24 and abs(r.ar_peak_y - 135) < 24
+    assert abs(np.median([r.ar_peak_x for r in records[1:]]) - 240) < 8
+    assert abs(np.median([r.ar_peak_y for r in records[1:]]) - 135) < 8
     assert (
         all(len(times.ns[s]) == 7 for s in ("detect", "match", "filter", "vote", "spread", "rules")) is False
     )
