@@ -13,9 +13,11 @@ from backend.api.routes import agreement, analyses, eaf, frames, health, tiers, 
 from backend.db import ConnectionPool, connect, migrate
 from backend.frames import FrameServer
 from backend.jobs import JobRunner
+from backend.limits import UploadLimit
 from backend.proxies import ProxyRunner
 from backend.settings import Settings
 from pipeline import __version__
+from pipeline.io.eaf import MAX_EAF_BYTES
 
 
 def create_app(settings: Settings | None = None, start_worker: bool = True) -> FastAPI:
@@ -69,4 +71,11 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
 
     for module in (health, videos, analyses, tiers, eaf, agreement, frames):
         app.include_router(module.router)
+    app.add_middleware(
+        UploadLimit,
+        limits=[
+            ("POST", r"/api/videos", settings.max_upload_bytes),
+            ("POST", r"/api/videos/\d+/eaf", MAX_EAF_BYTES),
+        ],
+    )
     return app

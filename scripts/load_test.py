@@ -5,8 +5,9 @@ Usage: python scripts/load_test.py [--clients 50] [--seconds 20] [--video PATH]
 Starts `spinphase serve` on a free loopback port with a fresh data folder, uploads VIDEO
 (default: a synthetic spin rendered for the purpose), analyses it, starts a second analysis
 to keep a worker busy, then runs CLIENTS concurrent clients for SECONDS. Each client behaves
-like a reviewer: it fetches the timeline and windows of frame records, and steps through
-frames one by one as JPEG (with a jump now and then), RATE requests per second each (a
+like a reviewer: it fetches the timeline, windows of frame records and now and then a
+frame's full detail (pairs and accumulators), and steps through frames one by one as JPEG
+(with a jump now and then), RATE requests per second each (a
 reviewer stepping frames; 0 means no pause at all, which measures throughput instead).
 Prints p50/p95/p99 latency per kind of request and the error count. Traffic stays on
 127.0.0.1 and stops by itself.
@@ -40,7 +41,7 @@ def percentile(values: list[float], q: float) -> float:
 
 
 async def reviewer(base: str, vid: int, aid: int, frames: int, until: float, seed: int, rate: float,
-                   latencies: dict[str, list[float]], errors: list[str]) -> None:  # fmt: skip
+                   latencies: dict[str, list[tuple[float, float]]], errors: list[str]) -> None:  # fmt: skip
     rng = random.Random(seed)
     await asyncio.sleep(rng.random() / max(rate, 1.0))  # clients do not start in lockstep
     async with httpx.AsyncClient(base_url=base, timeout=10) as client:
@@ -53,13 +54,15 @@ async def reviewer(base: str, vid: int, aid: int, frames: int, until: float, see
                     errors.append(f"{kind} {response.status_code}")
             except httpx.HTTPError as exc:
                 errors.append(f"{kind} {exc.__class__.__name__}")
-            latencies.setdefault(kind, []).append((time.perf_counter() - t0) * 1000)
+            latencies.setdefault(kind, []).append((t0, (time.perf_counter() - t0) * 1000))
 
         frame = rng.randrange(frames)
         while time.perf_counter() < until:
             started = time.perf_counter()
             step = rng.random()
-            if step < 0.1:
+            if step < 0.05:
+                await get("detail", f"/api/analyses/{aid}/frames/{max(1, frame)}")
+            elif step < 0.1:
                 await get("timeline", f"/api/analyses/{aid}/segments")
             elif step < 0.25:
                 start = rng.randrange(max(1, frames - 300))
@@ -78,6 +81,7 @@ def main() -> None:
     parser.add_argument("--rate", type=float, default=2.0, help="requests per second per client")
     parser.add_argument("--video", type=Path)
     parser.add_argument("--no-busy", action="store_true", help="no second analysis during the load")
+    parser.add_argument("--warmup", type=float, default=2.0, help="seconds left out of the second table")
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="spinphase-load-"))
     video = args.video
@@ -106,10 +110,15 @@ def main() -> None:
             time.sleep(0.5)
         busy = None
         if not args.no_busy:
-            busy = httpx.post(f"{base}/api/videos/{v['id']}/analyses", json={"preset": "paper"}).json()["id"]
-        latencies: dict[str, list[float]] = {}
+            heavy = {
+                "preset": "paper",
+                "params": {"process_width": 1280, "process_height": 720},
+            }  # outlasts the load
+            busy = httpx.post(f"{base}/api/videos/{v['id']}/analyses", json=heavy).json()["id"]
+        latencies: dict[str, list[tuple[float, float]]] = {}
         errors: list[str] = []
-        until = time.perf_counter() + args.seconds
+        began = time.perf_counter()
+        until = began + args.seconds
 
         async def run() -> None:
             clients = (
@@ -125,11 +134,16 @@ def main() -> None:
             f"{args.clients} clients at {args.rate:g} requests/s each for {args.seconds:.0f} s on "
             f"{v['width']}x{v['height']}, {v['frame_count']} frames; a second analysis was {still} at the end"
         )
-        print(f"{'request':12s} {'count':>7s} {'p50 ms':>8s} {'p95 ms':>8s} {'p99 ms':>8s}")
-        every = [x for values in latencies.values() for x in values]
-        for kind, values in [*sorted(latencies.items()), ("all", every)]:
-            p50, p95, p99 = statistics.median(values), percentile(values, 0.95), percentile(values, 0.99)
-            print(f"{kind:12s} {len(values):7d} {p50:8.1f} {p95:8.1f} {p99:8.1f}")
+        for title, since in (
+            ("all requests", 0.0),
+            (f"after the first {args.warmup:g} s (warm-up)", args.warmup),
+        ):
+            print(f"{title}:\n{'request':12s} {'count':>7s} {'p50 ms':>8s} {'p95 ms':>8s} {'p99 ms':>8s}")
+            kept = {k: [ms for t, ms in v if t - began >= since] for k, v in sorted(latencies.items())}
+            every = [ms for values in kept.values() for ms in values]
+            for kind, values in [*kept.items(), ("all", every)]:
+                p50, p95, p99 = statistics.median(values), percentile(values, 0.95), percentile(values, 0.99)
+                print(f"{kind:12s} {len(values):7d} {p50:8.1f} {p95:8.1f} {p99:8.1f}")
         print(f"{total} requests, errors: {len(errors)} {sorted(set(errors))[:5]}")
     finally:
         server.terminate()

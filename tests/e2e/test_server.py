@@ -75,3 +75,42 @@ def test_upload_analyse_and_export_through_a_real_server(server: str, short_spin
     if SHARED_DATA.is_dir():
         schema = etree.XMLSchema(etree.parse(str(SHARED_DATA / "schema" / "EAFv3.0.xsd")))
         assert schema.validate(parse_bytes(exported.content)), schema.error_log
+
+
+def raw_request(base: str, head: bytes) -> str:
+    """Send only a request head (no body) and read the answer."""
+    port = int(base.rsplit(":", 1)[1])
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as sock:
+        sock.sendall(head)
+        data = b""
+        while b"\r\n\r\n" not in data:  # the head, then the body it announces
+            data += sock.recv(4096)
+        head_part, _, body = data.partition(b"\r\n\r\n")
+        length = int(
+            next(
+                line.split(b":")[1]
+                for line in head_part.split(b"\r\n")
+                if line.lower().startswith(b"content-length")
+            )
+        )
+        while len(body) < length:
+            body += sock.recv(4096)
+        return (head_part + b"\r\n\r\n" + body).decode()
+
+
+def test_uploads_are_refused_by_their_declared_length_before_any_body(server: str) -> None:
+    # A client that declares 50 GB and sends nothing gets its answer at once: nothing was read.
+    answer = raw_request(
+        server,
+        b"POST /api/videos HTTP/1.1\r\nHost: x\r\nContent-Type: multipart/form-data; boundary=b\r\n"
+        b"Content-Length: 50000000000\r\n\r\n",
+    )
+    assert answer.startswith("HTTP/1.1 413") and "byte limit" in answer
+    chunked = raw_request(
+        server, b"POST /api/videos HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n"
+    )
+    assert chunked.startswith("HTTP/1.1 411") and "Content-Length" in chunked
+    big_eaf = raw_request(
+        server, b"POST /api/videos/1/eaf HTTP/1.1\r\nHost: x\r\nContent-Length: 999999999\r\n\r\n"
+    )
+    assert big_eaf.startswith("HTTP/1.1 413")

@@ -202,10 +202,11 @@ def rotation_heatmap(settings: AppSettings, conn: Db, analysis_id: int, frame: i
     "/api/analyses/{analysis_id}/frames/{frame}",
     responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
 )
-def frame_detail(settings: AppSettings, conn: Db, analysis_id: int, frame: int) -> FrameDetailOut:
+async def frame_detail(settings: LoopSettings, conn: LoopDb, analysis_id: int, frame: int) -> FrameDetailOut:
     """Frame ``frame`` in full: its pairs (kept or rejected), A_R with axes, A_T, spreads, thresholds.
 
-    Recomputed from the stored pairs by the same pure functions as the analysis.
+    Recomputed from the stored pairs by the same pure functions as the analysis (a few ms,
+    done on the event loop: a thread hop costs more than that under load).
     """
     params, pairs, kept, a_r, a_t = recompute(settings, conn, analysis_id, frame)
     voters = int(kept.sum())

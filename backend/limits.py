@@ -1,0 +1,77 @@
+"""Upload size limits enforced before the body is read, as an ASGI middleware.
+
+FastAPI parses a multipart body before the route runs, so a check in the route would let
+a huge upload land on disk first. Here a request to an upload route must declare its
+length (411 otherwise); one over the limit is refused at once (413), and a body longer
+than it declared is cut off.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Awaitable, Callable, MutableMapping
+from typing import Any
+
+Scope = MutableMapping[str, Any]
+Message = MutableMapping[str, Any]
+Receive = Callable[[], Awaitable[Message]]
+Send = Callable[[Message], Awaitable[None]]
+ASGIApp = Callable[[Scope, Receive, Send], Awaitable[None]]
+
+MULTIPART_OVERHEAD = 64 * 1024  # form fields and boundaries around the file
+
+
+class BodyTooLargeError(Exception):
+    """More bytes arrived than the request declared."""
+
+
+class UploadLimit:
+    """Refuse uploads by their declared length before reading them."""
+
+    def __init__(self, app: ASGIApp, limits: list[tuple[str, str, int]]) -> None:
+        self.app = app
+        self.limits = [(method, re.compile(pattern), size) for method, pattern, size in limits]
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        limit = next(
+            (
+                size
+                for method, pattern, size in self.limits
+                if scope["method"] == method and pattern.fullmatch(scope["path"])
+            ),
+            None,
+        )
+        if limit is None:
+            await self.app(scope, receive, send)
+            return
+        headers = {k.decode("latin-1").lower(): v.decode("latin-1") for k, v in scope["headers"]}
+        declared = headers.get("content-length")
+        if declared is None or not declared.isdigit():
+            await _refuse(send, 411, "an upload must declare its Content-Length")
+            return
+        if int(declared) > limit + MULTIPART_OVERHEAD:
+            await _refuse(send, 413, f"the upload is larger than the {limit}-byte limit")
+            return
+        budget = int(declared)
+
+        async def counted() -> Message:
+            nonlocal budget
+            message = await receive()
+            if message["type"] == "http.request":
+                budget -= len(message.get("body", b""))
+                if budget < 0:
+                    raise BodyTooLargeError("the body is longer than its Content-Length")
+            return message
+
+        await self.app(scope, counted, send)
+
+
+async def _refuse(send: Send, status: int, detail: str) -> None:
+    body = json.dumps({"detail": detail}).encode()
+    headers = [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())]
+    await send({"type": "http.response.start", "status": status, "headers": headers})
+    await send({"type": "http.response.body", "body": body})
