@@ -38,9 +38,6 @@ async def upload_video(
     tags: Annotated[str | None, Form(description="comma-separated")] = None,
 ) -> VideoOut:
     """Store a flight video: refused with the reason if it is not a decodable video with frames."""
-    declared = int(request.headers.get("content-length") or 0)
-    if declared > settings.max_upload_bytes + 64 * 1024:
-        raise HTTPException(413, f"the upload is larger than the {settings.max_upload_bytes}-byte limit")
     name = file.filename or "upload"
     try:
         stored = await store_upload(file, name, settings.media_dir, settings.max_upload_bytes)
