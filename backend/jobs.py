@@ -10,18 +10,17 @@ nothing else. After a restart, jobs left running are requeued (or failed after t
 from __future__ import annotations
 
 import logging
-import multiprocessing as mp
 import os
 import shutil
 import sqlite3
 import statistics
-import threading
 import time
 from dataclasses import dataclass
 from multiprocessing.process import BaseProcess
 from pathlib import Path
 
 from backend import store, tiers
+from backend.background import BackgroundLoop
 from backend.db import connect
 from backend.previews import PREVIEW_WIDTH, PreviewWriter, preview_dir
 from backend.results import PairStore, write_results
@@ -135,16 +134,13 @@ def run_job(job: JobSpec) -> None:
         conn.close()
 
 
-class JobRunner:
+class JobRunner(BackgroundLoop):
     """Starts analysis processes for queued rows; watches, cancels and reaps them."""
 
     def __init__(self, settings: Settings) -> None:
+        super().__init__("spinphase-jobs")
         self.settings = settings
-        self._context = mp.get_context("spawn")
         self._running: dict[int, tuple[BaseProcess, float | None]] = {}
-        self._wake = threading.Event()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._loop, name="spinphase-jobs", daemon=True)
 
     def start(self) -> None:
         """Recover jobs a previous process left running, then start the loop."""
@@ -155,15 +151,9 @@ class JobRunner:
             log.warning("after restart: %d analyses requeued, %d failed", requeued, failed)
         self._thread.start()
 
-    def notify(self) -> None:
-        """A job was queued or cancelled: look now rather than at the next tick."""
-        self._wake.set()
-
     def stop(self) -> None:
         """Stop the loop and terminate running analyses (they are requeued at the next start)."""
-        self._stop.set()
-        self._wake.set()
-        self._thread.join(timeout=10)
+        self._halt()
         for process, _ in self._running.values():
             process.terminate()
             process.join(timeout=5)
@@ -178,8 +168,7 @@ class JobRunner:
                     if row is None:
                         break
                     self._launch(conn, row)
-                self._wake.wait(0.25)
-                self._wake.clear()
+                self._sleep(0.25)
         finally:
             conn.close()
 

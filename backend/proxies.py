@@ -7,12 +7,12 @@ whose proxy is missing (new, or the server stopped mid-way) is picked up again a
 from __future__ import annotations
 
 import logging
-import multiprocessing as mp
 import os
-import threading
+from multiprocessing.process import BaseProcess
 from pathlib import Path
 
 from backend import store
+from backend.background import BackgroundLoop
 from backend.db import connect
 from backend.settings import Settings
 from pipeline.io.video import write_proxy
@@ -31,31 +31,22 @@ def _make(source: Path, target: Path) -> None:
     write_proxy(source, target)
 
 
-class ProxyRunner:
+class ProxyRunner(BackgroundLoop):
     """Makes missing proxies, one process at a time."""
 
     def __init__(self, settings: Settings) -> None:
+        super().__init__("spinphase-proxies")
         self.settings = settings
-        self._wake = threading.Event()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._loop, name="spinphase-proxies", daemon=True)
-        self._context = mp.get_context("spawn")
-        self._process: mp.process.BaseProcess | None = None
+        self._process: BaseProcess | None = None
 
     def start(self) -> None:
         """Start making what is missing."""
         (self.settings.data_dir / "proxies").mkdir(parents=True, exist_ok=True)
         self._thread.start()
 
-    def notify(self) -> None:
-        """A video was added."""
-        self._wake.set()
-
     def stop(self) -> None:
         """Stop; a proxy in the making is abandoned (and made again at the next start)."""
-        self._stop.set()
-        self._wake.set()
-        self._thread.join(timeout=10)
+        self._halt()
         if self._process is not None and self._process.is_alive():
             self._process.terminate()
             self._process.join(timeout=5)
@@ -73,8 +64,7 @@ class ProxyRunner:
         while not self._stop.is_set():
             todo = [v for v in self._missing() if v.id not in failed]
             if not todo:
-                self._wake.wait(2.0)
-                self._wake.clear()
+                self._sleep(2.0)
                 continue
             video = todo[0]
             source = self.settings.media_dir / video.stored_name

@@ -13,6 +13,7 @@ from backend.db import transaction
 
 Status = Literal["queued", "running", "done", "failed", "cancelled"]
 SortKey = Literal["created_at", "title", "duration_s"]
+_SORT_KEYS = ("created_at", "title", "duration_s")
 
 
 def now() -> str:
@@ -114,6 +115,8 @@ def list_videos(
     conn: sqlite3.Connection, tag: str | None, sort: SortKey, descending: bool, limit: int, offset: int
 ) -> tuple[list[VideoRow], int]:
     """A page of videos (optionally with a tag) and the total count."""
+    if sort not in _SORT_KEYS:  # a column name cannot be a bound parameter: only known ones
+        raise ValueError(f"cannot sort by {sort!r}; known: {', '.join(_SORT_KEYS)}")
     where, args = ("WHERE id IN (SELECT video_id FROM video_tags WHERE tag=?)", [tag]) if tag else ("", [])
     total = int(conn.execute(f"SELECT COUNT(*) FROM videos {where}", args).fetchone()[0])
     order = f"{sort} {'DESC' if descending else 'ASC'}, id {'DESC' if descending else 'ASC'}"

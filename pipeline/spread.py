@@ -21,9 +21,6 @@ keep their previous value). Three readings:
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any
-
 import cv2
 import numpy as np
 import numpy.typing as npt
@@ -86,9 +83,6 @@ def peak_spread_direction(votes: Votes, voters: int, radius_deg: int = 15) -> fl
     circular = np.concatenate([votes[-radius_deg:], votes, votes[:radius_deg]]) if radius_deg else votes
     near_peak = np.convolve(circular, window, mode="valid")
     return float(1.0 - near_peak.max() / total)
-
-
-SpreadFn = Callable[[Votes, int, Any], float | None]
 
 
 def spread_rotation(name: str, votes: Votes, voters: int, levels: int, radius_cells: int) -> float | None:

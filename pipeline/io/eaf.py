@@ -87,19 +87,18 @@ def parse_tree(path: str | Path, max_bytes: int = MAX_EAF_BYTES) -> etree._Eleme
 
 def parse_bytes(data: bytes, name: str = "the .eaf", max_bytes: int = MAX_EAF_BYTES) -> etree._ElementTree:
     """Parse ``.eaf`` content safely (as :func:`parse_tree`); ``name`` labels the messages."""
-    path = name
     if len(data) > max_bytes:
-        raise EafError(f"{path}: {len(data)} bytes is over the {max_bytes}-byte limit for .eaf files")
+        raise EafError(f"{name}: {len(data)} bytes is over the {max_bytes}-byte limit for .eaf files")
     if _FORBIDDEN.search(data):
-        raise EafError(f"{path}: DOCTYPE and entity declarations are not accepted in .eaf files")
+        raise EafError(f"{name}: DOCTYPE and entity declarations are not accepted in .eaf files")
     try:
         tree = etree.ElementTree(etree.fromstring(data, _safe_parser()))
     except etree.XMLSyntaxError as exc:
-        raise EafError(f"{path}: not well-formed XML ({exc})") from None
+        raise EafError(f"{name}: not well-formed XML ({exc})") from None
     root = tree.getroot()
     if root.tag != "ANNOTATION_DOCUMENT":
-        raise EafError(f"{path}: not an ELAN file (root element is <{root.tag}>, not <ANNOTATION_DOCUMENT>)")
-    _check_references(path, root)
+        raise EafError(f"{name}: not an ELAN file (root element is <{root.tag}>, not <ANNOTATION_DOCUMENT>)")
+    _check_references(name, root)
     return tree
 
 

@@ -338,21 +338,26 @@ class FrameReader:
         target = int(self.frame_pts[index])
         if self._frames is None or not (0 <= index - self._next_index <= self.max_forward):
             self._seek(target)
+        image = self._decode_to(target)
+        if image is None:  # went past it: the keyframe sought was after the target
+            self._seek(target, earlier=True)
+            image = self._decode_to(target)
+        if image is None:
+            raise VideoError(f"{self.path}: frame {index} could not be decoded")
+        self._next_index = index + 1
+        return image
+
+    def _decode_to(self, target: int) -> npt.NDArray[np.uint8] | None:
+        """Decode forward to the frame with timestamp ``target``; None once past it."""
         assert self._frames is not None
         for frame in self._frames:
             if frame.pts is None:
                 continue
             if frame.pts == target:
-                self._next_index = index + 1
                 return np.ascontiguousarray(frame.to_ndarray(format="bgr24"))
-            if frame.pts > target:  # went past it: the keyframe was after the target
-                break
-        self._seek(target, earlier=True)
-        for frame in self._frames:
-            if frame.pts == target:
-                self._next_index = index + 1
-                return np.ascontiguousarray(frame.to_ndarray(format="bgr24"))
-        raise VideoError(f"{self.path}: frame {index} could not be decoded")
+            if frame.pts > target:
+                return None
+        return None
 
     def _seek(self, target: int, earlier: bool = False) -> None:
         k = int(np.searchsorted(self.keyframe_pts, target, side="right")) - 1
