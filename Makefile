@@ -10,7 +10,16 @@ DATA ?= data
 export UV_PYTHON_DOWNLOADS := never
 export UV_PROJECT_ENVIRONMENT := $(VENV)
 
-.PHONY: setup run demo test lint typecheck pytest fast bench clean
+NPM ?= npm
+FRONTEND := frontend
+FRONTEND_SRC := $(shell find $(FRONTEND)/src $(FRONTEND)/public -type f 2>/dev/null) \
+	$(FRONTEND)/index.html $(FRONTEND)/openapi.json $(FRONTEND)/vite.config.ts \
+	$(FRONTEND)/tsconfig.json $(FRONTEND)/package-lock.json
+CHROMIUM ?= /usr/bin/chromium
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: setup run demo test lint typecheck pytest fast bench clean frontend frontend-deps \
+	frontend-test api-types chromium browser-bench
 
 setup: $(VENV)/.synced
 
@@ -26,9 +35,36 @@ $(VENV)/.synced: $(UV) uv.lock pyproject.toml
 HOST ?= 127.0.0.1
 PORT ?= 8000
 
-# Demo data, then the server on it (API docs at http://$(HOST):$(PORT)/api/docs).
-run: setup demo
-	$(BIN)/spinphase import $(DATA)/demo --data $(DATA) --tag demo
+# The browser app: npm packages from the lock, then a build whenever a source changed.
+frontend-deps: $(FRONTEND)/node_modules/.installed
+
+$(FRONTEND)/node_modules/.installed: $(FRONTEND)/package-lock.json
+	cd $(FRONTEND) && $(NPM) ci --no-audit --no-fund
+	@touch $@
+
+frontend: $(FRONTEND)/dist/index.html
+
+$(FRONTEND)/dist/index.html: $(FRONTEND)/node_modules/.installed $(FRONTEND_SRC)
+	cd $(FRONTEND) && $(NPM) run build
+
+# The API schema the app's types are generated from; a test fails when it is stale.
+api-types: setup
+	$(BIN)/spinphase openapi $(FRONTEND)/openapi.json
+	cd $(FRONTEND) && $(NPM) run api-types
+
+frontend-test: frontend-deps
+	cd $(FRONTEND) && $(NPM) run api-types && $(NPM) run typecheck && $(NPM) test
+
+# Debian's Chromium for the browser tests (never a browser download).
+chromium:
+	@if [ ! -x $(CHROMIUM) ]; then \
+		$(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq --no-install-recommends chromium; fi
+	@$(CHROMIUM) --version
+
+# Demo data (analysed by the server when it starts), then the server with the app at
+# http://$(HOST):$(PORT)/ (API docs at /api/docs).
+run: setup demo frontend
+	$(BIN)/spinphase import $(DATA)/demo --data $(DATA) --tag demo --analyse default
 	$(BIN)/spinphase serve --host $(HOST) --port $(PORT) --data $(DATA)
 
 # Render three demo spins with their expert .eaf (once), analyse them, print the Jaccard table.
@@ -48,7 +84,11 @@ typecheck: setup
 pytest: setup
 	$(BIN)/pytest -n 2
 
-test: lint typecheck pytest
+test: lint typecheck frontend-test frontend chromium pytest
+
+# Frame stepping, curve and timeline draw times and script size in a real browser.
+browser-bench: setup frontend chromium
+	$(BIN)/python scripts/browser_bench.py
 
 # The fast loop: everything but the end-to-end browser tests.
 fast: setup
@@ -58,4 +98,4 @@ bench: setup
 	$(BIN)/spinphase bench
 
 clean:
-	rm -rf $(VENV) $(TOOLS) .mypy_cache .ruff_cache .pytest_cache
+	rm -rf $(VENV) $(TOOLS) .mypy_cache .ruff_cache .pytest_cache $(FRONTEND)/node_modules $(FRONTEND)/dist

@@ -36,15 +36,23 @@ def import_command(
     tag: Annotated[
         list[str] | None, typer.Option("--tag", help="Tag for every imported video (repeatable).")
     ] = None,
+    analyse: Annotated[
+        str | None, typer.Option("--analyse", help="Queue an analysis of each added video with this preset.")
+    ] = None,
 ) -> None:
     """Register a folder of videos with their .eaf tiers in the server's data folder."""
     from backend.importer import import_folder
     from backend.settings import Settings
     from pipeline.cli import err, fail
+    from pipeline.params import PRESETS
 
     if not folder.is_dir():
         fail(f"{folder}: no such folder")
-    report = import_folder(folder, Settings(data_dir=data), sorted(set(tag or [])), "local")
+    if analyse is not None and analyse not in PRESETS:
+        fail(f"--analyse {analyse}: unknown preset; known: {', '.join(sorted(PRESETS))}")
+    report = import_folder(
+        folder, Settings(data_dir=data), sorted(set(tag or [])), "local", analyse_preset=analyse
+    )
     for name, reason in report.refused.items():
         err.print(f"refused {name}: {reason}", highlight=False)
     err.print(
@@ -52,6 +60,20 @@ def import_command(
         f"{len(report.already)} already there, {len(report.refused)} refused -> {data}",
         highlight=False,
     )
+
+
+@app.command()
+def openapi(
+    out: Annotated[Path, typer.Argument(help="Where to write the schema (JSON).")] = Path(
+        "frontend/openapi.json"
+    ),
+) -> None:
+    """Write the server's OpenAPI schema (the browser app's types are generated from it)."""
+    from backend.openapi import write_schema
+    from pipeline.cli import err
+
+    changed = write_schema(out)
+    err.print(f"{out}: {'updated' if changed else 'unchanged'}", highlight=False)
 
 
 def main() -> None:

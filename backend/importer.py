@@ -12,8 +12,10 @@ from backend.db import connect, migrate
 from backend.exchange import import_eaf
 from backend.media import UploadTooLargeError, store_file, video_values
 from backend.settings import Settings
+from pipeline import __version__
 from pipeline.io.eaf import EafError
 from pipeline.io.video import VideoError
+from pipeline.params import preset
 
 VIDEO_SUFFIXES = (".mp4", ".m4v", ".mov", ".mkv", ".avi", ".mpg", ".mpeg", ".webm")
 
@@ -43,11 +45,13 @@ def import_folder(
     tags: list[str],
     author: str,
     on_file: Callable[[str], None] | None = None,
+    analyse_preset: str | None = None,
 ) -> ImportReport:
     """Every video under ``folder`` (recursively), with ``NAME.eaf`` beside ``NAME.mp4`` as its tiers.
 
     Videos already stored (same SHA-256) are left as they are; files that are not videos are
-    refused with the reason, and the rest go on.
+    refused with the reason, and the rest go on. With ``analyse_preset``, each added video gets
+    an analysis queued with that preset; the server's job runner does it when it runs.
     """
     settings.prepare()
     conn = connect(settings.db_path)
@@ -70,6 +74,10 @@ def import_folder(
                 continue
             video = store.insert_video(conn, video_values(stored, path.name, None, author), tags)
             report.added.append(name)
+            if analyse_preset is not None:
+                params = preset(analyse_preset).to_dict()
+                frames = video.frame_count
+                store.insert_analysis(conn, video.id, analyse_preset, params, __version__, frames, author)
             eaf = path.with_suffix(".eaf")
             if eaf.is_file():
                 try:

@@ -9,13 +9,14 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
-from backend.api.routes import agreement, analyses, eaf, frames, health, tiers, videos
+from backend.api.routes import agreement, analyses, eaf, frames, health, params, tiers, videos
 from backend.db import ConnectionPool, connect, migrate
 from backend.frames import FrameServer
 from backend.jobs import JobRunner
 from backend.limits import UploadLimit
 from backend.proxies import ProxyRunner
 from backend.settings import Settings
+from backend.webapp import mount_webapp
 from pipeline import __version__
 from pipeline.io.eaf import MAX_EAF_BYTES
 
@@ -69,8 +70,9 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
             problems.append(f"{where}: {err.get('msg', 'invalid')}" if where else str(err.get("msg")))
         return JSONResponse(status_code=422, content={"detail": "; ".join(problems)})
 
-    for module in (health, videos, analyses, tiers, eaf, agreement, frames):
+    for module in (health, params, videos, analyses, tiers, eaf, agreement, frames):
         app.include_router(module.router)
+    mount_webapp(app, settings.frontend_dir)
     app.add_middleware(
         UploadLimit,
         limits=[

@@ -18,6 +18,8 @@ class Settings(BaseSettings):
     max_upload_bytes: int = 4 * 1024**3
     analysis_workers: int = 1
     progress_every_frames: int = 10
+    #: The built browser app; None: ``frontend/dist`` of this source tree.
+    frontend_dir: Path | None = None
 
     @property
     def db_path(self) -> Path:

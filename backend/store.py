@@ -201,6 +201,19 @@ def list_analyses(conn: sqlite3.Connection, video_id: int) -> list[AnalysisRow]:
     return [_analysis(r) for r in rows]
 
 
+def latest_analyses(conn: sqlite3.Connection, video_ids: list[int]) -> dict[int, AnalysisRow]:
+    """The newest analysis of each of these videos (videos without one are absent)."""
+    if not video_ids:
+        return {}
+    marks = ",".join("?" * len(video_ids))  # placeholders only: the values stay bound
+    rows = conn.execute(
+        f"SELECT * FROM analyses WHERE id IN (SELECT MAX(id) FROM analyses WHERE video_id IN ({marks})"
+        " GROUP BY video_id)",
+        video_ids,
+    ).fetchall()
+    return {int(r["video_id"]): _analysis(r) for r in rows}
+
+
 def claim_next(conn: sqlite3.Connection) -> AnalysisRow | None:
     """Atomically move the oldest queued analysis to running and return it."""
     with transaction(conn):

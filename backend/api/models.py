@@ -46,15 +46,6 @@ class VideoOut(BaseModel):
         return cls(**{**data, "fps": float(row.fps), "tags": list(row.tags)})
 
 
-class VideoPage(BaseModel):
-    """A page of videos."""
-
-    items: list[VideoOut]
-    total: int
-    limit: int
-    offset: int
-
-
 class VideoPatch(BaseModel):
     """Changes to a video; absent fields stay as they are."""
 
@@ -104,6 +95,39 @@ class AnalysisOut(BaseModel):
             timings_ms=row.timings, created_at=row.created_at, started_at=row.started_at,
             finished_at=row.finished_at,
         )  # fmt: skip
+
+
+class VideoListItem(VideoOut):
+    """A video in a listing, with its newest analysis (progress, status) when it has one."""
+
+    latest_analysis: AnalysisOut | None = None
+
+
+class VideoPage(BaseModel):
+    """A page of videos."""
+
+    items: list[VideoListItem]
+    total: int
+    limit: int
+    offset: int
+
+
+class ParamField(BaseModel):
+    """One parameter of the method: its default, unit, the paper's range and what it does."""
+
+    name: str
+    default: Any
+    unit: str
+    table2: str
+    doc: str
+    choices: list[Any] | None = None
+
+
+class ParamsOut(BaseModel):
+    """Every preset in full, and every parameter described."""
+
+    presets: dict[str, dict[str, Any]]
+    fields: list[ParamField]
 
 
 class SegmentOut(BaseModel):

@@ -3,10 +3,6 @@
 from __future__ import annotations
 
 import socket
-import subprocess
-import sys
-import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
@@ -17,38 +13,6 @@ from pipeline.io.eaf import METHOD_TIER, TRUTH_TIER, parse_bytes, read_document
 from tests.conftest import SHARED_DATA
 
 pytestmark = pytest.mark.e2e
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-@pytest.fixture
-def server(tmp_path: Path) -> Iterator[str]:
-    port = free_port()
-    script = Path(sys.executable).with_name("spinphase")
-    log = (tmp_path / "server.log").open("w")
-    process = subprocess.Popen(
-        [str(script), "serve", "--port", str(port), "--data", str(tmp_path / "data")], stdout=log, stderr=log
-    )
-    base = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline:
-            try:
-                if httpx.get(f"{base}/api/health", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.2)
-        else:
-            raise AssertionError("the server did not start: " + (tmp_path / "server.log").read_text())
-        yield base
-    finally:
-        process.terminate()
-        process.wait(timeout=20)
-        log.close()
 
 
 def test_upload_analyse_and_export_through_a_real_server(server: str, short_spin, tmp_path: Path) -> None:

@@ -9,7 +9,7 @@ from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, Up
 
 from backend import store
 from backend.api.deps import AppSettings, Db, author, video_or_404
-from backend.api.models import ErrorOut, VideoOut, VideoPage, VideoPatch
+from backend.api.models import AnalysisOut, ErrorOut, VideoListItem, VideoOut, VideoPage, VideoPatch
 from backend.jobs import results_dir
 from backend.media import UploadTooLargeError, store_upload, video_values
 from backend.previews import preview_dir
@@ -65,9 +65,17 @@ def list_videos(
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
     offset: Annotated[int, Query(ge=0)] = 0,
 ) -> VideoPage:
-    """Videos, optionally with one tag, sorted and paginated."""
+    """Videos, optionally with one tag, sorted and paginated, each with its newest analysis."""
     rows, total = store.list_videos(conn, tag, sort, order == "desc", limit, offset)
-    return VideoPage(items=[VideoOut.of(r) for r in rows], total=total, limit=limit, offset=offset)
+    latest = store.latest_analyses(conn, [r.id for r in rows])
+    items = [
+        VideoListItem(
+            **VideoOut.of(r).model_dump(),
+            latest_analysis=AnalysisOut.of(latest[r.id]) if r.id in latest else None,
+        )
+        for r in rows
+    ]
+    return VideoPage(items=items, total=total, limit=limit, offset=offset)
 
 
 @router.get("/api/videos/{video_id}", responses={404: {"model": ErrorOut}})

@@ -1,0 +1,104 @@
+// Curves over the whole video, synchronised with the playhead and the timeline's view:
+// HS(A_R), HS(A_T) with T and T + dead band (Figure 14); the fitted rotation rate and downward
+// rate with their thresholds (the default 'motion' rules); matched and kept keypoints (Figure 15).
+import { useEffect, useRef } from "react";
+import type { View } from "../lib/timeline-math";
+import { CurvesChart, type CurvesSpec } from "./CurvesChart";
+import { metrics, record } from "./metrics";
+
+export type Columns = Record<string, (number | boolean | string | null)[]>;
+
+const num = (values: Columns[string] | undefined): (number | null)[] =>
+  (values ?? []).map((v) => (typeof v === "number" && Number.isFinite(v) ? v : null));
+
+/** The three charts' series and thresholds from the per-frame columns and the analysis params. */
+export function curveSpecs(columns: Columns, params: Record<string, unknown>, fps: number): CurvesSpec[] {
+  const p = (name: string): number => Number(params[name] ?? Number.NaN);
+  const height = p("process_height");
+  const downRate = num(columns.shift_down_px).map((v) => (v === null ? null : (v * fps) / height));
+  const rate = num(columns.rotation_deg_s).map((v) => (v === null ? null : Math.abs(v)));
+  return [
+    {
+      axes: [{ scale: "hs", label: "histogram spread", side: "left" }],
+      series: [
+        { label: "HS(A_R)", values: num(columns.hs_r), colour: "#f97316", scale: "hs" },
+        { label: "HS(A_T)", values: num(columns.hs_t), colour: "#60a5fa", scale: "hs" },
+      ],
+      thresholds: [
+        { value: p("t_r"), label: "T_R", colour: "#f97316", dashed: false, scale: "hs" },
+        { value: p("t_r") + p("dead_r"), label: "T_R + Δ_R", colour: "#f97316", dashed: true, scale: "hs" },
+        { value: p("t_t"), label: "T_T", colour: "#60a5fa", dashed: false, scale: "hs" },
+        { value: p("t_t") + p("dead_t"), label: "T_T + Δ_T", colour: "#60a5fa", dashed: true, scale: "hs" },
+      ],
+    },
+    {
+      axes: [
+        { scale: "rate", label: "rotation °/s", side: "left" },
+        { scale: "down", label: "down frame-h/s", side: "right" },
+      ],
+      series: [
+        { label: "|rotation rate| °/s", values: rate, colour: "#e4572e", scale: "rate" },
+        { label: "downward rate fh/s", values: downRate, colour: "#35b779", scale: "down" },
+      ],
+      thresholds: [
+        { value: p("rot_rate_deg_s"), label: "rotation ≥", colour: "#e4572e", dashed: false, scale: "rate" },
+        { value: p("rot_rate_deg_s") - p("dead_rot_deg_s"), label: "dead band", colour: "#e4572e", dashed: true, scale: "rate" },
+        { value: p("down_rate_fh_s"), label: "recovery ≥", colour: "#35b779", dashed: false, scale: "down" },
+        { value: p("down_rate_fh_s") - p("dead_down_fh_s"), label: "dead band", colour: "#35b779", dashed: true, scale: "down" },
+      ],
+    },
+    {
+      axes: [{ scale: "count", label: "keypoints", side: "left" }],
+      series: [
+        { label: "keypoints", values: num(columns.keypoints), colour: "#a78bfa", scale: "count" },
+        { label: "matches", values: num(columns.matches), colour: "#94a3b8", scale: "count" },
+        { label: "kept", values: num(columns.kept), colour: "#4ade80", scale: "count" },
+      ],
+      thresholds: [],
+    },
+  ];
+}
+
+export function Curves(props: {
+  columns: Columns;
+  params: Record<string, unknown>;
+  fps: number;
+  frame: number;
+  view: View;
+  onSeek: (frame: number) => void;
+}): React.JSX.Element {
+  const host = useRef<HTMLDivElement>(null);
+  const charts = useRef<CurvesChart[]>([]);
+  const onSeek = useRef(props.onSeek);
+  onSeek.current = props.onSeek;
+  const { columns, params, fps } = props;
+
+  useEffect(() => {
+    const element = host.current;
+    if (!element) return;
+    const began = performance.now();
+    const frames = num(columns.frame).map((v) => v ?? 0);
+    charts.current = curveSpecs(columns, params, fps).map((spec) => {
+      const box = document.createElement("div");
+      box.className = "curve";
+      element.appendChild(box);
+      return new CurvesChart(box, frames, spec, 150, (f) => onSeek.current(f));
+    });
+    record(metrics.curvesMs, performance.now() - began);
+    return () => {
+      for (const chart of charts.current) chart.dispose();
+      charts.current = [];
+      element.replaceChildren();
+    };
+  }, [columns, params, fps]);
+
+  useEffect(() => {
+    for (const chart of charts.current) chart.setView(props.view);
+  }, [props.view, columns]);
+
+  useEffect(() => {
+    for (const chart of charts.current) chart.setPlayhead(props.frame);
+  }, [props.frame, columns]);
+
+  return <div className="curves" ref={host} data-testid="curves" />;
+}

@@ -1,0 +1,128 @@
+// The frame viewer: the exact frame (or t-1 and t blended) with overlays when paused or
+// stepping; the proxy video while playing. The last frame stays up until the next is ready.
+import { useEffect, useLayoutEffect, useRef, useState } from "react";
+import type { FrameDetail } from "../api/client";
+import { urls } from "../api/client";
+import { prefetchOrder } from "../lib/cache";
+import { type Drawn, FrameCanvas, OVERLAY_COLOURS, type Overlays } from "./FrameCanvas";
+import type { FrameStore } from "./frameStore";
+import { metrics, record } from "./metrics";
+
+export interface PlayControl {
+  readonly playing: boolean;
+  readonly proxyReady: boolean;
+  readonly fps: number;
+  onFrame(frame: number): void;
+  onEnded(): void;
+}
+
+export function FrameViewer(props: {
+  store: FrameStore;
+  frame: number;
+  total: number;
+  direction: 1 | -1;
+  overlays: Overlays;
+  play: PlayControl;
+  onDetail: (detail: FrameDetail | null) => void;
+}): React.JSX.Element {
+  const { store, frame, overlays, play } = props;
+  const canvasRef = useRef<HTMLCanvasElement>(null);
+  const videoRef = useRef<HTMLVideoElement>(null);
+  const painter = useRef<FrameCanvas | null>(null);
+  const [drawn, setDrawn] = useState<Drawn & { frame: number }>({ frame: -1, kept: 0, rejected: 0, peak: false });
+  const onDetail = useRef(props.onDetail);
+  onDetail.current = props.onDetail;
+
+  useLayoutEffect(() => {
+    const canvas = canvasRef.current;
+    if (!canvas) return;
+    painter.current = new FrameCanvas(canvas);
+  }, []);
+
+  // Draw the exact frame whenever the playhead, the overlays or the frame data change.
+  useLayoutEffect(() => {
+    if (play.playing && play.proxyReady) return;
+    let live = true;
+    const paint = (image: ImageBitmap, detail: FrameDetail | null): void => {
+      if (!live || !painter.current) return;
+      const previous = overlays.blend ? store.peekImage(frame - 1) ?? null : null;
+      const result = painter.current.draw(image, previous, detail, overlays);
+      setDrawn({ ...result, frame });
+      onDetail.current(detail);
+      if (metrics.requestedFrame === frame && metrics.requestedAt > 0) {
+        record(metrics.stepMs, performance.now() - metrics.requestedAt);
+        metrics.requestedAt = 0;
+      }
+    };
+    const image = store.peekImage(frame);
+    const detail = store.peekDetail(frame);
+    if (image && detail !== undefined) paint(image, detail);
+    else {
+      void Promise.all([store.image(frame), store.detail(frame), overlays.blend && frame > 0 ? store.image(frame - 1) : null])
+        .then(([img, det]) => paint(img, det))
+        .catch(() => undefined);
+    }
+    store.prefetch(prefetchOrder(frame, props.direction, play.playing ? 12 : 8, 3, props.total));
+    return () => {
+      live = false;
+    };
+  }, [store, frame, overlays, play.playing, play.proxyReady, props.direction, props.total]);
+
+  // Playback through the proxy: the playhead follows the presented video frame.
+  useEffect(() => {
+    const video = videoRef.current;
+    if (!video || !play.playing || !play.proxyReady) return;
+    let handle = 0;
+    let live = true;
+    video.currentTime = (frame + 0.5) / play.fps; // the middle of the frame: no boundary ambiguity
+    const tick = (_now: number, meta: VideoFrameCallbackMetadata): void => {
+      if (!live) return;
+      play.onFrame(Math.min(Math.floor(meta.mediaTime * play.fps + 1e-3), props.total - 1));
+      handle = video.requestVideoFrameCallback(tick);
+    };
+    handle = video.requestVideoFrameCallback(tick);
+    void video.play().catch(() => play.onEnded());
+    return () => {
+      live = false;
+      video.cancelVideoFrameCallback(handle);
+      video.pause();
+    };
+    // Start once per play; the playhead then follows the video, not the other way round.
+    // eslint-disable-next-line react-hooks/exhaustive-deps
+  }, [play.playing, play.proxyReady]);
+
+  const showVideo = play.playing && play.proxyReady;
+  return (
+    <div className="viewer">
+      <canvas
+        ref={canvasRef}
+        className="frame-canvas"
+        data-testid="frame-canvas"
+        data-frame={drawn.frame}
+        data-kept={drawn.kept}
+        data-rejected={drawn.rejected}
+        data-peak={drawn.peak ? "1" : "0"}
+        style={{ visibility: showVideo ? "hidden" : "visible" }}
+      />
+      {play.proxyReady && (
+        <video
+          ref={videoRef}
+          className="frame-video"
+          src={urls.proxy(store.videoId)}
+          preload="auto"
+          muted
+          playsInline
+          onEnded={play.onEnded}
+          style={{ visibility: showVideo ? "visible" : "hidden" }}
+        />
+      )}
+      <div className="legend small">
+        <span style={{ color: OVERLAY_COLOURS.previous }}>■ keypoints t−1</span>
+        <span style={{ color: OVERLAY_COLOURS.current }}>○ keypoints t</span>
+        <span style={{ color: OVERLAY_COLOURS.kept }}>— kept {drawn.kept}</span>
+        <span style={{ color: OVERLAY_COLOURS.rejected }}>— rejected {drawn.rejected}</span>
+        <span style={{ color: OVERLAY_COLOURS.peak }}>✛ A_R peak (rotation axis)</span>
+      </div>
+    </div>
+  );
+}

@@ -1,0 +1,28 @@
+// The keyboard help (`?`), generated from the same table the key handler uses.
+import { KEY_HELP } from "../lib/keys";
+
+export function HelpOverlay(props: { onClose: () => void }): React.JSX.Element {
+  return (
+    <div className="modal" role="dialog" aria-label="keyboard help" onClick={props.onClose}>
+      <div className="panel help" onClick={(e) => e.stopPropagation()}>
+        <h2>Keyboard</h2>
+        <table>
+          <tbody>
+            {KEY_HELP.map(([keys, what]) => (
+              <tr key={keys}>
+                <td>
+                  <kbd>{keys}</kbd>
+                </td>
+                <td>{what}</td>
+              </tr>
+            ))}
+          </tbody>
+        </table>
+        <p className="muted small">On the timeline: click or drag to seek, wheel to zoom, Shift + wheel to pan, drag the overview to move the view.</p>
+        <button type="button" onClick={props.onClose} autoFocus>
+          Close
+        </button>
+      </div>
+    </div>
+  );
+}

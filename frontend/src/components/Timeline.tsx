@@ -1,0 +1,70 @@
+// The timeline panel: lanes for every tier, the disagreement lane, a legend, zoom buttons.
+import { useEffect, useLayoutEffect, useRef } from "react";
+import { PHASE_COLOURS } from "../lib/colormap";
+import type { Rate } from "../lib/format";
+import type { View } from "../lib/timeline-math";
+import { metrics, record } from "./metrics";
+import { type Lane, TimelineCanvas, timelineHeight } from "./TimelineCanvas";
+
+export function Timeline(props: {
+  lanes: readonly Lane[];
+  total: number;
+  rate: Rate;
+  view: View;
+  playhead: number;
+  onSeek: (frame: number) => void;
+  onView: (view: View) => void;
+  onZoom: (factor: number) => void;
+}): React.JSX.Element {
+  const canvasRef = useRef<HTMLCanvasElement>(null);
+  const timeline = useRef<TimelineCanvas | null>(null);
+  const handlers = useRef({ seek: props.onSeek, view: props.onView });
+  handlers.current = { seek: props.onSeek, view: props.onView };
+
+  useEffect(() => {
+    const canvas = canvasRef.current;
+    if (!canvas) return;
+    const t = new TimelineCanvas(canvas, {
+      seek: (f) => handlers.current.seek(f),
+      view: (v) => handlers.current.view(v),
+    });
+    timeline.current = t;
+    return () => t.dispose();
+  }, []);
+
+  useLayoutEffect(() => {
+    const t = timeline.current;
+    if (!t) return;
+    t.set({ lanes: props.lanes, total: props.total, rate: props.rate, view: props.view, playhead: props.playhead });
+    record(metrics.timelineMs, t.lastDrawMs);
+  }, [props.lanes, props.total, props.rate, props.view, props.playhead]);
+
+  return (
+    <div className="timeline">
+      <div className="timeline-bar">
+        <span className="legend">
+          {Object.entries(PHASE_COLOURS).map(([phase, colour]) => (
+            <span key={phase}>
+              <i style={{ background: colour }} /> {phase}
+            </span>
+          ))}
+          <span>
+            <i style={{ background: "#f43f5e" }} /> tiers disagree
+          </span>
+        </span>
+        <span className="zoom">
+          <button type="button" onClick={() => props.onZoom(1 / 1.5)} title="zoom out (−)">
+            −
+          </button>
+          <button type="button" onClick={() => props.onZoom(1.5)} title="zoom in (+)">
+            +
+          </button>
+          <button type="button" onClick={() => props.onView({ start: 0, end: props.total })} title="whole video">
+            all
+          </button>
+        </span>
+      </div>
+      <canvas ref={canvasRef} className="timeline-canvas" data-testid="timeline" style={{ height: timelineHeight(props.lanes.length) }} />
+    </div>
+  );
+}

@@ -1,0 +1,224 @@
+// The timeline: a ruler, one lane per tier (as ELAN shows layers), the disagreement lane, the
+// whole-video overview and the playhead. Only the visible range is drawn, so a 20-minute video
+// costs what its visible segments cost. Interaction: click or drag to seek, wheel to zoom
+// (Shift or a horizontal swipe pans), drag the overview's window to pan.
+import { labelColour } from "../lib/colormap";
+import { formatClock, frameToMs, type Rate } from "../lib/format";
+import type { Seg } from "../lib/segments";
+import { frameToX, pan, tickStep, type View, visibleRange, xToFrame, xToFrameIndex, zoom } from "../lib/timeline-math";
+import { onResize, prepare } from "./canvas";
+
+export interface Lane {
+  readonly id: string;
+  readonly name: string;
+  readonly kind: "method" | "expert" | "disagreement";
+  readonly segments: readonly Seg[];
+}
+
+export interface TimelineState {
+  readonly lanes: readonly Lane[];
+  readonly total: number;
+  readonly rate: Rate;
+  readonly view: View;
+  readonly playhead: number;
+}
+
+export interface TimelineEvents {
+  seek(frame: number): void;
+  view(view: View): void;
+}
+
+export const LABEL_W = 170;
+export const RULER_H = 20;
+export const LANE_H = 24;
+export const OVERVIEW_H = 18;
+
+/** The canvas height the lanes need. */
+export function timelineHeight(lanes: number): number {
+  return RULER_H + lanes * LANE_H + OVERVIEW_H + 6;
+}
+
+export class TimelineCanvas {
+  private state: TimelineState | null = null;
+  private drag: "seek" | "overview" | null = null;
+  private readonly disposers: (() => void)[] = [];
+  /** Milliseconds the last draw took (shown to the speed benchmark). */
+  lastDrawMs = 0;
+
+  constructor(
+    private readonly canvas: HTMLCanvasElement,
+    private readonly events: TimelineEvents,
+  ) {
+    const listen = <K extends keyof HTMLElementEventMap>(type: K, fn: (e: HTMLElementEventMap[K]) => void, opts?: AddEventListenerOptions): void => {
+      canvas.addEventListener(type, fn as EventListener, opts);
+      this.disposers.push(() => canvas.removeEventListener(type, fn as EventListener, opts));
+    };
+    listen("pointerdown", (e) => this.pointerDown(e));
+    listen("pointermove", (e) => this.pointerMove(e));
+    listen("pointerup", (e) => this.pointerUp(e));
+    listen("wheel", (e) => this.wheel(e), { passive: false });
+    this.disposers.push(onResize(canvas, () => this.draw()));
+  }
+
+  dispose(): void {
+    for (const dispose of this.disposers.splice(0)) dispose();
+  }
+
+  set(state: TimelineState): void {
+    this.state = state;
+    this.draw();
+  }
+
+  private laneWidth(): number {
+    return Math.max(this.canvas.clientWidth - LABEL_W, 1);
+  }
+
+  private overviewTop(): number {
+    return RULER_H + (this.state?.lanes.length ?? 0) * LANE_H + 4;
+  }
+
+  draw(): void {
+    const state = this.state;
+    if (!state) return;
+    const began = performance.now();
+    const { ctx, width, height } = prepare(this.canvas);
+    const laneW = width - LABEL_W;
+    const { view, total, rate } = state;
+    ctx.fillStyle = "#111827";
+    ctx.fillRect(0, 0, width, height);
+    ctx.font = "11px system-ui, sans-serif";
+    ctx.textBaseline = "middle";
+    // Ruler: ticks at a 1-2-5 step of frames or seconds.
+    const step = tickStep(view, laneW, rate.num / rate.den);
+    const first = Math.ceil(view.start / step) * step;
+    ctx.fillStyle = "#9ca3af";
+    ctx.strokeStyle = "#374151";
+    for (let f = first; f < view.end; f += step) {
+      const x = LABEL_W + frameToX(f, view, laneW);
+      ctx.beginPath();
+      ctx.moveTo(x + 0.5, RULER_H - 6);
+      ctx.lineTo(x + 0.5, RULER_H + state.lanes.length * LANE_H);
+      ctx.stroke();
+      ctx.fillText(step < rate.num / rate.den ? `f ${f}` : formatClock(frameToMs(f, rate)), x + 3, RULER_H / 2 - 1);
+    }
+    // Lanes.
+    state.lanes.forEach((lane, index) => {
+      const y = RULER_H + index * LANE_H;
+      ctx.fillStyle = index % 2 ? "#161f2e" : "#131b28";
+      ctx.fillRect(0, y, width, LANE_H);
+      const [i0, i1] = visibleRange(lane.segments, view);
+      for (let i = i0; i < i1; i += 1) {
+        const seg = lane.segments[i] as Seg;
+        const x0 = Math.max(frameToX(seg.start_frame, view, laneW), 0);
+        const x1 = Math.min(frameToX(seg.end_frame, view, laneW), laneW);
+        ctx.fillStyle = lane.kind === "disagreement" ? "#f43f5e" : labelColour(seg.label);
+        ctx.fillRect(LABEL_W + x0, y + 3, Math.max(x1 - x0, 1), LANE_H - 6);
+        if (x1 - x0 > 60 && lane.kind !== "disagreement") {
+          ctx.fillStyle = "#0b0f14";
+          ctx.save();
+          ctx.beginPath();
+          ctx.rect(LABEL_W + x0, y, x1 - x0, LANE_H);
+          ctx.clip();
+          ctx.fillText(seg.label, LABEL_W + x0 + 4, y + LANE_H / 2);
+          ctx.restore();
+        }
+      }
+      ctx.fillStyle = "#111827";
+      ctx.fillRect(0, y, LABEL_W, LANE_H);
+      ctx.fillStyle = lane.kind === "disagreement" ? "#fda4af" : lane.kind === "method" ? "#fcd34d" : "#e5e7eb";
+      ctx.fillText(ellipsis(ctx, lane.name, LABEL_W - 10), 6, y + LANE_H / 2);
+    });
+    // Overview: the whole video, the first lane's phases, the visible window.
+    const oy = this.overviewTop();
+    const whole: View = { start: 0, end: Math.max(total, 1) };
+    ctx.fillStyle = "#0b0f14";
+    ctx.fillRect(LABEL_W, oy, laneW, OVERVIEW_H);
+    const firstLane = state.lanes.find((l) => l.kind !== "disagreement");
+    for (const seg of firstLane?.segments ?? []) {
+      const x0 = frameToX(seg.start_frame, whole, laneW);
+      const x1 = frameToX(seg.end_frame, whole, laneW);
+      ctx.fillStyle = labelColour(seg.label);
+      ctx.globalAlpha = 0.6;
+      ctx.fillRect(LABEL_W + x0, oy + 4, Math.max(x1 - x0, 1), OVERVIEW_H - 8);
+      ctx.globalAlpha = 1;
+    }
+    const wx0 = frameToX(view.start, whole, laneW);
+    const wx1 = frameToX(view.end, whole, laneW);
+    ctx.strokeStyle = "#e5e7eb";
+    ctx.lineWidth = 1.5;
+    ctx.strokeRect(LABEL_W + wx0 + 0.5, oy + 0.5, Math.max(wx1 - wx0, 2), OVERVIEW_H - 1);
+    ctx.lineWidth = 1;
+    ctx.fillStyle = "#9ca3af";
+    ctx.fillText("overview", 6, oy + OVERVIEW_H / 2);
+    // Playhead: across the lanes, and on the overview.
+    const px = LABEL_W + frameToX(state.playhead + 0.5, view, laneW);
+    if (px >= LABEL_W && px <= width) {
+      ctx.fillStyle = "#f8fafc";
+      ctx.fillRect(px - 0.75, 0, 1.5, RULER_H + state.lanes.length * LANE_H);
+    }
+    ctx.fillStyle = "#f8fafc";
+    ctx.fillRect(LABEL_W + frameToX(state.playhead, whole, laneW) - 0.5, oy, 1, OVERVIEW_H);
+    void height;
+    this.lastDrawMs = performance.now() - began;
+  }
+
+  private localX(e: PointerEvent | WheelEvent): number {
+    return e.clientX - this.canvas.getBoundingClientRect().left - LABEL_W;
+  }
+
+  private inOverview(e: PointerEvent): boolean {
+    const y = e.clientY - this.canvas.getBoundingClientRect().top;
+    return y >= this.overviewTop();
+  }
+
+  private seekTo(e: PointerEvent): void {
+    const state = this.state;
+    if (!state) return;
+    const x = this.localX(e);
+    if (this.drag === "overview") {
+      const centre = xToFrame(x, { start: 0, end: state.total }, this.laneWidth());
+      const span = state.view.end - state.view.start;
+      this.events.view(pan(state.view, centre - span / 2 - state.view.start, state.total));
+    } else {
+      this.events.seek(xToFrameIndex(x, state.view, this.laneWidth(), state.total));
+    }
+  }
+
+  private pointerDown(e: PointerEvent): void {
+    if (this.localX(e) < 0 || e.button !== 0) return;
+    this.drag = this.inOverview(e) ? "overview" : "seek";
+    this.canvas.setPointerCapture(e.pointerId);
+    this.seekTo(e);
+  }
+
+  private pointerMove(e: PointerEvent): void {
+    if (this.drag) this.seekTo(e);
+  }
+
+  private pointerUp(e: PointerEvent): void {
+    this.drag = null;
+    if (this.canvas.hasPointerCapture(e.pointerId)) this.canvas.releasePointerCapture(e.pointerId);
+  }
+
+  private wheel(e: WheelEvent): void {
+    const state = this.state;
+    if (!state) return;
+    e.preventDefault();
+    const laneW = this.laneWidth();
+    const span = state.view.end - state.view.start;
+    if (e.shiftKey || Math.abs(e.deltaX) > Math.abs(e.deltaY)) {
+      const delta = (e.shiftKey ? e.deltaY : e.deltaX) || e.deltaY;
+      this.events.view(pan(state.view, (delta / laneW) * span, state.total));
+      return;
+    }
+    const anchor = xToFrame(Math.max(this.localX(e), 0), state.view, laneW);
+    this.events.view(zoom(state.view, Math.exp(-e.deltaY * 0.002), anchor, state.total));
+  }
+}
+
+function ellipsis(ctx: CanvasRenderingContext2D, text: string, width: number): string {
+  if (ctx.measureText(text).width <= width) return text;
+  let cut = text.length;
+  while (cut > 1 && ctx.measureText(`${text.slice(0, cut)}…`).width > width) cut -= 1;
+  return `${text.slice(0, cut)}…`;
+}

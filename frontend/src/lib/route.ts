@@ -1,0 +1,36 @@
+// Hash routes: `#/`, `#/videos/12?frame=300&analysis=4`, `#/dataset?truth=human%20expert`. Pure.
+
+export type Route =
+  | { readonly page: "library" }
+  | { readonly page: "review"; readonly videoId: number; readonly frame: number | null; readonly analysis: number | null }
+  | { readonly page: "dataset"; readonly truth: string | null; readonly tag: string | null }
+  | { readonly page: "missing"; readonly hash: string };
+
+const whole = (text: string | null): number | null =>
+  text !== null && /^\d+$/.test(text) ? Number.parseInt(text, 10) : null;
+
+export function parseRoute(hash: string): Route {
+  const body = hash.replace(/^#/, "") || "/";
+  const [path = "/", query = ""] = body.split("?", 2);
+  const params = new URLSearchParams(query);
+  if (path === "/" || path === "") return { page: "library" };
+  const review = /^\/videos\/(\d+)\/?$/.exec(path);
+  if (review) {
+    return {
+      page: "review",
+      videoId: Number.parseInt(review[1] as string, 10),
+      frame: whole(params.get("frame")),
+      analysis: whole(params.get("analysis")),
+    };
+  }
+  if (path === "/dataset") return { page: "dataset", truth: params.get("truth"), tag: params.get("tag") };
+  return { page: "missing", hash };
+}
+
+export function reviewHref(videoId: number, frame?: number, analysis?: number): string {
+  const q = new URLSearchParams();
+  if (frame !== undefined) q.set("frame", String(frame));
+  if (analysis !== undefined) q.set("analysis", String(analysis));
+  const text = q.toString();
+  return `#/videos/${videoId}${text ? `?${text}` : ""}`;
+}

@@ -1,0 +1,277 @@
+// The review page: frame viewer, accumulators, curves, timeline and agreement, all on one
+// playhead, driven by the keyboard.
+import { useCallback, useEffect, useMemo, useRef, useState } from "react";
+import { type Analysis, api, type FrameDetail, must, type Tier, urls, type VideoDetail } from "../api/client";
+import { Accumulators } from "../components/Accumulators";
+import { AgreementPanel } from "../components/AgreementPanel";
+import { type Columns, Curves } from "../components/Curves";
+import { DEFAULT_OVERLAYS, type Overlays } from "../components/FrameCanvas";
+import { FrameViewer } from "../components/FrameViewer";
+import { FrameStore } from "../components/frameStore";
+import { HelpOverlay } from "../components/HelpOverlay";
+import { metrics } from "../components/metrics";
+import { Timeline } from "../components/Timeline";
+import type { Lane } from "../components/TimelineCanvas";
+import { frameLabel, framesIn, type Rate } from "../lib/format";
+import { actionFor } from "../lib/keys";
+import { reviewHref } from "../lib/route";
+import { boundaryFrames, disagreement, nextBoundary, previousBoundary } from "../lib/segments";
+import { follow, fullView, type View, zoom } from "../lib/timeline-math";
+
+const FIELDS = "frame,keypoints,matches,kept,hs_r,hs_t,rotation_deg_s,shift_down_px";
+
+const OVERLAY_NAMES: readonly [keyof Overlays, string][] = [
+  ["previous", "keypoints t−1"],
+  ["current", "keypoints t"],
+  ["displacements", "displacements"],
+  ["rejected", "rejected matches"],
+  ["peak", "A_R peak"],
+  ["blend", "blend t−1 / t"],
+];
+
+/** Whether keys go to a text field or a list (checkboxes and buttons keep the shortcuts). */
+function typesText(target: EventTarget | null): boolean {
+  if (!(target instanceof HTMLElement)) return false;
+  if (target instanceof HTMLInputElement) return !["checkbox", "radio", "button", "range"].includes(target.type);
+  return target instanceof HTMLSelectElement || target instanceof HTMLTextAreaElement || target.isContentEditable;
+}
+
+export function ReviewPage(props: { videoId: number; initialFrame: number | null; initialAnalysis: number | null }): React.JSX.Element {
+  const { videoId } = props;
+  const [video, setVideo] = useState<VideoDetail | null>(null);
+  const [analyses, setAnalyses] = useState<Analysis[]>([]);
+  const [analysisId, setAnalysisId] = useState<number | null>(props.initialAnalysis);
+  const [tiers, setTiers] = useState<Tier[]>([]);
+  const [columns, setColumns] = useState<Columns | null>(null);
+  const [error, setError] = useState<string | null>(null);
+  const [frame, setFrameState] = useState(props.initialFrame ?? 0);
+  const [direction, setDirection] = useState<1 | -1>(1);
+  const [view, setView] = useState<View>({ start: 0, end: 1 });
+  const [playing, setPlaying] = useState(false);
+  const [proxyReady, setProxyReady] = useState(false);
+  const [overlays, setOverlays] = useState<Overlays>(DEFAULT_OVERLAYS);
+  const [help, setHelp] = useState(false);
+  const [detail, setDetail] = useState<FrameDetail | null>(null);
+  const [truth, setTruth] = useState<number | null>(null);
+  const [pred, setPred] = useState<number | null>(null);
+
+  const total = video?.frame_count ?? 1;
+  const rate: Rate = useMemo(() => ({ num: video?.fps_num ?? 30, den: video?.fps_den ?? 1 }), [video]);
+
+  useEffect(() => {
+    let live = true;
+    Promise.all([
+      must(api.GET("/api/videos/{video_id}", { params: { path: { video_id: videoId } } })),
+      must(api.GET("/api/videos/{video_id}/analyses", { params: { path: { video_id: videoId } } })),
+      must(api.GET("/api/videos/{video_id}/tiers", { params: { path: { video_id: videoId } } })),
+    ]).then(
+      ([v, a, t]) => {
+        if (!live) return;
+        setVideo(v);
+        setAnalyses(a);
+        setTiers(t);
+        setView(fullView(v.frame_count));
+        setFrameState((f) => Math.min(f, v.frame_count - 1));
+        setAnalysisId((id) => id ?? a.find((x) => x.status === "done")?.id ?? null);
+      },
+      (e: Error) => live && setError(e.message),
+    );
+    // Is the playback copy there? (It is made in the background after upload.)
+    void fetch(urls.proxy(videoId), { headers: { Range: "bytes=0-0" } }).then((r) => live && setProxyReady(r.ok));
+    return () => {
+      live = false;
+    };
+  }, [videoId]);
+
+  const analysis = analyses.find((a) => a.id === analysisId) ?? null;
+  const store = useMemo(() => new FrameStore(videoId, analysis?.status === "done" ? analysis.id : null), [videoId, analysis?.id, analysis?.status]);
+  useEffect(() => () => store.dispose(), [store]);
+
+  useEffect(() => {
+    setColumns(null);
+    if (analysis?.status !== "done") return;
+    let live = true;
+    must(api.GET("/api/analyses/{analysis_id}/frames", { params: { path: { analysis_id: analysis.id }, query: { fields: FIELDS } } })).then(
+      (c) => live && setColumns(c.columns as Columns),
+      (e: Error) => live && setError(e.message),
+    );
+    return () => {
+      live = false;
+    };
+  }, [analysis?.id, analysis?.status]);
+
+  // Default agreement pair: the first expert tier against this analysis's method tier.
+  useEffect(() => {
+    const expert = tiers.find((t) => t.kind === "expert");
+    const method = tiers.find((t) => t.kind === "method" && t.analysis_id === analysisId) ?? tiers.find((t) => t.kind === "method");
+    setTruth((id) => (id !== null && tiers.some((t) => t.id === id) ? id : expert?.id ?? null));
+    setPred((id) => (id !== null && tiers.some((t) => t.id === id) ? id : method?.id ?? null));
+  }, [tiers, analysisId]);
+
+  const lanes: Lane[] = useMemo(() => {
+    const out: Lane[] = tiers.map((t) => ({ id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: t.segments }));
+    const a = tiers.find((t) => t.id === truth);
+    const b = tiers.find((t) => t.id === pred);
+    if (a && b) {
+      const runs = disagreement(a.segments, b.segments, total).map((r) => ({ ...r, label: "disagree" }));
+      out.push({ id: "disagreement", name: `${a.name} ≠ ${b.name}`, kind: "disagreement", segments: runs });
+    }
+    return out;
+  }, [tiers, truth, pred, total]);
+  const boundaries = useMemo(() => boundaryFrames(tiers.map((t) => t.segments)), [tiers]);
+
+  const seek = useCallback(
+    (target: number, user = true) => {
+      const next = Math.min(Math.max(Math.round(target), 0), total - 1);
+      setFrameState((current) => {
+        if (next !== current) setDirection(next > current ? 1 : -1);
+        return next;
+      });
+      if (user) {
+        metrics.requestedAt = performance.now();
+        metrics.requestedFrame = next;
+        setPlaying(false);
+      }
+      setView((v) => follow(v, next, total));
+    },
+    [total],
+  );
+
+  // The frame in the address, so a review position can be shared (no history entry per step).
+  useEffect(() => {
+    const handle = window.setTimeout(() => window.history.replaceState(null, "", reviewHref(videoId, frame, analysisId ?? undefined)), 300);
+    return () => window.clearTimeout(handle);
+  }, [videoId, frame, analysisId]);
+
+  const frameRef = useRef(frame);
+  frameRef.current = frame;
+  useEffect(() => {
+    const onKey = (e: KeyboardEvent): void => {
+      if (typesText(e.target)) return; // typing in a field is not a command
+      const action = actionFor(e);
+      if (!action) return;
+      e.preventDefault();
+      const f = frameRef.current;
+      switch (action.kind) {
+        case "togglePlay":
+          setPlaying((p) => !p);
+          break;
+        case "step":
+          seek(f + action.frames);
+          break;
+        case "stepSeconds":
+          seek(f + action.seconds * framesIn(1, rate));
+          break;
+        case "boundary": {
+          const b = action.direction < 0 ? previousBoundary(boundaries, f) : nextBoundary(boundaries, f);
+          if (b !== null) seek(b);
+          break;
+        }
+        case "zoom":
+          setView((v) => zoom(v, action.factor, f + 0.5, total));
+          break;
+        case "home":
+          seek(0);
+          break;
+        case "end":
+          seek(total - 1);
+          break;
+        case "help":
+          setHelp((h) => !h);
+          break;
+        case "close":
+          setHelp(false);
+          break;
+      }
+    };
+    window.addEventListener("keydown", onKey);
+    return () => window.removeEventListener("keydown", onKey);
+  }, [seek, rate, boundaries, total]);
+
+  // Without a playback copy, play steps through exact frames at the video's rate.
+  useEffect(() => {
+    if (!playing || proxyReady) return;
+    const handle = window.setInterval(() => {
+      const next = frameRef.current + 1;
+      if (next >= total) setPlaying(false);
+      else seek(next, false);
+    }, (1000 * rate.den) / rate.num);
+    return () => window.clearInterval(handle);
+  }, [playing, proxyReady, rate, total, seek]);
+
+  const play = useMemo(
+    () => ({
+      playing,
+      proxyReady,
+      fps: rate.num / rate.den,
+      onFrame: (f: number) => seek(f, false),
+      onEnded: () => setPlaying(false),
+    }),
+    [playing, proxyReady, rate, seek],
+  );
+
+  if (error) return <p className="error" role="alert">{error}</p>;
+  if (!video) return <p className="muted">Loading…</p>;
+  const done = analyses.filter((a) => a.status === "done");
+  return (
+    <section className="review">
+      <div className="toolbar">
+        <a href="#/">← Library</a>
+        <h1>{video.title}</h1>
+        <span className="position" data-testid="position">
+          {frameLabel(frame, rate)}
+        </span>
+        <span className="muted small">of {total} frames</span>
+        <button type="button" onClick={() => setPlaying((p) => !p)} data-testid="play" title="Space">
+          {playing ? "❚❚ Pause" : "▶ Play"}
+        </button>
+        <label>
+          analysis{" "}
+          <select value={analysisId ?? ""} onChange={(e) => setAnalysisId(Number(e.target.value))} aria-label="analysis">
+            {done.length === 0 && <option value="">none finished</option>}
+            {done.map((a) => (
+              <option key={a.id} value={a.id}>
+                #{a.id} · {a.preset ?? "custom"} · {a.finished_at?.slice(0, 16).replace("T", " ")}
+              </option>
+            ))}
+          </select>
+        </label>
+        <button type="button" onClick={() => setHelp(true)} title="keyboard (?)">
+          ?
+        </button>
+      </div>
+      <div className="overlay-toggles">
+        {OVERLAY_NAMES.map(([key, label]) => (
+          <label key={key}>
+            <input type="checkbox" checked={overlays[key]} onChange={(e) => setOverlays((o) => ({ ...o, [key]: e.target.checked }))} /> {label}
+          </label>
+        ))}
+      </div>
+      <div className="review-grid">
+        <FrameViewer store={store} frame={frame} total={total} direction={direction} overlays={overlays} play={play} onDetail={setDetail} />
+        <div className="side">
+          <Accumulators detail={detail} />
+          <AgreementPanel videoId={videoId} tiers={tiers} truth={truth} pred={pred} onTruth={setTruth} onPred={setPred} onSeek={seek} />
+        </div>
+      </div>
+      {analysis === null ? (
+        <p className="muted">Not analysed yet: start an analysis from the library to see curves and overlays.</p>
+      ) : columns === null ? (
+        <p className="muted">Loading curves…</p>
+      ) : (
+        <Curves columns={columns} params={analysis.params} fps={rate.num / rate.den} frame={frame} view={view} onSeek={seek} />
+      )}
+      <Timeline
+        lanes={lanes}
+        total={total}
+        rate={rate}
+        view={view}
+        playhead={frame}
+        onSeek={seek}
+        onView={setView}
+        onZoom={(factor) => setView((v) => zoom(v, factor, frameRef.current + 0.5, total))}
+      />
+      {help && <HelpOverlay onClose={() => setHelp(false)} />}
+    </section>
+  );
+}

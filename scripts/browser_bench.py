@@ -1,0 +1,206 @@
+"""Speed of the review app in a real browser (Debian Chromium), against a real server.
+
+Measures, in one run:
+- frame stepping on an analysed 1080p video: key press -> new frame drawn with overlays
+  (the app's own ``window.spinphaseMetrics.stepMs``), at a reviewer's tapping pace and at
+  key-repeat pace, and after jumps along the timeline;
+- a 20-minute video: curves and timeline draw times, and the frame rate while panning;
+- the script bytes the first page load transfers.
+
+    python scripts/browser_bench.py [--minutes 20] [--keep DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import av
+import httpx
+import numpy as np
+from playwright.sync_api import Page, sync_playwright
+
+from pipeline.io.video import write_video
+from pipeline.synth.dataset import write_synthetic
+from pipeline.synth.scenario import SynthSpec
+from tests.e2e.conftest import CHROMIUM, CHROMIUM_ARGS, start_server
+
+
+def percentile(values: list[float], q: float) -> float:
+    return float(np.percentile(np.asarray(values), q)) if values else float("nan")
+
+
+def describe(name: str, values: list[float]) -> str:
+    return (
+        f"{name:<34} n={len(values):<4} median {statistics.median(values):6.1f} ms"
+        f"  p95 {percentile(values, 95):6.1f} ms  max {max(values):6.1f} ms"
+    )
+
+
+def upload_and_analyse(base: str, path: Path) -> tuple[int, int]:
+    with httpx.Client(base_url=base, timeout=600) as client, path.open("rb") as f:
+        video = client.post("/api/videos", files={"file": (path.name, f)})
+        video.raise_for_status()
+        vid = int(video.json()["id"])
+        analysis = client.post(f"/api/videos/{vid}/analyses").json()
+        while True:
+            row = client.get(f"/api/analyses/{analysis['id']}").json()
+            if row["status"] in ("done", "failed", "cancelled"):
+                assert row["status"] == "done", row
+                return vid, int(analysis["id"])
+            time.sleep(1)
+
+
+def long_video(folder: Path, minutes: float) -> Path:
+    """A spin clip looped to ``minutes`` of 320x180 video (the timeline cost is in its length)."""
+    clip = write_synthetic(folder, SynthSpec(seed=3, width=320, height=180, rotation_s=4, diving_s=2))
+    with av.open(str(clip.video)) as container:
+        frames = [f.to_ndarray(format="bgr24") for f in container.decode(video=0)]
+    repeats = int(np.ceil(minutes * 60 * 30 / len(frames)))
+    out = folder / f"long_{minutes:g}min.mp4"
+    write_video(out, (f for _ in range(repeats) for f in frames), 30, crf=28, preset="ultrafast")
+    return out
+
+
+def metrics(page: Page) -> dict[str, list[float]]:
+    result: dict[str, list[float]] = page.evaluate(
+        "() => ({step: [...spinphaseMetrics.stepMs], timeline: [...spinphaseMetrics.timelineMs],"
+        " curves: [...spinphaseMetrics.curvesMs]})"
+    )
+    return result
+
+
+def clear(page: Page) -> None:
+    page.evaluate(
+        "() => { for (const k of ['stepMs','timelineMs','curvesMs']) spinphaseMetrics[k].length = 0; }"
+    )
+
+
+def wait_frame(page: Page, frame: int) -> None:
+    page.wait_for_function(
+        f"() => document.querySelector('[data-testid=frame-canvas]').dataset.frame === '{frame}'",
+        timeout=10_000,
+    )
+
+
+def step_run(page: Page, presses: int, pause_ms: int) -> list[float]:
+    clear(page)
+    start = int(page.get_by_test_id("frame-canvas").get_attribute("data-frame") or 0)
+    for k in range(1, presses + 1):
+        page.keyboard.press("ArrowRight")
+        if pause_ms:
+            page.wait_for_timeout(pause_ms)
+    wait_frame(page, start + presses)
+    return metrics(page)["step"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minutes", type=float, default=20.0, help="length of the long video")
+    parser.add_argument("--keep", type=Path, help="data folder to keep (default: a temporary one)")
+    args = parser.parse_args()
+    root = Path(args.keep or tempfile.mkdtemp(prefix="spinphase-bench-"))
+    root.mkdir(parents=True, exist_ok=True)
+    print(f"data in {root}")
+    t0 = time.monotonic()
+    hd = write_synthetic(root / "src", SynthSpec(seed=5, width=1920, height=1080, rotation_s=4, diving_s=2))
+    longer = long_video(root / "src", args.minutes)
+    print(f"rendered in {time.monotonic() - t0:.0f} s")
+    server, base = start_server(root / "data", root / "server.log")
+    out: dict[str, Any] = {}
+    try:
+        t0 = time.monotonic()
+        hd_id, _ = upload_and_analyse(base, hd.video)
+        long_id, _ = upload_and_analyse(base, longer)
+        print(f"uploaded and analysed in {time.monotonic() - t0:.0f} s")
+        with sync_playwright() as playwright:
+            browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+            page = browser.new_page(viewport={"width": 1600, "height": 1000})
+            # First load: the script bytes.
+            page.goto(base + "/")
+            page.wait_for_selector("[data-testid=video-row]")
+            scripts = page.evaluate(
+                "() => performance.getEntriesByType('resource').filter(e => e.initiatorType === 'script'"
+                " || e.name.endsWith('.js')).map(e => [e.name, e.transferSize, e.decodedBodySize])"
+            )
+            out["script_transfer_bytes"] = sum(int(s[1]) for s in scripts)
+            out["script_decoded_bytes"] = sum(int(s[2]) for s in scripts)
+
+            page.goto(f"{base}/#/videos/{hd_id}?frame=0")
+            wait_frame(page, 0)
+            page.wait_for_selector(".uplot")
+            tapping = step_run(page, 120, 120)
+            repeat = step_run(page, 120, 33)
+            # Jumps along the timeline: the frame is not prefetched.
+            clear(page)
+            page.get_by_test_id("timeline").scroll_into_view_if_needed()
+            box = page.get_by_test_id("timeline").bounding_box()
+            assert box
+            for k in range(30):
+                x = box["x"] + 170 + (box["width"] - 170) * ((k * 0.37) % 1)
+                page.mouse.click(x, box["y"] + 32)
+                page.wait_for_timeout(150)
+            jumps = metrics(page)["step"]
+
+            # The long video: curves and timeline draw, then pan.
+            page.goto(base + "/")
+            t_nav = time.monotonic()
+            page.goto(f"{base}/#/videos/{long_id}?frame=0")
+            page.wait_for_selector(".uplot")
+            page.wait_for_timeout(500)
+            load_s = time.monotonic() - t_nav
+            first = metrics(page)
+            page.get_by_test_id("timeline").scroll_into_view_if_needed()
+            box = page.get_by_test_id("timeline").bounding_box()
+            assert box
+            page.mouse.move(box["x"] + 170 + (box["width"] - 170) / 2, box["y"] + 32)
+            for _ in range(12):  # zoom to about a minute
+                page.mouse.wheel(0, -200)
+            clear(page)
+            fps = page.evaluate(
+                """async () => {
+                  const canvas = document.querySelector('[data-testid=timeline]');
+                  const r = canvas.getBoundingClientRect();
+                  const stamps = [];
+                  await new Promise(done => {
+                    const tick = (t) => {
+                      stamps.push(t);
+                      canvas.dispatchEvent(new WheelEvent('wheel', {deltaY: 30, shiftKey: true,
+                        clientX: r.left + r.width / 2, clientY: r.top + 30, bubbles: true, cancelable: true}));
+                      if (stamps.length < 240) requestAnimationFrame(tick); else done();
+                    };
+                    requestAnimationFrame(tick);
+                  });
+                  const gaps = stamps.slice(1).map((t, i) => t - stamps[i]);
+                  gaps.sort((a, b) => a - b);
+                  return {fps: 1000 * gaps.length / (stamps[stamps.length - 1] - stamps[0]),
+                          p95_gap: gaps[Math.floor(gaps.length * 0.95)]};
+                }"""
+            )
+            pan = metrics(page)
+            browser.close()
+    finally:
+        server.terminate()
+        server.wait(timeout=20)
+    print()
+    print(describe("step, 1080p, tapping (120 ms)", tapping))
+    print(describe("step, 1080p, key repeat (33 ms)", repeat))
+    print(describe("jump along the timeline", jumps))
+    print(f"{args.minutes:g}-minute video ({int(args.minutes * 60 * 30)} frames):")
+    print(f"  curves built and drawn            {first['curves'][-1]:6.1f} ms")
+    print(f"  timeline first draw               {first['timeline'][0]:6.1f} ms")
+    print(f"  page to curves (incl. fetch)      {load_s * 1000:6.0f} ms")
+    print(f"  pan: {fps['fps']:.1f} fps over 240 animation frames, p95 frame gap {fps['p95_gap']:.1f} ms")
+    print("  " + describe("timeline draw while panning", pan["timeline"]))
+    print(
+        f"first page load: {out['script_transfer_bytes'] / 1000:.0f} kB of script transferred "
+        f"({out['script_decoded_bytes'] / 1000:.0f} kB decoded)"
+    )
+
+
+if __name__ == "__main__":
+    main()

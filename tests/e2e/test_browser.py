@@ -1,0 +1,151 @@
+"""The review app in a real Chromium against a real server: upload, analyse, step, seek, read."""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from pathlib import Path
+
+import httpx
+import pytest
+from playwright.sync_api import Browser, Page, expect
+
+from pipeline.synth.dataset import Written
+
+pytestmark = pytest.mark.e2e
+
+LABEL_W = 170  # the timeline's name column (frontend/src/components/TimelineCanvas.ts)
+RULER_H = 20
+LANE_H = 24
+
+
+def canvas_hash(page: Page, testid: str) -> str:
+    data = page.eval_on_selector(f"[data-testid={testid}]", "c => c.toDataURL('image/png')")
+    return hashlib.sha256(str(data).encode()).hexdigest()
+
+
+def shown_frame(page: Page) -> int:
+    match = re.match(r"f (\d+) · \d\d:\d\d\.\d\d", page.get_by_test_id("position").inner_text())
+    assert match, page.get_by_test_id("position").inner_text()
+    return int(match.group(1))
+
+
+def wait_drawn(page: Page, frame: int) -> None:
+    expect(page.get_by_test_id("frame-canvas")).to_have_attribute("data-frame", str(frame), timeout=10_000)
+
+
+def test_upload_analyse_step_seek_and_read_agreement(
+    server: str, chromium: Browser, short_spin: Written, tmp_path: Path
+) -> None:
+    page = chromium.new_page(viewport={"width": 1400, "height": 1000})
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(server + "/")
+    expect(page.get_by_text("No videos yet")).to_be_visible()
+
+    # Upload through the page's file input, as the button does.
+    page.get_by_test_id("upload-input").set_input_files(str(short_spin.video))
+    row = page.get_by_test_id("video-row")
+    expect(row).to_have_count(1, timeout=20_000)
+    expect(row.get_by_test_id("analysis-status")).to_have_text("not analysed")
+    video_id = int(row.get_attribute("data-video-id") or 0)
+    # The expert tier (importing .eaf in the page belongs to the annotation editor).
+    with short_spin.eaf.open("rb") as f:
+        assert (
+            httpx.post(
+                f"{server}/api/videos/{video_id}/eaf", files={"file": (short_spin.eaf.name, f)}
+            ).status_code
+            == 201
+        )
+
+    row.get_by_role("button", name="Analyse").click()
+    expect(row.get_by_test_id("analysis-status")).to_have_text("done", timeout=120_000)
+    expect(row.get_by_test_id("library-jaccard")).to_have_text(re.compile(r"^[01]\.\d{3}$"), timeout=10_000)
+
+    row.get_by_role("link", name=short_spin.video.stem).click()
+    expect(page.get_by_test_id("curves").locator(".uplot")).to_have_count(3, timeout=10_000)
+    wait_drawn(page, 0)
+
+    # Stepping: each step shows the next exact frame, and its overlays change with it.
+    total = int(httpx.get(f"{server}/api/videos/{video_id}").json()["frame_count"])
+    page.keyboard.press("End")
+    wait_drawn(page, total - 1)
+    page.keyboard.press("Home")
+    wait_drawn(page, 0)
+    hashes, kept = [], []
+    for frame in range(1, 6):
+        page.keyboard.press("ArrowRight")
+        wait_drawn(page, frame)
+        assert shown_frame(page) == frame
+        hashes.append(canvas_hash(page, "frame-canvas"))
+        kept.append(int(page.get_by_test_id("frame-canvas").get_attribute("data-kept") or 0))
+    assert len(set(hashes)) == 5, "consecutive frames drew the same picture"
+    assert all(k > 0 for k in kept), f"frames without kept matches drawn: {kept}"
+    accumulators = canvas_hash(page, "a-r-canvas")
+    page.keyboard.press("ArrowLeft")
+    wait_drawn(page, 4)
+    assert canvas_hash(page, "a-r-canvas") != accumulators
+
+    # An overlay switched off changes the picture of the same frame.
+    with_overlays = canvas_hash(page, "frame-canvas")
+    page.get_by_label("displacements").uncheck()
+    assert canvas_hash(page, "frame-canvas") != with_overlays
+    page.get_by_label("displacements").check()
+
+    # Shift+Right moves one second (30 frames at 30 fps).
+    page.keyboard.press("Shift+ArrowRight")
+    wait_drawn(page, 34)
+
+    # Seek from the timeline: a click on the first lane puts the playhead under the pointer.
+    page.get_by_test_id("timeline").scroll_into_view_if_needed()
+    box = page.get_by_test_id("timeline").bounding_box()
+    assert box is not None
+    target = 150
+    lane_w = box["width"] - LABEL_W
+    page.mouse.click(box["x"] + LABEL_W + lane_w * (target + 0.5) / total, box["y"] + RULER_H + LANE_H / 2)
+    wait_drawn(page, target)
+    assert shown_frame(page) == target
+
+    # `]` goes to the next phase boundary of any tier.
+    tiers = httpx.get(f"{server}/api/videos/{video_id}/tiers").json()
+    bounds = sorted({s[k] for t in tiers for s in t["segments"] for k in ("start_frame", "end_frame")})
+    page.keyboard.press("]")
+    nxt = next(b for b in bounds if b > target)
+    wait_drawn(page, min(nxt, total - 1))
+
+    # The agreement panel shows the server's Jaccard of the expert against the method.
+    truth = next(t for t in tiers if t["kind"] == "expert")
+    pred = next(t for t in tiers if t["kind"] == "method")
+    agreement = httpx.get(
+        f"{server}/api/videos/{video_id}/agreement", params={"truth": truth["id"], "pred": pred["id"]}
+    ).json()
+    expect(page.get_by_test_id("jaccard")).to_have_text(f"{agreement['jaccard']:.3f}")
+    # A click on an onset offset moves the playhead to the predicted onset.
+    onset = next(o for o in agreement["offsets"] if o["pred_frame"] and o["phase"] == "recovery")
+    page.get_by_role("button", name=re.compile("^recovery onset")).click()
+    wait_drawn(page, onset["pred_frame"])
+
+    # Help overlay.
+    page.keyboard.press("?")
+    expect(page.get_by_role("dialog", name="keyboard help")).to_be_visible()
+    page.keyboard.press("Escape")
+    expect(page.get_by_role("dialog", name="keyboard help")).to_have_count(0)
+
+    page.screenshot(path=str(tmp_path / "review.png"), full_page=True)
+    assert (tmp_path / "review.png").stat().st_size > 50_000
+
+    # The dataset page scores the video against its expert tier.
+    page.goto(server + "/#/dataset")
+    expect(page.get_by_test_id("dataset-summary")).to_contain_text(f"mean Jaccard {agreement['jaccard']:.3f}")
+    assert errors == [], errors
+
+
+def test_a_refused_upload_shows_the_server_reason(server: str, chromium: Browser, tmp_path: Path) -> None:
+    fake = tmp_path / "notes.mp4"
+    fake.write_text("this is a text file, not a video\n" * 50)
+    page = chromium.new_page()
+    page.goto(server + "/")
+    page.get_by_test_id("upload-input").set_input_files(str(fake))
+    status = page.get_by_test_id("upload-status")
+    expect(status).to_contain_text("refused: notes.mp4:", timeout=10_000)
+    assert httpx.get(f"{server}/api/videos").json()["total"] == 0
