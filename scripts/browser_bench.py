@@ -82,7 +82,7 @@ def clear(page: Page) -> None:
 
 def wait_frame(page: Page, frame: int) -> None:
     page.wait_for_function(
-        f"() => document.querySelector('[data-testid=frame-canvas]').dataset.frame === '{frame}'",
+        f"() => document.querySelector('[data-testid=frame-canvas]')?.dataset.frame === '{frame}'",
         timeout=10_000,
     )
 
@@ -90,7 +90,7 @@ def wait_frame(page: Page, frame: int) -> None:
 def step_run(page: Page, presses: int, pause_ms: int) -> list[float]:
     clear(page)
     start = int(page.get_by_test_id("frame-canvas").get_attribute("data-frame") or 0)
-    for k in range(1, presses + 1):
+    for _ in range(presses):
         page.keyboard.press("ArrowRight")
         if pause_ms:
             page.wait_for_timeout(pause_ms)
@@ -106,17 +106,25 @@ def main() -> None:
     root = Path(args.keep or tempfile.mkdtemp(prefix="spinphase-bench-"))
     root.mkdir(parents=True, exist_ok=True)
     print(f"data in {root}")
-    t0 = time.monotonic()
-    hd = write_synthetic(root / "src", SynthSpec(seed=5, width=1920, height=1080, rotation_s=4, diving_s=2))
-    longer = long_video(root / "src", args.minutes)
-    print(f"rendered in {time.monotonic() - t0:.0f} s")
+    (root / "src").mkdir(exist_ok=True)
+    reuse = (root / "data" / "spinphase.db").is_file()  # a kept folder: measure again, same videos
+    if not reuse:
+        t0 = time.monotonic()
+        hd = write_synthetic(
+            root / "src", SynthSpec(seed=5, width=1920, height=1080, rotation_s=4, diving_s=2)
+        )
+        longer = long_video(root / "src", args.minutes)
+        print(f"rendered in {time.monotonic() - t0:.0f} s")
     server, base = start_server(root / "data", root / "server.log")
     out: dict[str, Any] = {}
     try:
-        t0 = time.monotonic()
-        hd_id, _ = upload_and_analyse(base, hd.video)
-        long_id, _ = upload_and_analyse(base, longer)
-        print(f"uploaded and analysed in {time.monotonic() - t0:.0f} s")
+        if reuse:
+            hd_id, long_id = 1, 2
+        else:
+            t0 = time.monotonic()
+            hd_id, _ = upload_and_analyse(base, hd.video)
+            long_id, _ = upload_and_analyse(base, longer)
+            print(f"uploaded and analysed in {time.monotonic() - t0:.0f} s")
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
             page = browser.new_page(viewport={"width": 1600, "height": 1000})
@@ -170,7 +178,8 @@ def main() -> None:
                     const tick = (t) => {
                       stamps.push(t);
                       canvas.dispatchEvent(new WheelEvent('wheel', {deltaY: 30, shiftKey: true,
-                        clientX: r.left + r.width / 2, clientY: r.top + 30, bubbles: true, cancelable: true}));
+                        clientX: r.left + r.width / 2, clientY: r.top + 30,
+                        bubbles: true, cancelable: true}));
                       if (stamps.length < 240) requestAnimationFrame(tick); else done();
                     };
                     requestAnimationFrame(tick);

@@ -58,6 +58,10 @@ export class CurvesChart {
           ticks: { stroke: "#374151" },
           size: 56,
         })),
+        // Charts without a right axis get an empty one, so every chart's x axis lines up.
+        ...(spec.axes.some((a) => a.side === "right")
+          ? []
+          : [{ scale: spec.axes[0]?.scale ?? "y", side: 1, size: 56, values: () => [], grid: { show: false }, ticks: { show: false } }]),
       ],
       series: [
         { label: "frame", value: (_u, v) => (v === null ? "–" : String(v)) },
@@ -75,9 +79,9 @@ export class CurvesChart {
           (u) => {
             const ctx = u.ctx;
             ctx.save();
-            for (const t of thresholds) {
+            thresholds.forEach((t, index) => {
               const y = u.valToPos(t.value, t.scale ?? spec.axes[0]?.scale ?? "y", true);
-              if (!Number.isFinite(y) || y < u.bbox.top || y > u.bbox.top + u.bbox.height) continue;
+              if (!Number.isFinite(y) || y < u.bbox.top || y > u.bbox.top + u.bbox.height) return;
               ctx.strokeStyle = t.colour;
               ctx.lineWidth = window.devicePixelRatio || 1;
               ctx.setLineDash(t.dashed ? [6, 4] : []);
@@ -87,8 +91,9 @@ export class CurvesChart {
               ctx.stroke();
               ctx.fillStyle = t.colour;
               ctx.font = `${11 * (window.devicePixelRatio || 1)}px system-ui, sans-serif`;
-              ctx.fillText(t.label, u.bbox.left + 4, y - 3);
-            }
+              // Labels side by side, so thresholds close in value stay readable.
+              ctx.fillText(t.label, u.bbox.left + 6 + index * 90 * (window.devicePixelRatio || 1), y - 3);
+            });
             ctx.restore();
           },
         ],
