@@ -18,6 +18,14 @@ def serve(
         "data"
     ),
     workers: Annotated[int, typer.Option("--workers", min=1, help="Analyses run at the same time.")] = 1,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            envvar="SPINPHASE_DASK_SCHEDULER",
+            help="Run analyses on this Dask cluster (tcp://host:8786); its workers must see --data.",
+        ),
+    ] = None,
 ) -> None:
     """Serve the SpinPhase API (and, once built, the browser app)."""
     import uvicorn
@@ -25,7 +33,9 @@ def serve(
     from backend.main import create_app
     from backend.settings import Settings
 
-    settings = Settings(data_dir=data, host=host, port=port, analysis_workers=workers)
+    settings = Settings(
+        data_dir=data, host=host, port=port, analysis_workers=workers, dask_scheduler=scheduler
+    )
     uvicorn.run(create_app(settings), host=host, port=port, log_level="info")
 
 

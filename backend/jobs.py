@@ -1,10 +1,13 @@
-"""Analysis jobs: rows in SQLite, each run in its own process, never in the request process.
+"""Analysis jobs: rows in SQLite, each run by the executor, never in the request process.
 
-The runner (a thread of the server) claims queued rows and starts one spawned process per
-analysis, up to ``analysis_workers`` at a time. The process reports progress and learns of a
-cancel through its own database connection; it writes its results into a folder renamed
-into place at the end. A process that dies (a crash in a codec, say) fails its job and
-nothing else. After a restart, jobs left running are requeued (or failed after two tries).
+The runner (a thread of the server) claims queued rows and submits each to the executor
+(:mod:`pipeline.executor`): a spawned process per analysis on this machine, or a task on a
+Dask cluster when ``SPINPHASE_DASK_SCHEDULER`` names one, up to the executor's worker count
+at a time. Either way the task reports progress and learns of a cancel through its own
+database connection, and writes its results into a folder renamed into place at the end, so
+both engines behave the same. A task that dies (a crash in a codec, a killed worker) fails its
+job and nothing else. After a restart, jobs left running are requeued (or failed after two
+tries).
 """
 
 from __future__ import annotations
@@ -16,7 +19,6 @@ import sqlite3
 import statistics
 import time
 from dataclasses import dataclass
-from multiprocessing.process import BaseProcess
 from pathlib import Path
 
 from backend import store, tiers
@@ -26,6 +28,7 @@ from backend.previews import PREVIEW_WIDTH, PreviewWriter, preview_dir
 from backend.results import PairStore, write_results
 from backend.settings import Settings
 from pipeline.detector import STAGES, StageTimes, analyze, final_states
+from pipeline.executor import Executor, LocalExecutor, Task, make_executor
 from pipeline.io.eaf import METHOD_TIER
 from pipeline.io.video import iter_grey
 from pipeline.params import Params
@@ -61,10 +64,15 @@ def results_dir(settings: Settings, analysis_id: int) -> Path:
     return settings.analyses_dir / str(analysis_id)
 
 
-def run_job(job: JobSpec) -> None:
-    """Body of an analysis process: analyse, write results, mark the row."""
+def run_local_job(job: JobSpec) -> None:
+    """An analysis in its own process on the server's machine, at a lower CPU priority."""
     # A background job: reviewers' requests come first when the cores are busy.
     os.nice(ANALYSIS_NICENESS)
+    run_job(job)
+
+
+def run_job(job: JobSpec) -> None:
+    """Body of an analysis task: analyse, write results, mark the row."""
     conn = connect(job.db_path)
     previews = None if job.previews_dir is None else PreviewWriter(job.previews_dir, f"a{job.analysis_id}")
     try:
@@ -135,12 +143,13 @@ def run_job(job: JobSpec) -> None:
 
 
 class JobRunner(BackgroundLoop):
-    """Starts analysis processes for queued rows; watches, cancels and reaps them."""
+    """Submits queued rows to the executor; watches, cancels and reaps their tasks."""
 
     def __init__(self, settings: Settings) -> None:
         super().__init__("spinphase-jobs")
         self.settings = settings
-        self._running: dict[int, tuple[BaseProcess, float | None]] = {}
+        self.executor: Executor | None = None
+        self._running: dict[int, tuple[Task[None], float | None]] = {}
 
     def start(self) -> None:
         """Recover jobs a previous process left running, then start the loop."""
@@ -151,19 +160,34 @@ class JobRunner(BackgroundLoop):
             log.warning("after restart: %d analyses requeued, %d failed", requeued, failed)
         self._thread.start()
 
+    def _connect(self) -> Executor:
+        """The configured executor; without a reachable Dask scheduler, processes here (logged)."""
+        scheduler = self.settings.dask_scheduler
+        try:
+            return make_executor(
+                scheduler, self.settings.analysis_workers, self.settings.dask_connect_timeout_s
+            )
+        except (OSError, TimeoutError, ValueError) as exc:
+            log.error("Dask scheduler %s unreachable (%s): analyses run on this machine", scheduler, exc)
+            return LocalExecutor(self.settings.analysis_workers)
+
     def stop(self) -> None:
-        """Stop the loop and terminate running analyses (they are requeued at the next start)."""
+        """Stop the loop and end running analyses (they are requeued at the next start)."""
         self._halt()
-        for process, _ in self._running.values():
-            process.terminate()
-            process.join(timeout=5)
+        for task, _ in self._running.values():
+            task.kill()
+        if self.executor is not None:
+            self.executor.close()
 
     def _loop(self) -> None:
+        # Connected here, not in start(): an unreachable cluster must not hold up the server.
+        self.executor = self._connect()
         conn = connect(self.settings.db_path)
         try:
             while not self._stop.is_set():
                 self._reap(conn)
-                while len(self._running) < self.settings.analysis_workers and not self._stop.is_set():
+                assert self.executor is not None
+                while len(self._running) < self.executor.workers and not self._stop.is_set():
                     row = store.claim_next(conn)
                     if row is None:
                         break
@@ -187,30 +211,23 @@ class JobRunner(BackgroundLoop):
             progress_every=self.settings.progress_every_frames,
             previews_dir=preview_dir(self.settings.previews_dir, video.id),
         )  # fmt: skip
-        process = self._context.Process(
-            target=run_job, args=(job,), name=f"spinphase-analysis-{row.id}", daemon=True
-        )
-        process.start()
-        self._running[row.id] = (process, None)
+        assert self.executor is not None
+        # On this machine the job runs niced; a cluster's workers are there for the work.
+        body = run_local_job if isinstance(self.executor, LocalExecutor) else run_job
+        self._running[row.id] = (self.executor.submit(body, job, f"spinphase-analysis-{row.id}"), None)
 
     def _reap(self, conn: sqlite3.Connection) -> None:
-        for analysis_id, (process, cancel_seen) in list(self._running.items()):
-            if not process.is_alive():
-                process.join()
+        for analysis_id, (task, cancel_seen) in list(self._running.items()):
+            if task.done():
                 del self._running[analysis_id]
-                row = store.get_analysis(conn, analysis_id)  # read after the exit: its last word counts
+                row = store.get_analysis(conn, analysis_id)  # read after the end: its last word counts
                 if row is not None and row.status == "running":  # died without saying why
-                    store.finish(
-                        conn,
-                        analysis_id,
-                        "failed",
-                        error=f"the analysis process died (exit code {process.exitcode})",
-                    )
+                    why = task.failure() or "it ended without reporting"
+                    store.finish(conn, analysis_id, "failed", error=f"the analysis task failed: {why}")
                 continue
             row = store.get_analysis(conn, analysis_id)
             if row is None:  # its video was deleted: stop it and drop what it wrote
-                process.terminate()
-                process.join(timeout=5)
+                task.kill()
                 del self._running[analysis_id]
                 folder = results_dir(self.settings, analysis_id)
                 for leftover in (folder, folder.with_name(folder.name + ".partial")):
@@ -218,9 +235,8 @@ class JobRunner(BackgroundLoop):
                 continue
             if row.cancel_requested:
                 if cancel_seen is None:
-                    self._running[analysis_id] = (process, time.monotonic())
+                    self._running[analysis_id] = (task, time.monotonic())
                 elif time.monotonic() - cancel_seen > CANCEL_GRACE_S:
-                    process.terminate()
-                    process.join(timeout=5)
+                    task.kill()
                     del self._running[analysis_id]
                     store.finish(conn, analysis_id, "cancelled")

@@ -17,6 +17,10 @@ class Settings(BaseSettings):
     port: int = 8000
     max_upload_bytes: int = 4 * 1024**3
     analysis_workers: int = 1
+    #: A Dask scheduler (``tcp://host:8786``) to run analyses on; None: processes on this machine.
+    dask_scheduler: str | None = None
+    #: How long to try reaching it before analysing on this machine instead (logged).
+    dask_connect_timeout_s: float = 20.0
     progress_every_frames: int = 10
     #: The built browser app; None: ``frontend/dist`` of this source tree.
     frontend_dir: Path | None = None
