@@ -32,6 +32,7 @@ from pipeline.executor import Executor, LocalExecutor, Task, make_executor
 from pipeline.io.eaf import METHOD_TIER
 from pipeline.io.video import iter_grey
 from pipeline.params import Params
+from pipeline.summary import spin_summary
 from pipeline.timeline import states_to_segments
 
 log = logging.getLogger("spinphase.jobs")
@@ -100,20 +101,7 @@ def run_job(job: JobSpec) -> None:
         segments = states_to_segments(states, job.start_frame)
         timings = {s: statistics.median(times.ns[s]) / 1e6 for s in STAGES if times.ns[s]}
         timings["wall_s"] = wall
-        durations: dict[str, float] = {}
-        for seg in segments:
-            durations[seg.label] = durations.get(seg.label, 0.0) + seg.length / job.fps
-        rates = [
-            abs(r.rotation_deg_s)
-            for r, s in zip(records, states, strict=True)
-            if s == "rotation" and r.rotation_deg_s
-        ]
-        summary = {
-            "frames": len(records),
-            "phase_durations_s": durations,
-            "rotation_rate_deg_s": statistics.median(rates) if rates else None,
-            "turns": sum(rates) / job.fps / 360 if rates else None,
-        }
+        summary = spin_summary(records, states, segments, job.fps)
         shutil.rmtree(job.results_dir, ignore_errors=True)
         write_results(job.results_dir, records, pairs, segments, summary)
         if previews is not None:

@@ -29,6 +29,7 @@ FLOAT_COLUMNS = (
     "rotation_deg_s",
     "shift_down_px",
     "median_motion_px",
+    "camera_rate_deg_s",
 )
 INT_COLUMNS = ("frame", "keypoints", "matches", "kept", "at_peak_bin")
 BOOL_COLUMNS = ("rotation", "recovery")

@@ -130,6 +130,16 @@ def analyze(
     fps = float(info.fps)
     parts = ", ".join(f"{k} {v / fps:.2f} s" for k, v in durations.items())
     err.print(f"{len(result.records)} frames: {parts} -> {eaf_out}", highlight=False)
+    from pipeline.summary import spin_summary
+
+    states = [seg.label for seg in result.segments for _ in range(seg.length)]
+    spin = spin_summary(result.records, states, result.segments, fps)
+    if spin["turns"] is not None:
+        err.print(
+            f"spin: {spin['turns']:.1f} turns at {spin['rotation_rate_deg_s']:.0f} deg/s "
+            f"(camera_hfov_deg {params.camera_hfov_deg:g})",
+            highlight=False,
+        )
 
 
 def _fmt(value: float | None) -> str:
@@ -211,9 +221,27 @@ def synth(
     hour: Annotated[float | None, typer.Option("--hour", min=0, max=24)] = None,
     spin_rate: Annotated[float | None, typer.Option("--spin-rate", help="deg/s, signed")] = None,
     crf: Annotated[int, typer.Option("--crf", min=0, max=51, help="H.264 quality (lower is better).")] = 20,
+    dataset: Annotated[
+        bool,
+        typer.Option(
+            "--dataset",
+            help="Render the paper's design instead: 4 groups x 6 conditions x 3 videos (72), with "
+            "group, condition and train/test split in manifest.json.",
+        ),
+    ] = False,
+    full: Annotated[
+        bool, typer.Option("--full", help="With --dataset: 720p/1080p (default: a third).")
+    ] = False,
+    workers: Annotated[int, typer.Option("--workers", min=1, help="Videos rendered at a time.")] = max(
+        1, os.cpu_count() or 1
+    ),
 ) -> None:
     """Render synthetic spin videos with exact 'human expert' ground truth."""
     from pipeline.synth.dataset import write_manifest, write_synthetic
+
+    if dataset:
+        render_dataset(out_dir, "full" if full else "reduced", seed or 2020, workers)
+        return
 
     if texture is not None and not texture.is_file():
         fail(f"{texture}: no such texture image")
@@ -246,6 +274,31 @@ def synth(
         fail(str(exc))
     manifest = write_manifest(out_dir, written)
     err.print(f"{count} video(s) with ground truth in {out_dir} ({manifest.name})", highlight=False)
+
+
+def render_dataset(out_dir: Path, size: str, seed: int, workers: int) -> None:
+    """The paper's design rendered in parallel, with its manifest."""
+    from pipeline.executor import LocalExecutor, TaskFailedError
+    from pipeline.synth.dataset import render_designed, write_dataset_manifest
+    from pipeline.synth.design import paper_design
+
+    designs = paper_design("full" if size == "full" else "reduced", seed)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows: dict[str, dict[str, Any]] = {}
+    started = time.perf_counter()
+    with _progress() as progress:
+        task = progress.add_task(f"rendering {len(designs)} videos ({size})", total=len(designs))
+        jobs = [(d.name, (out_dir, d)) for d in designs]
+        for name, outcome in LocalExecutor(workers).map_unordered(render_designed, jobs):
+            if isinstance(outcome, TaskFailedError):
+                fail(f"{name}: {outcome}")
+            rows[name] = outcome
+            progress.advance(task)
+    manifest = write_dataset_manifest(out_dir, [rows[d.name] for d in designs], size, seed)
+    err.print(
+        f"{len(designs)} videos in {time.perf_counter() - started:.0f} s -> {out_dir} ({manifest.name})",
+        highlight=False,
+    )
 
 
 @app.command()
@@ -404,3 +457,6 @@ def write_batch_summary(path: Path, rows: list[dict[str, Any]], failures: dict[s
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(text.getvalue(), encoding="utf-8")
     tmp.replace(path)
+
+
+import pipeline.cli_tuning  # noqa: E402,F401  (registers tune and report)

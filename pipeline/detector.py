@@ -17,6 +17,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from pipeline.camera import rotation_between
 from pipeline.features import FrameFeatures, detect, match
 from pipeline.filtering import reject_faulty
 from pipeline.params import Params
@@ -61,6 +62,9 @@ class FrameRecord:
         Median downward displacement of the kept pairs, pixels per frame.
     median_motion_px : float or None
         Median displacement length of the kept pairs, pixels per frame.
+    camera_rate_deg_s : float or None
+        The camera's own rotation rate (the angle of the inter-frame rotation from the kept
+        pairs' homography and ``camera_hfov_deg``), degrees per second: the spin rate.
     rotation, recovery : bool
         Rule flags (Eq. 6, 7).
     state : Phase
@@ -79,6 +83,7 @@ class FrameRecord:
     rotation_deg_s: float | None
     shift_down_px: float | None
     median_motion_px: float | None
+    camera_rate_deg_s: float | None
     rotation: bool
     recovery: bool
     state: Phase
@@ -100,6 +105,7 @@ class PairMeasure:
     a_t: DirectionAccumulator
     evidence: Evidence
     median_motion_px: float | None
+    camera_rate_deg_s: float | None
 
 
 @dataclass
@@ -154,8 +160,12 @@ def measure_pair(
     down_rate = None if shift_down is None else shift_down * fps / grid.frame_height
     if times:
         times.add("spread", t0)
+    turn = rotation_between(p0, p1, grid.frame_width, grid.frame_height, params.camera_hfov_deg)
+    camera_rate = None if turn is None else turn.angle_deg * fps
+    if times:
+        times.add("spread", t0)
     evidence = Evidence(hs_r, hs_t, a_t.peak_bin(), rotation_deg_s, shift_down, down_rate, static)
-    return PairMeasure(matches, kept, a_r, a_t, evidence, median_motion)
+    return PairMeasure(matches, kept, a_r, a_t, evidence, median_motion, camera_rate)
 
 
 def _similarity(p0: np.ndarray, p1: np.ndarray, fps: float) -> tuple[float | None, float | None]:
@@ -187,6 +197,7 @@ def _record(index: int, m: PairMeasure, keypoints: int, flags: Flags) -> FrameRe
         rotation_deg_s=e.rotation_deg_s,
         shift_down_px=e.shift_down_px,
         median_motion_px=m.median_motion_px,
+        camera_rate_deg_s=m.camera_rate_deg_s,
         rotation=flags.rotation,
         recovery=flags.recovery,
         state=flags.state,
@@ -196,7 +207,7 @@ def _record(index: int, m: PairMeasure, keypoints: int, flags: Flags) -> FrameRe
 def _unmeasured(frame: int, keypoints: int, flags: Flags) -> FrameRecord:
     """A frame without a predecessor: no measures, the given flags."""
     return FrameRecord(
-        frame, keypoints, 0, 0, None, None, None, None, None, None, None, None,
+        frame, keypoints, 0, 0, None, None, None, None, None, None, None, None, None,
         flags.rotation, flags.recovery, flags.state,
     )  # fmt: skip
 

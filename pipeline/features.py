@@ -185,6 +185,9 @@ def _knn(query: npt.NDArray[Any], train: npt.NDArray[Any], binary: bool, params:
         else:
             index = {"algorithm": 1, "trees": 4}
         matcher = cv2.FlannBasedMatcher(index, {"checks": 32})
+        # FLANN's randomised trees draw from OpenCV's RNG: seed it, so that one video with one
+        # params gives one result (the index is built inside knnMatch, on this thread).
+        cv2.setRNGSeed(0)
     else:
         norm = cv2.NORM_HAMMING if binary else (cv2.NORM_L2 if params.metric == "ssd" else cv2.NORM_L1)
         matcher = cv2.BFMatcher(norm)

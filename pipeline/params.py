@@ -90,6 +90,12 @@ class Params:
     ar_coverage: float = _p(
         2.0, "x frame", "-", "A_R covers this multiple of the frame, centred (paper: 1, 2 for gliders)"
     )
+    camera_hfov_deg: float = _p(
+        90.0,
+        "deg",
+        "-",
+        "camera horizontal field of view, for the spin rate from the homography (action cameras: 80-120)",
+    )
     # Step 5: histogram spread (Eq. 5).
     spread: SpreadName = _p("peak", "-", "-", "histogram-spread measure, see pipeline.spread")
     spread_levels: int = _p(256, "levels", "-", "intensity levels of the 'intensity' reading")
@@ -190,6 +196,8 @@ def validate(params: Params) -> list[str]:
             problems.append(f"{name} must be > 0, got {getattr(params, name)!r}")
     if params.k_sigma < 0:
         problems.append(f"k_sigma must be >= 0, got {params.k_sigma}")
+    if not 1 <= params.camera_hfov_deg < 179:
+        problems.append(f"camera_hfov_deg must be in [1, 179), got {params.camera_hfov_deg}")
     if not 0 <= params.eps_f_deg <= 180:
         problems.append(f"eps_f_deg must be in [0, 180], got {params.eps_f_deg}")
     for rect in params.static_mask:

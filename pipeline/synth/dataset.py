@@ -10,6 +10,7 @@ from typing import Any
 from pipeline.io.eaf import TRUTH_TIER, write_method_eaf
 from pipeline.io.images import read_texture
 from pipeline.io.video import write_video
+from pipeline.synth.design import DesignedVideo
 from pipeline.synth.render import render_video
 from pipeline.synth.scenario import Scenario, SynthSpec, resolve
 from pipeline.synth.textures import procedural_texture
@@ -57,4 +58,28 @@ def write_manifest(out_dir: Path, written: list[Written]) -> Path:
     """``manifest.json`` listing every video with its scenario and truth."""
     path = out_dir / "manifest.json"
     path.write_text(json.dumps({"videos": [w.manifest_entry() for w in written]}, indent=2), encoding="utf-8")
+    return path
+
+
+def render_designed(job: tuple[Path, DesignedVideo]) -> dict[str, Any]:
+    """Render one video of a dataset design; its manifest row (runs on an executor)."""
+    out_dir, designed = job
+    written = write_synthetic(out_dir, designed.spec, name=designed.name, crf=designed.crf)
+    return {
+        **written.manifest_entry(),
+        "name": designed.name,
+        "group": designed.group,
+        "condition": designed.condition,
+        "split": designed.split,
+        "crf": designed.crf,
+    }
+
+
+def write_dataset_manifest(out_dir: Path, rows: list[dict[str, Any]], size: str, seed: int) -> Path:
+    """``manifest.json`` of a designed dataset, rows in design order."""
+    path = out_dir / "manifest.json"
+    body = {"design": "paper", "size": size, "seed": seed, "videos": rows}
+    tmp = path.with_name(".manifest.json.tmp")
+    tmp.write_text(json.dumps(body, indent=2), encoding="utf-8")
+    tmp.replace(path)
     return path

@@ -1,0 +1,321 @@
+"""FSSRS tuning of the method with stage caching (the paper's Section 4 search, made fast).
+
+The method's stages depend on disjoint groups of parameters, so each stage is computed once
+per setting of its own group and cached:
+
+1. **features** (detector, matcher, thresholds, sizes): keypoints and matched pairs of every
+   frame, on disk per video (``DATASET/.spinphase-cache/features/KEY/NAME.npz``), computed on
+   the executor, parallel over videos;
+2. **measures** (``k_sigma``, A_R and spread settings, field of view): every frame's
+   evidence (spreads, A_T peak, similarity fit, camera rate, median motion), in memory per
+   setting, computed on the executor from the stage-1 files;
+3. **rules** (thresholds, dead bands, motion gate, ordering): per-frame states from the
+   evidence alone, in this process, a few milliseconds per video.
+
+Fixed step size random search (FSSRS): from the best point so far, move a random subset of
+the tunable parameters one grid step each (up or down at random, clamped to their range);
+keep the move when the mean Jaccard improves. Every visited point is remembered.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from pipeline.detector import measure_pair
+from pipeline.evaluation import jaccard
+from pipeline.executor import Executor, TaskFailedError
+from pipeline.features import detect, match
+from pipeline.io.video import iter_grey, probe
+from pipeline.params import Params
+from pipeline.rules import Evidence, Flags, decide, ordered_states
+from pipeline.timeline import Segment, states_to_segments
+from pipeline.types import Matches, Phase
+from pipeline.voting import make_grid
+
+FEATURE_FIELDS = (
+    "process_width", "process_height", "static_mask", "detector", "matcher", "metric_threshold",
+    "num_octaves", "num_scale_levels", "feature_size", "match_threshold_pct", "metric", "ratio",
+    "max_keypoints", "klt_window_px", "klt_fb_max_px", "klt_min_distance_px",
+)  # fmt: skip
+MEASURE_FIELDS = (
+    "k_sigma", "ar_eps_px", "ar_eps_mode", "ar_eps_literal", "ar_cell_px", "ar_coverage", "spread",
+    "spread_levels", "peak_radius_cells", "peak_radius_deg", "camera_hfov_deg",
+)  # fmt: skip
+RULE_FIELDS = tuple(
+    f.name for f in fields(Params) if f.name not in FEATURE_FIELDS and f.name not in MEASURE_FIELDS
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Axis:
+    """A tunable parameter's grid: ``low..high`` in steps of ``step``."""
+
+    name: str
+    low: float
+    high: float
+    step: float
+
+    def snap(self, value: float) -> float:
+        """The grid value nearest to ``value``, inside the range."""
+        k = round((min(max(value, self.low), self.high) - self.low) / self.step)
+        return round(self.low + k * self.step, 10)
+
+
+#: The search space of the 'motion' rules (and k of Eq. 2, a Table 2 parameter).
+MOTION_AXES = (
+    Axis("k_sigma", 1.0, 6.0, 1.0),
+    Axis("rot_rate_deg_s", 10.0, 80.0, 5.0),
+    Axis("dead_rot_deg_s", 0.0, 30.0, 2.5),
+    Axis("down_rate_fh_s", 0.02, 0.40, 0.02),
+    Axis("dead_down_fh_s", 0.0, 0.20, 0.02),
+    Axis("min_motion_px", 0.0, 1.5, 0.25),
+)
+#: The paper's Table 2 ranges of its rule parameters (and k).
+PAPER_AXES = (
+    Axis("k_sigma", 1.0, 6.0, 1.0),
+    Axis("t_r", 0.05, 0.15, 0.01),
+    Axis("dead_r", 0.01, 0.05, 0.01),
+    Axis("t_t", 0.01, 0.10, 0.01),
+    Axis("dead_t", 0.01, 0.05, 0.01),
+    Axis("eps_f_deg", 0.0, 45.0, 5.0),
+)
+
+
+def stage_key(params: Params, names: Sequence[str]) -> str:
+    """A short stable hash of the named fields (the cache key of one stage)."""
+    data = {n: getattr(params, n) for n in names}
+    return hashlib.sha1(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:12]
+
+
+# --- stage 1: features ------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class FeatureJob:
+    """Extract one video's matched pairs into ``out`` (picklable)."""
+
+    video: Path
+    out: Path
+    params: dict[str, Any]
+
+
+def extract_features(job: FeatureJob) -> Path:
+    """Decode, detect and match every frame; save pairs and keypoint counts as ``.npz``."""
+    params = Params.from_dict(job.params)
+    info = probe(job.video)
+    prev = None
+    keypoints: list[int] = []
+    offsets = [0]
+    chunks: list[npt.NDArray[np.float32]] = []
+    for image in iter_grey(job.video, params.process_width, params.process_height):
+        feats = detect(image, params)
+        keypoints.append(len(feats.points))
+        if prev is not None:
+            pairs = match(prev, feats, params)
+            chunks.append(np.hstack([pairs.prev_pts, pairs.cur_pts]).astype(np.float32))
+            offsets.append(offsets[-1] + pairs.count)
+        prev = feats
+    job.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = job.out.with_name(f".{job.out.stem}.tmp.npz")
+    np.savez(
+        tmp,
+        pairs=np.vstack(chunks) if chunks else np.zeros((0, 4), np.float32),
+        offsets=np.asarray(offsets, np.int64),
+        keypoints=np.asarray(keypoints, np.int32),
+        fps=np.float64(float(info.fps)),
+    )
+    tmp.replace(job.out)
+    return job.out
+
+
+# --- stage 2: measures ------------------------------------------------------------------
+
+EVIDENCE_COLUMNS = (
+    "hs_r", "hs_t", "at_peak_bin", "rotation_deg_s", "shift_down_px", "down_rate_fh_s",
+    "median_motion_px", "camera_rate_deg_s", "matches", "kept",
+)  # fmt: skip
+
+
+@dataclass(frozen=True, slots=True)
+class MeasureJob:
+    """Measure one video's cached pairs with one stage-2 setting (picklable)."""
+
+    features: Path
+    params: dict[str, Any]
+
+
+def measure_features(job: MeasureJob) -> dict[str, npt.NDArray[np.float64]]:
+    """Every frame pair's evidence as float columns (NaN: not measurable), frame 1 onwards."""
+    params = Params.from_dict({**job.params, "min_motion_px": 0.0})  # the gate is a rule-stage test
+    with np.load(job.features) as data:
+        pairs, offsets, fps = data["pairs"], data["offsets"], float(data["fps"])
+        keypoints = data["keypoints"]
+    grid = make_grid(params.process_width, params.process_height, params.ar_cell_px, params.ar_coverage)
+    n = len(offsets) - 1
+    out = {c: np.full(n, np.nan) for c in EVIDENCE_COLUMNS}
+    for i in range(n):
+        chunk = pairs[offsets[i] : offsets[i + 1]]
+        m = measure_pair(
+            Matches(chunk[:, :2], chunk[:, 2:], int(keypoints[i]), int(keypoints[i + 1])), params, grid, fps
+        )
+        e = m.evidence
+        values = (
+            e.hs_r, e.hs_t, e.at_peak_bin, e.rotation_deg_s, e.shift_down_px, e.down_rate_fh_s,
+            m.median_motion_px, m.camera_rate_deg_s, m.matches.count, int(m.kept.sum()),
+        )  # fmt: skip
+        for column, value in zip(EVIDENCE_COLUMNS, values, strict=True):
+            if value is not None:
+                out[column][i] = float(value)
+    return out
+
+
+# --- stage 3: rules ---------------------------------------------------------------------
+
+
+def _value(column: npt.NDArray[np.float64], i: int) -> float | None:
+    v = float(column[i])
+    return None if math.isnan(v) else v
+
+
+def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) -> list[Phase]:
+    """The method's final per-frame states from stage-2 evidence (as :func:`analyze` decides)."""
+    n = len(evidence["hs_r"])
+    flags: Flags | None = None
+    states: list[Phase] = []
+    for i in range(n):
+        motion = _value(evidence["median_motion_px"], i)
+        peak = _value(evidence["at_peak_bin"], i)
+        e = Evidence(
+            _value(evidence["hs_r"], i), _value(evidence["hs_t"], i), None if peak is None else int(peak),
+            _value(evidence["rotation_deg_s"], i), _value(evidence["shift_down_px"], i),
+            _value(evidence["down_rate_fh_s"], i),
+            static=motion is not None and motion < params.min_motion_px,
+        )  # fmt: skip
+        flags = decide(e, flags, params)
+        states.append(flags.state)
+    if not states:
+        return [Phase.DIVING]
+    states.insert(0, states[0])  # frame 0 takes frame 1's state
+    return ordered_states(states) if params.ordered else states
+
+
+# --- the search -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class TuneVideo:
+    """A dataset video with its truth, as the tuner sees it."""
+
+    name: str
+    video: Path
+    truth: list[Segment]
+
+
+@dataclass
+class Tuner:
+    """Evaluates params on videos through the three cached stages; runs FSSRS."""
+
+    videos: list[TuneVideo]
+    cache_dir: Path
+    executor: Executor
+    on_stage: Callable[[str, int, int], None] = lambda _stage, _done, _total: None
+    _measures: dict[tuple[str, str], dict[str, npt.NDArray[np.float64]]] = field(default_factory=dict)
+    _fitness: dict[str, float] = field(default_factory=dict)
+
+    def feature_files(self, params: Params) -> dict[str, Path]:
+        """Stage 1 for ``params``: every video's pairs file, extracting those not cached."""
+        key = stage_key(params, FEATURE_FIELDS)
+        files = {v.name: self.cache_dir / "features" / key / f"{v.name}.npz" for v in self.videos}
+        todo = [
+            (v.name, FeatureJob(v.video, files[v.name], params.to_dict()))
+            for v in self.videos
+            if not files[v.name].is_file()
+        ]
+        for done, (name, outcome) in enumerate(self.executor.map_unordered(extract_features, todo), 1):
+            if isinstance(outcome, TaskFailedError):
+                raise RuntimeError(f"{name}: {outcome}")
+            self.on_stage("features", done, len(todo))
+        return files
+
+    def evidence(self, params: Params) -> dict[str, dict[str, npt.NDArray[np.float64]]]:
+        """Stage 2 for ``params``: every video's evidence, measured once per setting."""
+        files = self.feature_files(params)
+        key = stage_key(params, (*FEATURE_FIELDS, *MEASURE_FIELDS))
+        todo = [
+            (v.name, MeasureJob(files[v.name], params.to_dict()))
+            for v in self.videos
+            if (key, v.name) not in self._measures
+        ]
+        for done, (name, outcome) in enumerate(self.executor.map_unordered(measure_features, todo), 1):
+            if isinstance(outcome, TaskFailedError):
+                raise RuntimeError(f"{name}: {outcome}")
+            self._measures[(key, name)] = outcome
+            self.on_stage("measures", done, len(todo))
+        return {v.name: self._measures[(key, v.name)] for v in self.videos}
+
+    def scores(self, params: Params) -> dict[str, float]:
+        """Jaccard of every video for ``params``."""
+        evidence = self.evidence(params)
+        out = {}
+        for v in self.videos:
+            states = [s.value for s in states_from(evidence[v.name], params)]
+            out[v.name] = jaccard(v.truth, states_to_segments(states)) or 0.0
+        return out
+
+    def fitness(self, params: Params) -> float:
+        """Mean Jaccard over the videos (remembered per point)."""
+        key = params.to_json()
+        if key not in self._fitness:
+            values = list(self.scores(params).values())
+            self._fitness[key] = float(np.mean(values)) if values else 0.0
+        return self._fitness[key]
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    """One FSSRS step: what was tried, its fitness, and the best so far."""
+
+    step: int
+    tried: dict[str, float]
+    fitness: float
+    best: float
+    accepted: bool
+
+
+def fssrs(
+    tuner: Tuner,
+    start: Params,
+    axes: Sequence[Axis],
+    steps: int,
+    seed: int,
+    on_step: Callable[[Step], None] = lambda _s: None,
+) -> tuple[Params, list[Step]]:
+    """Fixed step size random search from ``start`` over ``axes``; the best params and the log."""
+    rng = np.random.default_rng(seed)
+    best = start.with_(**{a.name: a.snap(float(getattr(start, a.name))) for a in axes})
+    best_fit = tuner.fitness(best)
+    log: list[Step] = []
+    for k in range(1, steps + 1):
+        chosen = [a for a in axes if rng.random() < 0.35] or [axes[int(rng.integers(len(axes)))]]
+        moves = {}
+        for a in chosen:
+            value = a.snap(float(getattr(best, a.name)) + a.step * (1 if rng.random() < 0.5 else -1))
+            moves[a.name] = value
+        candidate = best.with_(**moves)
+        fit = tuner.fitness(candidate)
+        accepted = fit > best_fit
+        if accepted:
+            best, best_fit = candidate, fit
+        step = Step(k, moves, fit, best_fit, accepted)
+        log.append(step)
+        on_step(step)
+    return best, log

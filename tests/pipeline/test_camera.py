@@ -1,0 +1,75 @@
+"""The spin rate from the inter-frame homography, against exact rotations and synthetic spins."""
+
+from __future__ import annotations
+
+import math
+import statistics
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from pipeline.camera import intrinsics, nearest_rotation, rotation_between
+from pipeline.params import DEFAULT
+from pipeline.run import analyze_video
+from pipeline.summary import spin_summary
+from pipeline.synth.dataset import write_synthetic
+from pipeline.synth.scenario import SynthSpec
+
+
+def project(k: np.ndarray, rays: np.ndarray) -> np.ndarray:
+    p = (k @ rays.T).T
+    return (p[:, :2] / p[:, 2:3]).astype(np.float32)
+
+
+@pytest.mark.parametrize("angle_deg, axis", [(6.0, (0, 1, 0)), (2.5, (1, 0.2, 0)), (4.0, (0.3, -0.7, 0.6))])
+def test_a_known_rotation_is_recovered(angle_deg: float, axis: tuple[float, float, float]) -> None:
+    rng = np.random.default_rng(1)
+    k = intrinsics(480, 270, 70.0)
+    pix = np.column_stack([rng.uniform(40, 440, 200), rng.uniform(30, 240, 200), np.ones(200)])
+    rays = (np.linalg.inv(k) @ pix.T).T
+    unit = np.asarray(axis, float) / np.linalg.norm(axis)
+    r, _ = cv2.Rodrigues(unit * math.radians(angle_deg))
+    p0, p1 = project(k, rays), project(k, (r @ rays.T).T)
+    p1 += rng.normal(0, 0.3, p1.shape).astype(np.float32)  # keypoint noise
+    found = rotation_between(p0, p1, 480, 270, 70.0)
+    assert found is not None
+    assert found.angle_deg == pytest.approx(angle_deg, rel=0.03)
+    assert abs(float(np.dot(found.axis, unit))) > 0.98
+
+
+def test_too_few_pairs_or_a_bad_fov_say_so() -> None:
+    pts = np.zeros((5, 2), np.float32)
+    assert rotation_between(pts, pts, 480, 270, 70.0) is None
+    with pytest.raises(ValueError, match="hfov_deg"):
+        intrinsics(480, 270, 0.0)
+
+
+def test_nearest_rotation_is_orthonormal() -> None:
+    m = np.eye(3) + np.random.default_rng(2).normal(0, 0.05, (3, 3))
+    r = nearest_rotation(m)
+    assert np.allclose(r @ r.T, np.eye(3), atol=1e-9) and np.linalg.det(r) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("seed, rate, pitch, hfov", [(31, 180.0, 65.0, 70.0), (32, -140.0, 55.0, 95.0)])
+def test_the_spin_rate_and_turns_of_a_synthetic_spin(
+    tmp_path: Path, seed: int, rate: float, pitch: float, hfov: float
+) -> None:
+    spec = SynthSpec(
+        seed=seed, width=480, height=270, terrain="fields", spin_rate_deg_s=rate, pitch_deg=pitch,
+        hfov_deg=hfov, rotation_s=3.0, diving_s=1.5, altitude_ft=6000,
+    )  # fmt: skip
+    written = write_synthetic(tmp_path, spec)
+    flight = written.scenario.flight
+    analysis = analyze_video(written.video, DEFAULT.with_(camera_hfov_deg=hfov))
+    n1 = flight.frame_counts[0]
+    steady = range(2, n1 - round(flight.spin_stop_s * flight.fps) - 1)  # full rate, before the ease-out
+    rates = [analysis.records[i].camera_rate_deg_s for i in steady]
+    measured = statistics.median(r for r in rates if r is not None)
+    assert measured == pytest.approx(abs(rate), rel=0.10), f"{measured:.1f} deg/s against {abs(rate)}"
+    # Turns over the method's rotation phase against the flight's own heading change.
+    states = [seg.label for seg in analysis.segments for _ in range(seg.length)]
+    turns = spin_summary(analysis.records, states, analysis.segments, flight.fps)["turns"]
+    true_turns = abs(rate) * (flight.rotation_s - flight.spin_stop_s / 2) / 360
+    assert turns == pytest.approx(true_turns, rel=0.10), f"{turns:.2f} turns against {true_turns:.2f}"
