@@ -133,17 +133,18 @@ def test_the_paper_design_has_four_groups_of_six_conditions_of_three() -> None:
 
 
 def test_a_folder_without_a_manifest_says_so(tmp_path: Path) -> None:
-    with pytest.raises(DatasetError, match="no manifest.json"):
+    with pytest.raises(DatasetError, match=r"no manifest\.json"):
         load_dataset(tmp_path)
     (tmp_path / "manifest.json").write_text(json.dumps({"videos": [{"video": "gone.mp4", "truth": []}]}))
-    with pytest.raises(DatasetError, match="gone.mp4"):
+    with pytest.raises(DatasetError, match=r"gone\.mp4"):
         load_dataset(tmp_path)
 
 
 def test_tune_then_report(small_dataset: Path, tmp_path: Path) -> None:
     script = Path(sys.executable).with_name("spinphase")
     tuned = subprocess.run(
-        [str(script), "tune", str(small_dataset), "--steps", "8", "--seed", "1", "--out", str(tmp_path / "t")],
+        [str(script), "tune", str(small_dataset), "--steps", "8", "--seed", "1",
+         "--out", str(tmp_path / "t")],
         capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert tuned.returncode == 0, tuned.stderr
