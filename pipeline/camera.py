@@ -76,8 +76,9 @@ def rotation_between(
     if len(prev_pts) < 8:
         return None
     h, mask = cv2.findHomography(prev_pts, cur_pts, cv2.RANSAC, 1.5, maxIters=500)
-    if h is None:
-        return None
+    inliers = int(mask.sum()) if mask is not None else 0
+    if h is None or inliers < max(8, len(prev_pts) // 3):
+        return None  # no model most pairs agree on: no answer rather than a wrong one
     k = intrinsics(width, height, hfov_deg)
     # Points of t-1 map to t by H = K R K^-1 (R: camera t-1 -> t in camera coordinates).
     m = np.linalg.inv(k) @ h @ k
@@ -88,4 +89,4 @@ def rotation_between(
     vector, _ = cv2.Rodrigues(r)
     angle = float(np.linalg.norm(vector))
     axis = (0.0, 0.0, 0.0) if angle < 1e-12 else tuple(float(v) / angle for v in vector.ravel())
-    return InterFrameRotation(math.degrees(angle), axis, int(mask.sum()) if mask is not None else 0)  # type: ignore[arg-type]
+    return InterFrameRotation(math.degrees(angle), axis, inliers)  # type: ignore[arg-type]

@@ -80,7 +80,7 @@ def tune(
     started = time.perf_counter()
     with progress:
         progress.console.print(f"{len(chosen)} videos ({split}); start: mean J = ", end="")
-        first = tuner.fitness(start.with_(**{a.name: a.snap(float(getattr(start, a.name))) for a in axes}))
+        first = tuner.fitness(start.with_(**{a.name: a.snap(getattr(start, a.name)) for a in axes}))
         progress.console.print(f"{first:.4f}")
         bar = progress.add_task(f"FSSRS best {first:.4f}", total=steps)
 

@@ -94,6 +94,20 @@ def _detector(params: Params) -> Any:
     raise ValueError(f"detector {params.detector!r} has no descriptor")
 
 
+def enhance(image: GreyImage, contrast: str) -> GreyImage:
+    """The frame as the detector sees it: unchanged, or with local contrast equalised.
+
+    ``clahe`` (contrast-limited adaptive histogram equalisation, 8x8 tiles) lifts the faint
+    texture of haze, dusk, snow or sea to where detector thresholds meet it, while the clip
+    limit keeps flat noise from being amplified without bound.
+    """
+    if contrast == "none":
+        return image
+    if contrast == "clahe":
+        return np.asarray(cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8)).apply(image), np.uint8)
+    raise ValueError(f"unknown contrast {contrast!r}; known: none, clahe")
+
+
 def detect(image: GreyImage, params: Params) -> FrameFeatures:
     """Detect the keypoints of one grey frame at the processing size.
 
@@ -112,6 +126,7 @@ def detect(image: GreyImage, params: Params) -> FrameFeatures:
     if image.ndim != 2 or image.dtype != np.uint8:
         raise ValueError(f"expected an (H, W) uint8 grey image, got {image.shape} {image.dtype}")
     height, width = image.shape
+    image = enhance(image, params.contrast)
     mask = static_mask_image(width, height, params.static_mask)
     if params.detector == "klt":
         corners = cv2.goodFeaturesToTrack(

@@ -35,6 +35,7 @@ Metric = Literal["ssd", "sad"]
 EpsMode = Literal["normalised", "literal"]
 SpreadName = Literal["intensity", "cumulative", "peak"]
 RuleSet = Literal["paper", "motion"]
+Contrast = Literal["none", "clahe"]
 
 
 def _p(default: Any, unit: str, table2: str, doc: str) -> Any:
@@ -61,6 +62,9 @@ class Params:
         "(aircraft parts, burned-in timestamps)",
     )
     # Step 1: keypoints and matching.
+    contrast: Contrast = _p(
+        "clahe", "-", "-", "frame seen by the detector: none, or clahe (local contrast equalised)"
+    )
     detector: Detector = _p("orb", "-", "SURF", "keypoint detector / tracker")
     matcher: Matcher = _p("bf", "-", "approx. NN", "descriptor matcher (not used by klt)")
     metric_threshold: float = _p(
@@ -79,7 +83,7 @@ class Params:
     klt_fb_max_px: float = _p(0.5, "px", "-", "forward-backward error above which a track is dropped")
     klt_min_distance_px: float = _p(8.0, "px", "-", "minimum spacing of GFTT corners")
     # Step 2: faulty matches (Eq. 2).
-    k_sigma: float = _p(1.0, "sigma", "1..6", "keep |r_i - mu| <= k sigma (k)")
+    k_sigma: float = _p(5.0, "sigma", "1..6", "keep |r_i - mu| <= k sigma (k)")
     # Step 3: A_R (Eq. 3).
     ar_eps_px: float = _p(0.5, "px", "-", "half-width of a bisector line (normalised mode)")
     ar_eps_mode: EpsMode = _p(
@@ -109,18 +113,18 @@ class Params:
     dead_t: float = _p(0.03, "HS", "0.01..0.05 step 0.01", "dead band of HS(A_T) (Delta_T)")
     eps_f_deg: float = _p(40.0, "deg", "0..45 step 5", "allowed deviation from downward (eps)")
     min_motion_px: float = _p(
-        0.0,
+        0.75,
         "px",
         "-",
         "motion gate: a frame whose median displacement is below this votes for nothing and reads as diving",
     )
     # 'motion' rule set: robust similarity fit.
-    rot_rate_deg_s: float = _p(30.0, "deg/s", "-", "rotation if |fitted rotation rate| >= this")
-    dead_rot_deg_s: float = _p(10.0, "deg/s", "-", "dead band below rot_rate_deg_s")
+    rot_rate_deg_s: float = _p(25.0, "deg/s", "-", "rotation if |fitted rotation rate| >= this")
+    dead_rot_deg_s: float = _p(20.0, "deg/s", "-", "dead band below rot_rate_deg_s")
     down_rate_fh_s: float = _p(
-        0.12, "frame heights/s", "-", "recovery if the median downward shift rate >= this"
+        0.04, "frame heights/s", "-", "recovery if the median downward shift rate >= this"
     )
-    dead_down_fh_s: float = _p(0.05, "frame heights/s", "-", "dead band below down_rate_fh_s")
+    dead_down_fh_s: float = _p(0.06, "frame heights/s", "-", "dead band below down_rate_fh_s")
     ordered: bool = _p(
         True,
         "-",
@@ -218,6 +222,7 @@ def describe() -> list[dict[str, Any]]:
 #: The paper's Table 3 selection. SURF is mapped to SIFT (the nearest scale-invariant float
 #: descriptor), matched by FLANN with SSD, the 'intensity' reading of HS on a frame-sized A_R.
 PAPER = Params(
+    contrast="none",
     detector="sift",
     matcher="flann",
     metric_threshold=100,
@@ -240,7 +245,8 @@ PAPER = Params(
     ordered=False,
 )
 
-#: What measures best on synthetic spins (see README, "Choosing the defaults").
+#: Tuned by ``spinphase tune`` on the train split of the paper-design dataset, confirmed on
+#: the held-out split (see README, "Choosing the defaults").
 DEFAULT = Params()
 
 PRESETS: dict[str, Params] = {"default": DEFAULT, "paper": PAPER}

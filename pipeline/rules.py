@@ -14,6 +14,7 @@ Decisions METHOD.md takes where the paper is silent:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from pipeline.params import Params
@@ -46,6 +47,7 @@ class Evidence:
     shift_down_px: float | None
     down_rate_fh_s: float | None = None
     static: bool = False
+    camera_rate_deg_s: float | None = None
 
 
 def circular_distance_deg(a: float, b: float) -> float:
@@ -118,6 +120,24 @@ def decide(evidence: Evidence, prev: Flags | None, params: Params) -> Flags:
     else:
         recovery = hysteresis_low(evidence.hs_t, params.t_t, params.t_t + params.dead_t, prev_rec)
     return Flags(rotation, recovery)
+
+
+def decide_sequence(evidence: Sequence[Evidence], params: Params) -> list[Phase]:
+    """The final timeline of frames 1..n's evidence: frame 0 (no predecessor) first.
+
+    The hysteresis rules decide frame by frame, frame 0 takes frame 1's state, and with
+    ``ordered`` the ordered segmentation cleans the sequence. The detector's final timeline
+    and the tuner's stage 3 both come from here, so they cannot disagree.
+    """
+    if not evidence:
+        return [Phase.DIVING]
+    flags: Flags | None = None
+    states = []
+    for e in evidence:
+        flags = decide(e, flags, params)
+        states.append(flags.state)
+    states.insert(0, states[0])
+    return ordered_states(states) if params.ordered else states
 
 
 _ORDER = (Phase.ROTATION, Phase.DIVING, Phase.RECOVERY)

@@ -6,6 +6,8 @@ import statistics
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 from pipeline.detector import FrameRecord
 from pipeline.timeline import Segment
 
@@ -16,7 +18,9 @@ def spin_summary(
     """Phase durations (s), the median spin rate (deg/s) and the turns of the rotation phase.
 
     The rate is the camera's own rotation (``camera_rate_deg_s``); turns integrate it over the
-    frames the method labelled ``rotation`` (frames without a measure count as the median).
+    frames the method labelled ``rotation``, after a 5-frame running median (a homography that
+    failed on one frame must not add a turn); a frame without a measure takes the value
+    interpolated from its measured neighbours.
     """
     durations: dict[str, float] = {}
     for seg in segments:
@@ -26,10 +30,14 @@ def spin_summary(
     median = statistics.median(rates) if rates else None
     turns = None
     if median is not None:
-        total_deg = sum(
-            r.camera_rate_deg_s if r.camera_rate_deg_s is not None else median for r in in_rotation
+        values = np.array(
+            [np.nan if r.camera_rate_deg_s is None else r.camera_rate_deg_s for r in in_rotation]
         )
-        turns = total_deg / fps / 360.0
+        known = np.flatnonzero(~np.isnan(values))
+        filled = np.interp(np.arange(len(values)), known, values[known])
+        padded = np.pad(filled, 2, mode="edge")
+        smooth = np.median(np.lib.stride_tricks.sliding_window_view(padded, 5), axis=1)
+        turns = float(smooth.sum()) / fps / 360.0
     return {
         "frames": len(records),
         "phase_durations_s": durations,

@@ -36,13 +36,13 @@ from pipeline.executor import Executor, TaskFailedError
 from pipeline.features import detect, match
 from pipeline.io.video import iter_grey, probe
 from pipeline.params import Params
-from pipeline.rules import Evidence, Flags, decide, ordered_states
+from pipeline.rules import Evidence, decide_sequence
 from pipeline.timeline import Segment, states_to_segments
 from pipeline.types import Matches, Phase
 from pipeline.voting import make_grid
 
 FEATURE_FIELDS = (
-    "process_width", "process_height", "static_mask", "detector", "matcher", "metric_threshold",
+    "process_width", "process_height", "static_mask", "contrast", "detector", "matcher", "metric_threshold",
     "num_octaves", "num_scale_levels", "feature_size", "match_threshold_pct", "metric", "ratio",
     "max_keypoints", "klt_window_px", "klt_fb_max_px", "klt_min_distance_px",
 )  # fmt: skip
@@ -57,17 +57,27 @@ RULE_FIELDS = tuple(
 
 @dataclass(frozen=True, slots=True)
 class Axis:
-    """A tunable parameter's grid: ``low..high`` in steps of ``step``."""
+    """A tunable parameter's grid: ``low..high`` in steps of ``step``, or a list of ``choices``."""
 
     name: str
-    low: float
-    high: float
-    step: float
+    low: float = 0.0
+    high: float = 0.0
+    step: float = 1.0
+    choices: tuple[str, ...] = ()
 
-    def snap(self, value: float) -> float:
-        """The grid value nearest to ``value``, inside the range."""
-        k = round((min(max(value, self.low), self.high) - self.low) / self.step)
+    def snap(self, value: Any) -> Any:
+        """The grid value (or choice) nearest to ``value``, inside the range."""
+        if self.choices:
+            return value if value in self.choices else self.choices[0]
+        k = round((min(max(float(value), self.low), self.high) - self.low) / self.step)
         return round(self.low + k * self.step, 10)
+
+    def move(self, value: Any, direction: int) -> Any:
+        """One step from ``value`` up (+1) or down (-1), clamped (choices: the neighbouring one)."""
+        if self.choices:
+            i = self.choices.index(self.snap(value))
+            return self.choices[min(max(i + direction, 0), len(self.choices) - 1)]
+        return self.snap(float(value) + self.step * direction)
 
 
 #: The search space of the 'motion' rules (and k of Eq. 2, a Table 2 parameter).
@@ -162,6 +172,7 @@ def measure_features(job: MeasureJob) -> dict[str, npt.NDArray[np.float64]]:
     grid = make_grid(params.process_width, params.process_height, params.ar_cell_px, params.ar_coverage)
     n = len(offsets) - 1
     out = {c: np.full(n, np.nan) for c in EVIDENCE_COLUMNS}
+    out["fps"] = np.array([fps])
     for i in range(n):
         chunk = pairs[offsets[i] : offsets[i + 1]]
         m = measure_pair(
@@ -188,24 +199,20 @@ def _value(column: npt.NDArray[np.float64], i: int) -> float | None:
 
 def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) -> list[Phase]:
     """The method's final per-frame states from stage-2 evidence (as :func:`analyze` decides)."""
-    n = len(evidence["hs_r"])
-    flags: Flags | None = None
-    states: list[Phase] = []
-    for i in range(n):
+    items = []
+    for i in range(len(evidence["hs_r"])):
         motion = _value(evidence["median_motion_px"], i)
         peak = _value(evidence["at_peak_bin"], i)
-        e = Evidence(
-            _value(evidence["hs_r"], i), _value(evidence["hs_t"], i), None if peak is None else int(peak),
-            _value(evidence["rotation_deg_s"], i), _value(evidence["shift_down_px"], i),
-            _value(evidence["down_rate_fh_s"], i),
-            static=motion is not None and motion < params.min_motion_px,
+        items.append(
+            Evidence(
+                _value(evidence["hs_r"], i), _value(evidence["hs_t"], i), None if peak is None else int(peak),
+                _value(evidence["rotation_deg_s"], i), _value(evidence["shift_down_px"], i),
+                _value(evidence["down_rate_fh_s"], i),
+                static=motion is not None and motion < params.min_motion_px,
+                camera_rate_deg_s=_value(evidence["camera_rate_deg_s"], i),
+            )
         )  # fmt: skip
-        flags = decide(e, flags, params)
-        states.append(flags.state)
-    if not states:
-        return [Phase.DIVING]
-    states.insert(0, states[0])  # frame 0 takes frame 1's state
-    return ordered_states(states) if params.ordered else states
+    return decide_sequence(items, params)
 
 
 # --- the search -------------------------------------------------------------------------
@@ -285,7 +292,7 @@ class Step:
     """One FSSRS step: what was tried, its fitness, and the best so far."""
 
     step: int
-    tried: dict[str, float]
+    tried: dict[str, Any]
     fitness: float
     best: float
     accepted: bool
@@ -301,15 +308,14 @@ def fssrs(
 ) -> tuple[Params, list[Step]]:
     """Fixed step size random search from ``start`` over ``axes``; the best params and the log."""
     rng = np.random.default_rng(seed)
-    best = start.with_(**{a.name: a.snap(float(getattr(start, a.name))) for a in axes})
+    best = start.with_(**{a.name: a.snap(getattr(start, a.name)) for a in axes})
     best_fit = tuner.fitness(best)
     log: list[Step] = []
     for k in range(1, steps + 1):
         chosen = [a for a in axes if rng.random() < 0.35] or [axes[int(rng.integers(len(axes)))]]
         moves = {}
         for a in chosen:
-            value = a.snap(float(getattr(best, a.name)) + a.step * (1 if rng.random() < 0.5 else -1))
-            moves[a.name] = value
+            moves[a.name] = a.move(getattr(best, a.name), 1 if rng.random() < 0.5 else -1)
         candidate = best.with_(**moves)
         fit = tuner.fitness(candidate)
         accepted = fit > best_fit

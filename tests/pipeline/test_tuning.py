@@ -50,7 +50,13 @@ def small_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.mark.parametrize(
-    "params", [DEFAULT, PAPER.with_(min_motion_px=0.5), DEFAULT.with_(k_sigma=3.0, ordered=False)]
+    "params",
+    [
+        DEFAULT,
+        PAPER.with_(min_motion_px=0.5),
+        DEFAULT.with_(k_sigma=3.0, ordered=False),
+        DEFAULT.with_(contrast="none", min_motion_px=0.0),
+    ],
 )
 def test_the_cached_stages_decide_what_the_detector_decides(
     small_dataset: Path, tmp_path: Path, params: Params
@@ -61,7 +67,7 @@ def test_the_cached_stages_decide_what_the_detector_decides(
     cached = states_from(evidence, params)
     fps = float(probe(video).fps)
     direct = final_states(
-        list(analyze(iter_grey(video, params.process_width, params.process_height), params, fps)), params
+        list(analyze(iter_grey(video, params.process_width, params.process_height), params, fps)), params, fps
     )
     assert cached == direct
 
@@ -100,7 +106,7 @@ def test_fssrs_climbs_on_the_grid_within_the_ranges() -> None:
     assert best.rot_rate_deg_s == 60.0 and best.down_rate_fh_s == pytest.approx(0.30)
     assert [s.best for s in log] == sorted(s.best for s in log)  # never gets worse
     for s in log:
-        for name, value in s.tried.items():
+        for name, value in s.tried.items():  # numeric axes only here
             axis = next(a for a in axes if a.name == name)
             assert axis.low <= value <= axis.high
             assert abs((value - axis.low) / axis.step - round((value - axis.low) / axis.step)) < 1e-6
@@ -108,9 +114,13 @@ def test_fssrs_climbs_on_the_grid_within_the_ranges() -> None:
     assert again == best  # one seed, one search
 
 
-def test_axis_snap() -> None:
+def test_axis_snap_and_move() -> None:
     axis = Axis("k_sigma", 1, 6, 1)
     assert axis.snap(3.4) == 3 and axis.snap(-5) == 1 and axis.snap(9) == 6
+    assert axis.move(6, 1) == 6 and axis.move(3, -1) == 2
+    choice = Axis("contrast", choices=("none", "clahe"))
+    assert choice.move("none", 1) == "clahe" and choice.move("clahe", 1) == "clahe"
+    assert choice.snap("other") == "none"
     assert all(a.low < a.high and a.step > 0 for a in MOTION_AXES)
 
 
