@@ -7,8 +7,9 @@ per setting of its own group and cached:
    frame, on disk per video (``DATASET/.spinphase-cache/features/KEY/NAME.npz``), computed on
    the executor, parallel over videos;
 2. **measures** (``k_sigma``, A_R and spread settings, field of view): every frame's
-   evidence (spreads, A_T peak, similarity fit, camera rate, median motion), in memory per
-   setting, computed on the executor from the stage-1 files;
+   evidence (spreads, A_T peak, similarity fit, camera rate, median motion), per setting in
+   memory and on disk (``.../measures/KEY/NAME.npz``), computed on the executor from the
+   stage-1 files;
 3. **rules** (thresholds, dead bands, motion gate, ordering): per-frame states from the
    evidence alone, in this process, a few milliseconds per video.
 
@@ -257,15 +258,25 @@ class Tuner:
         """Stage 2 for ``params``: every video's evidence, measured once per setting."""
         files = self.feature_files(params)
         key = stage_key(params, (*FEATURE_FIELDS, *MEASURE_FIELDS))
+        folder = self.cache_dir / "measures" / key
+        for v in self.videos:  # measured by an earlier run: from disk
+            stored = folder / f"{v.name}.npz"
+            if (key, v.name) not in self._measures and stored.is_file():
+                with np.load(stored) as data:
+                    self._measures[(key, v.name)] = {c: data[c] for c in data.files}
         todo = [
             (v.name, MeasureJob(files[v.name], params.to_dict()))
             for v in self.videos
             if (key, v.name) not in self._measures
         ]
+        folder.mkdir(parents=True, exist_ok=True)
         for done, (name, outcome) in enumerate(self.executor.map_unordered(measure_features, todo), 1):
             if isinstance(outcome, TaskFailedError):
                 raise RuntimeError(f"{name}: {outcome}")
             self._measures[(key, name)] = outcome
+            tmp = folder / f".{name}.tmp.npz"
+            np.savez(tmp, **outcome)  # type: ignore[arg-type]
+            tmp.replace(folder / f"{name}.npz")
             self.on_stage("measures", done, len(todo))
         return {v.name: self._measures[(key, v.name)] for v in self.videos}
 

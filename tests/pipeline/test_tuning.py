@@ -84,6 +84,9 @@ def test_each_stage_is_computed_once_per_setting(small_dataset: Path, tmp_path: 
     tuner.fitness(DEFAULT.with_(k_sigma=2.0))  # a new k: measures again, features from disk
     assert calls.count("measures") == 3 and "features" not in calls
     assert 0.0 <= first <= 1.0
+    calls.clear()
+    again = Tuner(videos, tmp_path / "cache", LocalExecutor(2), lambda stage, _d, _t: calls.append(stage))
+    assert again.fitness(DEFAULT) == first and calls == []  # a new run: both stages from disk
     assert stage_key(DEFAULT, FEATURE_FIELDS) == stage_key(DEFAULT.with_(k_sigma=2.0), FEATURE_FIELDS)
 
 
