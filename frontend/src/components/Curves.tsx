@@ -1,6 +1,7 @@
 // Curves over the whole video, synchronised with the playhead and the timeline's view:
-// HS(A_R), HS(A_T) with T and T + dead band (Figure 14); the fitted rotation rate and downward
-// rate with their thresholds (the default 'motion' rules); matched and kept keypoints (Figure 15).
+// HS(A_R), HS(A_T) with T and T + dead band (Figure 14); the image rotation rate and downward
+// rate with their thresholds (the default 'motion' rules) beside the camera's own spin rate;
+// matched and kept keypoints (Figure 15).
 import { useEffect, useRef } from "react";
 import type { View } from "../lib/timeline-math";
 import { CurvesChart, type CurvesSpec } from "./CurvesChart";
@@ -37,7 +38,8 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
         { scale: "down", label: "down frame-h/s", side: "right" },
       ],
       series: [
-        { label: "|rotation rate| °/s", values: rate, colour: "#e4572e", scale: "rate" },
+        { label: "|image rotation| °/s", values: rate, colour: "#e4572e", scale: "rate" },
+        { label: "spin rate (camera) °/s", values: num(columns.camera_rate_deg_s), colour: "#fbbf24", scale: "rate" },
         { label: "downward rate fh/s", values: downRate, colour: "#35b779", scale: "down" },
       ],
       thresholds: [

@@ -227,12 +227,19 @@ function VideoRow(props: {
   const analysis = video.latest_analysis ?? null;
   const [preset, setPreset] = useState("default");
   const [durations, setDurations] = useState<Record<string, number> | null>(null);
+  const [spin, setSpin] = useState<{ turns: number; rate: number } | null>(null);
   useEffect(() => {
     if (analysis?.status !== "done") return;
     let live = true;
     void api.GET("/api/analyses/{analysis_id}/summary", { params: { path: { analysis_id: analysis.id } } }).then(({ data }) => {
-      const found = (data as { phase_durations_s?: Record<string, number> } | undefined)?.phase_durations_s;
-      if (live && found) setDurations(found);
+      const summary = data as
+        | { phase_durations_s?: Record<string, number>; turns?: number | null; rotation_rate_deg_s?: number | null }
+        | undefined;
+      if (!live || !summary) return;
+      if (summary.phase_durations_s) setDurations(summary.phase_durations_s);
+      if (typeof summary.turns === "number" && typeof summary.rotation_rate_deg_s === "number") {
+        setSpin({ turns: summary.turns, rate: summary.rotation_rate_deg_s });
+      }
     });
     return () => {
       live = false;
@@ -288,6 +295,11 @@ function VideoRow(props: {
               </span>
             ))
           : "–"}
+        {spin && (
+          <div className="muted small" data-testid="turns" title="from the camera's rotation (camera_hfov_deg)">
+            {spin.turns.toFixed(1)} turns at {Math.round(spin.rate)} °/s
+          </div>
+        )}
       </td>
       <td className="score" data-testid="library-jaccard">
         {formatScore(score)}
