@@ -103,7 +103,11 @@ def read_columns(
     out: dict[str, list[Any]] = {}
     labels = [p.value for p in PHASES]
     for name in names:
-        values = np.load(folder / "columns" / f"{name}.npy", mmap_mode="r")[lo:hi].tolist()  # one C pass
+        path = folder / "columns" / f"{name}.npy"
+        if not path.is_file():  # a measure added after this analysis was made: none for its frames
+            out[name] = [None] * (hi - lo)
+            continue
+        values = np.load(path, mmap_mode="r")[lo:hi].tolist()  # one C pass
         if name in FLOAT_COLUMNS:
             out[name] = [None if v != v else v for v in values]  # NaN is the only value unequal to itself
         elif name == "at_peak_bin":

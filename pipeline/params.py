@@ -171,6 +171,7 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "ar_eps_mode": ("normalised", "literal"),
     "spread": ("intensity", "cumulative", "peak"),
     "rules": ("paper", "motion"),
+    "contrast": ("none", "clahe"),
 }
 
 

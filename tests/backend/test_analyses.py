@@ -39,6 +39,12 @@ def test_an_analysis_runs_and_its_results_are_served(client: TestClient, short_s
     assert set(part["columns"]) == {"hs_r", "state"} and len(part["columns"]["state"]) == 10
     bad = client.get(f"/api/analyses/{aid}/frames", params={"fields": "colour"})
     assert bad.status_code == 422 and "unknown field(s) colour" in bad.json()["detail"]
+    spin = [v for v in columns["camera_rate_deg_s"] if v is not None]
+    assert spin and max(spin) > 50  # the camera's own rate during the spin
+    # Results written before a column existed serve it as missing, not as an error.
+    (client.app.state.settings.analyses_dir / str(aid) / "columns" / "camera_rate_deg_s.npy").unlink()
+    older = client.get(f"/api/analyses/{aid}/frames", params={"fields": "camera_rate_deg_s,kept"}).json()
+    assert older["columns"]["camera_rate_deg_s"] == [None] * n and len(older["columns"]["kept"]) == n
 
     detail = client.get(f"/api/analyses/{aid}/frames/30").json()
     assert len(detail["pairs"]) == columns["matches"][30] and sum(detail["kept"]) == columns["kept"][30]
