@@ -111,7 +111,7 @@ def write_figures(
     for v in videos:
         e = evidence[v.name]
         with np.load(files[v.name]) as data:
-            keypoints, fps, height = data["keypoints"], float(data["fps"]), params.process_height
+            keypoints, fps = data["keypoints"], float(data["fps"])
         n = len(keypoints)
         frames = np.arange(1, n)
         states = [s.value for s in states_from(e, params)]
@@ -168,5 +168,4 @@ def write_figures(
         ax.legend(loc="upper right", fontsize=8)
         fig.savefig(out_dir / f"{v.name}_fig15.png", dpi=90)
         plt.close(fig)
-        del height
         advance()

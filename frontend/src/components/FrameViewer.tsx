@@ -87,8 +87,8 @@ export function FrameViewer(props: {
       video.cancelVideoFrameCallback(handle);
       video.pause();
     };
-    // Start once per play; the playhead then follows the video, not the other way round.
-    // eslint-disable-next-line react-hooks/exhaustive-deps
+    // Started once per play (deliberately not on every frame): the playhead then follows the
+    // video, not the other way round.
   }, [play.playing, play.proxyReady]);
 
   const showVideo = play.playing && play.proxyReady;
