@@ -13,11 +13,10 @@ from backend.exchange import import_eaf
 from backend.media import UploadTooLargeError, store_file, video_values
 from backend.settings import Settings
 from pipeline import __version__
+from pipeline.batch import find_videos
 from pipeline.io.eaf import EafError
 from pipeline.io.video import VideoError
 from pipeline.params import preset
-
-VIDEO_SUFFIXES = (".mp4", ".m4v", ".mov", ".mkv", ".avi", ".mpg", ".mpeg", ".webm")
 
 
 @dataclass
@@ -58,9 +57,7 @@ def import_folder(
     migrate(conn)
     report = ImportReport()
     try:
-        for path in sorted(
-            p for p in folder.rglob("*") if p.suffix.lower() in VIDEO_SUFFIXES and p.is_file()
-        ):
+        for path in find_videos(folder):
             name = str(path.relative_to(folder))
             if on_file:
                 on_file(name)

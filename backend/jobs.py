@@ -97,7 +97,7 @@ def run_job(job: JobSpec) -> None:
             analyze(frames, params, job.fps, times, on_frame, first_frame=job.start_frame, on_measure=pairs)
         )
         wall = time.perf_counter() - started
-        states = [s.value for s in final_states(records, params, job.fps)]
+        states = [s.value for s in final_states(records, params)]
         segments = states_to_segments(states, job.start_frame)
         timings = {s: statistics.median(times.ns[s]) / 1e6 for s in STAGES if times.ns[s]}
         timings["wall_s"] = wall

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -21,7 +21,7 @@ from pipeline.camera import rotation_between
 from pipeline.features import FrameFeatures, detect, match
 from pipeline.filtering import reject_faulty
 from pipeline.params import Params
-from pipeline.rules import Evidence, Flags, decide, decide_sequence
+from pipeline.rules import Evidence, Flags, decide, ordered_states
 from pipeline.spread import spread_direction, spread_rotation
 from pipeline.types import (
     BoolArray,
@@ -286,25 +286,10 @@ def analyze(
         yield _unmeasured(first_frame, first_keypoints, Flags(rotation=False, recovery=False))
 
 
-def record_evidence(record: FrameRecord, params: Params, fps: float) -> Evidence:
-    """What the rules read, back from a stored record."""
-    down = None if record.shift_down_px is None else record.shift_down_px * fps / params.process_height
-    static = record.median_motion_px is not None and record.median_motion_px < params.min_motion_px
-    return Evidence(
-        record.hs_r, record.hs_t, record.at_peak_bin, record.rotation_deg_s, record.shift_down_px, down,
-        static, record.camera_rate_deg_s,
-    )  # fmt: skip
-
-
-def final_states(records: Sequence[FrameRecord], params: Params, fps: float = 30.0) -> list[Phase]:
-    """The analysed timeline: the rules over the whole sequence, then the ordering.
-
-    Each record's own ``state`` is the frame-by-frame decision as it streamed; this is the
-    timeline the method reports (:func:`pipeline.rules.decide_sequence`).
-    """
-    if len(records) < 2:
-        return [r.state for r in records]
-    return decide_sequence([record_evidence(r, params, fps) for r in records[1:]], params)
+def final_states(records: Iterable[FrameRecord], params: Params) -> list[Phase]:
+    """The analysed timeline: per-frame states, cleaned by the ordered segmentation if enabled."""
+    states = [r.state for r in records]
+    return ordered_states(states) if params.ordered else states
 
 
 @dataclass(frozen=True, slots=True)

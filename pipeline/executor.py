@@ -153,12 +153,6 @@ class LocalTask(Task[R]):
         if self._outcome is None:
             self._outcome = ("error", "killed")
 
-    @property
-    def pid(self) -> int | None:
-        """The task process's id (tests kill it to check what happens)."""
-        pid: int | None = self._process.pid
-        return pid
-
 
 class LocalExecutor(Executor):
     """A process per task on this machine (spawned: no state shared with the parent)."""

@@ -104,8 +104,14 @@ def enhance(image: GreyImage, contrast: str) -> GreyImage:
     if contrast == "none":
         return image
     if contrast == "clahe":
-        return np.asarray(cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8)).apply(image), np.uint8)
+        return np.asarray(_clahe().apply(image), np.uint8)
     raise ValueError(f"unknown contrast {contrast!r}; known: none, clahe")
+
+
+@lru_cache(maxsize=1)
+def _clahe() -> Any:
+    """One equaliser per process, made on first use (not per frame, not at import)."""
+    return cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8))
 
 
 def detect(image: GreyImage, params: Params) -> FrameFeatures:

@@ -212,11 +212,11 @@ def validate(params: Params) -> list[str]:
 
 
 def describe() -> list[dict[str, Any]]:
-    """Every field with its default, unit, Table 2 range and doc (for help and the UI)."""
+    """Every field with its default, unit, Table 2 range, doc and allowed values (for help and the UI)."""
     out = []
     for f in fields(Params):
         default = f.default if f.default is not MISSING else None
-        out.append({"name": f.name, "default": default, **f.metadata})
+        out.append({"name": f.name, "default": default, **f.metadata, "choices": _CHOICES.get(f.name)})
     return out
 
 

@@ -126,8 +126,8 @@ def decide_sequence(evidence: Sequence[Evidence], params: Params) -> list[Phase]
     """The final timeline of frames 1..n's evidence: frame 0 (no predecessor) first.
 
     The hysteresis rules decide frame by frame, frame 0 takes frame 1's state, and with
-    ``ordered`` the ordered segmentation cleans the sequence. The detector's final timeline
-    and the tuner's stage 3 both come from here, so they cannot disagree.
+    ``ordered`` the ordered segmentation cleans the sequence: what ``analyze`` and
+    ``final_states`` decide while streaming, here from evidence alone (the tuner's stage 3).
     """
     if not evidence:
         return [Phase.DIVING]

@@ -74,7 +74,7 @@ def analyze_video(
     records = list(
         analyze(frames, params, fps=float(info.fps), times=times, on_frame=on_frame, first_frame=start_frame)
     )
-    states = [s.value for s in final_states(records, params, float(info.fps))]
+    states = [s.value for s in final_states(records, params)]
     return Analysis(path, info, params, records, states_to_segments(states, start_frame))
 
 

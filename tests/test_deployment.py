@@ -7,6 +7,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -61,8 +62,7 @@ def test_docker_compose_config_accepts_the_file() -> None:
         and subprocess.run([docker, "compose", "version"], capture_output=True).returncode == 0
     )
     if not has_compose:
-        print("docker compose config was left out: this machine has no compose client")
-        return
+        pytest.skip("this machine has no docker compose client")
     for profile in ([], ["--profile", "dask"]):
         run = subprocess.run(
             [str(docker), "compose", *profile, "-f", str(ROOT / "docker-compose.yml"), "config", "--quiet"],

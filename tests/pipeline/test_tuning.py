@@ -67,7 +67,7 @@ def test_the_cached_stages_decide_what_the_detector_decides(
     cached = states_from(evidence, params)
     fps = float(probe(video).fps)
     direct = final_states(
-        list(analyze(iter_grey(video, params.process_width, params.process_height), params, fps)), params, fps
+        list(analyze(iter_grey(video, params.process_width, params.process_height), params, fps)), params
     )
     assert cached == direct
 

@@ -1,0 +1,57 @@
+"""Parameter sets side by side on a dataset's train and held-out splits (the stage cache of
+``spinphase tune`` makes reruns quick).
+
+    python scripts/compare_params.py DATASET NAME=CHANGES [NAME=CHANGES ...]
+
+CHANGES is a JSON object of fields over the default preset; ``"file": "params.json"`` starts
+from a params file instead. Example:
+
+    python scripts/compare_params.py data/dataset default='{}' paper='{"file": "paper.json"}'
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.executor import LocalExecutor
+from pipeline.io.manifest import load_dataset
+from pipeline.params import DEFAULT, Params
+from pipeline.tuning import Tuner, TuneVideo
+
+
+def main() -> None:
+    if len(sys.argv) < 3:
+        raise SystemExit(__doc__)
+    dataset = Path(sys.argv[1])
+    videos = load_dataset(dataset)
+    tuner = Tuner(
+        [TuneVideo(v.name, v.video, v.truth) for v in videos], dataset / ".spinphase-cache", LocalExecutor(2)
+    )
+    print(f"{'params':<24} {'train':>6} {'test':>6} {'all':>6} {'min':>6}  groups (all)")
+    for arg in sys.argv[2:]:
+        name, _, text = arg.partition("=")
+        changes = json.loads(text or "{}")
+        base = (
+            Params.from_dict(json.loads(Path(changes.pop("file")).read_text()))
+            if "file" in changes
+            else DEFAULT
+        )
+        scores = tuner.scores(base.with_(**changes))
+        train = [scores[v.name] for v in videos if v.split == "train"]
+        test = [scores[v.name] for v in videos if v.split == "test"]
+        groups: dict[str, list[float]] = {}
+        for v in videos:
+            groups.setdefault(v.group, []).append(scores[v.name])
+        print(
+            f"{name:<24} {np.mean(train):6.3f} {np.mean(test):6.3f} {np.mean(list(scores.values())):6.3f}"
+            f" {min(scores.values()):6.3f}  " + " ".join(f"{g} {np.mean(s):.3f}" for g, s in groups.items()),
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
