@@ -102,6 +102,10 @@ MIGRATIONS: tuple[str, ...] = (
     );
     CREATE INDEX eaf_documents_by_video ON eaf_documents(video_id, id);
     """,
+    # 4: where an imported tier came from (document, ELAN tier, value mapping), for the export.
+    """
+    ALTER TABLE tiers ADD COLUMN origin_json TEXT;
+    """,
 )
 
 

@@ -1,21 +1,66 @@
-"""ELAN exchange for a stored video: import tiers (keeping the document), export them back.
+"""ELAN exchange for a stored video: preview an ``.eaf``, import tiers (keeping the document), export.
 
 An import keeps the original document whole. An export starts from it, so everything the
 app does not model (other tiers, types, vocabularies, languages, linked files, properties)
-comes back unchanged; a tier that still holds what was imported keeps its original element.
+comes back unchanged; a tier that still holds what was imported keeps its original element,
+and an edited one goes back into its own ELAN tier with the expert's own values.
 """
 
 from __future__ import annotations
 
+import re
 import sqlite3
+from collections import Counter
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 from backend import tiers
 from backend.db import transaction
 from backend.store import VideoRow, now
-from pipeline.io.eaf import EafError, add_tier, new_document, parse_bytes, read_document, to_bytes
-from pipeline.timeline import Segment, segments_to_frames, segments_to_ms
+from pipeline.io.eaf import (
+    EafDocument,
+    EafError,
+    Tier,
+    add_tier,
+    new_document,
+    parse_bytes,
+    read_document,
+    to_bytes,
+)
+from pipeline.timeline import Segment, frame_to_ms, segments_to_frames, segments_to_ms
+
+# Words experts write for each phase (lower case, punctuation folded to spaces).
+_PHASE_WORDS: dict[str, tuple[str, ...]] = {
+    "rotation": ("rotation", "rotating", "spin", "spinning", "rot", "autorotation", "incipient", "developed"),
+    "diving": ("diving", "dive", "nose down", "dived", "stopped", "recovery dive"),
+    "recovery": ("recovery", "pull out", "pullout", "pull up", "pullup", "recover", "level off", "pull"),
+}
+
+
+def suggest_phase(value: str) -> str | None:
+    """The phase a tier value most likely means (``spin`` -> rotation, ``pull-out`` -> recovery)."""
+    folded = " ".join(re.sub(r"[^a-z]+", " ", value.lower()).split())
+    for phase, words in _PHASE_WORDS.items():
+        if folded in words:
+            return phase
+    return None
+
+
+@dataclass(frozen=True, slots=True)
+class TierPreview:
+    """One tier of an ``.eaf`` as the import dialog shows it."""
+
+    name: str
+    linguistic_type: str
+    parent: str | None
+    annotator: str | None
+    participant: str | None
+    annotations: int
+    values: dict[str, int]
+    vocabulary: tuple[str, ...] | None
+    suggested: dict[str, str]
+    problem: str | None  # why it cannot be imported as it stands, or None
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,6 +81,73 @@ def _free_name(conn: sqlite3.Connection, video_id: int, name: str) -> str:
     return f"{name} ({n})"
 
 
+def check_mapping(mapping: Mapping[str, str]) -> dict[str, str]:
+    """A value mapping whose targets are phases or "" (leave the annotation out)."""
+    allowed = (*tiers.PHASE_VOCABULARY, "")
+    bad = {k: v for k, v in mapping.items() if v not in allowed}
+    if bad:
+        first = next(iter(bad))
+        raise EafError(
+            f"value {first!r} is mapped to {bad[first]!r}: map values to {', '.join(tiers.PHASE_VOCABULARY)}"
+            " or to an empty string (leave out)"
+        )
+    return dict(mapping)
+
+
+def tier_frames(
+    tier: Tier, video: VideoRow, mapping: Mapping[str, str]
+) -> tuple[list[Segment], tuple[str, ...]]:
+    """A tier's annotations as checked frame segments with the mapping applied, and its vocabulary.
+
+    Values mapped to "" and empty values are left out. The vocabulary is the phases when every
+    label is one, else the tier's ELAN vocabulary (with any mapped phases), else its labels.
+    Raises ValueError naming the defect (overlaps, nothing inside the video, ...).
+    """
+    mapped = [
+        Segment(s.start, s.end, mapping.get(s.label, s.label))
+        for s in segments_to_frames(tier.segments, video.fps)
+    ]
+    segments = clip([s for s in mapped if s.label.strip()], video.frame_count)
+    if not segments and any(s.label.strip() for s in tier.segments):
+        first, last = min(s.start for s in tier.segments), max(s.end for s in tier.segments)
+        raise ValueError(
+            f"none of its annotations lies inside the video: they run from {first} to {last} ms,"
+            f" the video is {frame_to_ms(video.frame_count, video.fps)} ms long"
+        )
+    labels = sorted({s.label for s in segments})
+    if set(labels) <= set(tiers.PHASE_VOCABULARY):
+        vocabulary: tuple[str, ...] = tiers.PHASE_VOCABULARY
+    elif tier.vocabulary and set(labels) <= set(tier.vocabulary) | set(tiers.PHASE_VOCABULARY):
+        extra = tuple(p for p in tiers.PHASE_VOCABULARY if p in labels and p not in tier.vocabulary)
+        vocabulary = (*tier.vocabulary, *extra)
+    else:
+        vocabulary = tuple(labels)
+    return tiers.validate_segments(segments, video.frame_count, vocabulary), vocabulary
+
+
+def preview_eaf(data: bytes, filename: str, video: VideoRow) -> tuple[EafDocument, list[TierPreview]]:
+    """What an ``.eaf`` holds and how each tier would import, without storing anything."""
+    doc = read_document(parse_bytes(data, filename), Path(filename))
+    out = []
+    for tier in doc.tiers.values():
+        values = Counter(s.label for s in tier.segments if s.label.strip())
+        suggested = {v: p for v in values if (p := suggest_phase(v)) is not None and p != v}
+        try:
+            tier_frames(tier, video, {})
+            problem = None
+        except ValueError as exc:
+            problem = str(exc)
+        out.append(
+            TierPreview(
+                name=tier.name, linguistic_type=tier.linguistic_type, parent=tier.parent,
+                annotator=tier.annotator, participant=tier.participant, annotations=len(tier.segments),
+                values=dict(values.most_common()), vocabulary=tier.vocabulary, suggested=suggested,
+                problem=problem,
+            )
+        )  # fmt: skip
+    return doc, out
+
+
 def import_eaf(
     conn: sqlite3.Connection,
     video: VideoRow,
@@ -43,45 +155,41 @@ def import_eaf(
     filename: str,
     chosen: list[str] | None,
     author: str,
+    mapping: Mapping[str, str] | None = None,
 ) -> ImportResult:
     """Make expert tiers from an ``.eaf``'s tiers (all, or ``chosen``) and keep the document.
 
-    Raises EafError naming the defect of an unreadable file, or the tiers it lacks.
+    ``mapping`` turns an expert's values into phases (``{"spin": "rotation"}``; "" leaves a
+    value out). Raises EafError naming the defect of an unreadable file, or the tiers it lacks;
+    then nothing is stored.
     """
-    tree = parse_bytes(data, filename)
-    doc = read_document(tree, Path(filename))
+    values = check_mapping(mapping or {})
+    doc = read_document(parse_bytes(data, filename), Path(filename))
     names = chosen if chosen else list(doc.tiers)
     missing = [n for n in names if n not in doc.tiers]
     if missing:
         known = ", ".join(repr(t) for t in doc.tiers) or "none"
         raise EafError(f"{filename}: no tier named {', '.join(map(repr, missing))} (tiers: {known})")
+    imported, skipped = [], {}
     with transaction(conn):
-        conn.execute(
+        cur = conn.execute(
             "INSERT INTO eaf_documents (video_id, original_name, content, imported_at, imported_by)"
             " VALUES (?, ?, ?, ?, ?)",
             (video.id, filename, data, now(), author),
         )
-    imported, skipped = [], {}
+        document_id = int(cur.lastrowid or 0)
     for name in names:
-        segments = [s for s in segments_to_frames(doc.tiers[name].segments, video.fps) if s.label.strip()]
-        labels = sorted({s.label for s in segments})
-        vocabulary = tiers.PHASE_VOCABULARY if set(labels) <= set(tiers.PHASE_VOCABULARY) else tuple(labels)
+        tier = doc.tiers[name]
+        used = {k: v for k, v in values.items() if any(s.label == k for s in tier.segments)}
         try:
-            checked = tiers.validate_segments(
-                clip(segments, video.frame_count), video.frame_count, vocabulary
-            )
+            checked, vocabulary = tier_frames(tier, video, used)
             imported.append(
                 tiers.create_tier(
-                    conn,
-                    video.id,
-                    _free_name(conn, video.id, name),
-                    "expert",
-                    checked,
-                    author,
-                    annotator=doc.tiers[name].annotator,
-                    vocabulary=vocabulary,
+                    conn, video.id, _free_name(conn, video.id, name), "expert", checked, author,
+                    annotator=tier.annotator, vocabulary=vocabulary,
+                    origin=tiers.Origin(document_id, name, used),
                 )
-            )
+            )  # fmt: skip
         except ValueError as exc:
             skipped[name] = str(exc)
     return ImportResult(imported, skipped)
@@ -97,10 +205,19 @@ def clip(segments: list[Segment], frame_count: int) -> list[Segment]:
     return out
 
 
+def _reverse(mapping: Mapping[str, str]) -> dict[str, str]:
+    """Phase -> the expert's own value for it (the first one mapped to it)."""
+    out: dict[str, str] = {}
+    for value, phase in mapping.items():
+        if phase:
+            out.setdefault(phase, value)
+    return out
+
+
 def export_eaf(conn: sqlite3.Connection, video: VideoRow, chosen: list[tiers.TierRow]) -> bytes:
     """EAF with the ``chosen`` tiers, on top of the last imported document when there is one."""
     row = conn.execute(
-        "SELECT content, original_name FROM eaf_documents WHERE video_id=? ORDER BY id DESC LIMIT 1",
+        "SELECT id, content, original_name FROM eaf_documents WHERE video_id=? ORDER BY id DESC LIMIT 1",
         (video.id,),
     ).fetchone()
     if row is None:
@@ -110,18 +227,29 @@ def export_eaf(conn: sqlite3.Connection, video: VideoRow, chosen: list[tiers.Tie
         tree = parse_bytes(row["content"], row["original_name"])
         original = read_document(tree, Path(row["original_name"]))
     root = tree.getroot()
+    written: set[str] = set()
     for tier in chosen:
-        segments_ms = segments_to_ms(tier.segments, video.fps)
-        name = tier.name
+        origin = (
+            tier.origin if tier.origin and row is not None and tier.origin.document_id == row["id"] else None
+        )
+        name = origin.tier if origin and origin.tier not in written else tier.name
+        mapping = origin.mapping if origin else {}
         if original is not None and name in original.tiers:
-            before = clip(
-                [s for s in segments_to_frames(original.tiers[name].segments, video.fps) if s.label.strip()],
-                video.frame_count,
-            )
+            try:
+                before, _ = tier_frames(original.tiers[name], video, mapping)
+            except ValueError:
+                before = []
             if before == list(tier.segments):
+                written.add(name)
                 continue  # unchanged since the import: the original element stays as it was
             has_children = any(t.get("PARENT_REF") == name for t in root.iterfind("TIER"))
-            if has_children:  # replacing would orphan its dependent tiers: write beside it
-                name = f"{name} (SpinPhase)"
+            if has_children or (origin is None and name in original.tiers):
+                name = f"{tier.name} (SpinPhase)"  # never orphan dependents or overwrite another's tier
+        back = _reverse(mapping)
+        segments_ms = [
+            Segment(s.start, s.end, back.get(s.label, s.label))
+            for s in segments_to_ms(tier.segments, video.fps)
+        ]
         add_tier(tree, name, segments_ms, replace=True, annotator=tier.annotator)
+        written.add(name)
     return to_bytes(tree)

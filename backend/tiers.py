@@ -53,6 +53,16 @@ class TierRow:
     created_at: str
     updated_at: str
     updated_by: str
+    origin: Origin | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Origin:
+    """Where an imported tier came from: the kept document, its ELAN tier, the value mapping."""
+
+    document_id: int
+    tier: str
+    mapping: dict[str, str]
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,7 +127,15 @@ def _row(r: sqlite3.Row) -> TierRow:
         created_at=r["created_at"],
         updated_at=r["updated_at"],
         updated_by=r["updated_by"],
+        origin=_origin(r["origin_json"]),
     )
+
+
+def _origin(text: str | None) -> Origin | None:
+    if text is None:
+        return None
+    data = json.loads(text)
+    return Origin(int(data["document_id"]), str(data["tier"]), dict(data["mapping"]))
 
 
 def get_tier(conn: sqlite3.Connection, tier_id: int, include_deleted: bool = False) -> TierRow | None:
@@ -164,6 +182,7 @@ def create_tier(
     annotator: str | None = None,
     analysis_id: int | None = None,
     vocabulary: Sequence[str] = PHASE_VOCABULARY,
+    origin: Origin | None = None,
 ) -> TierRow:
     """A new tier at version 1 (ValueError when a live tier of the video has the name)."""
     stamp = now()
@@ -171,7 +190,8 @@ def create_tier(
         try:
             cur = conn.execute(
                 "INSERT INTO tiers (video_id, name, kind, annotator, analysis_id, vocabulary_json,"
-                " segments_json, created_at, updated_at, updated_by) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                " segments_json, created_at, updated_at, updated_by, origin_json)"
+                " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (
                     video_id,
                     name,
@@ -183,6 +203,11 @@ def create_tier(
                     stamp,
                     stamp,
                     author,
+                    None
+                    if origin is None
+                    else json.dumps(
+                        {"document_id": origin.document_id, "tier": origin.tier, "mapping": origin.mapping}
+                    ),
                 ),
             )
         except sqlite3.IntegrityError:

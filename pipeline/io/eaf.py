@@ -48,6 +48,7 @@ class Tier:
     annotator: str | None
     participant: str | None
     segments: tuple[Segment, ...]
+    vocabulary: tuple[str, ...] | None = None  # the entries of its type's controlled vocabulary
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,6 +184,11 @@ def read_document(tree: etree._ElementTree, path: Path) -> EafDocument:
             spans[child] = (start, end)
         return spans[aid if not chain else chain[0]]
 
+    vocabularies = controlled_vocabularies(root)
+    type_vocabulary = {
+        lt.get("LINGUISTIC_TYPE_ID", ""): vocabularies.get(lt.get("CONTROLLED_VOCABULARY_REF", ""))
+        for lt in root.iterfind("LINGUISTIC_TYPE")
+    }
     tiers: dict[str, Tier] = {}
     for tier in root.iterfind("TIER"):
         name = tier.get("TIER_ID", "")
@@ -193,11 +199,27 @@ def read_document(tree: etree._ElementTree, path: Path) -> EafDocument:
         tiers[name] = Tier(
             name=name, linguistic_type=tier.get("LINGUISTIC_TYPE_REF", ""), parent=tier.get("PARENT_REF"),
             annotator=tier.get("ANNOTATOR"), participant=tier.get("PARTICIPANT"),
-            segments=tuple(sorted(segs)),
+            segments=tuple(sorted(segs)), vocabulary=type_vocabulary.get(tier.get("LINGUISTIC_TYPE_REF", "")),
         )  # fmt: skip
     media = tuple(dict(m.attrib) for m in root.iterfind("HEADER/MEDIA_DESCRIPTOR"))
     version = root.get("VERSION") or root.get("FORMAT") or "?"
     return EafDocument(path=path, version=version, tiers=tiers, media=media)
+
+
+def controlled_vocabularies(root: etree._Element) -> dict[str, tuple[str, ...]]:
+    """The entries of each inline controlled vocabulary, by CV_ID (EAF 2.x and 3.0 forms).
+
+    A 3.0 entry has a value per language; the first is taken. Vocabularies kept in an external
+    ``.ecv`` file have no entries here and are left out.
+    """
+    out: dict[str, tuple[str, ...]] = {}
+    for cv in root.iterfind("CONTROLLED_VOCABULARY"):
+        values = [(e.text or "").strip() for e in cv.iterfind("CV_ENTRY")]
+        values += [(e.findtext("CVE_VALUE") or "").strip() for e in cv.iterfind("CV_ENTRY_ML")]
+        values = [v for v in values if v]
+        if values:
+            out[cv.get("CV_ID", "")] = tuple(dict.fromkeys(values))
+    return out
 
 
 def _slot_times(slots: list[tuple[str, int | None]]) -> dict[str, int]:
@@ -288,15 +310,22 @@ def add_tier(
 ) -> None:
     """Add (or with ``replace``, replace) an alignable tier of ms ``segments`` in place.
 
-    Everything else in the document is left as it was. A linguistic type ``spinphase-phase``
-    is added when missing; new IDs continue after the highest existing ones, and ELAN's
+    Everything else in the document is left as it was. A replaced tier keeps its place and its
+    attributes (type, participant, language) when its type allows time-aligned annotations
+    without a parent; otherwise, and for a new tier, the linguistic type ``spinphase-phase`` is
+    used (added when missing). New IDs continue after the highest existing ones, and ELAN's
     ``lastUsedAnnotationId`` property follows.
     """
     root = tree.getroot()
     existing = next((t for t in root.iterfind("TIER") if t.get("TIER_ID") == name), None)
+    kept: dict[str, str] = {}
+    anchor: etree._Element | None = None
     if existing is not None:
         if not replace:
             raise EafError(f"a tier named {name!r} already exists (ask to replace it)")
+        if _is_top_level_alignable(root, existing):
+            kept = {k: v for k, v in existing.attrib.items() if isinstance(k, str) and isinstance(v, str)}
+            anchor = existing.getprevious()
         _remove_tier(root, existing)
     time_order = root.find("TIME_ORDER")
     if time_order is None:
@@ -305,7 +334,7 @@ def add_tier(
     ann_ids = [a.get("ANNOTATION_ID") for a in root.iterfind("TIER/ANNOTATION/*")]
     next_slot, next_ann = _max_number(slot_ids, "ts") + 1, _max_number(ann_ids, "a") + 1
 
-    tier = etree.Element("TIER", LINGUISTIC_TYPE_REF=PHASE_TYPE, TIER_ID=name)
+    tier = etree.Element("TIER", kept or {"LINGUISTIC_TYPE_REF": PHASE_TYPE, "TIER_ID": name})
     if annotator:
         tier.set("ANNOTATOR", annotator)
     for seg in sorted(segments):
@@ -324,11 +353,21 @@ def add_tier(
         etree.SubElement(ann, "ANNOTATION_VALUE").text = seg.label
         next_ann += 1
     tiers = root.findall("TIER")
-    (tiers[-1] if tiers else time_order).addnext(tier)
-    _ensure_phase_type(root)
+    (anchor if anchor is not None else tiers[-1] if tiers else time_order).addnext(tier)
+    if not kept:
+        _ensure_phase_type(root)
     last = root.find("HEADER/PROPERTY[@NAME='lastUsedAnnotationId']")
     if last is not None:
         last.text = str(max(next_ann - 1, int(last.text or 0) if (last.text or "").isdigit() else 0))
+
+
+def _is_top_level_alignable(root: etree._Element, tier: etree._Element) -> bool:
+    """Whether a tier may hold time-aligned annotations of its own (no parent, alignable type)."""
+    if tier.get("PARENT_REF"):
+        return False
+    ref = tier.get("LINGUISTIC_TYPE_REF", "")
+    lt = next((t for t in root.iterfind("LINGUISTIC_TYPE") if t.get("LINGUISTIC_TYPE_ID") == ref), None)
+    return lt is not None and lt.get("TIME_ALIGNABLE", "true") != "false" and not lt.get("CONSTRAINTS")
 
 
 def _remove_tier(root: etree._Element, tier: etree._Element) -> None:

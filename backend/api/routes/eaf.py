@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from typing import Annotated
 
 from fastapi import APIRouter, Form, HTTPException, Query, Response, UploadFile
@@ -11,10 +12,100 @@ from backend import tiers
 from backend.api.deps import Db, author, video_or_404
 from backend.api.models import ErrorOut, TierOut
 from backend.api.routes.tiers import tier_out
-from backend.exchange import export_eaf, import_eaf
+from backend.exchange import export_eaf, import_eaf, preview_eaf
+from backend.store import VideoRow
 from pipeline.io.eaf import MAX_EAF_BYTES, EafError
 
 router = APIRouter(tags=["eaf"])
+
+
+class TierPreviewOut(BaseModel):
+    """One tier of an ``.eaf``: what it holds, and whether and how it would import."""
+
+    name: str
+    linguistic_type: str
+    parent: str | None
+    annotator: str | None
+    participant: str | None
+    annotations: int
+    values: dict[str, int]
+    vocabulary: list[str] | None
+    suggested: dict[str, str]
+    problem: str | None
+
+
+class PreviewOut(BaseModel):
+    """An ``.eaf``'s tiers before anything is stored."""
+
+    filename: str
+    version: str
+    media: list[dict[str, str]]
+    tiers: list[TierPreviewOut]
+
+
+EAF_ERRORS: dict[int | str, dict[str, object]] = {
+    404: {"model": ErrorOut}, 413: {"model": ErrorOut}, 422: {"model": ErrorOut}
+}  # fmt: skip
+
+
+async def _read_upload(file: UploadFile) -> bytes:
+    data = await file.read(MAX_EAF_BYTES + 1)
+    if len(data) > MAX_EAF_BYTES:
+        raise HTTPException(413, f"the .eaf is larger than the {MAX_EAF_BYTES}-byte limit")
+    return data
+
+
+def _names(text: str | None) -> list[str] | None:
+    """Tier names as a JSON list (names may hold commas) or comma-separated."""
+    if not text or not text.strip():
+        return None
+    if text.lstrip().startswith("["):
+        try:
+            value = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise HTTPException(422, f"tiers is not a JSON list of names ({exc.msg})") from None
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise HTTPException(422, "tiers must be a JSON list of tier names")
+        return value or None
+    return [t.strip() for t in text.split(",") if t.strip()]
+
+
+def _mapping(text: str | None) -> dict[str, str]:
+    if not text or not text.strip():
+        return {}
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise HTTPException(422, f"mapping is not JSON ({exc.msg})") from None
+    if not isinstance(value, dict) or not all(
+        isinstance(k, str) and isinstance(v, str) for k, v in value.items()
+    ):
+        raise HTTPException(422, 'mapping must be a JSON object of value -> phase, e.g. {"spin": "rotation"}')
+    return value
+
+
+@router.post("/api/videos/{video_id}/eaf/preview", responses=EAF_ERRORS)
+async def preview_tiers(conn: Db, video_id: int, file: UploadFile) -> PreviewOut:
+    """The tiers of an ``.eaf``, their values, vocabularies and suggested phase mapping; stores nothing."""
+    video: VideoRow = video_or_404(conn, video_id)
+    data = await _read_upload(file)
+    name = file.filename or "upload.eaf"
+    try:
+        doc, previews = preview_eaf(data, name, video)
+    except EafError as exc:
+        raise HTTPException(422, str(exc)) from None
+    return PreviewOut(
+        filename=name, version=doc.version, media=list(doc.media),
+        tiers=[
+            TierPreviewOut(
+                name=p.name, linguistic_type=p.linguistic_type, parent=p.parent, annotator=p.annotator,
+                participant=p.participant, annotations=p.annotations, values=p.values,
+                vocabulary=None if p.vocabulary is None else list(p.vocabulary), suggested=p.suggested,
+                problem=p.problem,
+            )
+            for p in previews
+        ],
+    )  # fmt: skip
 
 
 class ImportOut(BaseModel):
@@ -27,23 +118,27 @@ class ImportOut(BaseModel):
 @router.post(
     "/api/videos/{video_id}/eaf",
     status_code=201,
-    responses={404: {"model": ErrorOut}, 413: {"model": ErrorOut}, 422: {"model": ErrorOut}},
+    responses=EAF_ERRORS,
 )
 async def import_tiers(
     conn: Db,
     video_id: int,
     file: UploadFile,
-    tiers_: Annotated[str | None, Form(alias="tiers", description="comma-separated tier names (all)")] = None,
+    tiers_: Annotated[
+        str | None, Form(alias="tiers", description="tier names: a JSON list, or comma-separated (all)")
+    ] = None,
+    mapping: Annotated[
+        str | None, Form(description='JSON object value -> phase, e.g. {"spin": "rotation"}; "" leaves out')
+    ] = None,
 ) -> ImportOut:
     """Import an ``.eaf``: all its tiers or the named ones; the document is kept for export."""
     video = video_or_404(conn, video_id)
-    data = await file.read(MAX_EAF_BYTES + 1)
-    if len(data) > MAX_EAF_BYTES:
-        raise HTTPException(413, f"the .eaf is larger than the {MAX_EAF_BYTES}-byte limit")
-    chosen = [t.strip() for t in tiers_.split(",") if t.strip()] if tiers_ else None
+    data = await _read_upload(file)
+    chosen = _names(tiers_)
+    values = _mapping(mapping)
     name = file.filename or "upload.eaf"
     try:
-        result = import_eaf(conn, video, data, name, chosen, author())
+        result = import_eaf(conn, video, data, name, chosen, author(), values)
     except EafError as exc:
         raise HTTPException(422, str(exc)) from None
     return ImportOut(imported=[tier_out(conn, t) for t in result.imported], skipped=result.skipped)

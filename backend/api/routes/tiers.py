@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import csv
+import io
+import json
 import sqlite3
-from typing import Annotated
+from typing import Annotated, Literal
 
 from fastapi import APIRouter, HTTPException, Query, Response
 from fastapi.responses import JSONResponse
@@ -102,6 +105,42 @@ def create_tier(conn: Db, video_id: int, body: TierIn) -> TierOut:
 def get_tier(conn: Db, tier_id: int) -> TierOut:
     """One tier at its current version."""
     return tier_out(conn, tier_or_404(conn, tier_id))
+
+
+@router.get(
+    "/api/tiers/{tier_id}/export",
+    response_class=Response,
+    responses={200: {"content": {"text/csv": {}, "application/json": {}}}, **ERRORS},
+)
+def export_tier(conn: Db, tier_id: int, format: Literal["csv", "json"] = "csv") -> Response:
+    """One tier's segments as CSV or JSON, each with frame and ms columns (end exclusive)."""
+    row = tier_or_404(conn, tier_id)
+    video = video_or_404(conn, row.video_id)
+    tier = tier_out(conn, row)
+    fields = ("start_frame", "end_frame", "start_ms", "end_ms", "label")
+    stem = f"{video.original_name.rsplit('.', 1)[0] or f'video-{video.id}'} - {row.name}"
+    safe = "".join(c if c.isalnum() or c in " ._-()" else "_" for c in stem)
+    if format == "json":
+        body = json.dumps(
+            {
+                "video": video.original_name, "video_id": video.id, "fps": float(video.fps),
+                "fps_num": video.fps_num, "fps_den": video.fps_den, "tier": row.name,
+                "tier_id": row.id, "version": row.version, "annotator": row.annotator,
+                "segments": [s.model_dump(include=set(fields)) for s in tier.segments],
+            },
+            indent=1,
+        )  # fmt: skip
+        media = "application/json"
+    else:
+        out = io.StringIO()
+        writer = csv.writer(out, lineterminator="\n")
+        writer.writerow(fields)
+        for seg in tier.segments:
+            writer.writerow([getattr(seg, f) for f in fields])
+        body, media = out.getvalue(), "text/csv"
+    return Response(
+        body, media_type=media, headers={"Content-Disposition": f'attachment; filename="{safe}.{format}"'}
+    )
 
 
 @router.put("/api/tiers/{tier_id}", response_model=TierOut, responses={**ERRORS, 409: {"model": ConflictOut}})

@@ -257,6 +257,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/tiers/{tier_id}/export": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Export Tier
+         * @description One tier's segments as CSV or JSON, each with frame and ms columns (end exclusive).
+         */
+        get: operations["export_tier_api_tiers__tier_id__export_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/tiers/{tier_id}/history": {
         parameters: {
             query?: never;
@@ -411,6 +431,26 @@ export interface paths {
          * @description Import an ``.eaf``: all its tiers or the named ones; the document is kept for export.
          */
         post: operations["import_tiers_api_videos__video_id__eaf_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/videos/{video_id}/eaf/preview": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Preview Tiers
+         * @description The tiers of an ``.eaf``, their values, vocabularies and suggested phase mapping; stores nothing.
+         */
+        post: operations["preview_tiers_api_videos__video_id__eaf_preview_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -593,10 +633,23 @@ export interface components {
              */
             file: string;
             /**
+             * Mapping
+             * @description JSON object value -> phase, e.g. {"spin": "rotation"}; "" leaves out
+             */
+            mapping?: string | null;
+            /**
              * Tiers
-             * @description comma-separated tier names (all)
+             * @description tier names: a JSON list, or comma-separated (all)
              */
             tiers?: string | null;
+        };
+        /** Body_preview_tiers_api_videos__video_id__eaf_preview_post */
+        Body_preview_tiers_api_videos__video_id__eaf_preview_post: {
+            /**
+             * File
+             * Format: binary
+             */
+            file: string;
         };
         /** Body_upload_video_api_videos_post */
         Body_upload_video_api_videos_post: {
@@ -818,6 +871,22 @@ export interface components {
             };
         };
         /**
+         * PreviewOut
+         * @description An ``.eaf``'s tiers before anything is stored.
+         */
+        PreviewOut: {
+            /** Filename */
+            filename: string;
+            /** Media */
+            media: {
+                [key: string]: string;
+            }[];
+            /** Tiers */
+            tiers: components["schemas"]["TierPreviewOut"][];
+            /** Version */
+            version: string;
+        };
+        /**
          * RestoreIn
          * @description Make an earlier version the newest.
          */
@@ -905,6 +974,36 @@ export interface components {
             video_id: number;
             /** Vocabulary */
             vocabulary: string[];
+        };
+        /**
+         * TierPreviewOut
+         * @description One tier of an ``.eaf``: what it holds, and whether and how it would import.
+         */
+        TierPreviewOut: {
+            /** Annotations */
+            annotations: number;
+            /** Annotator */
+            annotator: string | null;
+            /** Linguistic Type */
+            linguistic_type: string;
+            /** Name */
+            name: string;
+            /** Parent */
+            parent: string | null;
+            /** Participant */
+            participant: string | null;
+            /** Problem */
+            problem: string | null;
+            /** Suggested */
+            suggested: {
+                [key: string]: string;
+            };
+            /** Values */
+            values: {
+                [key: string]: number;
+            };
+            /** Vocabulary */
+            vocabulary: string[] | null;
         };
         /**
          * TierPut
@@ -1672,6 +1771,49 @@ export interface operations {
             };
         };
     };
+    export_tier_api_tiers__tier_id__export_get: {
+        parameters: {
+            query?: {
+                format?: "csv" | "json";
+            };
+            header?: never;
+            path: {
+                tier_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": unknown;
+                    "text/csv": unknown;
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     tier_history_api_tiers__tier_id__history_get: {
         parameters: {
             query?: never;
@@ -2165,6 +2307,59 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ImportOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    preview_tiers_api_videos__video_id__eaf_preview_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "multipart/form-data": components["schemas"]["Body_preview_tiers_api_videos__video_id__eaf_preview_post"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PreviewOut"];
                 };
             };
             /** @description Not Found */
