@@ -49,19 +49,26 @@ def expert_eaf(truth: list[tuple[int, int, str]], fps: float) -> bytes:
  xsi:noNamespaceSchemaLocation="http://www.mpi.nl/tools/elan/EAFv3.0.xsd">
  <LICENSE LICENSE_URL="https://example.org/l">flight school only</LICENSE>
  <HEADER MEDIA_FILE="" TIME_UNITS="milliseconds">
-  <MEDIA_DESCRIPTOR MEDIA_URL="file:///flights/spin.mp4" MIME_TYPE="video/mp4" RELATIVE_MEDIA_URL="./spin.mp4"/>
+  <MEDIA_DESCRIPTOR MEDIA_URL="file:///flights/spin.mp4" MIME_TYPE="video/mp4"
+   RELATIVE_MEDIA_URL="./spin.mp4"/>
   <PROPERTY NAME="lastUsedAnnotationId">{len(truth) + 1}</PROPERTY>
   <PROPERTY NAME="aircraft">Extra 300</PROPERTY>
  </HEADER>
- <TIME_ORDER>{"".join(slots)}<TIME_SLOT TIME_SLOT_ID="ts99" TIME_VALUE="100"/><TIME_SLOT TIME_SLOT_ID="ts98" TIME_VALUE="900"/></TIME_ORDER>
- <TIER ANNOTATOR="J. Expert" LINGUISTIC_TYPE_REF="phase" PARTICIPANT="pilot" TIER_ID="phases">{"".join(anns)}</TIER>
- <TIER LINGUISTIC_TYPE_REF="note" TIER_ID="notes"><ANNOTATION><ALIGNABLE_ANNOTATION ANNOTATION_ID="a{len(truth) + 1}"
-  TIME_SLOT_REF1="ts99" TIME_SLOT_REF2="ts98"><ANNOTATION_VALUE>left rudder late</ANNOTATION_VALUE></ALIGNABLE_ANNOTATION></ANNOTATION></TIER>
- <LINGUISTIC_TYPE CONTROLLED_VOCABULARY_REF="spin phases" GRAPHIC_REFERENCES="false" LINGUISTIC_TYPE_ID="phase" TIME_ALIGNABLE="true"/>
+ <TIME_ORDER>{"".join(slots)}<TIME_SLOT TIME_SLOT_ID="ts99" TIME_VALUE="100"/>
+  <TIME_SLOT TIME_SLOT_ID="ts98" TIME_VALUE="900"/></TIME_ORDER>
+ <TIER ANNOTATOR="J. Expert" LINGUISTIC_TYPE_REF="phase" PARTICIPANT="pilot" TIER_ID="phases">
+  {"".join(anns)}</TIER>
+ <TIER LINGUISTIC_TYPE_REF="note" TIER_ID="notes"><ANNOTATION>
+  <ALIGNABLE_ANNOTATION ANNOTATION_ID="a{len(truth) + 1}" TIME_SLOT_REF1="ts99" TIME_SLOT_REF2="ts98">
+  <ANNOTATION_VALUE>left rudder late</ANNOTATION_VALUE></ALIGNABLE_ANNOTATION></ANNOTATION></TIER>
+ <LINGUISTIC_TYPE CONTROLLED_VOCABULARY_REF="spin phases" GRAPHIC_REFERENCES="false"
+  LINGUISTIC_TYPE_ID="phase" TIME_ALIGNABLE="true"/>
  <LINGUISTIC_TYPE GRAPHIC_REFERENCES="false" LINGUISTIC_TYPE_ID="note" TIME_ALIGNABLE="true"/>
  <LANGUAGE LANG_DEF="http://cdb.iso.org/lg/CDB-00138502-001" LANG_ID="eng" LANG_LABEL="English (eng)"/>
- <CONSTRAINT DESCRIPTION="Time subdivision of parent annotation's time interval, no time gaps allowed within this interval" STEREOTYPE="Time_Subdivision"/>
- <CONTROLLED_VOCABULARY CV_ID="spin phases"><DESCRIPTION LANG_REF="eng">phases</DESCRIPTION>{cv}</CONTROLLED_VOCABULARY>
+ <CONSTRAINT DESCRIPTION="Time subdivision of parent annotation's time interval, no time gaps allowed"
+  STEREOTYPE="Time_Subdivision"/>
+ <CONTROLLED_VOCABULARY CV_ID="spin phases"><DESCRIPTION LANG_REF="eng">phases</DESCRIPTION>{cv}
+ </CONTROLLED_VOCABULARY>
 </ANNOTATION_DOCUMENT>
 """.encode()
 
