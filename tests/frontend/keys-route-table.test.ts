@@ -1,6 +1,6 @@
 import { describe, expect, test } from "vitest";
 import { LruCache, prefetchOrder } from "../../frontend/src/lib/cache";
-import { actionFor, KEY_HELP } from "../../frontend/src/lib/keys";
+import { actionFor, EDIT_KEY_HELP, KEY_HELP } from "../../frontend/src/lib/keys";
 import { parseRoute, reviewHref } from "../../frontend/src/lib/route";
 import { sortRows, table4, tagValue } from "../../frontend/src/lib/table4";
 
@@ -30,12 +30,35 @@ describe("keyboard", () => {
   test("browser shortcuts with Ctrl, Cmd or Alt are left alone", () => {
     expect(actionFor(press("ArrowRight", { ctrlKey: true }))).toBeNull();
     expect(actionFor(press("+", { metaKey: true }))).toBeNull();
-    expect(actionFor(press("x"))).toBeNull();
+    expect(actionFor(press("q"))).toBeNull();
+    expect(actionFor(press("ArrowLeft", { altKey: true }))).toBeNull(); // the browser's back
+  });
+
+  test("annotation keys", () => {
+    expect(actionFor(press("1"))).toEqual({ kind: "label", index: 0 });
+    expect(actionFor(press("3"))).toEqual({ kind: "label", index: 2 });
+    expect(actionFor(press("0"))).toEqual({ kind: "clear" });
+    expect(actionFor(press("Enter"))).toEqual({ kind: "split" });
+    expect(actionFor(press("Delete"))).toEqual({ kind: "merge" });
+    expect(actionFor(press("ArrowRight", { altKey: true, shiftKey: true }))).toEqual({ kind: "nudge", frames: 1 });
+    expect(actionFor(press("ArrowLeft", { altKey: true, shiftKey: true }))).toEqual({ kind: "nudge", frames: -1 });
+    expect(actionFor(press("z", { ctrlKey: true }))).toEqual({ kind: "undo" });
+    expect(actionFor(press("z", { metaKey: true }))).toEqual({ kind: "undo" });
+    expect(actionFor(press("Z", { ctrlKey: true, shiftKey: true }))).toEqual({ kind: "redo" });
+    expect(actionFor(press("z", { metaKey: true, shiftKey: true }))).toEqual({ kind: "redo" });
+    expect(actionFor(press("y", { ctrlKey: true }))).toEqual({ kind: "redo" });
+    expect(actionFor(press("y", { metaKey: true }))).toBeNull();
+    expect(actionFor(press("E", { shiftKey: true }))).toEqual({ kind: "cycleTier" });
+    for (const [k, kind] of [["n", "newTier"], ["h", "history"], ["i", "importEaf"], ["x", "exportTiers"]] as const) {
+      expect(actionFor(press(k))?.kind).toBe(kind);
+    }
   });
 
   test("the help lists every key group", () => {
     const keys = KEY_HELP.map(([k]) => k).join(" ");
     for (const k of ["Space", "Shift", "[", "Home", "?"]) expect(keys).toContain(k);
+    const edit = EDIT_KEY_HELP.map(([k]) => k).join(" ");
+    for (const k of ["1 / 2 / 3", "Enter", "Delete", "Alt + Shift", "Ctrl + Z", "Ctrl + Y", "e", "n", "h", "i", "x"]) expect(edit).toContain(k);
   });
 });
 

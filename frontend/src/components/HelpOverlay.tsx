@@ -1,5 +1,5 @@
 // The keyboard help (`?`), generated from the same table the key handler uses.
-import { KEY_HELP } from "../lib/keys";
+import { EDIT_KEY_HELP, KEY_HELP } from "../lib/keys";
 
 export function HelpOverlay(props: { onClose: () => void }): React.JSX.Element {
   return (
@@ -18,7 +18,20 @@ export function HelpOverlay(props: { onClose: () => void }): React.JSX.Element {
             ))}
           </tbody>
         </table>
-        <p className="muted small">On the timeline: click or drag to seek, wheel to zoom, Shift + wheel to pan, drag the overview to move the view.</p>
+        <h3>Annotating</h3>
+        <table>
+          <tbody>
+            {EDIT_KEY_HELP.map(([keys, what]) => (
+              <tr key={keys}>
+                <td>
+                  <kbd>{keys}</kbd>
+                </td>
+                <td>{what}</td>
+              </tr>
+            ))}
+          </tbody>
+        </table>
+        <p className="muted small">On the edited lane, drag a boundary to move it. On the timeline: click or drag to seek, wheel to zoom, Shift + wheel to pan, drag the overview to move the view.</p>
         <button type="button" onClick={props.onClose} autoFocus>
           Close
         </button>

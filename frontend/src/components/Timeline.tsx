@@ -12,14 +12,16 @@ export function Timeline(props: {
   rate: Rate;
   view: View;
   playhead: number;
+  selected?: number | null;
+  onBoundary?: (from: number, to: number, done: boolean) => void;
   onSeek: (frame: number) => void;
   onView: (view: View) => void;
   onZoom: (factor: number) => void;
 }): React.JSX.Element {
   const canvasRef = useRef<HTMLCanvasElement>(null);
   const timeline = useRef<TimelineCanvas | null>(null);
-  const handlers = useRef({ seek: props.onSeek, view: props.onView });
-  handlers.current = { seek: props.onSeek, view: props.onView };
+  const handlers = useRef({ seek: props.onSeek, view: props.onView, boundary: props.onBoundary });
+  handlers.current = { seek: props.onSeek, view: props.onView, boundary: props.onBoundary };
 
   useEffect(() => {
     const canvas = canvasRef.current;
@@ -27,6 +29,7 @@ export function Timeline(props: {
     const t = new TimelineCanvas(canvas, {
       seek: (f) => handlers.current.seek(f),
       view: (v) => handlers.current.view(v),
+      boundary: (from, to, done) => handlers.current.boundary?.(from, to, done),
     });
     timeline.current = t;
     return () => t.dispose();
@@ -35,9 +38,9 @@ export function Timeline(props: {
   useLayoutEffect(() => {
     const t = timeline.current;
     if (!t) return;
-    t.set({ lanes: props.lanes, total: props.total, rate: props.rate, view: props.view, playhead: props.playhead });
+    t.set({ lanes: props.lanes, total: props.total, rate: props.rate, view: props.view, playhead: props.playhead, selected: props.selected ?? null });
     record(metrics.timelineMs, t.lastDrawMs);
-  }, [props.lanes, props.total, props.rate, props.view, props.playhead]);
+  }, [props.lanes, props.total, props.rate, props.view, props.playhead, props.selected]);
 
   return (
     <div className="timeline">

@@ -3,9 +3,10 @@
 // costs what its visible segments cost. Interaction: click or drag to seek, wheel to zoom
 // (Shift or a horizontal swipe pans), drag the overview's window to pan.
 import { labelColour } from "../lib/colormap";
+import { boundariesOf } from "../lib/edit";
 import { formatClock, frameToMs, type Rate } from "../lib/format";
 import type { Seg } from "../lib/segments";
-import { frameToX, pan, tickStep, type View, visibleRange, xToFrame, xToFrameIndex, zoom } from "../lib/timeline-math";
+import { frameToX, hitBoundary, pan, tickStep, type View, visibleRange, xToFrame, xToFrameIndex, zoom } from "../lib/timeline-math";
 import { onResize, prepare } from "./canvas";
 
 export interface Lane {
@@ -13,6 +14,8 @@ export interface Lane {
   readonly name: string;
   readonly kind: "method" | "expert" | "disagreement";
   readonly segments: readonly Seg[];
+  /** The tier being edited: outlined, and its boundaries can be dragged. */
+  readonly editing?: boolean;
 }
 
 export interface TimelineState {
@@ -21,12 +24,19 @@ export interface TimelineState {
   readonly rate: Rate;
   readonly view: View;
   readonly playhead: number;
+  /** The selected boundary of the edited lane (a frame), or null. */
+  readonly selected?: number | null;
 }
 
 export interface TimelineEvents {
   seek(frame: number): void;
   view(view: View): void;
+  /** A boundary of the edited lane dragged from `from` to `to`; `done` on release. */
+  boundary?(from: number, to: number, done: boolean): void;
 }
+
+/** How near (px) the pointer must be to grab a boundary. */
+export const GRAB_PX = 6;
 
 export const LABEL_W = 170;
 export const RULER_H = 20;
@@ -40,7 +50,9 @@ export function timelineHeight(lanes: number): number {
 
 export class TimelineCanvas {
   private state: TimelineState | null = null;
-  private drag: "seek" | "overview" | null = null;
+  private drag: "seek" | "overview" | "boundary" | null = null;
+  private dragFrom = 0;
+  private dragTo = 0;
   private readonly disposers: (() => void)[] = [];
   /** Milliseconds the last draw took (shown to the speed benchmark). */
   lastDrawMs = 0;
@@ -126,7 +138,24 @@ export class TimelineCanvas {
       ctx.fillStyle = "#111827";
       ctx.fillRect(0, y, LABEL_W, LANE_H);
       ctx.fillStyle = lane.kind === "disagreement" ? "#fda4af" : lane.kind === "method" ? "#fcd34d" : "#e5e7eb";
-      ctx.fillText(ellipsis(ctx, lane.name, LABEL_W - 10), 6, y + LANE_H / 2);
+      ctx.fillText(ellipsis(ctx, lane.editing ? `✎ ${lane.name}` : lane.name, LABEL_W - 10), 6, y + LANE_H / 2);
+      if (lane.editing) {
+        ctx.strokeStyle = "#f59e0b";
+        ctx.lineWidth = 1.5;
+        ctx.strokeRect(0.75, y + 0.75, width - 1.5, LANE_H - 1.5);
+        ctx.lineWidth = 1;
+        const selected = state.selected;
+        if (selected !== null && selected !== undefined && selected >= view.start && selected <= view.end) {
+          const bx = LABEL_W + frameToX(selected, view, laneW);
+          ctx.fillStyle = "#fbbf24";
+          ctx.fillRect(bx - 1.5, y, 3, LANE_H);
+          ctx.beginPath();
+          ctx.moveTo(bx - 5, y);
+          ctx.lineTo(bx + 5, y);
+          ctx.lineTo(bx, y + 6);
+          ctx.fill();
+        }
+      }
     });
     // Overview: the whole video, the first lane's phases, the visible window.
     const oy = this.overviewTop();
@@ -184,18 +213,45 @@ export class TimelineCanvas {
     }
   }
 
+  /** The boundary of the edited lane under the pointer, or null. */
+  private grabbed(e: PointerEvent): number | null {
+    const state = this.state;
+    if (!state || !this.events.boundary) return null;
+    const index = Math.floor((e.clientY - this.canvas.getBoundingClientRect().top - RULER_H) / LANE_H);
+    const lane = state.lanes[index];
+    if (!lane?.editing) return null;
+    return hitBoundary(boundariesOf(lane.segments), this.localX(e), state.view, this.laneWidth(), GRAB_PX);
+  }
+
   private pointerDown(e: PointerEvent): void {
     if (this.localX(e) < 0 || e.button !== 0) return;
-    this.drag = this.inOverview(e) ? "overview" : "seek";
+    const grabbed = this.grabbed(e);
     this.canvas.setPointerCapture(e.pointerId);
+    if (grabbed !== null) {
+      this.drag = "boundary";
+      this.dragFrom = grabbed;
+      this.dragTo = grabbed;
+      this.events.boundary?.(grabbed, grabbed, false);
+      return;
+    }
+    this.drag = this.inOverview(e) ? "overview" : "seek";
     this.seekTo(e);
   }
 
   private pointerMove(e: PointerEvent): void {
-    if (this.drag) this.seekTo(e);
+    const state = this.state;
+    if (this.drag === "boundary" && state) {
+      this.dragTo = Math.round(xToFrame(this.localX(e), state.view, this.laneWidth()));
+      this.events.boundary?.(this.dragFrom, this.dragTo, false);
+    } else if (this.drag) {
+      this.seekTo(e);
+    } else {
+      this.canvas.style.cursor = this.grabbed(e) !== null ? "col-resize" : "";
+    }
   }
 
   private pointerUp(e: PointerEvent): void {
+    if (this.drag === "boundary") this.events.boundary?.(this.dragFrom, this.dragTo, true);
     this.drag = null;
     if (this.canvas.hasPointerCapture(e.pointerId)) this.canvas.releasePointerCapture(e.pointerId);
   }

@@ -11,7 +11,20 @@ export type Action =
   | { kind: "home" }
   | { kind: "end" }
   | { kind: "help" }
-  | { kind: "close" };
+  | { kind: "close" }
+  // Annotating the tier being edited:
+  | { kind: "label"; index: number }
+  | { kind: "clear" }
+  | { kind: "split" }
+  | { kind: "merge" }
+  | { kind: "nudge"; frames: -1 | 1 }
+  | { kind: "undo" }
+  | { kind: "redo" }
+  | { kind: "cycleTier" }
+  | { kind: "newTier" }
+  | { kind: "history" }
+  | { kind: "importEaf" }
+  | { kind: "exportTiers" };
 
 /** The parts of a KeyboardEvent the map reads. */
 export interface KeyPress {
@@ -34,9 +47,57 @@ export const KEY_HELP: readonly (readonly [string, string])[] = [
   ["Esc", "close help or panels"],
 ];
 
+/** The help overlay's rows for annotating (they act on the tier being edited). */
+export const EDIT_KEY_HELP: readonly (readonly [string, string])[] = [
+  ["e", "edit the next expert tier (cycles; the edited lane is outlined)"],
+  ["n", "new tier: empty, or a copy of the method's or another expert's"],
+  ["1 / 2 / 3", "rotation / diving / recovery from the playhead on (the tier's own labels 1–9)"],
+  ["0", "unlabelled from the playhead to the end of its segment (the spin ends here)"],
+  ["Enter", "split the segment at the playhead"],
+  ["Delete", "merge the segment at the playhead into its neighbour"],
+  ["[ / ]", "also select the boundary landed on"],
+  ["Alt + Shift + ← / →", "nudge the selected boundary one frame (both neighbours follow)"],
+  ["Ctrl + Z", "undo (⌘ Z)"],
+  ["Ctrl + Shift + Z / Ctrl + Y", "redo"],
+  ["h", "the tier's history: browse and restore any version"],
+  ["i", "import an ELAN .eaf (or drop it on the page)"],
+  ["x", "export: .eaf with chosen tiers, or a tier as CSV / JSON"],
+];
+
 /** The action for a key press, or null when the key is not the review page's. */
 export function actionFor(press: KeyPress): Action | null {
-  if (press.ctrlKey || press.metaKey || press.altKey) return null;
+  const key = press.key.length === 1 ? press.key.toLowerCase() : press.key;
+  if (press.ctrlKey || press.metaKey) {
+    if (press.altKey) return null;
+    if (key === "z") return press.shiftKey ? { kind: "redo" } : { kind: "undo" };
+    if (key === "y" && press.ctrlKey) return { kind: "redo" };
+    return null;
+  }
+  if (press.altKey) {
+    if (press.shiftKey && press.key === "ArrowLeft") return { kind: "nudge", frames: -1 };
+    if (press.shiftKey && press.key === "ArrowRight") return { kind: "nudge", frames: 1 };
+    return null;
+  }
+  if (/^[1-9]$/.test(press.key)) return { kind: "label", index: Number(press.key) - 1 };
+  switch (key) {
+    case "0":
+      return { kind: "clear" };
+    case "Enter":
+      return { kind: "split" };
+    case "Delete":
+    case "Backspace":
+      return { kind: "merge" };
+    case "e":
+      return { kind: "cycleTier" };
+    case "n":
+      return { kind: "newTier" };
+    case "h":
+      return { kind: "history" };
+    case "i":
+      return { kind: "importEaf" };
+    case "x":
+      return { kind: "exportTiers" };
+  }
   switch (press.key) {
     case " ":
       return { kind: "togglePlay" };

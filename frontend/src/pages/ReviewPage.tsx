@@ -4,6 +4,12 @@ import { useCallback, useEffect, useMemo, useRef, useState } from "react";
 import { type Analysis, api, type FrameDetail, must, type Tier, urls, type VideoDetail } from "../api/client";
 import { Accumulators } from "../components/Accumulators";
 import { AgreementPanel } from "../components/AgreementPanel";
+import { ConflictDialog } from "../components/annotate/ConflictDialog";
+import { EafImportDialog } from "../components/annotate/EafImportDialog";
+import { EditorBar } from "../components/annotate/EditorBar";
+import { ExportDialog } from "../components/annotate/ExportDialog";
+import { HistoryPanel } from "../components/annotate/HistoryPanel";
+import { NewTierDialog } from "../components/annotate/NewTierDialog";
 import { type Columns, Curves } from "../components/Curves";
 import { DEFAULT_OVERLAYS, type Overlays } from "../components/FrameCanvas";
 import { FrameViewer } from "../components/FrameViewer";
@@ -12,6 +18,8 @@ import { HelpOverlay } from "../components/HelpOverlay";
 import { metrics } from "../components/metrics";
 import { Timeline } from "../components/Timeline";
 import type { Lane } from "../components/TimelineCanvas";
+import { useTierEditor } from "../components/useTierEditor";
+import { boundariesOf, clearFrom, mergeAt, moveBoundary, setFrom, splitAt } from "../lib/edit";
 import { frameLabel, framesIn, type Rate } from "../lib/format";
 import { actionFor } from "../lib/keys";
 import { reviewHref } from "../lib/route";
@@ -54,6 +62,13 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [detail, setDetail] = useState<FrameDetail | null>(null);
   const [truth, setTruth] = useState<number | null>(null);
   const [pred, setPred] = useState<number | null>(null);
+  const [editId, setEditId] = useState<number | null>(null);
+  const [selected, setSelected] = useState<number | null>(null);
+  const [dialog, setDialog] = useState<"new" | "history" | "import" | "export" | null>(null);
+  const [importFile, setImportFile] = useState<File | null>(null);
+  const [message, setMessage] = useState<string | null>(null);
+  const [dropping, setDropping] = useState(false);
+  const filePicker = useRef<HTMLInputElement>(null);
 
   const total = video?.frame_count ?? 1;
   const rate: Rate = useMemo(() => ({ num: video?.fps_num ?? 30, den: video?.fps_den ?? 1 }), [video]);
@@ -108,8 +123,20 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     setPred((id) => (id !== null && tiers.some((t) => t.id === id) ? id : method?.id ?? null));
   }, [tiers, analysisId]);
 
+  const editTier = tiers.find((t) => t.id === editId && t.kind === "expert") ?? null;
+  const replaceTier = useCallback((saved: Tier) => setTiers((ts) => ts.map((t) => (t.id === saved.id ? saved : t))), []);
+  const editor = useTierEditor(editTier, replaceTier);
+  const reloadTiers = useCallback(
+    () => must(api.GET("/api/videos/{video_id}/tiers", { params: { path: { video_id: videoId } } })).then(setTiers, (e: Error) => setMessage(e.message)),
+    [videoId],
+  );
+
   const lanes: Lane[] = useMemo(() => {
-    const out: Lane[] = tiers.map((t) => ({ id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: t.segments }));
+    const out: Lane[] = tiers.map((t) =>
+      t.id === editId && t.kind === "expert"
+        ? { id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: editor.segments, editing: true }
+        : { id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: t.segments },
+    );
     const a = tiers.find((t) => t.id === truth);
     const b = tiers.find((t) => t.id === pred);
     if (a && b) {
@@ -117,8 +144,8 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       out.push({ id: "disagreement", name: `${a.name} ≠ ${b.name}`, kind: "disagreement", segments: runs });
     }
     return out;
-  }, [tiers, truth, pred, total]);
-  const boundaries = useMemo(() => boundaryFrames(tiers.map((t) => t.segments)), [tiers]);
+  }, [tiers, truth, pred, total, editId, editor.segments]);
+  const boundaries = useMemo(() => boundaryFrames(lanes.filter((l) => l.kind !== "disagreement").map((l) => l.segments)), [lanes]);
 
   const seek = useCallback(
     (target: number, user = true) => {
@@ -145,14 +172,85 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
 
   const frameRef = useRef(frame);
   frameRef.current = frame;
-  useEffect(() => {
-    const onKey = (e: KeyboardEvent): void => {
+  const modal = dialog !== null || help || editor.conflict !== null;
+  // The handler is rebuilt every render and read through a ref, so a key pressed right after
+  // the page loads already sees the loaded tiers (no stale closure between render and effect).
+  const onKeyRef = useRef<(e: KeyboardEvent) => void>(() => undefined);
+  {
+    const needTier = (): boolean => {
+      if (editor.tier) return true;
+      setMessage("No tier is being edited: press e to edit an expert tier, or n to create one.");
+      return false;
+    };
+    onKeyRef.current = (e: KeyboardEvent): void => {
       if (typesText(e.target)) return; // typing in a field is not a command
       const action = actionFor(e);
       if (!action) return;
+      if (modal && action.kind !== "close" && action.kind !== "help") return; // a dialog has the keys
+      if ((action.kind === "split" || action.kind === "merge") && e.target instanceof HTMLButtonElement) return; // Enter presses the button
       e.preventDefault();
       const f = frameRef.current;
+      const present = editor.present;
       switch (action.kind) {
+        case "label": {
+          if (!needTier() || !editor.tier) break;
+          const label = editor.tier.vocabulary[action.index];
+          if (label === undefined) setMessage(`The tier's labels are ${editor.tier.vocabulary.map((v, i) => `${i + 1} ${v}`).join(", ")}.`);
+          else editor.edit(setFrom(present, f, label, total));
+          break;
+        }
+        case "clear":
+          if (needTier()) editor.edit(clearFrom(present, f));
+          break;
+        case "split":
+          if (needTier()) editor.edit(splitAt(present, f));
+          break;
+        case "merge":
+          if (needTier()) editor.edit(mergeAt(present, f));
+          break;
+        case "nudge": {
+          if (!needTier()) break;
+          const own = boundariesOf(present);
+          const b = selected !== null && own.includes(selected) ? selected : own.includes(f) ? f : null;
+          if (b === null) {
+            setMessage("Select a boundary first: [ or ] to jump to one, or click it on the edited lane.");
+            break;
+          }
+          const moved = moveBoundary(present, b, b + action.frames, total);
+          editor.edit(moved.segments);
+          setSelected(moved.at);
+          seek(Math.min(moved.at, total - 1));
+          break;
+        }
+        case "undo":
+          editor.undo();
+          break;
+        case "redo":
+          editor.redo();
+          break;
+        case "cycleTier": {
+          const experts = tiers.filter((t) => t.kind === "expert");
+          if (experts.length === 0) {
+            setDialog("new");
+            break;
+          }
+          const i = experts.findIndex((t) => t.id === editId);
+          setEditId((experts[(i + 1) % experts.length] as Tier).id);
+          setSelected(null);
+          break;
+        }
+        case "newTier":
+          setDialog("new");
+          break;
+        case "history":
+          if (needTier()) setDialog("history");
+          break;
+        case "importEaf":
+          filePicker.current?.click();
+          break;
+        case "exportTiers":
+          setDialog("export");
+          break;
         case "togglePlay":
           setPlaying((p) => !p);
           break;
@@ -164,7 +262,10 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           break;
         case "boundary": {
           const b = action.direction < 0 ? previousBoundary(boundaries, f) : nextBoundary(boundaries, f);
-          if (b !== null) seek(b);
+          if (b !== null) {
+            seek(Math.min(b, total - 1));
+            setSelected(boundariesOf(present).includes(b) ? b : null);
+          }
           break;
         }
         case "zoom":
@@ -181,12 +282,38 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           break;
         case "close":
           setHelp(false);
+          setDialog(null);
+          setMessage(null);
           break;
       }
     };
+  }
+  useEffect(() => {
+    const onKey = (e: KeyboardEvent): void => onKeyRef.current(e);
     window.addEventListener("keydown", onKey);
     return () => window.removeEventListener("keydown", onKey);
-  }, [seek, rate, boundaries, total]);
+  }, []);
+
+  const onBoundary = useCallback(
+    (from: number, to: number, done: boolean) => {
+      const moved = moveBoundary(editor.present, from, to, total);
+      if (done) editor.edit(moved.segments);
+      else editor.preview(moved.segments);
+      setSelected(moved.at);
+      seek(Math.min(moved.at, total - 1));
+    },
+    [editor, total, seek],
+  );
+
+  const chooseImport = (file: File | undefined): void => {
+    if (!file) return;
+    if (!file.name.toLowerCase().endsWith(".eaf")) {
+      setMessage(`${file.name} is not an ELAN .eaf file (videos are added in the library).`);
+      return;
+    }
+    setImportFile(file);
+    setDialog("import");
+  };
 
   // Without a playback copy, play steps through exact frames at the video's rate.
   useEffect(() => {
@@ -214,7 +341,34 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   if (!video) return <p className="muted">Loading…</p>;
   const done = analyses.filter((a) => a.status === "done");
   return (
-    <section className="review">
+    <section
+      className={`review${dropping ? " dragging" : ""}`}
+      onDragOver={(e) => {
+        if (!e.dataTransfer.types.includes("Files")) return;
+        e.preventDefault();
+        setDropping(true);
+      }}
+      onDragLeave={(e) => {
+        if (e.currentTarget === e.target) setDropping(false);
+      }}
+      onDrop={(e) => {
+        if (!e.dataTransfer.files.length) return;
+        e.preventDefault();
+        setDropping(false);
+        chooseImport(e.dataTransfer.files[0]);
+      }}
+    >
+      <input
+        ref={filePicker}
+        type="file"
+        accept=".eaf"
+        hidden
+        data-testid="eaf-picker"
+        onChange={(e) => {
+          chooseImport(e.target.files?.[0]);
+          e.target.value = "";
+        }}
+      />
       <div className="toolbar">
         <a href="#/">← Library</a>
         <h1>{video.title}</h1>
@@ -261,17 +415,85 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       ) : (
         <Curves columns={columns} params={analysis.params} fps={rate.num / rate.den} frame={frame} view={view} onSeek={seek} />
       )}
+      <EditorBar
+        tiers={tiers}
+        editor={editor}
+        editId={editTier?.id ?? null}
+        selected={selected}
+        rate={rate}
+        message={message}
+        onEdit={(id) => {
+          setEditId(id);
+          setSelected(null);
+        }}
+        onTool={(tool) => (tool === "import" ? filePicker.current?.click() : setDialog(tool))}
+      />
       <Timeline
         lanes={lanes}
         total={total}
         rate={rate}
         view={view}
         playhead={frame}
-        onSeek={seek}
+        selected={selected}
+        onBoundary={editTier ? onBoundary : undefined}
+        onSeek={(f) => {
+          setSelected(null);
+          seek(f);
+        }}
         onView={setView}
         onZoom={(factor) => setView((v) => zoom(v, factor, frameRef.current + 0.5, total))}
       />
       {help && <HelpOverlay onClose={() => setHelp(false)} />}
+      {dialog === "new" && (
+        <NewTierDialog
+          videoId={videoId}
+          tiers={tiers}
+          onClose={() => setDialog(null)}
+          onCreated={(t) => {
+            setTiers((ts) => [...ts, t]);
+            setEditId(t.id);
+            setDialog(null);
+            setMessage(`Editing “${t.name}”: 1 / 2 / 3 set the phase from the playhead on.`);
+          }}
+        />
+      )}
+      {dialog === "history" && editor.tier && (
+        <HistoryPanel
+          tier={editor.tier}
+          total={total}
+          onClose={() => setDialog(null)}
+          onRestored={(t) => {
+            editor.adopt(t);
+            setDialog(null);
+            setMessage(`Restored: “${t.name}” is now at version ${t.version}.`);
+          }}
+        />
+      )}
+      {dialog === "import" && importFile && (
+        <EafImportDialog
+          videoId={videoId}
+          file={importFile}
+          onClose={() => setDialog(null)}
+          onImported={(imported, skipped) => {
+            setDialog(null);
+            void reloadTiers();
+            const first = imported[0];
+            if (first) setEditId(first.id);
+            const left = Object.entries(skipped).map(([n, why]) => `${n} (${why})`);
+            setMessage(`Imported ${imported.length} tier${imported.length === 1 ? "" : "s"}${left.length ? `; left out: ${left.join("; ")}` : ""}.`);
+          }}
+        />
+      )}
+      {dialog === "export" && <ExportDialog videoId={videoId} tiers={tiers} onClose={() => setDialog(null)} />}
+      {editor.conflict && (
+        <ConflictDialog
+          conflict={editor.conflict}
+          total={total}
+          onMine={editor.keepMine}
+          onTheirs={editor.keepTheirs}
+          onBoth={() => void editor.keepBoth().then((copy) => copy && setTiers((ts) => [...ts, copy]))}
+        />
+      )}
     </section>
   );
 }

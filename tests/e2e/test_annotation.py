@@ -1,0 +1,240 @@
+"""Expert annotation in a real Chromium: segment with the keyboard, drag and nudge, undo and redo,
+reload, export and re-import the ``.eaf``, and a save conflict between two browsers."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+from playwright.sync_api import Browser, Page, expect
+
+from pipeline.io.eaf import parse_tree, read_document
+from pipeline.synth.dataset import Written
+from pipeline.timeline import frame_to_ms
+from tests.e2e.test_browser import LABEL_W, LANE_H, RULER_H, shown_frame
+
+pytestmark = pytest.mark.e2e
+
+Span = tuple[int, int, str]
+
+
+def upload(server: str, path: Path) -> dict[str, Any]:
+    with path.open("rb") as f:
+        response = httpx.post(f"{server}/api/videos", files={"file": (path.name, f, "video/mp4")}, timeout=60)
+    assert response.status_code == 201, response.text
+    body: dict[str, Any] = response.json()
+    return body
+
+
+def tier_named(server: str, video_id: int, name: str) -> dict[str, Any]:
+    tiers = httpx.get(f"{server}/api/videos/{video_id}/tiers").json()
+    found: dict[str, Any] = next(t for t in tiers if t["name"] == name)
+    return found
+
+
+def spans(tier: dict[str, Any]) -> list[Span]:
+    return [(s["start_frame"], s["end_frame"], s["label"]) for s in tier["segments"]]
+
+
+def stored(server: str, video_id: int, name: str, want: list[Span], timeout_s: float = 10) -> dict[str, Any]:
+    """The tier once the server holds ``want`` (autosave runs a moment after the last edit)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        tier = tier_named(server, video_id, name)
+        if spans(tier) == want or time.monotonic() > deadline:
+            assert spans(tier) == want
+            return tier
+        time.sleep(0.1)
+
+
+def go_to(page: Page, frame: int) -> None:
+    """Move the playhead with the keyboard only: Home, then whole seconds and single frames."""
+    page.keyboard.press("Home")
+    for _ in range(frame // 30):
+        page.keyboard.press("Shift+ArrowRight")
+    for _ in range(frame % 30):
+        page.keyboard.press("ArrowRight")
+    expect(page.get_by_test_id("position")).to_contain_text(f"f {frame} ")
+
+
+def open_review(browser: Browser, server: str, video_id: int) -> Page:
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    page.goto(f"{server}/#/videos/{video_id}")
+    expect(page.get_by_test_id("editor-bar")).to_be_visible(timeout=10_000)
+    return page
+
+
+def boundary_x(page: Page, frame: float, total: int) -> float:
+    """The page x of a frame on the timeline while it shows the whole video."""
+    box = page.get_by_test_id("timeline").bounding_box()
+    assert box is not None
+    return box["x"] + LABEL_W + (frame / total) * (box["width"] - LABEL_W)
+
+
+def test_segment_drag_nudge_undo_reload_export_reimport(
+    server: str, chromium: Browser, short_spin: Written, tmp_path: Path
+) -> None:
+    video = upload(server, short_spin.video)
+    vid, total, fps = video["id"], video["frame_count"], video["fps"]
+    page = open_review(chromium, server, vid)
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+
+    # A new tier, from the keyboard.
+    page.keyboard.press("n")
+    page.get_by_label("tier name").fill("expert A")
+    page.get_by_label("annotator").fill("A. Instructor")
+    page.get_by_label("tier name").press("Enter")
+    expect(page.get_by_label("tier to edit")).to_have_value(str(tier_named(server, vid, "expert A")["id"]))
+
+    # Segment with the keyboard: 1 at the start, 2 at frame 90, 3 at 150, and the spin ends 10 before the end.
+    go_to(page, 0)
+    page.keyboard.press("1")
+    go_to(page, 90)
+    page.keyboard.press("2")
+    go_to(page, 150)
+    page.keyboard.press("3")
+    go_to(page, total - 10)
+    page.keyboard.press("0")
+    expected: list[Span] = [(0, 90, "rotation"), (90, 150, "diving"), (150, total - 10, "recovery")]
+    stored(server, vid, "expert A", expected)
+    expect(page.get_by_test_id("save-state")).to_contain_text("saved")
+
+    # Drag the rotation/diving boundary to frame 100 on the edited lane (lane 0).
+    box = page.get_by_test_id("timeline").bounding_box()
+    assert box is not None
+    y = box["y"] + RULER_H + LANE_H / 2
+    page.mouse.move(boundary_x(page, 90, total), y)
+    page.mouse.down()
+    page.mouse.move(boundary_x(page, 95, total), y, steps=3)
+    page.mouse.move(boundary_x(page, 100.2, total), y, steps=3)
+    page.mouse.up()
+    expect(page.get_by_test_id("selected-boundary")).to_contain_text("boundary f 100 ")
+    assert shown_frame(page) == 100  # the playhead follows the boundary: the first diving frame
+    expected = [(0, 100, "rotation"), (100, 150, "diving"), (150, total - 10, "recovery")]
+    stored(server, vid, "expert A", expected)
+
+    # Nudge it two frames right, then undo twice, redo twice (both redo keys).
+    page.keyboard.press("Alt+Shift+ArrowRight")
+    page.keyboard.press("Alt+Shift+ArrowRight")
+    expect(page.get_by_test_id("selected-boundary")).to_contain_text("boundary f 102 ")
+    moved = [(0, 102, "rotation"), (102, 150, "diving"), (150, total - 10, "recovery")]
+    stored(server, vid, "expert A", moved)
+    page.keyboard.press("Control+z")
+    page.keyboard.press("Control+z")
+    stored(server, vid, "expert A", expected)
+    page.keyboard.press("Control+Shift+z")
+    stored(
+        server, vid, "expert A", [(0, 101, "rotation"), (101, 150, "diving"), (150, total - 10, "recovery")]
+    )
+    page.keyboard.press("Control+y")
+    tier = stored(server, vid, "expert A", moved)
+    expect(page.get_by_test_id("save-state")).to_have_text(f"saved · v{tier['version']}")
+    assert tier["annotator"] == "A. Instructor"
+
+    # Reload: the tier is as it was left; e edits it, ] lands on its first inner boundary.
+    page.reload()
+    expect(page.get_by_test_id("editor-bar")).to_be_visible(timeout=10_000)
+    page.keyboard.press("e")
+    expect(page.get_by_label("tier to edit")).to_have_value(str(tier["id"]))
+    go_to(page, 1)
+    page.keyboard.press("]")
+    expect(page.get_by_test_id("selected-boundary")).to_contain_text("boundary f 102 ")
+    page.keyboard.press("]")
+    expect(page.get_by_test_id("selected-boundary")).to_contain_text("boundary f 150 ")
+
+    # Export the .eaf from the dialog, with only this tier.
+    page.keyboard.press("x")
+    with page.expect_download() as download:
+        page.get_by_test_id("export-eaf").click()
+    eaf = tmp_path / "exported.eaf"
+    download.value.save_as(eaf)
+    doc = read_document(parse_tree(eaf), eaf)
+    assert list(doc.tiers) == ["expert A"]
+    assert [(s.start, s.end, s.label) for s in doc.tiers["expert A"].segments] == [
+        (frame_to_ms(a, fps), frame_to_ms(b, fps), label) for a, b, label in moved
+    ]
+    assert doc.tiers["expert A"].annotator == "A. Instructor"
+    page.keyboard.press("Escape")
+
+    # Something that is not an .eaf is refused by name; the exported file dropped on the page imports.
+    page.get_by_test_id("eaf-picker").set_input_files(str(short_spin.video))
+    expect(page.get_by_test_id("editor-message")).to_contain_text("is not an ELAN .eaf file")
+    page.evaluate(
+        """async ([text, name]) => {
+            const data = new DataTransfer();
+            data.items.add(new File([text], name, { type: "application/xml" }));
+            const target = document.querySelector("section.review");
+            target.dispatchEvent(new DragEvent("dragover", { dataTransfer: data, bubbles: true, cancelable: true }));
+            target.dispatchEvent(new DragEvent("drop", { dataTransfer: data, bubbles: true, cancelable: true }));
+        }""",
+        [eaf.read_text(), "exported.eaf"],
+    )
+    dialog = page.get_by_role("dialog", name="import ELAN file")
+    expect(dialog.get_by_label("import tier expert A")).to_be_checked(timeout=10_000)
+    expect(dialog.get_by_label("map rotation")).to_have_value("(keep)")
+    dialog.get_by_role("button", name="Import 1 tier").click()
+    expect(page.get_by_test_id("editor-message")).to_contain_text("Imported 1 tier")
+    again = tier_named(server, vid, "expert A (2)")
+    assert spans(again) == moved and again["vocabulary"] == ["rotation", "diving", "recovery"]
+    expect(page.get_by_label("tier to edit")).to_have_value(str(again["id"]))
+    assert errors == []
+
+
+def test_two_experts_saving_the_same_tier_lose_nothing(
+    server: str, chromium: Browser, short_spin: Written
+) -> None:
+    video = upload(server, short_spin.video)
+    vid, total = video["id"], video["frame_count"]
+    start = [(0, 90, "rotation"), (90, total, "diving")]
+    created = httpx.post(f"{server}/api/videos/{vid}/tiers", json={"name": "shared", "segments": [
+        {"start_frame": a, "end_frame": b, "label": c} for a, b, c in start]}).json()  # fmt: skip
+    one = chromium.new_context(viewport={"width": 1400, "height": 1000})
+    two = chromium.new_context(viewport={"width": 1400, "height": 1000})
+    a, b = open_review_in(one, server, vid), open_review_in(two, server, vid)
+    for page in (a, b):
+        page.keyboard.press("e")
+        expect(page.get_by_label("tier to edit")).to_have_value(str(created["id"]))
+
+    go_to(a, 40)
+    a.keyboard.press("3")  # expert A: recovery from frame 40 on
+    theirs = [(0, 40, "rotation"), (40, 90, "recovery"), (90, total, "diving")]
+    stored(server, vid, "shared", theirs)
+
+    go_to(b, 60)
+    b.keyboard.press("2")  # expert B, still on version 1: diving from 60 on
+    dialog = b.get_by_role("dialog", name="save conflict")
+    expect(dialog).to_be_visible(timeout=10_000)
+    expect(dialog.get_by_test_id("conflict-theirs")).to_have_text(
+        f"rotation f 0–40 · recovery f 40–90 · diving f 90–{total}"
+    )
+    expect(dialog.get_by_test_id("conflict-mine")).to_have_text(f"rotation f 0–60 · diving f 60–{total}")
+    expect(b.get_by_test_id("save-state")).to_have_text("conflict: choose a version")
+    b.keyboard.press("1")  # the dialog holds the keys: no edit behind it
+    dialog.get_by_role("button", name="Keep mine").click()
+    mine = [(0, 60, "rotation"), (60, total, "diving")]
+    final = stored(server, vid, "shared", mine)
+    assert final["version"] == 3
+
+    # Both versions are in the history; A's can be restored from B's history panel.
+    history = httpx.get(f"{server}/api/tiers/{created['id']}/history").json()
+    states = [[tuple(s) for s in h["after"]["segments"]] for h in history]
+    assert [list(map(tuple, start)), theirs, mine] == [[(x, y, z) for x, y, z in st] for st in states]
+    b.keyboard.press("h")
+    panel = b.get_by_role("dialog", name="tier history")
+    expect(panel.get_by_test_id("version-3")).to_contain_text("current")
+    panel.get_by_role("button", name="Restore v2").click()
+    stored(server, vid, "shared", theirs)
+    assert tier_named(server, vid, "shared")["version"] == 4
+    one.close()
+    two.close()
+
+
+def open_review_in(context: Any, server: str, video_id: int) -> Page:
+    page: Page = context.new_page()
+    page.goto(f"{server}/#/videos/{video_id}")
+    expect(page.get_by_test_id("editor-bar")).to_be_visible(timeout=10_000)
+    return page
