@@ -9,7 +9,7 @@ from typing import Any
 
 import httpx
 import pytest
-from playwright.sync_api import Browser, Page, expect
+from playwright.sync_api import Browser, BrowserContext, Page, expect
 
 from pipeline.io.eaf import parse_tree, read_document
 from pipeline.synth.dataset import Written
@@ -60,8 +60,12 @@ def go_to(page: Page, frame: int) -> None:
     expect(page.get_by_test_id("position")).to_contain_text(f"f {frame} ")
 
 
-def open_review(browser: Browser, server: str, video_id: int) -> Page:
-    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+def open_review(context: Browser | BrowserContext, server: str, video_id: int) -> Page:
+    page = (
+        context.new_page(viewport={"width": 1400, "height": 1000})
+        if isinstance(context, Browser)
+        else (context.new_page())
+    )
     page.goto(f"{server}/#/videos/{video_id}")
     expect(page.get_by_test_id("editor-bar")).to_be_visible(timeout=10_000)
     return page
@@ -168,8 +172,9 @@ def test_segment_drag_nudge_undo_reload_export_reimport(
             const data = new DataTransfer();
             data.items.add(new File([text], name, { type: "application/xml" }));
             const target = document.querySelector("section.review");
-            target.dispatchEvent(new DragEvent("dragover", { dataTransfer: data, bubbles: true, cancelable: true }));
-            target.dispatchEvent(new DragEvent("drop", { dataTransfer: data, bubbles: true, cancelable: true }));
+            const init = { dataTransfer: data, bubbles: true, cancelable: true };
+            target.dispatchEvent(new DragEvent("dragover", init));
+            target.dispatchEvent(new DragEvent("drop", init));
         }""",
         [eaf.read_text(), "exported.eaf"],
     )
@@ -194,7 +199,7 @@ def test_two_experts_saving_the_same_tier_lose_nothing(
         {"start_frame": a, "end_frame": b, "label": c} for a, b, c in start]}).json()  # fmt: skip
     one = chromium.new_context(viewport={"width": 1400, "height": 1000})
     two = chromium.new_context(viewport={"width": 1400, "height": 1000})
-    a, b = open_review_in(one, server, vid), open_review_in(two, server, vid)
+    a, b = open_review(one, server, vid), open_review(two, server, vid)
     for page in (a, b):
         page.keyboard.press("e")
         expect(page.get_by_label("tier to edit")).to_have_value(str(created["id"]))
@@ -231,10 +236,3 @@ def test_two_experts_saving_the_same_tier_lose_nothing(
     assert tier_named(server, vid, "shared")["version"] == 4
     one.close()
     two.close()
-
-
-def open_review_in(context: Any, server: str, video_id: int) -> Page:
-    page: Page = context.new_page()
-    page.goto(f"{server}/#/videos/{video_id}")
-    expect(page.get_by_test_id("editor-bar")).to_be_visible(timeout=10_000)
-    return page

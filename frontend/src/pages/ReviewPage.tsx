@@ -137,9 +137,10 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         ? { id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: editor.segments, editing: true }
         : { id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: t.segments },
     );
-    const a = tiers.find((t) => t.id === truth);
-    const b = tiers.find((t) => t.id === pred);
+    const a = out.find((l) => l.id === `tier-${truth}`);
+    const b = out.find((l) => l.id === `tier-${pred}`);
     if (a && b) {
+      // From the lanes, so an edit shows its effect on the disagreement at once, before it saves.
       const runs = disagreement(a.segments, b.segments, total).map((r) => ({ ...r, label: "disagree" }));
       out.push({ id: "disagreement", name: `${a.name} ≠ ${b.name}`, kind: "disagreement", segments: runs });
     }
