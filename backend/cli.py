@@ -36,7 +36,8 @@ def serve(
     settings = Settings(
         data_dir=data, host=host, port=port, analysis_workers=workers, dask_scheduler=scheduler
     )
-    uvicorn.run(create_app(settings), host=host, port=port, log_level="info")
+    # Live streams (progress, 3D scenes) never end by themselves: give them 3 s at shutdown.
+    uvicorn.run(create_app(settings), host=host, port=port, log_level="info", timeout_graceful_shutdown=3)
 
 
 @app.command("import")

@@ -9,13 +9,14 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
-from backend.api.routes import agreement, analyses, eaf, frames, health, params, tiers, videos
+from backend.api.routes import agreement, analyses, eaf, frames, health, params, tiers, videos, view3d
 from backend.db import ConnectionPool, connect, migrate
 from backend.frames import FrameServer
 from backend.jobs import JobRunner
 from backend.limits import UploadLimit
 from backend.proxies import ProxyRunner
 from backend.settings import Settings
+from backend.view3d import View3D
 from backend.webapp import mount_webapp
 from pipeline import __version__
 from pipeline.io.eaf import MAX_EAF_BYTES
@@ -47,6 +48,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
                 runner.stop()
                 proxies.stop()
             app.state.frames.close()
+            app.state.view3d.stop()
             app.state.db_pool.close_all()
 
     app = FastAPI(
@@ -60,6 +62,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
     )
     app.state.settings = settings
     app.state.db_pool = ConnectionPool(settings.db_path)
+    app.state.view3d = View3D()  # viser starts on the first scene, not with the app
 
     @app.exception_handler(RequestValidationError)
     async def validation_error(_request: Request, exc: RequestValidationError) -> JSONResponse:
@@ -70,7 +73,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
             problems.append(f"{where}: {err.get('msg', 'invalid')}" if where else str(err.get("msg")))
         return JSONResponse(status_code=422, content={"detail": "; ".join(problems)})
 
-    for module in (health, params, videos, analyses, tiers, eaf, agreement, frames):
+    for module in (health, params, videos, analyses, tiers, eaf, agreement, frames, view3d):
         app.include_router(module.router)
     mount_webapp(app, settings.frontend_dir)
     app.add_middleware(

@@ -30,6 +30,9 @@ FLOAT_COLUMNS = (
     "shift_down_px",
     "median_motion_px",
     "camera_rate_deg_s",
+    "camera_axis_x",
+    "camera_axis_y",
+    "camera_axis_z",
 )
 INT_COLUMNS = ("frame", "keypoints", "matches", "kept", "at_peak_bin")
 BOOL_COLUMNS = ("rotation", "recovery")

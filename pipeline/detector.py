@@ -65,6 +65,9 @@ class FrameRecord:
     camera_rate_deg_s : float or None
         The camera's own rotation rate (the angle of the inter-frame rotation from the kept
         pairs' homography and ``camera_hfov_deg``), degrees per second: the spin rate.
+    camera_axis_x, camera_axis_y, camera_axis_z : float or None
+        Unit axis of that rotation in camera coordinates (x right, y down, z forward), so
+        the camera's attitude can be integrated over time.
     rotation, recovery : bool
         Rule flags (Eq. 6, 7).
     state : Phase
@@ -84,6 +87,9 @@ class FrameRecord:
     shift_down_px: float | None
     median_motion_px: float | None
     camera_rate_deg_s: float | None
+    camera_axis_x: float | None
+    camera_axis_y: float | None
+    camera_axis_z: float | None
     rotation: bool
     recovery: bool
     state: Phase
@@ -106,6 +112,7 @@ class PairMeasure:
     evidence: Evidence
     median_motion_px: float | None
     camera_rate_deg_s: float | None
+    camera_axis: tuple[float, float, float] | None = None
 
 
 @dataclass
@@ -167,7 +174,8 @@ def measure_pair(
     evidence = Evidence(
         hs_r, hs_t, a_t.peak_bin(), rotation_deg_s, shift_down, down_rate, static, camera_rate
     )
-    return PairMeasure(matches, kept, a_r, a_t, evidence, median_motion, camera_rate)
+    axis = None if turn is None else turn.axis
+    return PairMeasure(matches, kept, a_r, a_t, evidence, median_motion, camera_rate, axis)
 
 
 def _similarity(p0: np.ndarray, p1: np.ndarray, fps: float) -> tuple[float | None, float | None]:
@@ -200,6 +208,9 @@ def _record(index: int, m: PairMeasure, keypoints: int, flags: Flags) -> FrameRe
         shift_down_px=e.shift_down_px,
         median_motion_px=m.median_motion_px,
         camera_rate_deg_s=m.camera_rate_deg_s,
+        camera_axis_x=None if m.camera_axis is None else m.camera_axis[0],
+        camera_axis_y=None if m.camera_axis is None else m.camera_axis[1],
+        camera_axis_z=None if m.camera_axis is None else m.camera_axis[2],
         rotation=flags.rotation,
         recovery=flags.recovery,
         state=flags.state,
@@ -209,7 +220,7 @@ def _record(index: int, m: PairMeasure, keypoints: int, flags: Flags) -> FrameRe
 def _unmeasured(frame: int, keypoints: int, flags: Flags) -> FrameRecord:
     """A frame without a predecessor: no measures, the given flags."""
     return FrameRecord(
-        frame, keypoints, 0, 0, None, None, None, None, None, None, None, None, None,
+        frame, keypoints, 0, 0, None, None, None, None, None, None, None, None, None, None, None, None,
         flags.rotation, flags.recovery, flags.state,
     )  # fmt: skip
 

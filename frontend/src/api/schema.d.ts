@@ -149,6 +149,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/analyses/{analysis_id}/scene": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Create Scene
+         * @description A 3D scene of a finished analysis for one viewer (its own, whatever other tabs show).
+         */
+        post: operations["create_scene_api_analyses__analysis_id__scene_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/analyses/{analysis_id}/segments": {
         parameters: {
             query?: never;
@@ -222,6 +242,70 @@ export interface paths {
          */
         get: operations["params_api_params_get"];
         put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/scenes/{scene_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Scene State
+         * @description What the scene holds now.
+         */
+        get: operations["scene_state_api_scenes__scene_id__get"];
+        put?: never;
+        post?: never;
+        /**
+         * Close Scene
+         * @description Forget a scene (the panel was closed).
+         */
+        delete: operations["close_scene_api_scenes__scene_id__delete"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/scenes/{scene_id}/events": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Scene Events
+         * @description Server-sent events: ``frame`` whenever the playhead is moved in the scene's own controls.
+         */
+        get: operations["scene_events_api_scenes__scene_id__events_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/scenes/{scene_id}/frame": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        /**
+         * Move Scene
+         * @description Move the scene's playhead (its nodes update in place).
+         */
+        put: operations["move_scene_api_scenes__scene_id__frame_put"];
         post?: never;
         delete?: never;
         options?: never;
@@ -764,6 +848,24 @@ export interface components {
                 [key: string]: number;
             };
         };
+        /**
+         * FrameIn
+         * @description The review page's playhead.
+         */
+        FrameIn: {
+            /** Frame */
+            frame: number;
+        };
+        /**
+         * FrameOut
+         * @description The scene's playhead after the move, and the server time the update took.
+         */
+        FrameOut: {
+            /** Frame */
+            frame: number;
+            /** Update Ms */
+            update_ms: number;
+        };
         /** HTTPValidationError */
         HTTPValidationError: {
             /** Detail */
@@ -898,6 +1000,61 @@ export interface components {
              * @description the current version the client saw
              */
             version: number;
+        };
+        /**
+         * SceneIn
+         * @description Where the new scene's playhead starts.
+         */
+        SceneIn: {
+            /**
+             * Frame
+             * @default 0
+             */
+            frame: number;
+        };
+        /**
+         * SceneOut
+         * @description A scene session: open ``url`` in a frame to see it.
+         */
+        SceneOut: {
+            /** Analysis Id */
+            analysis_id: number;
+            /** Frame */
+            frame: number;
+            /** Frame Count */
+            frame_count: number;
+            /** Id */
+            id: string;
+            /** Onsets */
+            onsets: {
+                [key: string]: number;
+            };
+            /** Url */
+            url: string;
+            /** Video Id */
+            video_id: number;
+        };
+        /**
+         * SceneState
+         * @description A scene's playhead, its connected viewers, its nodes, and what its updates cost.
+         */
+        SceneState: {
+            /** Analysis Id */
+            analysis_id: number;
+            /** Clients */
+            clients: number;
+            /** Frame */
+            frame: number;
+            /** Id */
+            id: string;
+            /** Nodes */
+            nodes: string[];
+            /** Update Ms Median */
+            update_ms_median: number | null;
+            /** Updates */
+            updates: number;
+            /** Video Id */
+            video_id: number;
         };
         /**
          * SegmentIn
@@ -1489,6 +1646,59 @@ export interface operations {
             };
         };
     };
+    create_scene_api_analyses__analysis_id__scene_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                analysis_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["SceneIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SceneOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     segments_api_analyses__analysis_id__segments_get: {
         parameters: {
             query?: never;
@@ -1625,6 +1835,204 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ParamsOut"];
+                };
+            };
+        };
+    };
+    scene_state_api_scenes__scene_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                scene_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SceneState"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    close_scene_api_scenes__scene_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                scene_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    scene_events_api_scenes__scene_id__events_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                scene_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": unknown;
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    move_scene_api_scenes__scene_id__frame_put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                scene_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["FrameIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["FrameOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
                 };
             };
         };

@@ -24,7 +24,8 @@ export type Action =
   | { kind: "newTier" }
   | { kind: "history" }
   | { kind: "importEaf" }
-  | { kind: "exportTiers" };
+  | { kind: "exportTiers" }
+  | { kind: "view3d" };
 
 /** The parts of a KeyboardEvent the map reads. */
 export interface KeyPress {
@@ -43,6 +44,7 @@ export const KEY_HELP: readonly (readonly [string, string])[] = [
   ["[ / ]", "previous / next phase boundary (any lane)"],
   ["+ / −", "zoom the timeline in / out (or the mouse wheel)"],
   ["Home / End", "first / last frame"],
+  ["v", "open / close the 3D view (synced to the playhead both ways)"],
   ["?", "this help"],
   ["Esc", "close help or panels"],
 ];
@@ -97,6 +99,8 @@ export function actionFor(press: KeyPress): Action | null {
       return { kind: "importEaf" };
     case "x":
       return { kind: "exportTiers" };
+    case "v":
+      return { kind: "view3d" };
   }
   switch (press.key) {
     case " ":

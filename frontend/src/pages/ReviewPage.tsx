@@ -19,6 +19,7 @@ import { metrics } from "../components/metrics";
 import { Timeline } from "../components/Timeline";
 import type { Lane } from "../components/TimelineCanvas";
 import { useTierEditor } from "../components/useTierEditor";
+import { View3DPanel } from "../components/View3DPanel";
 import { boundariesOf, clearFrom, mergeAt, moveBoundary, setFrom, splitAt } from "../lib/edit";
 import { frameLabel, framesIn, type Rate } from "../lib/format";
 import { actionFor } from "../lib/keys";
@@ -68,6 +69,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [importFile, setImportFile] = useState<File | null>(null);
   const [message, setMessage] = useState<string | null>(null);
   const [dropping, setDropping] = useState(false);
+  const [show3d, setShow3d] = useState(false);
   const filePicker = useRef<HTMLInputElement>(null);
 
   const total = video?.frame_count ?? 1;
@@ -252,6 +254,10 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         case "exportTiers":
           setDialog("export");
           break;
+        case "view3d":
+          if (analysis?.status === "done") setShow3d((v) => !v);
+          else setMessage("The 3D view shows an analysis: choose a finished one first.");
+          break;
         case "togglePlay":
           setPlaying((p) => !p);
           break;
@@ -391,6 +397,9 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
             ))}
           </select>
         </label>
+        <button type="button" onClick={() => setShow3d((v) => !v)} disabled={analysis?.status !== "done"} aria-pressed={show3d} title="3D view (v)">
+          3D
+        </button>
         <button type="button" onClick={() => setHelp(true)} title="keyboard (?)">
           ?
         </button>
@@ -409,6 +418,9 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           <AgreementPanel videoId={videoId} tiers={tiers} truth={truth} pred={pred} onTruth={setTruth} onPred={setPred} onSeek={seek} />
         </div>
       </div>
+      {show3d && analysis?.status === "done" && (
+        <View3DPanel key={analysis.id} analysisId={analysis.id} frame={frame} onSeek={(f) => seek(f)} onClose={() => setShow3d(false)} />
+      )}
       {analysis === null ? (
         <p className="muted">Not analysed yet: start an analysis from the library to see curves and overlays.</p>
       ) : columns === null ? (
