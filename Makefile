@@ -19,7 +19,7 @@ CHROMIUM ?= /usr/bin/chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: setup run demo test lint typecheck pytest fast bench clean frontend frontend-deps \
-	frontend-test api-types chromium browser-bench
+	frontend-test api-types chromium browser-bench view3d-bench
 
 setup: $(VENV)/.synced
 
@@ -89,6 +89,10 @@ test: lint typecheck frontend-test frontend chromium pytest
 # Frame stepping, curve and timeline draw times and script size in a real browser.
 browser-bench: setup frontend chromium
 	$(BIN)/python scripts/browser_bench.py
+
+# What a playhead step costs the 3D view on the server, with a live viser client.
+view3d-bench: setup frontend chromium
+	$(BIN)/python scripts/view3d_bench.py
 
 # The fast loop: everything but the end-to-end browser tests.
 fast: setup

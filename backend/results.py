@@ -138,3 +138,25 @@ def read_pairs(folder: Path, frame: int) -> tuple[npt.NDArray[np.float32], npt.N
 def read_json(folder: Path, name: str) -> Any:
     """``segments.json`` or ``summary.json``."""
     return json.loads((folder / name).read_text())
+
+
+class PairIndex:
+    """Every frame's pairs of one analysis, with the arrays opened (memory-mapped) once.
+
+    :func:`read_pairs` opens four files per call; a view that steps through frames keeps one
+    of these instead.
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.frames = np.load(folder / "pair_frames.npy", mmap_mode="r")
+        self.offsets = np.load(folder / "pair_offsets.npy", mmap_mode="r")
+        self.pairs = np.load(folder / "pairs.npy", mmap_mode="r")
+        self.kept = np.load(folder / "kept.npy", mmap_mode="r")
+
+    def get(self, frame: int) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.bool_]] | None:
+        """As :func:`read_pairs`."""
+        i = int(np.searchsorted(self.frames, frame))
+        if i >= len(self.frames) or int(self.frames[i]) != frame:
+            return None
+        a, b = int(self.offsets[i]), int(self.offsets[i + 1])
+        return np.asarray(self.pairs[a:b], np.float32), np.asarray(self.kept[a:b], np.bool_)

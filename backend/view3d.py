@@ -32,7 +32,7 @@ from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from backend import scene
 from backend.previews import read_preview
-from backend.results import read_columns, read_json, read_pairs
+from backend.results import PairIndex, read_columns, read_json
 from pipeline.params import Params
 from pipeline.types import Grid
 from pipeline.voting import make_grid, vote_rotation
@@ -69,6 +69,7 @@ class SceneData:
     hfov_deg: float
     results: Path
     previews: Path
+    pairs: PairIndex
 
 
 def load_scene_data(
@@ -107,14 +108,14 @@ def load_scene_data(
         onsets=scene.phase_onsets(cols["state"]),
         grid=make_grid(p.process_width, p.process_height, p.ar_cell_px, p.ar_coverage),
         eps=p.ar_eps_px if p.ar_eps_mode == "normalised" else p.ar_eps_literal, eps_mode=p.ar_eps_mode,
-        hfov_deg=p.camera_hfov_deg, results=results, previews=previews,
+        hfov_deg=p.camera_hfov_deg, results=results, previews=previews, pairs=PairIndex(results),
     )  # fmt: skip
 
 
 def frame_primitives(data: SceneData, frame: int) -> list[scene.Primitive]:
     """The current-frame nodes: picture, displacements, A_R height field and peak, playhead, camera."""
     layout, state = data.layout, data.states[frame]
-    found = read_pairs(data.results, frame)
+    found = data.pairs.get(frame)
     pairs, kept = found if found is not None else (np.empty((0, 4), np.float32), np.empty(0, np.bool_))
     a_r = vote_rotation(pairs[kept, :2], pairs[kept, 2:], data.grid, data.eps, data.eps_mode)  # type: ignore[arg-type]
     out: list[scene.Primitive] = [
@@ -139,6 +140,7 @@ class ClientScene:
         self.client = client
         self.session = session
         self.handles: dict[str, Any] = {}
+        self._last: dict[tuple[int, str], Any] = {}
         self._applying = False
         data = session.data
         sc = client.scene
@@ -170,9 +172,17 @@ class ClientScene:
     def _from_scene(self, frame: int) -> None:
         self.session.set_frame(frame, from_scene=True)
 
+    def _set(self, handle: Any, name: str, value: Any) -> None:
+        """Assign a handle's property only when it changed (each assignment is a message)."""
+        key = (id(handle), name)
+        if self._last.get(key) != value:
+            setattr(handle, name, value)
+            self._last[key] = value
+
     def apply(self, frame: int, primitives: list[scene.Primitive]) -> None:
         """Put the frame's primitives on the client: new nodes once, then their values only."""
         sc = self.client.scene
+        put = self._set
         with self.client.atomic():
             for p in primitives:
                 handle = self.handles.get(p.name)
@@ -182,7 +192,8 @@ class ClientScene:
                             p.name, p.positions, p.colors, point_size=p.size, point_shape="square"
                         )
                     else:
-                        handle.points, handle.colors, handle.point_size = p.positions, p.colors, p.size
+                        handle.points, handle.colors = p.positions, p.colors
+                        put(handle, "point_size", p.size)
                 elif isinstance(p, scene.Segments):
                     if handle is None:
                         handle = sc.add_line_segments(p.name, p.points, p.colors, thickness=p.thickness)
@@ -194,21 +205,24 @@ class ClientScene:
                             p.name, radius=max(p.radius, 1e-3), color=p.color, position=p.position
                         )
                     else:
-                        handle.position, handle.color = p.position, p.color
-                    handle.visible = p.radius > 0
+                        put(handle, "position", p.position)
+                        put(handle, "color", p.color)
+                    put(handle, "visible", p.radius > 0)
                 elif isinstance(p, scene.Plane):
                     if handle is None:
                         handle = sc.add_image(
                             p.name, p.image, p.width, p.height, position=p.position, jpeg_quality=80
                         )
                     else:
-                        handle.image, handle.position = p.image, p.position
+                        handle.image = p.image
+                        put(handle, "position", p.position)
                 elif isinstance(p, scene.Frustum):
                     if handle is None:
                         handle = sc.add_camera_frustum(p.name, p.fov_rad, p.aspect, scale=0.3, color=p.color,
                                                        wxyz=p.wxyz, position=p.position)  # fmt: skip
                     else:
-                        handle.wxyz, handle.color = p.wxyz, p.color
+                        put(handle, "wxyz", p.wxyz)
+                        put(handle, "color", p.color)
                 self.handles[p.name] = handle
             self._applying = True
             try:

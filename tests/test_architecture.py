@@ -61,3 +61,12 @@ def test_every_public_pipeline_function_has_a_docstring() -> None:
             if public and ast.get_docstring(node) is None:
                 missing.append(f"{path.relative_to(ROOT)}:{node.name}")
     assert missing == []
+
+
+def test_the_3d_scene_is_described_without_viser() -> None:
+    """Scenes are built by pure functions (backend/scene.py); only the adapter talks to viser."""
+    assert imports(ROOT / "backend" / "scene.py") & {"viser", "fastapi", "starlette", "sqlite3"} == set()
+    users = sorted(
+        str(p.relative_to(ROOT)) for p in (ROOT / "backend").rglob("*.py") if "viser" in imports(p)
+    )
+    assert users == ["backend/view3d.py"]  # the adapter is the only place viser is used

@@ -61,7 +61,7 @@ def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
     analysed(server, second["id"])
 
     page = open_3d(chromium, server, first["id"])
-    state = scene_state(server, page, lambda s: s["clients"] == 1 and NODES <= set(s["nodes"]))
+    state = scene_state(server, page, lambda s: s["clients"] == 1 and set(s["nodes"]) >= NODES)
     assert state["video_id"] == first["id"] and state["frame"] == 0
     # Its viewer came in through the app's own origin (viser's port is loopback-only).
     ws_origin = server.replace("http://", "ws://")
@@ -88,7 +88,7 @@ def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
 
     # Another tab on another video gets its own scene.
     other = open_3d(chromium, server, second["id"])
-    other_state = scene_state(server, other, lambda s: s["clients"] == 1 and NODES <= set(s["nodes"]))
+    other_state = scene_state(server, other, lambda s: s["clients"] == 1 and set(s["nodes"]) >= NODES)
     assert other_state["id"] != state["id"] and other_state["video_id"] == second["id"]
     assert other_state["frame"] == 0 and scene_state(server, page)["frame"] == diving
 
