@@ -15,6 +15,7 @@ Features of a frame are computed once and reused as the "previous" side of the n
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -48,6 +49,9 @@ class FrameFeatures:
     image: GreyImage | None = None
 
 
+_local = threading.local()  # per-thread OpenCV objects (see _detector and _clahe)
+
+
 @lru_cache(maxsize=16)
 def static_mask_image(
     width: int, height: int, rects: tuple[tuple[float, float, float, float], ...]
@@ -65,8 +69,21 @@ def static_mask_image(
     return mask
 
 
-@lru_cache(maxsize=8)
 def _detector(params: Params) -> Any:
+    """This thread's OpenCV detector for ``params`` (made once per thread and params).
+
+    Per thread, like the equaliser: OpenCV makes no promise that one detector object may be
+    used by several threads at once.
+    """
+    made: dict[Params, Any] = _local.__dict__.setdefault("detectors", {})
+    if params not in made:
+        if len(made) >= 8:
+            made.pop(next(iter(made)))
+        made[params] = _make_detector(params)
+    return made[params]
+
+
+def _make_detector(params: Params) -> Any:
     """An OpenCV detector configured from ``params`` (see the mapping in pipeline.params)."""
     if params.detector == "sift":
         return cv2.SIFT_create(  # type: ignore[attr-defined]
@@ -108,10 +125,17 @@ def enhance(image: GreyImage, contrast: str) -> GreyImage:
     raise ValueError(f"unknown contrast {contrast!r}; known: none, clahe")
 
 
-@lru_cache(maxsize=1)
 def _clahe() -> Any:
-    """One equaliser per process, made on first use (not per frame, not at import)."""
-    return cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8))
+    """One equaliser per thread, made on first use (not per frame, not at import).
+
+    Not one per process: an OpenCV CLAHE object keeps working buffers between calls, so two
+    threads applying the same one (a server's request threads, Dask's threaded workers)
+    would corrupt each other's frames.
+    """
+    clahe = getattr(_local, "clahe", None)
+    if clahe is None:
+        clahe = _local.clahe = cv2.createCLAHE(clipLimit=3.0, tileGridSize=(8, 8))
+    return clahe
 
 
 def detect(image: GreyImage, params: Params) -> FrameFeatures:

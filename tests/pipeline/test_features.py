@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.features import detect, match, static_mask_image
+from pipeline.features import detect, enhance, match, static_mask_image
 from pipeline.params import Params
 from pipeline.synth.textures import procedural_texture
 
@@ -76,3 +76,19 @@ def test_a_blank_frame_gives_no_pairs_and_bad_images_are_refused() -> None:
         assert match(detect(blank, params), detect(blank, params), params).count == 0
     with pytest.raises(ValueError, match=r"\(H, W\) uint8 grey image"):
         detect(np.zeros((270, 480, 3), np.uint8), Params())
+
+
+def test_enhance_and_detect_are_safe_from_several_threads() -> None:
+    """A server applies them from its request threads at once: no thread may corrupt another's frame."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(4)
+    images = [np.ascontiguousarray(rng.integers(0, 256, (270, 480), np.uint8)) for _ in range(24)]
+    alone = [enhance(im, "clahe") for im in images]
+    params = Params()
+    points_alone = [detect(im, params).points for im in images]
+    with ThreadPoolExecutor(4) as pool:
+        together = list(pool.map(lambda im: enhance(im, "clahe"), images * 4))
+        points_together = list(pool.map(lambda im: detect(im, params).points, images * 4))
+    assert all(np.array_equal(a, b) for a, b in zip(alone * 4, together, strict=True))
+    assert all(np.array_equal(a, b) for a, b in zip(points_alone * 4, points_together, strict=True))

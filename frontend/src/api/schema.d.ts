@@ -1049,12 +1049,22 @@ export interface components {
             id: string;
             /** Nodes */
             nodes: string[];
+            /**
+             * Sent
+             * @description messages carried from viser to the viewers
+             */
+            sent: number;
             /** Update Ms Median */
             update_ms_median: number | null;
             /** Updates */
             updates: number;
             /** Video Id */
             video_id: number;
+            /**
+             * Viewers
+             * @description the app URLs the scene's viewers connected on
+             */
+            viewers: string[];
         };
         /**
          * SegmentIn
