@@ -80,7 +80,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         UploadLimit,
         limits=[
             ("POST", r"/api/videos", settings.max_upload_bytes),
-            ("POST", r"/api/videos/\d+/eaf", MAX_EAF_BYTES),
+            ("POST", r"/api/videos/\d+/eaf(/preview)?", MAX_EAF_BYTES),
         ],
     )
     return app

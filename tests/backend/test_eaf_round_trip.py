@@ -18,7 +18,8 @@ from fastapi.testclient import TestClient
 from lxml import etree
 
 from backend.exchange import suggest_phase
-from pipeline.io.eaf import PHASE_TYPE, parse_bytes, read_document
+from backend.limits import MULTIPART_OVERHEAD
+from pipeline.io.eaf import MAX_EAF_BYTES, PHASE_TYPE, parse_bytes, read_document
 from pipeline.timeline import frame_to_ms
 from tests.backend.conftest import upload
 from tests.conftest import SHARED_DATA
@@ -277,3 +278,16 @@ def test_corpus_edit_one_tier_and_everything_else_comes_back(
             assert doc.tiers[other].segments == t.segments, other  # times of every other tier kept
     if original.getroot().get("VERSION", "").startswith("3") and schema.validate(original):
         assert schema.validate(back), schema.error_log
+
+
+def test_an_oversized_eaf_is_refused_before_it_is_read(client: TestClient, short_spin) -> None:
+    video = upload(client, short_spin.video).json()
+    # Past the limit and the multipart framing: refused from its Content-Length, never spooled.
+    huge = (
+        b"<ANNOTATION_DOCUMENT>" + b" " * (MAX_EAF_BYTES + 2 * MULTIPART_OVERHEAD) + b"</ANNOTATION_DOCUMENT>"
+    )
+    for preview in (True, False):
+        response = post_eaf(client, video["id"], huge, preview=preview)
+        assert response.status_code == 413, response.text
+        assert response.json()["detail"] == f"the upload is larger than the {MAX_EAF_BYTES}-byte limit"
+    assert client.get(f"/api/videos/{video['id']}/tiers").json() == []
