@@ -257,10 +257,17 @@ def inferno(values: npt.NDArray[np.floating]) -> U8:
 
 
 def height_field(layout: Layout, frame: int, votes: npt.NDArray[np.integer], grid: Grid) -> Points:
-    """A_R of a frame as points over its slice: height and colour by votes (pooled when large)."""
+    """A_R of a frame as points over its slice: height and colour by votes (pooled when large).
+
+    Only cells with at least a tenth of the peak's votes are drawn, as points narrower than
+    their cells, so the frame's picture shows through; a frame without votes gets one point
+    out of sight below the box (a cloud is never empty).
+    """
     pooled, factor = pooled_votes(votes, *MAX_CELLS)
     top = max(int(pooled.max()), 1)
-    rows, cols = np.nonzero(pooled >= 0)
+    rows, cols = np.nonzero(pooled >= max(1, top / 10))
+    if len(rows) == 0:
+        return Points("/now/a_r", np.array([[0.0, 0.0, -1.0]], np.float32), np.zeros((1, 3), np.uint8), 0.001)
     cell = grid.cell_px * factor
     cx = grid.origin_x + (cols + 0.5) * cell
     cy = grid.origin_y + (rows + 0.5) * cell
@@ -268,7 +275,7 @@ def height_field(layout: Layout, frame: int, votes: npt.NDArray[np.integer], gri
     share = pooled[rows, cols] / top
     z = layout.z(frame) + HEIGHT * share
     positions = np.stack([x, y, z.astype(np.float32)], axis=1).astype(np.float32)
-    size = float(cell * BOX_WIDTH / layout.frame_width) * 0.9
+    size = float(cell * BOX_WIDTH / layout.frame_width) * 0.6
     return Points("/now/a_r", positions, inferno(share), size)
 
 

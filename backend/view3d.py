@@ -165,8 +165,11 @@ class ClientScene:
         self.slider.on_update(
             lambda _event: None if self._applying else self._from_scene(int(self.slider.value))
         )
-        client.camera.position = (2.6, 1.6, scene.TIME_LENGTH + 2.2)
-        client.camera.look_at = (-0.3, 0.0, scene.TIME_LENGTH * 0.55)
+        # Start close to the current slice, a little to the side: the frame and its A_R face
+        # the viewer, and the track and the camera's trail run off into the box behind them.
+        z_now = data.layout.z(session.frame)
+        client.camera.position = (1.3, 0.9, z_now + 2.4)
+        client.camera.look_at = (-0.2, 0.0, z_now)
         self.apply(session.frame, frame_primitives(data, session.frame))
 
     def _from_scene(self, frame: int) -> None:

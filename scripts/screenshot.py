@@ -51,11 +51,21 @@ def main() -> None:
             )
             page.wait_for_timeout(800)
             page.screenshot(path=str(args.out / "review.png"), full_page=True)
+            # The 3D panel, enlarged, once its viewer is connected and has drawn.
+            page.keyboard.press("v")
+            scene_id = page.get_by_test_id("view3d-frame").get_attribute("data-scene")
+            deadline = time.monotonic() + 30
+            while httpx.get(f"{base}/api/scenes/{scene_id}").json()["clients"] < 1:
+                assert time.monotonic() < deadline, "the 3D view did not connect"
+                time.sleep(0.2)
+            page.get_by_role("button", name="Enlarge").click()
+            page.wait_for_timeout(4000)
+            page.get_by_role("region", name="3D view").screenshot(path=str(args.out / "view3d.png"))
             browser.close()
     finally:
         server.terminate()
         server.wait(timeout=20)
-    print(f"wrote {args.out / 'library.png'} and {args.out / 'review.png'}")
+    print(f"wrote {args.out / 'library.png'}, {args.out / 'review.png'} and {args.out / 'view3d.png'}")
 
 
 if __name__ == "__main__":

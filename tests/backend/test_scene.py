@@ -96,6 +96,9 @@ def test_height_field_pools_large_accumulators_and_keeps_the_peak() -> None:
     px, py = LAYOUT.xy(700.5 + grid.origin_x, 300.5 + grid.origin_y)
     assert abs(field.positions[top, 0] - px) < field.size and abs(field.positions[top, 1] - py) < field.size
     assert field.colors.shape == (len(field.positions), 3) and field.colors.dtype == np.uint8
+    assert len(field.positions) == 1  # one cell with votes: only it is drawn
+    empty = scene.height_field(LAYOUT, 50, np.zeros_like(votes), grid)
+    assert len(empty.positions) == 1 and empty.positions[0, 2] < 0  # out of sight, never an empty cloud
     pooled, factor = scene.pooled_votes(votes, 72, 40)
     assert pooled.max() == 9 and factor == math.ceil(960 / 72)
 
