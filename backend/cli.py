@@ -73,6 +73,52 @@ def import_command(
     )
 
 
+@app.command("backup")
+def backup_command(
+    dest: Annotated[Path, typer.Argument(help="A new (or empty) folder for the backup.")],
+    data: Annotated[Path, typer.Option("--data", help="Data folder of the server.")] = Path("data"),
+) -> None:
+    """Copy the database and files consistently, also while the server runs (SQLite online backup)."""
+    from backend.backup import BackupError, backup
+    from backend.settings import Settings
+    from pipeline.cli import err, fail
+
+    try:
+        report = backup(Settings(data_dir=data), dest)
+    except BackupError as exc:
+        fail(str(exc))
+    err.print(
+        f"backed up {report.videos} video(s), {report.analyses} analysis result(s), {report.tiers} tier(s):"
+        f" {report.files} files, {report.bytes / 1e6:.1f} MB -> {dest}",
+        highlight=False,
+    )
+
+
+@app.command("restore")
+def restore_command(
+    source: Annotated[Path, typer.Argument(help="A folder written by `spinphase backup`.")],
+    data: Annotated[Path, typer.Option("--data", help="Data folder to restore into.")] = Path("data"),
+    force: Annotated[
+        bool, typer.Option("--force", help="Keep an existing data folder aside (never deleted) and restore.")
+    ] = False,
+) -> None:
+    """Bring a backup back as the data folder (stop the server first)."""
+    from backend.backup import BackupError, restore
+    from pipeline.cli import err, fail
+
+    try:
+        report, kept = restore(source, data, force=force)
+    except BackupError as exc:
+        fail(str(exc))
+    if kept is not None:
+        err.print(f"the previous data folder is kept as {kept}", highlight=False)
+    err.print(
+        f"restored {report.videos} video(s), {report.analyses} analysis result(s), {report.tiers} tier(s)"
+        f" -> {data}",
+        highlight=False,
+    )
+
+
 @app.command()
 def openapi(
     out: Annotated[Path, typer.Argument(help="Where to write the schema (JSON).")] = Path(
