@@ -12,6 +12,7 @@ from fastapi.responses import JSONResponse
 from backend.api.routes import agreement, analyses, eaf, frames, health, params, tiers, videos, view3d
 from backend.db import ConnectionPool, connect, migrate
 from backend.frames import FrameServer
+from backend.headers import SecurityHeaders
 from backend.jobs import JobRunner
 from backend.limits import UploadLimit
 from backend.proxies import ProxyRunner
@@ -76,6 +77,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
     for module in (health, params, videos, analyses, tiers, eaf, agreement, frames, view3d):
         app.include_router(module.router)
     mount_webapp(app, settings.frontend_dir)
+    app.add_middleware(SecurityHeaders)
     app.add_middleware(
         UploadLimit,
         limits=[

@@ -14,6 +14,7 @@ from playwright.sync_api import Browser, BrowserContext, Page, expect
 from pipeline.io.eaf import parse_tree, read_document
 from pipeline.synth.dataset import Written
 from pipeline.timeline import frame_to_ms
+from tests.e2e.conftest import csp_violations
 from tests.e2e.test_browser import LABEL_W, LANE_H, RULER_H, shown_frame
 
 pytestmark = pytest.mark.e2e
@@ -86,6 +87,7 @@ def test_segment_drag_nudge_undo_reload_export_reimport(
     page = open_review(chromium, server, vid)
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
+    violations = csp_violations(page)
 
     # A new tier, from the keyboard.
     page.keyboard.press("n")
@@ -186,7 +188,7 @@ def test_segment_drag_nudge_undo_reload_export_reimport(
     again = tier_named(server, vid, "expert A (2)")
     assert spans(again) == moved and again["vocabulary"] == ["rotation", "diving", "recovery"]
     expect(page.get_by_label("tier to edit")).to_have_value(str(again["id"]))
-    assert errors == []
+    assert errors == [] and violations == []
 
 
 def test_two_experts_saving_the_same_tier_lose_nothing(

@@ -11,6 +11,7 @@ import pytest
 from playwright.sync_api import Browser, Page, expect
 
 from pipeline.synth.dataset import Written
+from tests.e2e.conftest import csp_violations
 
 pytestmark = pytest.mark.e2e
 
@@ -40,6 +41,7 @@ def test_upload_analyse_step_seek_and_read_agreement(
     page = chromium.new_page(viewport={"width": 1400, "height": 1000})
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
+    violations = csp_violations(page)
     page.goto(server + "/")
     expect(page.get_by_text("No videos yet")).to_be_visible()
 
@@ -139,6 +141,16 @@ def test_upload_analyse_step_seek_and_read_agreement(
     page.goto(server + "/#/dataset")
     expect(page.get_by_test_id("dataset-summary")).to_contain_text(f"mean Jaccard {agreement['jaccard']:.3f}")
     assert errors == [], errors
+    assert violations == [], violations  # the app runs within its content security policy
+    # And the policy holds: an inline script injected into the page is refused, not run.
+    page.evaluate(
+        "() => { const s = document.createElement('script'); s.textContent = 'window.injected = 1';"
+        " document.body.appendChild(s); }"
+    )
+    expect(page.locator("body")).to_be_visible()
+    page.wait_for_timeout(200)
+    assert page.evaluate("() => window.injected") is None
+    assert any("inline script" in v for v in violations), violations
 
 
 def test_a_refused_upload_shows_the_server_reason(server: str, chromium: Browser, tmp_path: Path) -> None:

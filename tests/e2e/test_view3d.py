@@ -12,6 +12,7 @@ import pytest
 from playwright.sync_api import Browser, Page, expect
 
 from pipeline.synth.dataset import Written
+from tests.e2e.conftest import csp_violations
 from tests.e2e.test_annotation import upload
 from tests.e2e.test_browser import shown_frame, wait_drawn
 
@@ -44,13 +45,15 @@ def scene_state(server: str, page: Page, want: Any = None, timeout_s: float = 20
         time.sleep(0.1)
 
 
-def open_3d(chromium: Browser, server: str, video_id: int) -> Page:
+def open_3d(chromium: Browser, server: str, video_id: int) -> tuple[Page, list[str]]:
+    """The review page with its 3D panel open, and the page's CSP violations as they come."""
     page = chromium.new_page(viewport={"width": 1400, "height": 1100})
+    violations = csp_violations(page)
     page.goto(f"{server}/#/videos/{video_id}")
     wait_drawn(page, 0)
     page.keyboard.press("v")
     expect(page.get_by_test_id("view3d-frame")).to_be_visible(timeout=10_000)
-    return page
+    return page, violations
 
 
 def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
@@ -60,7 +63,7 @@ def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
     analysed(server, first["id"])
     analysed(server, second["id"])
 
-    page = open_3d(chromium, server, first["id"])
+    page, violations = open_3d(chromium, server, first["id"])
     state = scene_state(server, page, lambda s: s["clients"] == 1 and set(s["nodes"]) >= NODES)
     assert state["video_id"] == first["id"] and state["frame"] == 0
     # Its viewer came in through the app's own origin (viser's port is loopback-only).
@@ -87,7 +90,7 @@ def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
     assert scene_state(server, page)["frame"] == diving
 
     # Another tab on another video gets its own scene.
-    other = open_3d(chromium, server, second["id"])
+    other, _ = open_3d(chromium, server, second["id"])
     other_state = scene_state(server, other, lambda s: s["clients"] == 1 and set(s["nodes"]) >= NODES)
     assert other_state["id"] != state["id"] and other_state["video_id"] == second["id"]
     assert other_state["frame"] == 0 and scene_state(server, page)["frame"] == diving
@@ -102,3 +105,4 @@ def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
     while httpx.get(f"{server}/api/scenes/{state['id']}").status_code != 404:
         assert time.monotonic() < deadline, "the closed panel's scene is still open"
         time.sleep(0.1)
+    assert violations == []  # the app's and viser's pages both ran within their policies
