@@ -1,4 +1,4 @@
-"""Security headers: the app cannot be framed and runs no inline script; viser's page may be framed by the app."""
+"""Security headers: the app is never framed and runs no inline script; the app may frame viser."""
 
 from __future__ import annotations
 
