@@ -170,7 +170,20 @@ def import_eaf(
     if missing:
         known = ", ".join(repr(t) for t in doc.tiers) or "none"
         raise EafError(f"{filename}: no tier named {', '.join(map(repr, missing))} (tiers: {known})")
-    imported, skipped = [], {}
+    ready: list[tuple[str, list[Segment], tuple[str, ...], dict[str, str]]] = []
+    skipped: dict[str, str] = {}
+    for name in names:  # check every tier before anything is stored
+        tier = doc.tiers[name]
+        used = {k: v for k, v in values.items() if any(s.label == k for s in tier.segments)}
+        try:
+            checked, vocabulary = tier_frames(tier, video, used)
+            ready.append((name, checked, vocabulary, used))
+        except ValueError as exc:
+            skipped[name] = str(exc)
+    if not ready and skipped:
+        reasons = "; ".join(f"{n!r}: {why}" for n, why in skipped.items())
+        raise EafError(f"{filename}: no tier could be imported ({reasons})")
+    imported = []
     with transaction(conn):
         cur = conn.execute(
             "INSERT INTO eaf_documents (video_id, original_name, content, imported_at, imported_by)"
@@ -178,15 +191,12 @@ def import_eaf(
             (video.id, filename, data, now(), author),
         )
         document_id = int(cur.lastrowid or 0)
-    for name in names:
-        tier = doc.tiers[name]
-        used = {k: v for k, v in values.items() if any(s.label == k for s in tier.segments)}
+    for name, checked, vocabulary, used in ready:
         try:
-            checked, vocabulary = tier_frames(tier, video, used)
             imported.append(
                 tiers.create_tier(
                     conn, video.id, _free_name(conn, video.id, name), "expert", checked, author,
-                    annotator=tier.annotator, vocabulary=vocabulary,
+                    annotator=doc.tiers[name].annotator, vocabulary=vocabulary,
                     origin=tiers.Origin(document_id, name, used),
                 )
             )  # fmt: skip

@@ -27,11 +27,19 @@ class BodyTooLargeError(Exception):
 
 
 class UploadLimit:
-    """Refuse uploads by their declared length before reading them."""
+    """Refuse uploads by their declared length before reading them.
 
-    def __init__(self, app: ASGIApp, limits: list[tuple[str, str, int]]) -> None:
+    ``limits`` are ``(method, path pattern, bytes)``, first match wins; ``body_limit`` caps
+    every other request body (JSON), which may come without a declared length: it is counted
+    as it arrives and refused with 413 past the limit.
+    """
+
+    def __init__(
+        self, app: ASGIApp, limits: list[tuple[str, str, int]], body_limit: int | None = None
+    ) -> None:
         self.app = app
         self.limits = [(method, re.compile(pattern), size) for method, pattern, size in limits]
+        self.body_limit = body_limit
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -45,11 +53,14 @@ class UploadLimit:
             ),
             None,
         )
-        if limit is None:
-            await self.app(scope, receive, send)
-            return
         headers = {k.decode("latin-1").lower(): v.decode("latin-1") for k, v in scope["headers"]}
         declared = headers.get("content-length")
+        if limit is None:
+            if self.body_limit is None or scope["method"] not in ("POST", "PUT", "PATCH", "DELETE"):
+                await self.app(scope, receive, send)
+            else:
+                await self._bounded(scope, receive, send, declared, self.body_limit)
+            return
         if declared is None or not declared.isdigit():
             await _refuse(send, 411, "an upload must declare its Content-Length")
             return
@@ -68,6 +79,37 @@ class UploadLimit:
             return message
 
         await self.app(scope, counted, send)
+
+    async def _bounded(
+        self, scope: Scope, receive: Receive, send: Send, declared: str | None, limit: int
+    ) -> None:
+        """A request body of at most ``limit`` bytes, declared or not."""
+        if declared is not None and declared.isdigit() and int(declared) > limit:
+            await _refuse(send, 413, f"the request body is larger than the {limit}-byte limit")
+            return
+        budget = limit
+        started = False
+
+        async def counted() -> Message:
+            nonlocal budget
+            message = await receive()
+            if message["type"] == "http.request":
+                budget -= len(message.get("body", b""))
+                if budget < 0:
+                    raise BodyTooLargeError(f"the request body is larger than the {limit}-byte limit")
+            return message
+
+        async def watched(message: Message) -> None:
+            nonlocal started
+            started = started or message["type"] == "http.response.start"
+            await send(message)
+
+        try:
+            await self.app(scope, counted, watched)
+        except BodyTooLargeError as exc:
+            if started:
+                raise
+            await _refuse(send, 413, str(exc))
 
 
 async def _refuse(send: Send, status: int, detail: str) -> None:

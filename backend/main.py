@@ -84,5 +84,6 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
             ("POST", r"/api/videos", settings.max_upload_bytes),
             ("POST", r"/api/videos/\d+/eaf(/preview)?", MAX_EAF_BYTES),
         ],
+        body_limit=settings.max_body_bytes,
     )
     return app

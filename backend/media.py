@@ -34,6 +34,18 @@ class StoredUpload:
     info: VideoInfo
 
 
+MIN_FRAMES = 2
+
+
+def analysable(info: VideoInfo) -> VideoInfo:
+    """The probe of a video the method can read: motion needs two frames at least."""
+    if info.frame_count < MIN_FRAMES:
+        raise VideoError(
+            f"the video has {info.frame_count} frame: SpinPhase needs at least {MIN_FRAMES} to measure motion"
+        )
+    return info
+
+
 def stored_name(original_name: str) -> str:
     """A generated file name: the client's name never becomes a path (only its suffix is kept)."""
     suffix = Path(original_name).suffix.lower()
@@ -53,7 +65,7 @@ def store_file(source: Path, media_dir: Path, max_bytes: int) -> StoredUpload:
                     raise UploadTooLargeError(f"{source.name} is larger than the {max_bytes}-byte limit")
                 digest.update(chunk)
                 out.write(chunk)
-        info = probe(path)
+        info = analysable(probe(path))
     except BaseException:
         path.unlink(missing_ok=True)
         raise
@@ -99,7 +111,7 @@ async def store_upload(
                 out.write(chunk)
         if size == 0:
             raise VideoError("the uploaded file is empty")
-        info = probe(path)
+        info = analysable(probe(path))
     except BaseException:
         path.unlink(missing_ok=True)
         raise

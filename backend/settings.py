@@ -16,6 +16,8 @@ class Settings(BaseSettings):
     host: str = "127.0.0.1"
     port: int = 8000
     max_upload_bytes: int = 4 * 1024**3
+    #: Any other request body (JSON): a tier of a 20-minute video is about 2 MB.
+    max_body_bytes: int = 16 * 1024**2
     analysis_workers: int = 1
     #: A Dask scheduler (``tcp://host:8786``) to run analyses on; None: processes on this machine.
     dask_scheduler: str | None = None

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, model_validator
 
 from backend.store import AnalysisRow, VideoRow
 
@@ -190,6 +190,14 @@ class SegmentIn(BaseModel):
     start_frame: int = Field(ge=0)
     end_frame: int = Field(ge=1)
     label: str = Field(min_length=1, max_length=10_000)
+
+    @model_validator(mode="after")
+    def _ends_after_it_starts(self) -> SegmentIn:
+        if self.end_frame <= self.start_frame:
+            raise ValueError(
+                f"segment [{self.start_frame}, {self.end_frame}) must end after it starts (end is exclusive)"
+            )
+        return self
 
 
 class TierSegmentOut(BaseModel):

@@ -195,7 +195,13 @@ def read_document(tree: etree._ElementTree, path: Path) -> EafDocument:
         segs = []
         for ann in tier.iterfind("ANNOTATION/*"):
             value = ann.findtext("ANNOTATION_VALUE") or ""
-            segs.append(Segment(*span(ann.get("ANNOTATION_ID", "")), value))
+            aid = ann.get("ANNOTATION_ID", "")
+            start, end = span(aid)
+            if end < start:
+                raise EafError(
+                    f"{path}: annotation {aid} on tier {name!r} ends before it starts ({start} > {end} ms)"
+                )
+            segs.append(Segment(start, end, value))
         tiers[name] = Tier(
             name=name, linguistic_type=tier.get("LINGUISTIC_TYPE_REF", ""), parent=tier.get("PARENT_REF"),
             annotator=tier.get("ANNOTATOR"), participant=tier.get("PARTICIPANT"),

@@ -71,7 +71,7 @@ def test_bad_segments_are_named_and_change_nothing(client: TestClient, short_spi
     cases = [
         ([seg(0, 10, "rotation"), seg(5, 20, "diving")], "overlap"),
         ([seg(0, n + 5, "rotation")], "outside the video's frames"),
-        ([seg(3, 3, "rotation")], "is empty"),
+        ([seg(3, 3, "rotation")], "must end after it starts"),
         ([seg(0, 5, "spin")], "not in the tier's vocabulary"),
     ]
     for segments, words in cases:
