@@ -79,7 +79,8 @@ def documents(draw: st.DrawFn) -> bytes:
         for i, v in enumerate(slots)
     )
     aligned = "".join(
-        f'<ANNOTATION><ALIGNABLE_ANNOTATION ANNOTATION_ID="a{k}" TIME_SLOT_REF1="ts{i}" TIME_SLOT_REF2="ts{j}">'
+        f'<ANNOTATION><ALIGNABLE_ANNOTATION ANNOTATION_ID="a{k}"'
+        f' TIME_SLOT_REF1="ts{i}" TIME_SLOT_REF2="ts{j}">'
         f"<ANNOTATION_VALUE>{escape(v)}</ANNOTATION_VALUE></ALIGNABLE_ANNOTATION></ANNOTATION>"
         for k, (i, j, v) in enumerate(anns)
     )
