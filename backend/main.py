@@ -74,6 +74,14 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
             problems.append(f"{where}: {err.get('msg', 'invalid')}" if where else str(err.get("msg")))
         return JSONResponse(status_code=422, content={"detail": "; ".join(problems)})
 
+    @app.exception_handler(OverflowError)
+    async def too_large(_request: Request, _exc: OverflowError) -> JSONResponse:
+        # SQLite integers are 64-bit: an id past that names nothing that can exist.
+        return JSONResponse(
+            status_code=422,
+            content={"detail": "a number in the request is too large (ids and frames are 64-bit)"},
+        )
+
     for module in (health, params, videos, analyses, tiers, eaf, agreement, frames, view3d):
         app.include_router(module.router)
     mount_webapp(app, settings.frontend_dir)

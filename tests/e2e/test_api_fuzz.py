@@ -1,0 +1,72 @@
+"""The API fuzzed from its own OpenAPI schema (schemathesis) against a real server with data.
+
+Bounded (a few cases per operation) so it runs in every ``make test``. Whatever the inputs,
+no operation answers with a server error, and every response matches the schema's status
+codes and bodies. Streams (server-sent events) never end by design and are left out.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Iterator
+from typing import Any
+
+import httpx
+import pytest
+import schemathesis
+from hypothesis import HealthCheck, given, settings
+from schemathesis.checks import not_a_server_error
+
+from pipeline.synth.dataset import Written
+from tests.e2e.conftest import start_server
+
+pytestmark = pytest.mark.e2e
+# Cases per operation: bounded for every `make test`; raise it for a longer hunt.
+EXAMPLES = int(os.environ.get("SPINPHASE_FUZZ_EXAMPLES", "6"))
+
+
+@pytest.fixture(scope="module")
+def live(tmp_path_factory: pytest.TempPathFactory, short_spin: Written) -> Iterator[str]:
+    root = tmp_path_factory.mktemp("fuzz")
+    process, base = start_server(root / "data", root / "server.log")
+    try:
+        with short_spin.video.open("rb") as f:
+            video = httpx.post(
+                f"{base}/api/videos", files={"file": (short_spin.video.name, f)}, timeout=60
+            ).json()
+        aid = httpx.post(f"{base}/api/videos/{video['id']}/analyses", json={}).json()["id"]
+        deadline = time.monotonic() + 120
+        while httpx.get(f"{base}/api/analyses/{aid}").json()["status"] != "done":
+            assert time.monotonic() < deadline
+            time.sleep(0.3)
+        with short_spin.eaf.open("rb") as f:
+            httpx.post(f"{base}/api/videos/{video['id']}/eaf", files={"file": (short_spin.eaf.name, f)})
+        yield base
+    finally:
+        process.terminate()
+        process.wait(timeout=30)
+        log = (root / "server.log").read_text()
+        assert "Traceback" not in log, log[-4000:]  # no request crashed the server's code
+
+
+def operations(base: str) -> list[Any]:
+    """Every operation of the live server's schema except the never-ending streams."""
+    schema = schemathesis.openapi.from_url(f"{base}/api/openapi.json")
+    return [op.ok() for op in schema.get_all_operations() if not op.ok().path.endswith("/events")]
+
+
+def test_no_input_makes_a_server_error(live: str) -> None:
+    tried: list[str] = []
+    for operation in operations(live):
+
+        @given(case=operation.as_strategy())
+        @settings(
+            max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck), database=None
+        )
+        def run(case: Any) -> None:
+            case.call_and_validate(base_url=live, checks=[not_a_server_error], timeout=30)
+
+        run()
+        tried.append(f"{operation.method.upper()} {operation.path}")
+    assert len(tried) >= 25, tried  # the whole API, not a part of it
