@@ -130,6 +130,26 @@ def run_job(job: JobSpec) -> None:
         conn.close()
 
 
+def remove_leftovers(settings: Settings, conn: sqlite3.Connection) -> list[str]:
+    """At startup, before any upload or analysis runs: remove what an ended process half wrote.
+
+    Unfinished results and previews (``*.partial`` folders) and media files no video row names
+    (an upload cut off by a restart) are never shown and never complete, so they go. Returns
+    their names, relative to the data folder.
+    """
+    removed: list[str] = []
+    for root in (settings.analyses_dir, settings.previews_dir):
+        for leftover in sorted(root.glob("*.partial")) if root.is_dir() else []:
+            shutil.rmtree(leftover, ignore_errors=True)
+            removed.append(str(leftover.relative_to(settings.data_dir)))
+    known = {r["stored_name"] for r in conn.execute("SELECT stored_name FROM videos")}
+    for path in sorted(settings.media_dir.iterdir()) if settings.media_dir.is_dir() else []:
+        if path.is_file() and path.name not in known:
+            path.unlink(missing_ok=True)
+            removed.append(str(path.relative_to(settings.data_dir)))
+    return removed
+
+
 class JobRunner(BackgroundLoop):
     """Submits queued rows to the executor; watches, cancels and reaps their tasks."""
 
@@ -140,13 +160,28 @@ class JobRunner(BackgroundLoop):
         self._running: dict[int, tuple[Task[None], float | None]] = {}
 
     def start(self) -> None:
-        """Recover jobs a previous process left running, then start the loop."""
+        """Recover what a previous process left behind, then start the loop."""
         conn = connect(self.settings.db_path)
-        requeued, failed = store.recover_interrupted(conn)
-        conn.close()
+        try:
+            requeued, failed = store.recover_interrupted(conn)
+            removed = remove_leftovers(self.settings, conn)
+        finally:
+            conn.close()
         if requeued or failed:
             log.warning("after restart: %d analyses requeued, %d failed", requeued, failed)
+        if removed:
+            log.warning("after restart: removed %d unfinished file(s): %s", len(removed), ", ".join(removed))
         self._thread.start()
+
+    def _drop_partials(self, conn: sqlite3.Connection, analysis_id: int, video_id: int) -> None:
+        """What a task that died had half written: never shown, so removed."""
+        folder = results_dir(self.settings, analysis_id)
+        previews = preview_dir(self.settings.previews_dir, video_id)
+        for leftover in (
+            folder.with_name(folder.name + ".partial"),
+            previews.with_name(f"{previews.name}.a{analysis_id}.partial"),
+        ):
+            shutil.rmtree(leftover, ignore_errors=True)
 
     def _connect(self) -> Executor:
         """The configured executor; without a reachable Dask scheduler, processes here (logged)."""
@@ -212,6 +247,7 @@ class JobRunner(BackgroundLoop):
                 if row is not None and row.status == "running":  # died without saying why
                     why = task.failure() or "it ended without reporting"
                     store.finish(conn, analysis_id, "failed", error=f"the analysis task failed: {why}")
+                    self._drop_partials(conn, analysis_id, row.video_id)
                 continue
             row = store.get_analysis(conn, analysis_id)
             if row is None:  # its video was deleted: stop it and drop what it wrote

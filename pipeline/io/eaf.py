@@ -2,7 +2,8 @@
 
 The only module that parses ELAN XML. Reading goes through three gates, each with one clear
 message: a size limit; no DOCTYPE or entity declarations (refused before any parser runs);
-well-formed XML with an ``ANNOTATION_DOCUMENT`` root whose references resolve. Tiers are then
+well-formed XML (libxml2's depth limit applies) with an ``ANNOTATION_DOCUMENT`` root, at most
+``MAX_TIERS`` tiers and ``MAX_ANNOTATIONS`` annotations, whose references resolve. Tiers are then
 read from the same tree, and reference annotations (also chained ones) are resolved to the
 times of the alignable annotation they hang from. (pympi, the usual Python ELAN library,
 fails on chained reference tiers and on files without ``xsi:noNamespaceSchemaLocation``, and
@@ -30,6 +31,8 @@ METHOD_TIER = "our method"
 TRUTH_TIER = "human expert"
 PHASE_TYPE = "spinphase-phase"
 MAX_EAF_BYTES = 50 * 1024 * 1024
+MAX_TIERS = 2_000  # far above any real annotation scheme; past it a file is an attack, not a spin
+MAX_ANNOTATIONS = 200_000
 XSI = "http://www.w3.org/2001/XMLSchema-instance"
 _FORBIDDEN = re.compile(rb"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
 
@@ -104,6 +107,12 @@ def parse_bytes(data: bytes, name: str = "the .eaf", max_bytes: int = MAX_EAF_BY
 
 
 def _check_references(path: str, root: etree._Element) -> None:
+    tier_count = sum(1 for _ in root.iterfind("TIER"))
+    if tier_count > MAX_TIERS:
+        raise EafError(f"{path}: {tier_count} tiers is over the limit of {MAX_TIERS}")
+    annotation_count = sum(1 for _ in root.iterfind("TIER/ANNOTATION"))
+    if annotation_count > MAX_ANNOTATIONS:
+        raise EafError(f"{path}: {annotation_count} annotations is over the limit of {MAX_ANNOTATIONS}")
     slots = {ts.get("TIME_SLOT_ID") for ts in root.iterfind("TIME_ORDER/TIME_SLOT")}
     ids: set[str | None] = set()
     for tier in root.iterfind("TIER"):

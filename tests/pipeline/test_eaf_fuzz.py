@@ -102,3 +102,29 @@ def documents(draw: st.DrawFn) -> bytes:
 @given(documents())
 def test_documents_with_random_times_and_references(doc: bytes) -> None:
     read(doc)
+
+
+def test_depth_and_count_limits_are_named() -> None:
+    from pipeline.io.eaf import MAX_ANNOTATIONS, MAX_TIERS
+
+    deep = b"<ANNOTATION_DOCUMENT>" + b"<a>" * 5000 + b"</a>" * 5000 + b"</ANNOTATION_DOCUMENT>"
+    tiers = b"<ANNOTATION_DOCUMENT>" + b'<TIER TIER_ID="t"/>' * (MAX_TIERS + 1) + b"</ANNOTATION_DOCUMENT>"
+    one = b'<ANNOTATION><ALIGNABLE_ANNOTATION ANNOTATION_ID="a" TIME_SLOT_REF1="s" TIME_SLOT_REF2="s"/>'
+    one += b"</ANNOTATION>"
+    many = (
+        b'<ANNOTATION_DOCUMENT><TIME_ORDER><TIME_SLOT TIME_SLOT_ID="s" TIME_VALUE="0"/></TIME_ORDER>'
+        b'<TIER TIER_ID="t">'
+        + one * (MAX_ANNOTATIONS + 1)
+        + b"</TIER></ANNOTATION_DOCUMENT>"
+    )
+    for data, words in [
+        (deep, "not well-formed XML"),
+        (tiers, f"{MAX_TIERS + 1} tiers is over the limit"),
+        (many, f"{MAX_ANNOTATIONS + 1} annotations is over the limit"),
+    ]:
+        try:
+            parse_bytes(data, "big.eaf")
+        except EafError as exc:
+            assert words in str(exc), str(exc)
+        else:
+            raise AssertionError(f"accepted: {words}")

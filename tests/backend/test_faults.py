@@ -1,0 +1,159 @@
+"""Faults survived: a worker killed mid-analysis, a server killed mid-upload. Nothing half-made is
+ever shown as complete, and the database stays sound."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import sqlite3
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+from fastapi.testclient import TestClient
+
+from tests.backend.conftest import make_client, upload, wait_for
+from tests.e2e.conftest import start_server
+
+
+def analysis_process(analysis_id: int, timeout_s: float = 30) -> int:
+    """The pid of the process writing analysis ``analysis_id``'s previews (found by its open files)."""
+    marker = f".a{analysis_id}.partial"
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        for entry in Path("/proc").iterdir():
+            if not entry.name.isdigit():
+                continue
+            try:
+                if any(marker in os.readlink(fd) for fd in (entry / "fd").iterdir()):
+                    return int(entry.name)
+            except OSError:  # gone meanwhile, or not ours to read
+                continue
+        time.sleep(0.05)
+    raise AssertionError(f"no process is writing analysis {analysis_id}")
+
+
+def integrity(db: Path) -> str:
+    conn = sqlite3.connect(db)
+    try:
+        return str(conn.execute("PRAGMA integrity_check").fetchone()[0])
+    finally:
+        conn.close()
+
+
+def test_a_worker_killed_mid_analysis_fails_its_job_and_leaves_nothing_half_made(
+    tmp_path: Path, short_spin
+) -> None:
+    with make_client(tmp_path / "data") as client:
+        settings = client.app.state.settings
+        video = upload(client, short_spin.video).json()
+        aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
+        pid = analysis_process(aid)
+        deadline = time.monotonic() + 30
+        while client.get(f"/api/analyses/{aid}").json()["frames_done"] < 10:
+            assert time.monotonic() < deadline, "the analysis made no progress"
+            time.sleep(0.05)
+        os.kill(pid, signal.SIGKILL)
+        row = wait_for(client, aid)
+        assert row["status"] == "failed" and "the analysis task failed" in row["error"], row
+        # Its partial results are never shown, and what it half wrote is gone.
+        assert client.get(f"/api/analyses/{aid}/frames").status_code == 409
+        assert [
+            t for t in client.get(f"/api/videos/{video['id']}/tiers").json() if t["kind"] == "method"
+        ] == []
+        assert list(settings.analyses_dir.iterdir()) == []
+        assert not list(settings.previews_dir.glob("*.partial"))
+        assert integrity(settings.db_path) == "ok"
+        # The server is unharmed: the next analysis of the same video completes.
+        again = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
+        assert wait_for(client, again)["status"] == "done"
+
+
+def multipart(path: Path) -> tuple[list[bytes], str]:
+    """A multipart upload of ``path`` in 16 kB pieces, and its boundary."""
+    boundary = "spinphase-fault"
+    data = path.read_bytes()
+    head = (
+        f'--{boundary}\r\nContent-Disposition: form-data; name="file"; filename="spin.mp4"\r\n'
+        "Content-Type: video/mp4\r\n\r\n"
+    ).encode()
+    pieces = [data[i : i + 16 * 1024] for i in range(0, len(data), 16 * 1024)]
+    return [head, *pieces, f"\r\n--{boundary}--\r\n".encode()], boundary
+
+
+def trickle(parts: list[bytes], sent: threading.Event) -> Iterator[bytes]:
+    """The parts, slowly after the first third, so the server is killed while they arrive."""
+    for i, part in enumerate(parts):
+        yield part
+        if i >= len(parts) // 3:
+            sent.set()
+            time.sleep(0.2)
+
+
+def test_a_server_killed_mid_upload_registers_nothing_and_keeps_no_partial_file(
+    tmp_path: Path, short_spin
+) -> None:
+    data = tmp_path / "data"
+    process, base = start_server(data, tmp_path / "first.log")
+    sent = threading.Event()
+    parts, boundary = multipart(short_spin.video)
+
+    def send() -> None:
+        headers = {
+            "content-type": f"multipart/form-data; boundary={boundary}",
+            "content-length": str(sum(len(p) for p in parts)),
+        }
+        with contextlib.suppress(httpx.HTTPError):  # the server goes away: that is the point
+            httpx.post(f"{base}/api/videos", content=trickle(parts, sent), headers=headers, timeout=60)
+
+    sender = threading.Thread(target=send)
+    sender.start()
+    try:
+        assert sent.wait(30), "the upload never got going"
+        time.sleep(0.3)
+        # The body is still arriving, spooled by the server into an unnamed temporary file.
+        os.kill(process.pid, signal.SIGKILL)
+        process.wait(timeout=10)
+    finally:
+        sender.join(timeout=60)
+    restarted, base = start_server(data, tmp_path / "second.log")
+    try:
+        assert httpx.get(f"{base}/api/videos").json()["total"] == 0
+        assert [p for p in (data / "media").iterdir() if p.is_file()] == []
+        assert integrity(data / "spinphase.db") == "ok"
+        with short_spin.video.open("rb") as f:  # and uploads work again
+            assert (
+                httpx.post(f"{base}/api/videos", files={"file": ("spin.mp4", f)}, timeout=60).status_code
+                == 201
+            )
+    finally:
+        restarted.terminate()
+        restarted.wait(timeout=30)
+
+
+def test_startup_removes_leftovers_and_keeps_everything_complete(tmp_path: Path, short_spin) -> None:
+    with make_client(tmp_path / "data") as client:
+        video = upload(client, short_spin.video).json()
+        aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
+        assert wait_for(client, aid)["status"] == "done"
+    settings_dir = tmp_path / "data"
+    files_before = sorted(
+        p for p in settings_dir.rglob("*") if p.is_file() and not p.name.endswith(("-wal", "-shm"))
+    )
+    # What a killed process leaves: a stored upload it never registered, half-written results.
+    (settings_dir / "media" / "0123abcd.mp4").write_bytes(b"half an upload")
+    (settings_dir / "analyses" / "7.partial").mkdir()
+    (settings_dir / "analyses" / "7.partial" / "pairs.npy").write_bytes(b"half")
+    (settings_dir / "previews" / f"{video['id']}.a7.partial").mkdir()
+    with make_client(settings_dir) as again:  # a restart
+        assert again.get(f"/api/analyses/{aid}/frames").status_code == 200
+        client_check: TestClient = again
+        assert client_check.get(f"/api/videos/{video['id']}").status_code == 200
+    files_after = sorted(
+        p for p in settings_dir.rglob("*") if p.is_file() and not p.name.endswith(("-wal", "-shm"))
+    )
+    assert files_after == files_before  # the leftovers went, everything complete stayed
+    assert not (settings_dir / "previews" / f"{video['id']}.a7.partial").exists()
