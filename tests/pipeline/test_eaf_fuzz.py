@@ -113,9 +113,7 @@ def test_depth_and_count_limits_are_named() -> None:
     one += b"</ANNOTATION>"
     many = (
         b'<ANNOTATION_DOCUMENT><TIME_ORDER><TIME_SLOT TIME_SLOT_ID="s" TIME_VALUE="0"/></TIME_ORDER>'
-        b'<TIER TIER_ID="t">'
-        + one * (MAX_ANNOTATIONS + 1)
-        + b"</TIER></ANNOTATION_DOCUMENT>"
+        b'<TIER TIER_ID="t">' + one * (MAX_ANNOTATIONS + 1) + b"</TIER></ANNOTATION_DOCUMENT>"
     )
     for data, words in [
         (deep, "not well-formed XML"),
