@@ -19,21 +19,31 @@ from tests.backend.conftest import make_client, upload, wait_for
 from tests.e2e.conftest import start_server
 
 
-def analysis_process(analysis_id: int, timeout_s: float = 30) -> int:
-    """The pid of the process writing analysis ``analysis_id``'s previews (found by its open files)."""
-    marker = f".a{analysis_id}.partial"
+def analysis_process(previews_dir: Path, analysis_id: int, timeout_s: float = 30) -> int:
+    """The pid of this test's process writing the analysis's previews (found by its open files).
+
+    Matched by the full path under this test's own data folder and by parent, so a parallel
+    test's analysis (with the same id in its own database) is never the one killed.
+    """
+    marker = f"{previews_dir}/"
+    suffix = f".a{analysis_id}.partial"
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         for entry in Path("/proc").iterdir():
             if not entry.name.isdigit():
                 continue
             try:
-                if any(marker in os.readlink(fd) for fd in (entry / "fd").iterdir()):
-                    return int(entry.name)
-            except OSError:  # gone meanwhile, or not ours to read
+                status = (entry / "status").read_text()
+                ppid = int(next(line.split()[1] for line in status.splitlines() if line.startswith("PPid:")))
+                if ppid != os.getpid():
+                    continue
+                targets = [os.readlink(fd) for fd in (entry / "fd").iterdir()]
+            except (OSError, StopIteration, ValueError):  # gone meanwhile, or not ours to read
                 continue
+            if any(t.startswith(marker) and suffix in t for t in targets):
+                return int(entry.name)
         time.sleep(0.05)
-    raise AssertionError(f"no process is writing analysis {analysis_id}")
+    raise AssertionError(f"no process of this test is writing analysis {analysis_id}")
 
 
 def integrity(db: Path) -> str:
@@ -51,7 +61,7 @@ def test_a_worker_killed_mid_analysis_fails_its_job_and_leaves_nothing_half_made
         settings = client.app.state.settings
         video = upload(client, short_spin.video).json()
         aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
-        pid = analysis_process(aid)
+        pid = analysis_process(settings.previews_dir, aid)
         deadline = time.monotonic() + 30
         while client.get(f"/api/analyses/{aid}").json()["frames_done"] < 10:
             assert time.monotonic() < deadline, "the analysis made no progress"
