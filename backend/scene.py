@@ -37,6 +37,7 @@ TIME_LENGTH = 3.0  # scene units the whole video spans along z
 BOX_WIDTH = 1.6  # scene units of the frame's width
 MAX_CELLS = (72, 40)  # the height field is pooled down to at most this many columns and rows
 HEIGHT = 0.35  # scene units of the A_R peak above its slice
+TRACK_JUMP = 0.12  # a peak moving more than this share of the frame's width in one frame breaks the track
 
 
 @dataclass(frozen=True, slots=True)
@@ -135,8 +136,9 @@ def axis_track(
 ) -> Segments:
     """The A_R peak of every frame as a polyline in (x, y, time), coloured by phase.
 
-    Consecutive frames that both have a peak are joined; a frame without one (no votes)
-    breaks the line, which is how the loss of the axis in the dive shows.
+    Consecutive frames that both have a peak are joined. A frame without one (no votes)
+    breaks the line, and so does a jump of more than :data:`TRACK_JUMP` of the frame's width
+    between two frames: that is the axis lost (the dive), not the axis moving.
     """
     n = len(peak_x)
     if not (len(peak_y) == n == len(states)):
@@ -148,7 +150,12 @@ def axis_track(
     ys = np.array([np.nan if v is None else v for v in peak_y], np.float32)
     sx, sy = layout.xy(xs, ys)
     sz = np.array([layout.z(i) for i in range(n)], np.float32)
-    joined = np.flatnonzero(have[:-1] & have[1:]) if n > 1 else np.empty(0, np.int64)
+    if n > 1:
+        step = np.hypot(np.diff(sx), np.diff(sy))
+        steady = np.nan_to_num(step, nan=np.inf) <= TRACK_JUMP * BOX_WIDTH
+        joined = np.flatnonzero(have[:-1] & have[1:] & steady)
+    else:
+        joined = np.empty(0, np.int64)
     points = np.empty((len(joined), 2, 3), np.float32)
     points[:, 0] = np.stack([sx[joined], sy[joined], sz[joined]], axis=1)
     points[:, 1] = np.stack([sx[joined + 1], sy[joined + 1], sz[joined + 1]], axis=1)

@@ -34,6 +34,11 @@ def test_axis_track_joins_frames_with_a_peak_and_breaks_where_there_is_none() ->
     ]
     with pytest.raises(ValueError, match="one value per frame"):
         scene.axis_track(LAYOUT, xs, ys[:3], states)
+    # A jump across the frame in one frame is the axis lost, not moved: the line breaks there.
+    jumpy = scene.axis_track(
+        scene.Layout(480, 270, 3), [240.0, 245.0, 470.0], [135.0, 136.0, 10.0], states[:3]
+    )
+    assert jumpy.points.shape == (1, 2, 3)
 
 
 def test_attitude_integrates_the_inter_frame_rotations() -> None:
