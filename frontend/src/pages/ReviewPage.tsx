@@ -20,7 +20,8 @@ import { Timeline } from "../components/Timeline";
 import type { Lane } from "../components/TimelineCanvas";
 import { useTierEditor } from "../components/useTierEditor";
 import { View3DPanel } from "../components/View3DPanel";
-import { boundariesOf, clearFrom, mergeAt, moveBoundary, setFrom, splitAt } from "../lib/edit";
+import { boundariesOf, moveBoundary } from "../lib/edit";
+import { editCommand, isEditAction, NO_TIER } from "../lib/edit-commands";
 import { frameLabel, framesIn, type Rate } from "../lib/format";
 import { actionFor } from "../lib/keys";
 import { reviewHref } from "../lib/route";
@@ -180,11 +181,6 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   // the page loads already sees the loaded tiers (no stale closure between render and effect).
   const onKeyRef = useRef<(e: KeyboardEvent) => void>(() => undefined);
   {
-    const needTier = (): boolean => {
-      if (editor.tier) return true;
-      setMessage("No tier is being edited: press e to edit an expert tier, or n to create one.");
-      return false;
-    };
     onKeyRef.current = (e: KeyboardEvent): void => {
       if (typesText(e.target)) return; // typing in a field is not a command
       const action = actionFor(e);
@@ -194,37 +190,15 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       e.preventDefault();
       const f = frameRef.current;
       const present = editor.present;
+      if (isEditAction(action)) {
+        const out = editCommand(action, { present, frame: f, total, vocabulary: editor.tier?.vocabulary ?? null, selected });
+        if (out.message !== undefined) setMessage(out.message);
+        if (out.segments !== undefined) editor.edit(out.segments);
+        if (out.selected !== undefined) setSelected(out.selected);
+        if (out.seek !== undefined) seek(out.seek);
+        return;
+      }
       switch (action.kind) {
-        case "label": {
-          if (!needTier() || !editor.tier) break;
-          const label = editor.tier.vocabulary[action.index];
-          if (label === undefined) setMessage(`The tier's labels are ${editor.tier.vocabulary.map((v, i) => `${i + 1} ${v}`).join(", ")}.`);
-          else editor.edit(setFrom(present, f, label, total));
-          break;
-        }
-        case "clear":
-          if (needTier()) editor.edit(clearFrom(present, f));
-          break;
-        case "split":
-          if (needTier()) editor.edit(splitAt(present, f));
-          break;
-        case "merge":
-          if (needTier()) editor.edit(mergeAt(present, f));
-          break;
-        case "nudge": {
-          if (!needTier()) break;
-          const own = boundariesOf(present);
-          const b = selected !== null && own.includes(selected) ? selected : own.includes(f) ? f : null;
-          if (b === null) {
-            setMessage("Select a boundary first: [ or ] to jump to one, or click it on the edited lane.");
-            break;
-          }
-          const moved = moveBoundary(present, b, b + action.frames, total);
-          editor.edit(moved.segments);
-          setSelected(moved.at);
-          seek(Math.min(moved.at, total - 1));
-          break;
-        }
         case "undo":
           editor.undo();
           break;
@@ -246,7 +220,8 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           setDialog("new");
           break;
         case "history":
-          if (needTier()) setDialog("history");
+          if (editor.tier) setDialog("history");
+          else setMessage(NO_TIER);
           break;
         case "importEaf":
           filePicker.current?.click();
