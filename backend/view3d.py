@@ -382,9 +382,7 @@ class View3D:
 
         port = await asyncio.to_thread(self.port)
         await websocket.accept(subprotocol=protocol)
-        if self._connect_lock is None:
-            self._connect_lock = asyncio.Lock()
-        if self._connect_lock is None:
+        if self._connect_lock is None:  # made here: it belongs to the serving event loop
             self._connect_lock = asyncio.Lock()
         await self._connect_lock.acquire()  # one claim at a time, set before viser can call back
         claim = _Claim(session)
