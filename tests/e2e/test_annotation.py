@@ -238,3 +238,30 @@ def test_two_experts_saving_the_same_tier_lose_nothing(
     assert tier_named(server, vid, "shared")["version"] == 4
     one.close()
     two.close()
+
+
+def test_an_edit_the_network_dropped_is_kept_and_saved_when_it_is_back(
+    server: str, chromium: Browser, short_spin: Written
+) -> None:
+    video = upload(server, short_spin.video)
+    vid = video["id"]
+    httpx.post(f"{server}/api/videos/{vid}/tiers", json={"name": "solo"})
+    page = open_review(chromium, server, vid)
+    dropped: list[str] = []
+
+    def drop_first_save(route: Any) -> None:
+        if route.request.method == "PUT" and not dropped:
+            dropped.append(route.request.url)
+            route.abort("internetdisconnected")
+        else:
+            route.continue_()
+
+    page.route("**/api/tiers/*", drop_first_save)
+    page.keyboard.press("e")
+    go_to(page, 30)
+    page.keyboard.press("2")
+    expect(page.get_by_test_id("editor-message")).to_contain_text("cannot be reached", timeout=10_000)
+    assert dropped and tier_named(server, vid, "solo")["segments"] == []  # nothing reached the server
+    page.unroute("**/api/tiers/*")  # the network is back (and the test's own waits need no router)
+    stored(server, vid, "solo", [(30, video["frame_count"], "diving")], timeout_s=15)  # the retry
+    expect(page.get_by_test_id("save-state")).to_contain_text("saved", timeout=10_000)

@@ -66,7 +66,7 @@ export function useTierEditor(tier: Tier | null, onSaved: (tier: Tier) => void):
   const dirty = base !== null && !sameSegments(stack.present, base.segments);
 
   useEffect(() => {
-    if (!base || !dirty || saving || conflict) return;
+    if (!base || !dirty || saving || conflict || error) return; // after an error: the retry below, or the next edit
     const handle = window.setTimeout(() => {
       const segments = plain(stack.present);
       setSaving(true);
@@ -88,7 +88,7 @@ export function useTierEditor(tier: Tier | null, onSaved: (tier: Tier) => void):
         .finally(() => setSaving(false));
     }, SAVE_DELAY_MS);
     return () => window.clearTimeout(handle);
-  }, [base, stack.present, dirty, saving, conflict]);
+  }, [base, stack.present, dirty, saving, conflict, error]);
 
   // Retry after a network error: the effect above runs again when `error` clears.
   useEffect(() => {
@@ -107,6 +107,7 @@ export function useTierEditor(tier: Tier | null, onSaved: (tier: Tier) => void):
 
   const edit = useCallback((next: readonly Seg[]) => {
     setDrag(null);
+    setError(null); // a new edit tries to save again
     setStack((s) => (sameSegments(s.present, next) ? s : push(s, next)));
   }, []);
 
@@ -149,8 +150,14 @@ export function useTierEditor(tier: Tier | null, onSaved: (tier: Tier) => void):
       conflict,
       edit,
       preview: setDrag,
-      undo: () => setStack(undo),
-      redo: () => setStack(redo),
+      undo: () => {
+        setError(null);
+        setStack(undo);
+      },
+      redo: () => {
+        setError(null);
+        setStack(redo);
+      },
       keepMine: () => {
         if (!conflict) return;
         setBase(conflict.theirs); // saving resumes, based on their version: theirs stays in the history
