@@ -67,17 +67,7 @@ class UploadLimit:
         if int(declared) > limit + MULTIPART_OVERHEAD:
             await _refuse(send, 413, f"the upload is larger than the {limit}-byte limit")
             return
-        budget = int(declared)
-
-        async def counted() -> Message:
-            nonlocal budget
-            message = await receive()
-            if message["type"] == "http.request":
-                budget -= len(message.get("body", b""))
-                if budget < 0:
-                    raise BodyTooLargeError("the body is longer than its Content-Length")
-            return message
-
+        counted = _counting(receive, int(declared), "the body is longer than its Content-Length")
         await self.app(scope, counted, send)
 
     async def _bounded(
@@ -87,17 +77,8 @@ class UploadLimit:
         if declared is not None and declared.isdigit() and int(declared) > limit:
             await _refuse(send, 413, f"the request body is larger than the {limit}-byte limit")
             return
-        budget = limit
+        counted = _counting(receive, limit, f"the request body is larger than the {limit}-byte limit")
         started = False
-
-        async def counted() -> Message:
-            nonlocal budget
-            message = await receive()
-            if message["type"] == "http.request":
-                budget -= len(message.get("body", b""))
-                if budget < 0:
-                    raise BodyTooLargeError(f"the request body is larger than the {limit}-byte limit")
-            return message
 
         async def watched(message: Message) -> None:
             nonlocal started
@@ -110,6 +91,21 @@ class UploadLimit:
             if started:
                 raise
             await _refuse(send, 413, str(exc))
+
+
+def _counting(receive: Receive, budget: int, too_long: str) -> Receive:
+    """``receive``, raising BodyTooLargeError(``too_long``) once more than ``budget`` bytes arrived."""
+
+    async def counted() -> Message:
+        nonlocal budget
+        message = await receive()
+        if message["type"] == "http.request":
+            budget -= len(message.get("body", b""))
+            if budget < 0:
+                raise BodyTooLargeError(too_long)
+        return message
+
+    return counted
 
 
 async def _refuse(send: Send, status: int, detail: str) -> None:

@@ -67,7 +67,6 @@ class SceneData:
     eps: float
     eps_mode: str
     hfov_deg: float
-    results: Path
     previews: Path
     pairs: PairIndex
 
@@ -108,7 +107,7 @@ def load_scene_data(
         onsets=scene.phase_onsets(cols["state"]),
         grid=make_grid(p.process_width, p.process_height, p.ar_cell_px, p.ar_coverage),
         eps=p.ar_eps_px if p.ar_eps_mode == "normalised" else p.ar_eps_literal, eps_mode=p.ar_eps_mode,
-        hfov_deg=p.camera_hfov_deg, results=results, previews=previews, pairs=PairIndex(results),
+        hfov_deg=p.camera_hfov_deg, previews=previews, pairs=PairIndex(results),
     )  # fmt: skip
 
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
-import sqlite3
 import threading
 import time
 from collections.abc import Iterator
@@ -15,6 +14,7 @@ from pathlib import Path
 import httpx
 from fastapi.testclient import TestClient
 
+from backend.backup import integrity
 from tests.backend.conftest import make_client, upload, wait_for
 from tests.e2e.conftest import start_server
 
@@ -44,14 +44,6 @@ def analysis_process(previews_dir: Path, analysis_id: int, timeout_s: float = 30
                 return int(entry.name)
         time.sleep(0.05)
     raise AssertionError(f"no process of this test is writing analysis {analysis_id}")
-
-
-def integrity(db: Path) -> str:
-    conn = sqlite3.connect(db)
-    try:
-        return str(conn.execute("PRAGMA integrity_check").fetchone()[0])
-    finally:
-        conn.close()
 
 
 def test_a_worker_killed_mid_analysis_fails_its_job_and_leaves_nothing_half_made(

@@ -2,6 +2,7 @@ import fc from "fast-check";
 import { describe, expect, test } from "vitest";
 import { boundariesOf, boundaryRange, clearFrom, isValidTier, mergeAt, moveBoundary, sameSegments, setFrom, splitAt } from "../../frontend/src/lib/edit";
 import type { Seg } from "../../frontend/src/lib/segments";
+import { toggled } from "../../frontend/src/lib/sets";
 import { push, redo, start, UNDO_LIMIT, undo } from "../../frontend/src/lib/undo";
 
 const PHASES = ["rotation", "diving", "recovery"] as const;
@@ -223,5 +224,14 @@ describe("undo", () => {
     let stack = start(0);
     for (let i = 1; i <= UNDO_LIMIT + 50; i += 1) stack = push(stack, i);
     expect(stack.past.length).toBe(UNDO_LIMIT);
+  });
+});
+
+describe("sets in state", () => {
+  test("toggled adds, removes, and never changes the set it was given", () => {
+    const chosen = new Set(["a"]);
+    expect([...toggled(chosen, "b")]).toEqual(["a", "b"]);
+    expect([...toggled(chosen, "a")]).toEqual([]);
+    expect([...chosen]).toEqual(["a"]);
   });
 });

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import asdict
 from typing import Annotated
 
 from fastapi import APIRouter, Form, HTTPException, Query, Response, UploadFile
@@ -96,15 +97,7 @@ async def preview_tiers(conn: Db, video_id: int, file: UploadFile) -> PreviewOut
         raise HTTPException(422, str(exc)) from None
     return PreviewOut(
         filename=name, version=doc.version, media=list(doc.media),
-        tiers=[
-            TierPreviewOut(
-                name=p.name, linguistic_type=p.linguistic_type, parent=p.parent, annotator=p.annotator,
-                participant=p.participant, annotations=p.annotations, values=p.values,
-                vocabulary=None if p.vocabulary is None else list(p.vocabulary), suggested=p.suggested,
-                problem=p.problem,
-            )
-            for p in previews
-        ],
+        tiers=[TierPreviewOut.model_validate(asdict(p)) for p in previews],
     )  # fmt: skip
 
 

@@ -4,6 +4,7 @@
 import { useEffect, useMemo, useState } from "react";
 import { errorText, type Schemas, type Tier } from "../../api/client";
 import { PHASE_COLOURS } from "../../lib/colormap";
+import { toggled } from "../../lib/sets";
 
 type Preview = Schemas["PreviewOut"];
 const KEEP = "(keep)";
@@ -63,12 +64,7 @@ export function EafImportDialog(props: {
   }, [preview, chosen]);
 
   const toggle = (name: string): void =>
-    setChosen((c) => {
-      const next = new Set(c);
-      if (next.has(name)) next.delete(name);
-      else next.add(name);
-      return next;
-    });
+    setChosen((c) => toggled(c, name));
 
   const submit = (e: React.FormEvent): void => {
     e.preventDefault();

@@ -2,16 +2,12 @@
 // is lost), or one tier as CSV or JSON with frame and millisecond columns.
 import { useState } from "react";
 import { type Tier, urls } from "../../api/client";
+import { toggled } from "../../lib/sets";
 
 export function ExportDialog(props: { videoId: number; tiers: readonly Tier[]; onClose: () => void }): React.JSX.Element {
   const [chosen, setChosen] = useState<Set<number>>(() => new Set(props.tiers.filter((t) => t.kind === "expert").map((t) => t.id)));
   const toggle = (id: number): void =>
-    setChosen((c) => {
-      const next = new Set(c);
-      if (next.has(id)) next.delete(id);
-      else next.add(id);
-      return next;
-    });
+    setChosen((c) => toggled(c, id));
   const ids = props.tiers.filter((t) => chosen.has(t.id)).map((t) => t.id);
   return (
     <div className="modal" role="dialog" aria-label="export tiers" onClick={props.onClose}>
