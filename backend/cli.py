@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Annotated
 
@@ -30,12 +31,14 @@ def serve(
     """Serve the SpinPhase API (and, once built, the browser app)."""
     import uvicorn
 
+    from backend.cli_users import first_admin
     from backend.main import create_app
     from backend.settings import Settings
 
     settings = Settings(
         data_dir=data, host=host, port=port, analysis_workers=workers, dask_scheduler=scheduler
     )
+    first_admin(settings, os.environ.get("SPINPHASE_ADMIN_PASSWORD") or None)
     # Live streams (progress, 3D scenes) never end by themselves: give them 3 s at shutdown.
     uvicorn.run(create_app(settings), host=host, port=port, log_level="info", timeout_graceful_shutdown=3)
 
@@ -131,6 +134,15 @@ def openapi(
 
     changed = write_schema(out)
     err.print(f"{out}: {'updated' if changed else 'unchanged'}", highlight=False)
+
+
+def _add_user_commands() -> None:
+    from backend.cli_users import user_app
+
+    app.add_typer(user_app, name="user")
+
+
+_add_user_commands()
 
 
 def main() -> None:

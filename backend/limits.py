@@ -13,6 +13,8 @@ import re
 from collections.abc import Awaitable, Callable, MutableMapping
 from typing import Any
 
+from backend.roles import Perm, allowed
+
 Scope = MutableMapping[str, Any]
 Message = MutableMapping[str, Any]
 Receive = Callable[[], Awaitable[Message]]
@@ -113,3 +115,47 @@ async def _refuse(send: Send, status: int, detail: str) -> None:
     headers = [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())]
     await send({"type": "http.response.start", "status": status, "headers": headers})
     await send({"type": "http.response.body", "body": body})
+
+
+class UploadSlots:
+    """Uploads are refused before their body is read when the sender may not upload (401, 403)
+    or already has ``per_user`` uploads in flight (429): one user cannot fill the disk or the
+    server's bandwidth for everyone. Needs the identity ``Authenticate`` settles first."""
+
+    def __init__(self, app: ASGIApp, routes: list[tuple[str, str]], perm: Perm, per_user: int) -> None:
+        self.app = app
+        self.routes = [(method, re.compile(pattern)) for method, pattern in routes]
+        self.perm, self.per_user = perm, per_user
+        self._active: dict[int, int] = {}  # user id -> uploads in flight (one event loop: no lock)
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http" or not any(
+            scope["method"] == method and pattern.fullmatch(scope["path"]) for method, pattern in self.routes
+        ):
+            await self.app(scope, receive, send)
+            return
+        user = scope.get("state", {}).get("identity")
+        if user is None:
+            await _refuse(send, 401, "sign in first")
+            return
+        if not allowed(user.role, self.perm):
+            await _refuse(
+                send, 403, f"a {user.role} may not do this (it needs the {self.perm.value} permission)"
+            )
+            return
+        if self._active.get(user.user_id, 0) >= self.per_user:
+            await _refuse(
+                send,
+                429,
+                f"{user.name} already has {self.per_user} uploads in progress: wait for one to finish",
+            )
+            return
+        self._active[user.user_id] = self._active.get(user.user_id, 0) + 1
+        try:
+            await self.app(scope, receive, send)
+        finally:
+            left = self._active[user.user_id] - 1
+            if left:
+                self._active[user.user_id] = left
+            else:
+                del self._active[user.user_id]

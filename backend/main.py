@@ -9,14 +9,29 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
-from backend.api.routes import agreement, analyses, eaf, frames, health, params, tiers, videos, view3d
+from backend.api.routes import (
+    agreement,
+    analyses,
+    eaf,
+    frames,
+    health,
+    params,
+    session,
+    tiers,
+    users,
+    videos,
+    view3d,
+)
 from backend.db import ConnectionPool, connect, migrate
 from backend.frames import FrameServer
 from backend.headers import SecurityHeaders
+from backend.identity import Authenticate
 from backend.jobs import JobRunner
-from backend.limits import UploadLimit
+from backend.limits import UploadLimit, UploadSlots
 from backend.proxies import ProxyRunner
+from backend.roles import Perm
 from backend.settings import Settings
+from backend.throttle import LoginThrottle
 from backend.view3d import View3D
 from backend.webapp import mount_webapp
 from pipeline import __version__
@@ -82,10 +97,11 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
             content={"detail": "a number in the request is too large (ids and frames are 64-bit)"},
         )
 
-    for module in (health, params, videos, analyses, tiers, eaf, agreement, frames, view3d):
+    app.state.login_throttle = LoginThrottle()
+    for module in (health, session, users, params, videos, analyses, tiers, eaf, agreement, frames, view3d):
         app.include_router(module.router)
     mount_webapp(app, settings.frontend_dir)
-    app.add_middleware(SecurityHeaders)
+    # The last added runs first: headers on every answer, then who is asking, then the limits.
     app.add_middleware(
         UploadLimit,
         limits=[
@@ -94,4 +110,12 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         ],
         body_limit=settings.max_body_bytes,
     )
+    app.add_middleware(
+        UploadSlots,
+        routes=[("POST", r"/api/videos")],
+        perm=Perm.UPLOAD,
+        per_user=settings.max_uploads_per_user,
+    )
+    app.add_middleware(Authenticate, pool=app.state.db_pool)
+    app.add_middleware(SecurityHeaders)
     return app

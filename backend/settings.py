@@ -18,6 +18,8 @@ class Settings(BaseSettings):
     max_upload_bytes: int = 4 * 1024**3
     #: Any other request body (JSON): a tier of a 20-minute video is about 2 MB.
     max_body_bytes: int = 16 * 1024**2
+    #: Uploads one user may have in flight at once.
+    max_uploads_per_user: int = 2
     analysis_workers: int = 1
     #: A Dask scheduler (``tcp://host:8786``) to run analyses on; None: processes on this machine.
     dask_scheduler: str | None = None

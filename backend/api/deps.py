@@ -1,4 +1,4 @@
-"""Shared request dependencies: settings, a database connection, the job runner, the author."""
+"""Shared request dependencies: settings, a database connection, the job runner."""
 
 from __future__ import annotations
 
@@ -11,8 +11,6 @@ from fastapi import Depends, HTTPException, Request
 from backend import store
 from backend.jobs import JobRunner
 from backend.settings import Settings
-
-LOCAL_USER = "local"  # one local user until accounts exist; every write records it
 
 
 def settings(request: Request) -> Settings:
@@ -55,11 +53,6 @@ AppSettings = Annotated[Settings, Depends(settings)]
 LoopDb = Annotated[sqlite3.Connection, Depends(loop_db)]
 LoopSettings = Annotated[Settings, Depends(loop_settings)]
 Runner = Annotated[JobRunner, Depends(runner)]
-
-
-def author() -> str:
-    """Who makes this change."""
-    return LOCAL_USER
 
 
 def video_or_404(conn: sqlite3.Connection, video_id: int) -> store.VideoRow:

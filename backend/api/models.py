@@ -79,6 +79,7 @@ class AnalysisOut(BaseModel):
     cancel_requested: bool
     timings_ms: dict[str, float] | None
     created_at: str
+    created_by: str
     started_at: str | None
     finished_at: str | None
 
@@ -92,8 +93,8 @@ class AnalysisOut(BaseModel):
             id=row.id, video_id=row.video_id, status=row.status, preset=row.preset, params=row.params,
             code_version=row.code_version, frames_done=row.frames_done, frames_total=row.frames_total,
             frames_per_s=row.frames_per_s, eta_s=eta, error=row.error, cancel_requested=row.cancel_requested,
-            timings_ms=row.timings, created_at=row.created_at, started_at=row.started_at,
-            finished_at=row.finished_at,
+            timings_ms=row.timings, created_at=row.created_at, created_by=row.created_by,
+            started_at=row.started_at, finished_at=row.finished_at,
         )  # fmt: skip
 
 
@@ -268,3 +269,84 @@ class RestoreIn(BaseModel):
 
     to_version: int = Field(ge=1)
     version: int = Field(ge=1, description="the current version the client saw")
+
+
+class LoginIn(BaseModel):
+    """A sign-in."""
+
+    name: str = Field(min_length=1, max_length=64)
+    password: str = Field(min_length=1, max_length=1024)
+
+
+class UserOut(BaseModel):
+    """An account (never its password)."""
+
+    id: int
+    name: str
+    role: Literal["admin", "expert", "instructor", "viewer"]
+    disabled: bool
+    created_at: str
+    password_set_at: str
+
+
+class SessionOut(BaseModel):
+    """Who is signed in, what they may do, and the CSRF token their browser sends back."""
+
+    user: UserOut
+    permissions: list[str]
+    via: Literal["session", "token"]
+    csrf: str | None = Field(description="send as X-CSRF-Token on every state-changing request")
+
+
+class PasswordChangeIn(BaseModel):
+    """A user changing their own password."""
+
+    current: str = Field(min_length=1, max_length=1024)
+    new: str = Field(min_length=1, max_length=1024)
+
+
+class UserIn(BaseModel):
+    """A new account; without a password one is made up and returned once."""
+
+    name: str = Field(min_length=1, max_length=64)
+    role: Literal["admin", "expert", "instructor", "viewer"]
+    password: str | None = Field(default=None, max_length=1024)
+
+
+class UserPatch(BaseModel):
+    """A change of role or of access."""
+
+    role: Literal["admin", "expert", "instructor", "viewer"] | None = None
+    disabled: bool | None = None
+
+
+class UserWithPasswordOut(BaseModel):
+    """An account with the password just made for it: shown this once, stored only hashed."""
+
+    user: UserOut
+    password: str
+
+
+class TokenIn(BaseModel):
+    """A new API token, named for what will use it."""
+
+    name: str = Field(default="token", max_length=64)
+
+
+class TokenOut(BaseModel):
+    """An API token as listed: its first characters, never the secret."""
+
+    id: int
+    user_id: int
+    name: str
+    prefix: str
+    created_at: str
+    last_used_at: str | None
+    revoked_at: str | None
+
+
+class NewTokenOut(BaseModel):
+    """A new token with its secret: shown this once, send it as ``Authorization: Bearer SECRET``."""
+
+    token: TokenOut
+    secret: str

@@ -12,10 +12,15 @@ from fastapi.testclient import TestClient
 
 from backend.main import create_app
 from backend.settings import Settings
+from tests.accounts import bearer, seed_user
 
 
-def make_client(data: Path, **settings: Any) -> TestClient:
-    return TestClient(create_app(Settings(data_dir=data, progress_every_frames=5, **settings)))
+def make_client(data: Path, role: str | None = "admin", **settings: Any) -> TestClient:
+    """A client of a fresh app on ``data``, signed in as ``role`` by API token (None: anonymous)."""
+    headers = bearer(seed_user(data, role, role)) if role else {}
+    return TestClient(
+        create_app(Settings(data_dir=data, progress_every_frames=5, **settings)), headers=headers
+    )
 
 
 @pytest.fixture

@@ -15,6 +15,7 @@ import httpx
 from fastapi.testclient import TestClient
 
 from backend.backup import integrity
+from tests.accounts import bearer
 from tests.backend.conftest import make_client, upload, wait_for
 from tests.e2e.conftest import start_server
 
@@ -109,7 +110,12 @@ def test_a_server_killed_mid_upload_registers_nothing_and_keeps_no_partial_file(
             "content-length": str(sum(len(p) for p in parts)),
         }
         with contextlib.suppress(httpx.HTTPError):  # the server goes away: that is the point
-            httpx.post(f"{base}/api/videos", content=trickle(parts, sent), headers=headers, timeout=60)
+            httpx.post(
+                f"{base}/api/videos",
+                content=trickle(parts, sent),
+                headers={**headers, **bearer(base.token)},
+                timeout=60,
+            )
 
     sender = threading.Thread(target=send)
     sender.start()
@@ -123,12 +129,12 @@ def test_a_server_killed_mid_upload_registers_nothing_and_keeps_no_partial_file(
         sender.join(timeout=60)
     restarted, base = start_server(data, tmp_path / "second.log")
     try:
-        assert httpx.get(f"{base}/api/videos").json()["total"] == 0
+        assert base.api.get(f"{base}/api/videos").json()["total"] == 0
         assert [p for p in (data / "media").iterdir() if p.is_file()] == []
         assert integrity(data / "spinphase.db") == "ok"
         with short_spin.video.open("rb") as f:  # and uploads work again
             assert (
-                httpx.post(f"{base}/api/videos", files={"file": ("spin.mp4", f)}, timeout=60).status_code
+                base.api.post(f"{base}/api/videos", files={"file": ("spin.mp4", f)}, timeout=60).status_code
                 == 201
             )
     finally:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from fastapi.testclient import TestClient
 
+from tests.accounts import bearer, seed_user
 from tests.backend.conftest import upload, wait_for
 
 
@@ -31,19 +32,22 @@ def test_create_edit_and_read_back_with_ms(client: TestClient, short_spin) -> No
     assert client.get(f"/api/tiers/{tier['id']}").json() == new
 
 
-def test_a_stale_write_is_refused_with_both_versions_kept(client: TestClient, short_spin) -> None:
+def test_a_stale_write_is_refused_with_both_versions_kept(client: TestClient, short_spin, tmp_path) -> None:
+    # Two experts with accounts of their own: the history names each.
+    ann, ben = (bearer(seed_user(tmp_path / "data", name, "expert")) for name in ("ann", "ben"))
     video = upload(client, short_spin.video).json()
     tier = make_tier(client, video["id"], segments=[seg(0, 90, "rotation")])
     url = f"/api/tiers/{tier['id']}"
-    mine = client.put(url, json={"version": 1, "segments": [seg(0, 80, "rotation")]})
-    theirs = client.put(url, json={"version": 1, "segments": [seg(0, 70, "rotation")]})
+    mine = client.put(url, json={"version": 1, "segments": [seg(0, 80, "rotation")]}, headers=ann)
+    theirs = client.put(url, json={"version": 1, "segments": [seg(0, 70, "rotation")]}, headers=ben)
     assert mine.status_code == 200 and theirs.status_code == 409
     body = theirs.json()
     assert "Nothing was overwritten" in body["detail"] and body["current"]["version"] == 2
     assert body["current"]["segments"][0]["end_frame"] == 80
     history = client.get(f"{url}/history").json()
     assert [h["action"] for h in history] == ["create", "edit"]
-    assert history[1]["before"]["segments"] == [[0, 90, "rotation"]] and history[1]["author"] == "local"
+    assert history[1]["before"]["segments"] == [[0, 90, "rotation"]] and history[1]["author"] == "ann"
+    assert history[0]["author"] == "admin" and client.get(url).json()["updated_by"] == "ann"
 
 
 def test_restore_and_undelete(client: TestClient, short_spin) -> None:

@@ -10,10 +10,14 @@ import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
-from playwright.sync_api import Browser, Page, sync_playwright
+from playwright.sync_api import Browser, BrowserContext, Page, sync_playwright
+
+from backend.identity import SESSION_COOKIE
+from tests.accounts import TEST_PASSWORD, bearer, seed_user
 
 CHROMIUM = Path(os.environ.get("SPINPHASE_CHROMIUM", "/usr/bin/chromium"))
 # Off the network (Playwright adds --headless): without these Chromium keeps dialling out.
@@ -37,15 +41,30 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def start_server(data: Path, log_path: Path) -> tuple[subprocess.Popen[bytes], str]:
-    """Start ``spinphase serve`` and wait until it answers."""
+class Server(str):
+    """A running server's base URL, with an admin's API client (``api``) and token."""
+
+    api: httpx.Client
+    token: str
+    data: Path
+
+
+def start_server(
+    data: Path, log_path: Path, env: dict[str, str] | None = None
+) -> tuple[subprocess.Popen[bytes], Server]:
+    """Start ``spinphase serve`` with an ``admin`` (password ``TEST_PASSWORD``) and wait until it answers."""
+    token = seed_user(data)
     port = free_port()
     script = Path(sys.executable).with_name("spinphase")
     log = log_path.open("w")
     process = subprocess.Popen(
-        [str(script), "serve", "--port", str(port), "--data", str(data)], stdout=log, stderr=log
+        [str(script), "serve", "--port", str(port), "--data", str(data)],
+        stdout=log,
+        stderr=log,
+        env={**os.environ, **(env or {})},
     )
-    base = f"http://127.0.0.1:{port}"
+    base = Server(f"http://127.0.0.1:{port}")
+    base.token, base.api, base.data = token, httpx.Client(headers=bearer(token), timeout=30), data
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
         try:
@@ -58,13 +77,28 @@ def start_server(data: Path, log_path: Path) -> tuple[subprocess.Popen[bytes], s
 
 
 @pytest.fixture
-def server(tmp_path: Path) -> Iterator[str]:
+def server(tmp_path: Path) -> Iterator[Server]:
     process, base = start_server(tmp_path / "data", tmp_path / "server.log")
     try:
         yield base
     finally:
+        base.api.close()
         process.terminate()
         process.wait(timeout=20)
+
+
+def signed_in(browser: Browser, server: str, name: str = "admin", **context: Any) -> BrowserContext:
+    """A browser context holding a session of ``name`` (signed in through the API, as the form would)."""
+    response = httpx.post(f"{server}/api/session", json={"name": name, "password": TEST_PASSWORD})
+    assert response.status_code == 200, response.text
+    ctx = browser.new_context(**context)
+    ctx.add_cookies([{"name": SESSION_COOKIE, "value": response.cookies[SESSION_COOKIE], "url": server}])
+    return ctx
+
+
+def signed_in_page(browser: Browser, server: str, name: str = "admin", **context: Any) -> Page:
+    """A page of a fresh signed-in context (closed with the browser)."""
+    return signed_in(browser, server, name, **context).new_page()
 
 
 @pytest.fixture(scope="session")

@@ -7,14 +7,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-import httpx
 import pytest
 from playwright.sync_api import Browser, BrowserContext, Page, expect
 
 from pipeline.io.eaf import parse_tree, read_document
 from pipeline.synth.dataset import Written
 from pipeline.timeline import frame_to_ms
-from tests.e2e.conftest import csp_violations
+from tests.accounts import seed_user
+from tests.e2e.conftest import Server, csp_violations, signed_in, signed_in_page
 from tests.e2e.test_browser import LABEL_W, LANE_H, RULER_H, shown_frame
 
 pytestmark = pytest.mark.e2e
@@ -22,16 +22,18 @@ pytestmark = pytest.mark.e2e
 Span = tuple[int, int, str]
 
 
-def upload(server: str, path: Path) -> dict[str, Any]:
+def upload(server: Server, path: Path) -> dict[str, Any]:
     with path.open("rb") as f:
-        response = httpx.post(f"{server}/api/videos", files={"file": (path.name, f, "video/mp4")}, timeout=60)
+        response = server.api.post(
+            f"{server}/api/videos", files={"file": (path.name, f, "video/mp4")}, timeout=60
+        )
     assert response.status_code == 201, response.text
     body: dict[str, Any] = response.json()
     return body
 
 
-def tier_named(server: str, video_id: int, name: str) -> dict[str, Any]:
-    tiers = httpx.get(f"{server}/api/videos/{video_id}/tiers").json()
+def tier_named(server: Server, video_id: int, name: str) -> dict[str, Any]:
+    tiers = server.api.get(f"{server}/api/videos/{video_id}/tiers").json()
     found: dict[str, Any] = next(t for t in tiers if t["name"] == name)
     return found
 
@@ -40,7 +42,9 @@ def spans(tier: dict[str, Any]) -> list[Span]:
     return [(s["start_frame"], s["end_frame"], s["label"]) for s in tier["segments"]]
 
 
-def stored(server: str, video_id: int, name: str, want: list[Span], timeout_s: float = 10) -> dict[str, Any]:
+def stored(
+    server: Server, video_id: int, name: str, want: list[Span], timeout_s: float = 10
+) -> dict[str, Any]:
     """The tier once the server holds ``want`` (autosave runs a moment after the last edit)."""
     deadline = time.monotonic() + timeout_s
     while True:
@@ -61,9 +65,9 @@ def go_to(page: Page, frame: int) -> None:
     expect(page.get_by_test_id("position")).to_contain_text(f"f {frame} ")
 
 
-def open_review(context: Browser | BrowserContext, server: str, video_id: int) -> Page:
+def open_review(context: Browser | BrowserContext, server: Server, video_id: int) -> Page:
     page = (
-        context.new_page(viewport={"width": 1400, "height": 1000})
+        signed_in_page(context, server, viewport={"width": 1400, "height": 1000})
         if isinstance(context, Browser)
         else (context.new_page())
     )
@@ -80,7 +84,7 @@ def boundary_x(page: Page, frame: float, total: int) -> float:
 
 
 def test_segment_drag_nudge_undo_reload_export_reimport(
-    server: str, chromium: Browser, short_spin: Written, tmp_path: Path
+    server: Server, chromium: Browser, short_spin: Written, tmp_path: Path
 ) -> None:
     video = upload(server, short_spin.video)
     vid, total, fps = video["id"], video["frame_count"], video["fps"]
@@ -192,15 +196,17 @@ def test_segment_drag_nudge_undo_reload_export_reimport(
 
 
 def test_two_experts_saving_the_same_tier_lose_nothing(
-    server: str, chromium: Browser, short_spin: Written
+    server: Server, chromium: Browser, short_spin: Written
 ) -> None:
     video = upload(server, short_spin.video)
     vid, total = video["id"], video["frame_count"]
     start = [(0, 90, "rotation"), (90, total, "diving")]
-    created = httpx.post(f"{server}/api/videos/{vid}/tiers", json={"name": "shared", "segments": [
+    created = server.api.post(f"{server}/api/videos/{vid}/tiers", json={"name": "shared", "segments": [
         {"start_frame": a, "end_frame": b, "label": c} for a, b, c in start]}).json()  # fmt: skip
-    one = chromium.new_context(viewport={"width": 1400, "height": 1000})
-    two = chromium.new_context(viewport={"width": 1400, "height": 1000})
+    for name in ("ann", "ben"):  # two experts, each signed in as themselves
+        seed_user(server.data, name, "expert")
+    one = signed_in(chromium, server, "ann", viewport={"width": 1400, "height": 1000})
+    two = signed_in(chromium, server, "ben", viewport={"width": 1400, "height": 1000})
     a, b = open_review(one, server, vid), open_review(two, server, vid)
     for page in (a, b):
         page.keyboard.press("e")
@@ -227,8 +233,9 @@ def test_two_experts_saving_the_same_tier_lose_nothing(
     assert final["version"] == 3
 
     # Both versions are in the history; A's can be restored from B's history panel.
-    history = httpx.get(f"{server}/api/tiers/{created['id']}/history").json()
+    history = server.api.get(f"{server}/api/tiers/{created['id']}/history").json()
     states = [[tuple(s) for s in h["after"]["segments"]] for h in history]
+    assert [h["author"] for h in history] == ["admin", "ann", "ben"]
     assert [list(map(tuple, start)), theirs, mine] == [[(x, y, z) for x, y, z in st] for st in states]
     b.keyboard.press("h")
     panel = b.get_by_role("dialog", name="tier history")
@@ -241,11 +248,11 @@ def test_two_experts_saving_the_same_tier_lose_nothing(
 
 
 def test_an_edit_the_network_dropped_is_kept_and_saved_when_it_is_back(
-    server: str, chromium: Browser, short_spin: Written
+    server: Server, chromium: Browser, short_spin: Written
 ) -> None:
     video = upload(server, short_spin.video)
     vid = video["id"]
-    httpx.post(f"{server}/api/videos/{vid}/tiers", json={"name": "solo"})
+    server.api.post(f"{server}/api/videos/{vid}/tiers", json={"name": "solo"})
     page = open_review(chromium, server, vid)
     dropped: list[str] = []
 

@@ -12,14 +12,14 @@ import time
 from collections.abc import Iterator
 from typing import Any
 
-import httpx
 import pytest
 import schemathesis
 from hypothesis import HealthCheck, given, settings
 from schemathesis.checks import not_a_server_error
 
 from pipeline.synth.dataset import Written
-from tests.e2e.conftest import start_server
+from tests.accounts import bearer, seed_user
+from tests.e2e.conftest import Server, start_server
 
 pytestmark = pytest.mark.e2e
 # Cases per operation: bounded for every `make test`; raise it for a longer hunt.
@@ -27,21 +27,21 @@ EXAMPLES = int(os.environ.get("SPINPHASE_FUZZ_EXAMPLES", "6"))
 
 
 @pytest.fixture(scope="module")
-def live(tmp_path_factory: pytest.TempPathFactory, short_spin: Written) -> Iterator[str]:
+def live(tmp_path_factory: pytest.TempPathFactory, short_spin: Written) -> Iterator[Server]:
     root = tmp_path_factory.mktemp("fuzz")
     process, base = start_server(root / "data", root / "server.log")
     try:
         with short_spin.video.open("rb") as f:
-            video = httpx.post(
+            video = base.api.post(
                 f"{base}/api/videos", files={"file": (short_spin.video.name, f)}, timeout=60
             ).json()
-        aid = httpx.post(f"{base}/api/videos/{video['id']}/analyses", json={}).json()["id"]
+        aid = base.api.post(f"{base}/api/videos/{video['id']}/analyses", json={}).json()["id"]
         deadline = time.monotonic() + 120
-        while httpx.get(f"{base}/api/analyses/{aid}").json()["status"] != "done":
+        while base.api.get(f"{base}/api/analyses/{aid}").json()["status"] != "done":
             assert time.monotonic() < deadline
             time.sleep(0.3)
         with short_spin.eaf.open("rb") as f:
-            httpx.post(f"{base}/api/videos/{video['id']}/eaf", files={"file": (short_spin.eaf.name, f)})
+            base.api.post(f"{base}/api/videos/{video['id']}/eaf", files={"file": (short_spin.eaf.name, f)})
         yield base
     finally:
         process.terminate()
@@ -56,7 +56,7 @@ def operations(base: str) -> list[Any]:
     return [op.ok() for op in schema.get_all_operations() if not op.ok().path.endswith("/events")]
 
 
-def test_no_input_makes_a_server_error(live: str) -> None:
+def test_no_input_makes_a_server_error(live: Server) -> None:
     tried: list[str] = []
     for operation in operations(live):
 
@@ -65,7 +65,12 @@ def test_no_input_makes_a_server_error(live: str) -> None:
             max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck), database=None
         )
         def run(case: Any) -> None:
-            case.call_and_validate(base_url=live, checks=[not_a_server_error], timeout=30)
+            # Signed in as an admin: every route is reached. A fresh token each time, and the
+            # admin brought back, since the fuzzer may revoke tokens or disable the account.
+            token = seed_user(live.data, "admin", "admin", restore=True)
+            case.call_and_validate(
+                base_url=live, headers=bearer(token), checks=[not_a_server_error], timeout=30
+            )
 
         run()
         tried.append(f"{operation.method.upper()} {operation.path}")

@@ -6,12 +6,11 @@ import hashlib
 import re
 from pathlib import Path
 
-import httpx
 import pytest
 from playwright.sync_api import Browser, Page, expect
 
 from pipeline.synth.dataset import Written
-from tests.e2e.conftest import csp_violations
+from tests.e2e.conftest import Server, csp_violations, signed_in_page
 
 pytestmark = pytest.mark.e2e
 
@@ -36,9 +35,9 @@ def wait_drawn(page: Page, frame: int) -> None:
 
 
 def test_upload_analyse_step_seek_and_read_agreement(
-    server: str, chromium: Browser, short_spin: Written, tmp_path: Path
+    server: Server, chromium: Browser, short_spin: Written, tmp_path: Path
 ) -> None:
-    page = chromium.new_page(viewport={"width": 1400, "height": 1000})
+    page = signed_in_page(chromium, server, viewport={"width": 1400, "height": 1000})
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     violations = csp_violations(page)
@@ -54,7 +53,7 @@ def test_upload_analyse_step_seek_and_read_agreement(
     # The expert tier (importing .eaf in the page belongs to the annotation editor).
     with short_spin.eaf.open("rb") as f:
         assert (
-            httpx.post(
+            server.api.post(
                 f"{server}/api/videos/{video_id}/eaf", files={"file": (short_spin.eaf.name, f)}
             ).status_code
             == 201
@@ -70,7 +69,7 @@ def test_upload_analyse_step_seek_and_read_agreement(
     wait_drawn(page, 0)
 
     # Stepping: each step shows the next exact frame, and its overlays change with it.
-    total = int(httpx.get(f"{server}/api/videos/{video_id}").json()["frame_count"])
+    total = int(server.api.get(f"{server}/api/videos/{video_id}").json()["frame_count"])
     page.keyboard.press("End")
     wait_drawn(page, total - 1)
     page.keyboard.press("Home")
@@ -110,7 +109,7 @@ def test_upload_analyse_step_seek_and_read_agreement(
     assert shown_frame(page) == target
 
     # `]` goes to the next phase boundary of any tier.
-    tiers = httpx.get(f"{server}/api/videos/{video_id}/tiers").json()
+    tiers = server.api.get(f"{server}/api/videos/{video_id}/tiers").json()
     bounds = sorted({s[k] for t in tiers for s in t["segments"] for k in ("start_frame", "end_frame")})
     page.keyboard.press("]")
     nxt = next(b for b in bounds if b > target)
@@ -119,7 +118,7 @@ def test_upload_analyse_step_seek_and_read_agreement(
     # The agreement panel shows the server's Jaccard of the expert against the method.
     truth = next(t for t in tiers if t["kind"] == "expert")
     pred = next(t for t in tiers if t["kind"] == "method")
-    agreement = httpx.get(
+    agreement = server.api.get(
         f"{server}/api/videos/{video_id}/agreement", params={"truth": truth["id"], "pred": pred["id"]}
     ).json()
     expect(page.get_by_test_id("jaccard")).to_have_text(f"{agreement['jaccard']:.3f}")
@@ -153,12 +152,12 @@ def test_upload_analyse_step_seek_and_read_agreement(
     assert any("inline script" in v for v in violations), violations
 
 
-def test_a_refused_upload_shows_the_server_reason(server: str, chromium: Browser, tmp_path: Path) -> None:
+def test_a_refused_upload_shows_the_server_reason(server: Server, chromium: Browser, tmp_path: Path) -> None:
     fake = tmp_path / "notes.mp4"
     fake.write_text("this is a text file, not a video\n" * 50)
-    page = chromium.new_page()
+    page = signed_in_page(chromium, server)
     page.goto(server + "/")
     page.get_by_test_id("upload-input").set_input_files(str(fake))
     status = page.get_by_test_id("upload-status")
     expect(status).to_contain_text("refused: notes.mp4:", timeout=10_000)
-    assert httpx.get(f"{server}/api/videos").json()["total"] == 0
+    assert server.api.get(f"{server}/api/videos").json()["total"] == 0

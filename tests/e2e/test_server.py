@@ -10,13 +10,15 @@ import pytest
 from lxml import etree
 
 from pipeline.io.eaf import METHOD_TIER, TRUTH_TIER, parse_bytes, read_document
+from tests.accounts import bearer
 from tests.conftest import SHARED_DATA
+from tests.e2e.conftest import Server
 
 pytestmark = pytest.mark.e2e
 
 
-def test_upload_analyse_and_export_through_a_real_server(server: str, short_spin, tmp_path: Path) -> None:
-    with httpx.Client(base_url=server, timeout=30) as client:
+def test_upload_analyse_and_export_through_a_real_server(server: Server, short_spin, tmp_path: Path) -> None:
+    with httpx.Client(base_url=server, headers=bearer(server.token), timeout=30) as client:
         with short_spin.video.open("rb") as f:
             video = client.post(
                 "/api/videos", files={"file": (short_spin.video.name, f)}, data={"tags": "e2e"}
@@ -62,7 +64,7 @@ def raw_request(base: str, head: bytes) -> str:
         return (head_part + b"\r\n\r\n" + body).decode()
 
 
-def test_uploads_are_refused_by_their_declared_length_before_any_body(server: str) -> None:
+def test_uploads_are_refused_by_their_declared_length_before_any_body(server: Server) -> None:
     # A client that declares 50 GB and sends nothing gets its answer at once: nothing was read.
     answer = raw_request(
         server,

@@ -7,12 +7,11 @@ import re
 import time
 from typing import Any
 
-import httpx
 import pytest
 from playwright.sync_api import Browser, Page, expect
 
 from pipeline.synth.dataset import Written
-from tests.e2e.conftest import csp_violations
+from tests.e2e.conftest import Server, csp_violations, signed_in_page
 from tests.e2e.test_annotation import upload
 from tests.e2e.test_browser import shown_frame, wait_drawn
 
@@ -24,30 +23,30 @@ NODES = {
 }  # fmt: skip
 
 
-def analysed(server: str, video_id: int) -> int:
-    aid = int(httpx.post(f"{server}/api/videos/{video_id}/analyses", json={}).json()["id"])
+def analysed(server: Server, video_id: int) -> int:
+    aid = int(server.api.post(f"{server}/api/videos/{video_id}/analyses", json={}).json()["id"])
     deadline = time.monotonic() + 120
-    while httpx.get(f"{server}/api/analyses/{aid}").json()["status"] != "done":
+    while server.api.get(f"{server}/api/analyses/{aid}").json()["status"] != "done":
         assert time.monotonic() < deadline, "the analysis did not finish"
         time.sleep(0.3)
     return aid
 
 
-def scene_state(server: str, page: Page, want: Any = None, timeout_s: float = 20) -> dict[str, Any]:
+def scene_state(server: Server, page: Page, want: Any = None, timeout_s: float = 20) -> dict[str, Any]:
     """The scene of the page's 3D panel, once ``want(state)`` holds."""
     scene_id = page.get_by_test_id("view3d-frame").get_attribute("data-scene")
     deadline = time.monotonic() + timeout_s
     while True:
-        state: dict[str, Any] = httpx.get(f"{server}/api/scenes/{scene_id}").json()
+        state: dict[str, Any] = server.api.get(f"{server}/api/scenes/{scene_id}").json()
         if want is None or want(state):
             return state
         assert time.monotonic() < deadline, state
         time.sleep(0.1)
 
 
-def open_3d(chromium: Browser, server: str, video_id: int) -> tuple[Page, list[str]]:
+def open_3d(chromium: Browser, server: Server, video_id: int) -> tuple[Page, list[str]]:
     """The review page with its 3D panel open, and the page's CSP violations as they come."""
-    page = chromium.new_page(viewport={"width": 1400, "height": 1100})
+    page = signed_in_page(chromium, server, viewport={"width": 1400, "height": 1100})
     violations = csp_violations(page)
     page.goto(f"{server}/#/videos/{video_id}")
     wait_drawn(page, 0)
@@ -57,7 +56,7 @@ def open_3d(chromium: Browser, server: str, video_id: int) -> tuple[Page, list[s
 
 
 def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
-    server: str, chromium: Browser, short_spin: Written
+    server: Server, chromium: Browser, short_spin: Written
 ) -> None:
     first, second = upload(server, short_spin.video), upload(server, short_spin.video)
     analysed(server, first["id"])
@@ -81,7 +80,7 @@ def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
     assert moved["updates"] > before[0] and moved["nodes"] == state["nodes"]  # updated, none added
 
     # The scene's own controls move the review page: its phase buttons jump to an onset.
-    onsets = httpx.get(f"{server}/api/analyses/{state['analysis_id']}/segments").json()
+    onsets = server.api.get(f"{server}/api/analyses/{state['analysis_id']}/segments").json()
     diving = next(s["start_frame"] for s in onsets if s["phase"] == "diving")
     viewer = page.frame_locator("[data-testid=view3d-frame]")
     viewer.get_by_role("button", name=re.compile(rf"^diving onset · f {diving}$")).click(timeout=20_000)
@@ -102,7 +101,7 @@ def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
     panel.get_by_role("button", name="Close").click()
     expect(page.get_by_test_id("view3d-frame")).to_have_count(0)
     deadline = time.monotonic() + 5
-    while httpx.get(f"{server}/api/scenes/{state['id']}").status_code != 404:
+    while server.api.get(f"{server}/api/scenes/{state['id']}").status_code != 404:
         assert time.monotonic() < deadline, "the closed panel's scene is still open"
         time.sleep(0.1)
     assert violations == []  # the app's and viser's pages both ran within their policies

@@ -10,8 +10,10 @@ from fastapi import APIRouter, HTTPException, Query, Response
 from pydantic import BaseModel
 
 from backend import store, tiers
+from backend.api.auth import allow
 from backend.api.deps import Db, video_or_404
 from backend.api.models import ErrorOut
+from backend.roles import Perm
 from pipeline.evaluation import boundary_offsets, score
 from pipeline.io.eaf import METHOD_TIER
 
@@ -65,7 +67,9 @@ def agreement(video: store.VideoRow, truth: tiers.TierRow, pred: tiers.TierRow) 
 
 
 @router.get(
-    "/api/videos/{video_id}/agreement", responses={404: {"model": ErrorOut}, 422: {"model": ErrorOut}}
+    "/api/videos/{video_id}/agreement",
+    responses={404: {"model": ErrorOut}, 422: {"model": ErrorOut}},
+    **allow(Perm.READ),
 )
 def video_agreement(conn: Db, video_id: int, truth: int, pred: int) -> AgreementOut:
     """Jaccard overall and per phase, and onset offsets, of tier ``pred`` against tier ``truth``."""
@@ -104,7 +108,12 @@ def _pick(tier_list: list[tiers.TierRow], name: str | None) -> tiers.TierRow | N
     return max(methods, key=lambda t: t.analysis_id or 0) if methods else None
 
 
-@router.get("/api/agreement", response_model=DatasetOut, responses={200: {"content": {"text/csv": {}}}})
+@router.get(
+    "/api/agreement",
+    response_model=DatasetOut,
+    responses={200: {"content": {"text/csv": {}}}},
+    **allow(Perm.READ),
+)
 def dataset_agreement(
     conn: Db,
     tag: str | None = None,

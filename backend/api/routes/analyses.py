@@ -13,6 +13,7 @@ from fastapi import APIRouter, Body, HTTPException, Query, Request
 from fastapi.responses import Response, StreamingResponse
 
 from backend import store
+from backend.api.auth import User, allow
 from backend.api.deps import (
     AppSettings,
     Db,
@@ -20,7 +21,6 @@ from backend.api.deps import (
     LoopSettings,
     Runner,
     analysis_or_404,
-    author,
     video_or_404,
 )
 from backend.api.models import (
@@ -35,6 +35,7 @@ from backend.api.models import (
 from backend.db import connect
 from backend.jobs import results_dir
 from backend.results import COLUMNS, read_columns, read_json, read_pairs
+from backend.roles import Perm
 from pipeline import __version__
 from pipeline.params import Params, preset
 from pipeline.spread import spread_direction, spread_rotation
@@ -50,9 +51,10 @@ TERMINAL = ("done", "failed", "cancelled")
     "/api/videos/{video_id}/analyses",
     status_code=202,
     responses={404: {"model": ErrorOut}, 422: {"model": ErrorOut}},
+    **allow(Perm.ANALYSE),
 )
 def start_analysis(
-    conn: Db, jobs: Runner, video_id: int, body: Annotated[AnalysisIn | None, Body()] = None
+    conn: Db, jobs: Runner, video_id: int, user: User, body: Annotated[AnalysisIn | None, Body()] = None
 ) -> AnalysisOut:
     """Queue an analysis with a preset, or params over the default preset (empty body: default)."""
     video = video_or_404(conn, video_id)
@@ -65,26 +67,28 @@ def start_analysis(
     start = video.start_frame or 0
     end = video.end_frame if video.end_frame is not None else video.frame_count
     row = store.insert_analysis(
-        conn, video_id, request.preset or "default", params.to_dict(), __version__, end - start, author()
+        conn, video_id, request.preset or "default", params.to_dict(), __version__, end - start, user.name
     )
     jobs.notify()
     return AnalysisOut.of(row)
 
 
-@router.get("/api/videos/{video_id}/analyses", responses={404: {"model": ErrorOut}})
+@router.get("/api/videos/{video_id}/analyses", responses={404: {"model": ErrorOut}}, **allow(Perm.READ))
 def list_analyses(conn: Db, video_id: int) -> list[AnalysisOut]:
     """A video's analyses, newest first."""
     video_or_404(conn, video_id)
     return [AnalysisOut.of(r) for r in store.list_analyses(conn, video_id)]
 
 
-@router.get("/api/analyses/{analysis_id}", responses={404: {"model": ErrorOut}})
+@router.get("/api/analyses/{analysis_id}", responses={404: {"model": ErrorOut}}, **allow(Perm.READ))
 def get_analysis(conn: Db, analysis_id: int) -> AnalysisOut:
     """Status, progress (frames done, total, frames per second, ETA), error."""
     return AnalysisOut.of(analysis_or_404(conn, analysis_id))
 
 
-@router.post("/api/analyses/{analysis_id}/cancel", responses={404: {"model": ErrorOut}})
+@router.post(
+    "/api/analyses/{analysis_id}/cancel", responses={404: {"model": ErrorOut}}, **allow(Perm.ANALYSE)
+)
 def cancel_analysis(conn: Db, jobs: Runner, analysis_id: int) -> AnalysisOut:
     """Cancel a queued analysis, or ask a running one to stop (it stops within a few frames)."""
     analysis_or_404(conn, analysis_id)
@@ -98,6 +102,7 @@ def cancel_analysis(conn: Db, jobs: Runner, analysis_id: int) -> AnalysisOut:
     "/api/analyses/{analysis_id}/events",
     response_class=StreamingResponse,
     responses={200: {"content": {"text/event-stream": {}}}, 404: {"model": ErrorOut}},
+    **allow(Perm.READ),
 )
 async def analysis_events(
     request: Request, settings: AppSettings, conn: Db, analysis_id: int
@@ -140,7 +145,9 @@ def done_results(
 
 
 @router.get(
-    "/api/analyses/{analysis_id}/frames", responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}}
+    "/api/analyses/{analysis_id}/frames",
+    responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
+    **allow(Perm.READ),
 )
 async def frame_records(
     settings: LoopSettings,
@@ -181,6 +188,7 @@ def recompute(
     "/api/analyses/{analysis_id}/frames/{frame}/a_r.png",
     response_class=Response,
     responses={200: {"content": {"image/png": {}}}, 404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
+    **allow(Perm.READ),
 )
 def rotation_heatmap(settings: AppSettings, conn: Db, analysis_id: int, frame: int) -> Response:
     """A_R of a frame as a heatmap (inferno: black is no votes, brightest the peak), a pixel per cell.
@@ -201,6 +209,7 @@ def rotation_heatmap(settings: AppSettings, conn: Db, analysis_id: int, frame: i
 @router.get(
     "/api/analyses/{analysis_id}/frames/{frame}",
     responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
+    **allow(Perm.READ),
 )
 async def frame_detail(settings: LoopSettings, conn: LoopDb, analysis_id: int, frame: int) -> FrameDetailOut:
     """Frame ``frame`` in full: its pairs (kept or rejected), A_R with axes, A_T, spreads, thresholds.
@@ -247,7 +256,9 @@ async def frame_detail(settings: LoopSettings, conn: LoopDb, analysis_id: int, f
 
 
 @router.get(
-    "/api/analyses/{analysis_id}/segments", responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}}
+    "/api/analyses/{analysis_id}/segments",
+    responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
+    **allow(Perm.READ),
 )
 async def segments(settings: LoopSettings, conn: LoopDb, analysis_id: int) -> list[SegmentOut]:
     """The phase timeline, frames half-open with ms."""
@@ -265,7 +276,9 @@ async def segments(settings: LoopSettings, conn: LoopDb, analysis_id: int) -> li
 
 
 @router.get(
-    "/api/analyses/{analysis_id}/summary", responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}}
+    "/api/analyses/{analysis_id}/summary",
+    responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
+    **allow(Perm.READ),
 )
 def summary(settings: AppSettings, conn: Db, analysis_id: int) -> dict[str, object]:
     """Phase durations, the median rotation rate and the turns of the spin."""

@@ -10,10 +10,12 @@ from fastapi import APIRouter, Form, HTTPException, Query, Response, UploadFile
 from pydantic import BaseModel
 
 from backend import tiers
-from backend.api.deps import Db, author, video_or_404
+from backend.api.auth import User, allow
+from backend.api.deps import Db, video_or_404
 from backend.api.models import ErrorOut, TierOut
 from backend.api.routes.tiers import tier_out
 from backend.exchange import export_eaf, import_eaf, preview_eaf
+from backend.roles import Perm
 from backend.store import VideoRow
 from pipeline.io.eaf import MAX_EAF_BYTES, EafError
 
@@ -85,7 +87,7 @@ def _mapping(text: str | None) -> dict[str, str]:
     return value
 
 
-@router.post("/api/videos/{video_id}/eaf/preview", responses=EAF_ERRORS)
+@router.post("/api/videos/{video_id}/eaf/preview", responses=EAF_ERRORS, **allow(Perm.ANNOTATE))
 async def preview_tiers(conn: Db, video_id: int, file: UploadFile) -> PreviewOut:
     """The tiers of an ``.eaf``, their values, vocabularies and suggested phase mapping; stores nothing."""
     video: VideoRow = video_or_404(conn, video_id)
@@ -112,11 +114,13 @@ class ImportOut(BaseModel):
     "/api/videos/{video_id}/eaf",
     status_code=201,
     responses=EAF_ERRORS,
+    **allow(Perm.ANNOTATE),
 )
 async def import_tiers(
     conn: Db,
     video_id: int,
     file: UploadFile,
+    user: User,
     tiers_: Annotated[
         str | None, Form(alias="tiers", description="tier names: a JSON list, or comma-separated (all)")
     ] = None,
@@ -131,7 +135,7 @@ async def import_tiers(
     values = _mapping(mapping)
     name = file.filename or "upload.eaf"
     try:
-        result = import_eaf(conn, video, data, name, chosen, author(), values)
+        result = import_eaf(conn, video, data, name, chosen, user.name, values)
     except EafError as exc:
         raise HTTPException(422, str(exc)) from None
     return ImportOut(imported=[tier_out(conn, t) for t in result.imported], skipped=result.skipped)
@@ -141,6 +145,7 @@ async def import_tiers(
     "/api/videos/{video_id}/eaf",
     response_class=Response,
     responses={200: {"content": {"application/xml": {}}}, 404: {"model": ErrorOut}},
+    **allow(Perm.EXPORT),
 )
 def export_tiers(
     conn: Db,

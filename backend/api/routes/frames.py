@@ -8,11 +8,13 @@ from fastapi import APIRouter, HTTPException, Query, Request, Response
 from fastapi.responses import FileResponse
 from starlette.concurrency import run_in_threadpool
 
+from backend.api.auth import allow
 from backend.api.deps import AppSettings, Db, LoopDb, LoopSettings, video_or_404
 from backend.api.models import ErrorOut
 from backend.frames import FrameServer
 from backend.previews import PREVIEW_WIDTH, preview_dir, read_preview
 from backend.proxies import proxy_path
+from backend.roles import Perm
 from pipeline.io.video import VideoError
 
 router = APIRouter(tags=["frames"])
@@ -22,6 +24,7 @@ router = APIRouter(tags=["frames"])
     "/api/videos/{video_id}/frames/{frame}.jpg",
     response_class=Response,
     responses={200: {"content": {"image/jpeg": {}}}, 404: {"model": ErrorOut}},
+    **allow(Perm.READ),
 )
 async def frame_jpeg(
     request: Request,
@@ -57,6 +60,7 @@ async def frame_jpeg(
     "/api/videos/{video_id}/proxy.mp4",
     response_class=FileResponse,
     responses={200: {"content": {"video/mp4": {}}}, 404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
+    **allow(Perm.READ),
 )
 def proxy(settings: AppSettings, conn: Db, video_id: int) -> FileResponse:
     """The browser-playable copy for smooth playback (H.264 in MP4; HTTP range requests)."""

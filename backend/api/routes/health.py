@@ -4,14 +4,16 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
+from backend.api.auth import allow
 from backend.api.deps import Db
 from backend.api.models import Health
+from backend.roles import Perm
 from pipeline import __version__
 
 router = APIRouter(tags=["health"])
 
 
-@router.get("/api/health")
+@router.get("/api/health", **allow(Perm.PUBLIC))
 def health(conn: Db) -> Health:
     """The server is up; its version and database version."""
     version = int(conn.execute("PRAGMA user_version").fetchone()[0])

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
+from backend.api.auth import allow
 from backend.api.models import ParamField, ParamsOut
+from backend.roles import Perm
 from pipeline.params import PRESETS, describe
 
 router = APIRouter(tags=["params"])
 
 
-@router.get("/api/params")
+@router.get("/api/params", **allow(Perm.READ))
 def params() -> ParamsOut:
     """Every preset in full, and every parameter with its default, unit, the paper's range and doc."""
     return ParamsOut(

@@ -12,7 +12,8 @@ from fastapi import APIRouter, HTTPException, Query, Response
 from fastapi.responses import JSONResponse
 
 from backend import tiers
-from backend.api.deps import Db, author, video_or_404
+from backend.api.auth import User, allow
+from backend.api.deps import Db, video_or_404
 from backend.api.models import (
     ConflictOut,
     ErrorOut,
@@ -23,6 +24,7 @@ from backend.api.models import (
     TierPut,
     TierSegmentOut,
 )
+from backend.roles import Perm
 from pipeline.timeline import Segment, frame_to_ms
 
 router = APIRouter(tags=["tiers"])
@@ -64,15 +66,15 @@ def conflict(conn: sqlite3.Connection, exc: tiers.StaleVersionError, based_on: i
     return JSONResponse(status_code=409, content=ConflictOut(detail=message, current=current).model_dump())
 
 
-@router.get("/api/videos/{video_id}/tiers", responses=ERRORS)
+@router.get("/api/videos/{video_id}/tiers", responses=ERRORS, **allow(Perm.READ))
 def list_tiers(conn: Db, video_id: int) -> list[TierOut]:
     """Every live tier of a video: expert tiers, then the method's."""
     video_or_404(conn, video_id)
     return [tier_out(conn, t) for t in tiers.list_tiers(conn, video_id)]
 
 
-@router.post("/api/videos/{video_id}/tiers", status_code=201, responses=ERRORS)
-def create_tier(conn: Db, video_id: int, body: TierIn) -> TierOut:
+@router.post("/api/videos/{video_id}/tiers", status_code=201, responses=ERRORS, **allow(Perm.ANNOTATE))
+def create_tier(conn: Db, video_id: int, body: TierIn, user: User) -> TierOut:
     """A new expert tier: empty, with segments, or a copy of another tier of this video."""
     video = video_or_404(conn, video_id)
     if body.copy_from is not None:
@@ -92,7 +94,7 @@ def create_tier(conn: Db, video_id: int, body: TierIn) -> TierOut:
             body.name,
             "expert",
             checked,
-            author(),
+            user.name,
             annotator=body.annotator,
             vocabulary=vocabulary,
         )
@@ -101,7 +103,7 @@ def create_tier(conn: Db, video_id: int, body: TierIn) -> TierOut:
     return tier_out(conn, row)
 
 
-@router.get("/api/tiers/{tier_id}", responses=ERRORS)
+@router.get("/api/tiers/{tier_id}", responses=ERRORS, **allow(Perm.READ))
 def get_tier(conn: Db, tier_id: int) -> TierOut:
     """One tier at its current version."""
     return tier_out(conn, tier_or_404(conn, tier_id))
@@ -111,6 +113,7 @@ def get_tier(conn: Db, tier_id: int) -> TierOut:
     "/api/tiers/{tier_id}/export",
     response_class=Response,
     responses={200: {"content": {"text/csv": {}, "application/json": {}}}, **ERRORS},
+    **allow(Perm.EXPORT),
 )
 def export_tier(conn: Db, tier_id: int, format: Literal["csv", "json"] = "csv") -> Response:
     """One tier's segments as CSV or JSON, each with frame and ms columns (end exclusive)."""
@@ -143,15 +146,22 @@ def export_tier(conn: Db, tier_id: int, format: Literal["csv", "json"] = "csv") 
     )
 
 
-@router.put("/api/tiers/{tier_id}", response_model=TierOut, responses={**ERRORS, 409: {"model": ConflictOut}})
-def put_tier(conn: Db, tier_id: int, body: TierPut) -> TierOut | JSONResponse:
+@router.put(
+    "/api/tiers/{tier_id}",
+    response_model=TierOut,
+    responses={**ERRORS, 409: {"model": ConflictOut}},
+    **allow(Perm.ANNOTATE),
+)
+def put_tier(conn: Db, tier_id: int, body: TierPut, user: User) -> TierOut | JSONResponse:
     """Save a new version; 409 with the current state when ``version`` is stale."""
     row = tier_or_404(conn, tier_id)
     video = video_or_404(conn, row.video_id)
     segments = [Segment(s.start_frame, s.end_frame, s.label) for s in body.segments]
     try:
         checked = tiers.validate_segments(segments, video.frame_count, row.vocabulary)
-        updated = tiers.update_tier(conn, tier_id, body.version, author(), checked, body.name, body.annotator)
+        updated = tiers.update_tier(
+            conn, tier_id, body.version, user.name, checked, body.name, body.annotator
+        )
     except tiers.StaleVersionError as exc:
         return conflict(conn, exc, body.version)
     except ValueError as exc:
@@ -159,12 +169,17 @@ def put_tier(conn: Db, tier_id: int, body: TierPut) -> TierOut | JSONResponse:
     return tier_out(conn, updated)
 
 
-@router.delete("/api/tiers/{tier_id}", status_code=204, responses={**ERRORS, 409: {"model": ConflictOut}})
-def delete_tier(conn: Db, tier_id: int, version: Annotated[int, Query(ge=1)]) -> Response:
+@router.delete(
+    "/api/tiers/{tier_id}",
+    status_code=204,
+    responses={**ERRORS, 409: {"model": ConflictOut}},
+    **allow(Perm.ANNOTATE),
+)
+def delete_tier(conn: Db, tier_id: int, version: Annotated[int, Query(ge=1)], user: User) -> Response:
     """Hide a tier (its history stays, and restoring any version brings it back)."""
     tier_or_404(conn, tier_id)
     try:
-        tiers.update_tier(conn, tier_id, version, author(), action="delete", deleted=True)
+        tiers.update_tier(conn, tier_id, version, user.name, action="delete", deleted=True)
     except tiers.StaleVersionError as exc:
         return conflict(conn, exc, version)
     except ValueError as exc:
@@ -172,7 +187,7 @@ def delete_tier(conn: Db, tier_id: int, version: Annotated[int, Query(ge=1)]) ->
     return Response(status_code=204)
 
 
-@router.get("/api/tiers/{tier_id}/history", responses=ERRORS)
+@router.get("/api/tiers/{tier_id}/history", responses=ERRORS, **allow(Perm.READ))
 def tier_history(conn: Db, tier_id: int) -> list[HistoryOut]:
     """Every change: who, when, before and after (also for a deleted tier)."""
     if tiers.get_tier(conn, tier_id, include_deleted=True) is None:
@@ -185,14 +200,17 @@ def tier_history(conn: Db, tier_id: int) -> list[HistoryOut]:
 
 
 @router.post(
-    "/api/tiers/{tier_id}/restore", response_model=TierOut, responses={**ERRORS, 409: {"model": ConflictOut}}
+    "/api/tiers/{tier_id}/restore",
+    response_model=TierOut,
+    responses={**ERRORS, 409: {"model": ConflictOut}},
+    **allow(Perm.ANNOTATE),
 )
-def restore_tier(conn: Db, tier_id: int, body: RestoreIn) -> TierOut | JSONResponse:
+def restore_tier(conn: Db, tier_id: int, body: RestoreIn, user: User) -> TierOut | JSONResponse:
     """Make an earlier version's state the newest version (also undeletes)."""
     if tiers.get_tier(conn, tier_id, include_deleted=True) is None:
         raise HTTPException(404, f"no tier {tier_id}")
     try:
-        row = tiers.restore(conn, tier_id, body.to_version, body.version, author())
+        row = tiers.restore(conn, tier_id, body.to_version, body.version, user.name)
     except tiers.StaleVersionError as exc:
         return conflict(conn, exc, body.version)
     except ValueError as exc:

@@ -8,12 +8,14 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, UploadFile
 
 from backend import store
-from backend.api.deps import AppSettings, Db, author, video_or_404
+from backend.api.auth import User, allow
+from backend.api.deps import AppSettings, Db, video_or_404
 from backend.api.models import AnalysisOut, ErrorOut, VideoListItem, VideoOut, VideoPage, VideoPatch
 from backend.jobs import results_dir
 from backend.media import UploadTooLargeError, store_upload, video_values
 from backend.previews import preview_dir
 from backend.proxies import proxy_path
+from backend.roles import Perm
 from pipeline.io.video import VideoError
 
 router = APIRouter(tags=["videos"])
@@ -28,12 +30,14 @@ def parse_tags(text: str | None) -> list[str]:
     "/api/videos",
     status_code=201,
     responses={413: {"model": ErrorOut}, 415: {"model": ErrorOut}, 422: {"model": ErrorOut}},
+    **allow(Perm.UPLOAD),
 )
 async def upload_video(
     request: Request,
     settings: AppSettings,
     conn: Db,
     file: UploadFile,
+    user: User,
     title: Annotated[str | None, Form(max_length=300)] = None,
     tags: Annotated[str | None, Form(description="comma-separated")] = None,
 ) -> VideoOut:
@@ -48,7 +52,7 @@ async def upload_video(
         reason = reason.split(": ", 1)[-1]  # the stored (generated) name means nothing to the user
         raise HTTPException(415, f"{name}: {reason}") from None
     try:
-        row = store.insert_video(conn, video_values(stored, name, title, author()), parse_tags(tags))
+        row = store.insert_video(conn, video_values(stored, name, title, user.name), parse_tags(tags))
     except BaseException:
         stored.path.unlink(missing_ok=True)  # not registered: keep no orphan file
         raise
@@ -56,7 +60,7 @@ async def upload_video(
     return VideoOut.of(row)
 
 
-@router.get("/api/videos")
+@router.get("/api/videos", **allow(Perm.READ))
 def list_videos(
     conn: Db,
     tag: str | None = None,
@@ -78,13 +82,17 @@ def list_videos(
     return VideoPage(items=items, total=total, limit=limit, offset=offset)
 
 
-@router.get("/api/videos/{video_id}", responses={404: {"model": ErrorOut}})
+@router.get("/api/videos/{video_id}", responses={404: {"model": ErrorOut}}, **allow(Perm.READ))
 def get_video(conn: Db, video_id: int) -> VideoOut:
     """One video."""
     return VideoOut.of(video_or_404(conn, video_id))
 
 
-@router.patch("/api/videos/{video_id}", responses={404: {"model": ErrorOut}, 422: {"model": ErrorOut}})
+@router.patch(
+    "/api/videos/{video_id}",
+    responses={404: {"model": ErrorOut}, 422: {"model": ErrorOut}},
+    **allow(Perm.UPLOAD),
+)
 def patch_video(conn: Db, video_id: int, patch: VideoPatch) -> VideoOut:
     """Change the title, the tags, or the analysed fragment ``[start_frame, end_frame)``."""
     video = video_or_404(conn, video_id)
@@ -105,7 +113,9 @@ def patch_video(conn: Db, video_id: int, patch: VideoPatch) -> VideoOut:
     return VideoOut.of(video_or_404(conn, video_id))
 
 
-@router.delete("/api/videos/{video_id}", status_code=204, responses={404: {"model": ErrorOut}})
+@router.delete(
+    "/api/videos/{video_id}", status_code=204, responses={404: {"model": ErrorOut}}, **allow(Perm.DELETE)
+)
 def delete_video(request: Request, settings: AppSettings, conn: Db, video_id: int) -> Response:
     """Delete a video, its analyses and every derived file."""
     video = video_or_404(conn, video_id)

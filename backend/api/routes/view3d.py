@@ -10,9 +10,12 @@ from fastapi import APIRouter, HTTPException, Request, Response, WebSocket
 from fastapi.responses import HTMLResponse, StreamingResponse
 from pydantic import BaseModel, Field
 
+from backend.accounts import Identity
+from backend.api.auth import allow
 from backend.api.deps import AppSettings, Db, analysis_or_404, video_or_404
 from backend.api.models import ErrorOut
 from backend.previews import preview_dir
+from backend.roles import Perm, allowed
 from backend.view3d import SceneSession, View3D, load_scene_data, subscribe, viser_client_html
 
 router = APIRouter(tags=["3d"])
@@ -81,7 +84,7 @@ def session_or_404(request: Request, scene_id: str) -> SceneSession:
     return session
 
 
-@router.post("/api/analyses/{analysis_id}/scene", status_code=201, responses=ERRORS)
+@router.post("/api/analyses/{analysis_id}/scene", status_code=201, responses=ERRORS, **allow(Perm.READ))
 def create_scene(
     request: Request, settings: AppSettings, conn: Db, analysis_id: int, body: SceneIn
 ) -> SceneOut:
@@ -104,13 +107,13 @@ def create_scene(
     )  # fmt: skip
 
 
-@router.get("/api/scenes/{scene_id}", responses=ERRORS)
+@router.get("/api/scenes/{scene_id}", responses=ERRORS, **allow(Perm.READ))
 def scene_state(request: Request, scene_id: str) -> SceneState:
     """What the scene holds now."""
     return SceneState(**session_or_404(request, scene_id).describe())
 
 
-@router.put("/api/scenes/{scene_id}/frame", responses=ERRORS)
+@router.put("/api/scenes/{scene_id}/frame", responses=ERRORS, **allow(Perm.READ))
 def move_scene(request: Request, scene_id: str, body: FrameIn) -> FrameOut:
     """Move the scene's playhead (its nodes update in place)."""
     session = session_or_404(request, scene_id)
@@ -122,7 +125,7 @@ def move_scene(request: Request, scene_id: str, body: FrameIn) -> FrameOut:
     return FrameOut(frame=session.frame, update_ms=round(spent, 3))
 
 
-@router.get("/api/scenes/{scene_id}/events", responses=ERRORS)
+@router.get("/api/scenes/{scene_id}/events", responses=ERRORS, **allow(Perm.READ))
 async def scene_events(request: Request, scene_id: str) -> StreamingResponse:
     """Server-sent events: ``frame`` whenever the playhead is moved in the scene's own controls."""
     session = session_or_404(request, scene_id)
@@ -149,7 +152,7 @@ async def _next(queue: asyncio.Queue[int]) -> int:
     return frame
 
 
-@router.delete("/api/scenes/{scene_id}", status_code=204, responses=ERRORS)
+@router.delete("/api/scenes/{scene_id}", status_code=204, responses=ERRORS, **allow(Perm.READ))
 def close_scene(request: Request, scene_id: str) -> Response:
     """Forget a scene (the panel was closed)."""
     if not view3d(request).close_session(scene_id):
@@ -157,7 +160,7 @@ def close_scene(request: Request, scene_id: str) -> Response:
     return Response(status_code=204)
 
 
-@router.get("/view3d/{scene_id}/", include_in_schema=False, response_model=None)
+@router.get("/view3d/{scene_id}/", include_in_schema=False, response_model=None, **allow(Perm.READ))
 def scene_client(request: Request, scene_id: str) -> HTMLResponse:
     """viser's web client, served by the app, so its websocket comes back to the app's origin."""
     if view3d(request).get(scene_id) is None:
@@ -168,6 +171,10 @@ def scene_client(request: Request, scene_id: str) -> HTMLResponse:
 @router.websocket("/view3d/{scene_id}")
 async def scene_socket(websocket: WebSocket, scene_id: str) -> None:
     """The viser client's websocket, bridged to the loopback viser server."""
+    user: Identity | None = websocket.scope.get("state", {}).get("identity")
+    if user is None or not allowed(user.role, Perm.READ):  # routes' checks do not cover websockets
+        await websocket.close(code=4401, reason="sign in first")
+        return
     hub: View3D = websocket.app.state.view3d
     session = hub.get(scene_id)
     if session is None:

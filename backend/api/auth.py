@@ -1,0 +1,60 @@
+"""Role checks on routes: each route states what it needs with ``**allow(Perm.X)``.
+
+``allow`` adds the check as a dependency and the permission to the route's OpenAPI entry
+(``x-permission``) in one place, so the schema lists what every route needs and a test can
+walk them all; a route without ``allow`` has no ``x-permission`` and fails that test.
+Dependencies run before the body is validated, so a refused request learns only that.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Annotated, Any
+
+from fastapi import Depends, HTTPException, Request
+
+from backend.accounts import Identity
+from backend.roles import Perm, allowed
+
+PERMISSION_KEY = "x-permission"
+
+
+def identity_of(request: Request) -> Identity | None:
+    """Who sent the request (set by the ``Authenticate`` middleware), or None."""
+    found: Identity | None = getattr(request.state, "identity", None)
+    return found
+
+
+def require(perm: Perm) -> Callable[[Request], Identity | None]:
+    """A dependency refusing anonymous requests (401) and roles without ``perm`` (403)."""
+
+    def check(request: Request) -> Identity | None:
+        user = identity_of(request)
+        if perm is Perm.PUBLIC:
+            return user
+        if user is None:
+            raise HTTPException(
+                401, "sign in first", headers={"WWW-Authenticate": 'Bearer realm="spinphase"'}
+            )
+        if not allowed(user.role, perm):
+            raise HTTPException(403, f"a {user.role} may not do this (it needs the {perm.value} permission)")
+        return user
+
+    check.__name__ = f"require_{perm.value}"
+    return check
+
+
+def allow(perm: Perm) -> dict[str, Any]:
+    """Route keyword arguments: the role check and its schema entry."""
+    return {"dependencies": [Depends(require(perm))], "openapi_extra": {PERMISSION_KEY: perm.value}}
+
+
+def current_user(request: Request) -> Identity:
+    """The signed-in user of a route that is not public (its ``allow`` already checked)."""
+    user = identity_of(request)
+    if user is None:  # only a public route can get here without one
+        raise HTTPException(401, "sign in first")
+    return user
+
+
+User = Annotated[Identity, Depends(current_user)]
