@@ -186,13 +186,37 @@ def transaction(conn: sqlite3.Connection) -> Iterator[sqlite3.Connection]:
 
 
 class ConnectionPool:
-    """One connection per thread to one database, all closed together at shutdown."""
+    """Connections to one database, all closed together at shutdown: one per thread
+    (``get``, for code that stays on its thread, like the event loop) and leased ones
+    (``lease``, for a request whose dependencies and route may run on different threads)."""
 
     def __init__(self, path: Path) -> None:
         self.path = path
         self._local = threading.local()
         self._all: list[sqlite3.Connection] = []
+        self._free: list[sqlite3.Connection] = []
         self._lock = threading.Lock()
+
+    @contextmanager
+    def lease(self) -> Iterator[sqlite3.Connection]:
+        """A connection no one else uses until this ends; a transaction left open is rolled back.
+
+        A per-thread connection is not enough for a request: FastAPI may open it in one worker
+        thread and run the route in another, while the first thread serves another request.
+        """
+        with self._lock:
+            conn = self._free.pop() if self._free else None
+        if conn is None:
+            conn = connect(self.path)
+            with self._lock:
+                self._all.append(conn)
+        try:
+            yield conn
+        finally:
+            if conn.in_transaction:  # a request that failed mid-write must not leave one open
+                conn.execute("ROLLBACK")
+            with self._lock:
+                self._free.append(conn)
 
     def get(self) -> sqlite3.Connection:
         """This thread's connection (opened on first use)."""
@@ -210,3 +234,4 @@ class ConnectionPool:
             for conn in self._all:
                 conn.close()
             self._all.clear()
+            self._free.clear()

@@ -27,7 +27,8 @@ from playwright.sync_api import Page, sync_playwright
 from pipeline.io.video import write_video
 from pipeline.synth.dataset import write_synthetic
 from pipeline.synth.scenario import SynthSpec
-from tests.e2e.conftest import CHROMIUM, CHROMIUM_ARGS, start_server
+from tests.accounts import bearer
+from tests.e2e.conftest import CHROMIUM, CHROMIUM_ARGS, Server, signed_in_page, start_server
 
 
 def percentile(values: list[float], q: float) -> float:
@@ -41,8 +42,8 @@ def describe(name: str, values: list[float]) -> str:
     )
 
 
-def upload_and_analyse(base: str, path: Path) -> tuple[int, int]:
-    with httpx.Client(base_url=base, timeout=600) as client, path.open("rb") as f:
+def upload_and_analyse(base: Server, path: Path) -> tuple[int, int]:
+    with httpx.Client(base_url=base, headers=bearer(base.token), timeout=600) as client, path.open("rb") as f:
         video = client.post("/api/videos", files={"file": (path.name, f)})
         video.raise_for_status()
         vid = int(video.json()["id"])
@@ -127,7 +128,7 @@ def main() -> None:
             print(f"uploaded and analysed in {time.monotonic() - t0:.0f} s")
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-            page = browser.new_page(viewport={"width": 1600, "height": 1000})
+            page = signed_in_page(browser, base, viewport={"width": 1600, "height": 1000})
             # First load: the script bytes.
             page.goto(base + "/")
             page.wait_for_selector("[data-testid=video-row]")

@@ -4,7 +4,9 @@ Usage: python scripts/load_test.py [--clients 50] [--seconds 20] [--video PATH]
 
 Starts `spinphase serve` on a free loopback port with a fresh data folder, uploads VIDEO
 (default: a synthetic spin rendered for the purpose), analyses it, starts a second analysis
-to keep a worker busy, then runs CLIENTS concurrent clients for SECONDS. Each client behaves
+to keep a worker busy, then runs CLIENTS concurrent clients for SECONDS. Each client is a
+reviewer with an account of their own, signed in with a password as the browser app does
+(a session cookie; the sign-ins happen before the clock starts). Each client behaves
 like a reviewer: it fetches the timeline, windows of frame records and now and then a
 frame's full detail (pairs and accumulators), and steps through frames one by one as JPEG
 (with a jump now and then), RATE requests per second each (a
@@ -28,6 +30,8 @@ from pathlib import Path
 
 import httpx
 
+from tests.accounts import TEST_PASSWORD, bearer, seed_user
+
 
 def free_port() -> int:
     with socket.socket() as s:
@@ -40,11 +44,29 @@ def percentile(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
 
 
-async def reviewer(base: str, vid: int, aid: int, frames: int, until: float, seed: int, rate: float,
-                   latencies: dict[str, list[tuple[float, float]]], errors: list[str]) -> None:  # fmt: skip
+async def sign_in(base: str, name: str) -> httpx.AsyncClient:
+    """A client holding the session cookie of ``name`` (password ``TEST_PASSWORD``)."""
+    client = httpx.AsyncClient(base_url=base, timeout=30)
+    response = await client.post("/api/session", json={"name": name, "password": TEST_PASSWORD})
+    if response.status_code != 200:
+        raise SystemExit(f"{name} could not sign in: {response.status_code} {response.text}")
+    return client
+
+
+async def reviewer(
+    client: httpx.AsyncClient,
+    vid: int,
+    aid: int,
+    frames: int,
+    until: float,
+    seed: int,
+    rate: float,
+    latencies: dict[str, list[tuple[float, float]]],
+    errors: list[str],
+) -> None:
     rng = random.Random(seed)
     await asyncio.sleep(rng.random() / max(rate, 1.0))  # clients do not start in lockstep
-    async with httpx.AsyncClient(base_url=base, timeout=10) as client:
+    async with client:
 
         async def get(kind: str, url: str, **params: object) -> None:
             t0 = time.perf_counter()
@@ -92,6 +114,11 @@ def main() -> None:
         video = write_synthetic(work, SynthSpec(seed=3, width=1280, height=720, terrain="urban-grid")).video
     port = free_port()
     base = f"http://127.0.0.1:{port}"
+    token = seed_user(work / "data")  # the admin, by token, sets the scene up
+    names = [f"reviewer-{i}" for i in range(args.clients)]
+    for name in names:
+        seed_user(work / "data", name, "viewer")
+    admin = httpx.Client(base_url=base, headers=bearer(token), timeout=120)
     script = Path(sys.executable).with_name("spinphase")
     log = (work / "server.log").open("w")
     server = subprocess.Popen([str(script), "serve", "--port", str(port), "--data", str(work / "data")],
@@ -104,9 +131,9 @@ def main() -> None:
             except httpx.HTTPError:
                 time.sleep(0.2)
         with video.open("rb") as f:
-            v = httpx.post(f"{base}/api/videos", files={"file": (video.name, f)}, timeout=120).json()
-        aid = httpx.post(f"{base}/api/videos/{v['id']}/analyses", timeout=10).json()["id"]
-        while httpx.get(f"{base}/api/analyses/{aid}").json()["status"] not in ("done", "failed", "cancelled"):
+            v = admin.post("/api/videos", files={"file": (video.name, f)}).json()
+        aid = admin.post(f"/api/videos/{v['id']}/analyses").json()["id"]
+        while admin.get(f"/api/analyses/{aid}").json()["status"] not in ("done", "failed", "cancelled"):
             time.sleep(0.5)
         busy = None
         if not args.no_busy:
@@ -114,21 +141,25 @@ def main() -> None:
                 "preset": "paper",
                 "params": {"process_width": 1280, "process_height": 720},
             }  # outlasts the load
-            busy = httpx.post(f"{base}/api/videos/{v['id']}/analyses", json=heavy).json()["id"]
+            busy = admin.post(f"/api/videos/{v['id']}/analyses", json=heavy).json()["id"]
         latencies: dict[str, list[tuple[float, float]]] = {}
         errors: list[str] = []
-        began = time.perf_counter()
-        until = began + args.seconds
+        began = until = 0.0
 
         async def run() -> None:
-            clients = (
-                reviewer(base, v["id"], aid, v["frame_count"], until, i, args.rate, latencies, errors)
-                for i in range(args.clients)
-            )
-            await asyncio.gather(*clients)
+            nonlocal began, until
+            t0 = time.perf_counter()
+            sessions = await asyncio.gather(*(sign_in(base, name) for name in names))
+            print(f"{len(sessions)} reviewers signed in (Argon2 each) in {time.perf_counter() - t0:.1f} s")
+            began = time.perf_counter()
+            until = began + args.seconds
+            await asyncio.gather(*(
+                reviewer(client, v["id"], aid, v["frame_count"], until, i, args.rate, latencies, errors)
+                for i, client in enumerate(sessions)
+            ))  # fmt: skip
 
         asyncio.run(run())
-        still = "not started" if busy is None else httpx.get(f"{base}/api/analyses/{busy}").json()["status"]
+        still = "not started" if busy is None else admin.get(f"/api/analyses/{busy}").json()["status"]
         total = sum(len(x) for x in latencies.values())
         print(
             f"{args.clients} clients at {args.rate:g} requests/s each for {args.seconds:.0f} s on "
@@ -146,6 +177,7 @@ def main() -> None:
                 print(f"{kind:12s} {len(values):7d} {p50:8.1f} {p95:8.1f} {p99:8.1f}")
         print(f"{total} requests, errors: {len(errors)} {sorted(set(errors))[:5]}")
     finally:
+        admin.close()
         server.terminate()
         server.wait(timeout=30)
         log.close()

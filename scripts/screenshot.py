@@ -15,7 +15,8 @@ from playwright.sync_api import sync_playwright
 
 from pipeline.synth.dataset import write_synthetic
 from pipeline.synth.scenario import SynthSpec
-from tests.e2e.conftest import CHROMIUM, CHROMIUM_ARGS, start_server
+from tests.accounts import bearer
+from tests.e2e.conftest import CHROMIUM, CHROMIUM_ARGS, signed_in_page, start_server
 
 
 def main() -> None:
@@ -27,7 +28,7 @@ def main() -> None:
     spin = write_synthetic(root, SynthSpec(seed=11, terrain="fields", rotation_s=4, diving_s=2))
     server, base = start_server(root / "data", root / "server.log")
     try:
-        with httpx.Client(base_url=base, timeout=120) as client:
+        with httpx.Client(base_url=base, headers=bearer(base.token), timeout=120) as client:
             with spin.video.open("rb") as f:
                 vid = client.post(
                     "/api/videos", files={"file": (spin.video.name, f)}, data={"tags": "demo"}
@@ -39,7 +40,7 @@ def main() -> None:
                 time.sleep(0.5)
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-            page = browser.new_page(viewport={"width": 1440, "height": 900})
+            page = signed_in_page(browser, base, viewport={"width": 1440, "height": 900})
             page.goto(base + "/")
             page.wait_for_selector("[data-testid=library-jaccard]")
             page.wait_for_timeout(800)
@@ -55,7 +56,7 @@ def main() -> None:
             page.keyboard.press("v")
             scene_id = page.get_by_test_id("view3d-frame").get_attribute("data-scene")
             deadline = time.monotonic() + 30
-            while httpx.get(f"{base}/api/scenes/{scene_id}").json()["clients"] < 1:
+            while base.api.get(f"{base}/api/scenes/{scene_id}").json()["clients"] < 1:
                 assert time.monotonic() < deadline, "the 3D view did not connect"
                 time.sleep(0.2)
             page.get_by_role("button", name="Enlarge").click()

@@ -24,7 +24,8 @@ from playwright.sync_api import sync_playwright
 from pipeline.synth.dataset import write_synthetic
 from pipeline.synth.scenario import SynthSpec
 from scripts.browser_bench import upload_and_analyse
-from tests.e2e.conftest import CHROMIUM, CHROMIUM_ARGS, start_server
+from tests.accounts import bearer
+from tests.e2e.conftest import CHROMIUM, CHROMIUM_ARGS, signed_in_page, start_server
 
 
 def main() -> None:
@@ -42,12 +43,12 @@ def main() -> None:
             vid, aid = upload_and_analyse(base, clip.video)
             with sync_playwright() as pw:
                 browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-                page = browser.new_page(viewport={"width": 1400, "height": 1100})
+                page = signed_in_page(browser, base, viewport={"width": 1400, "height": 1100})
                 page.goto(f"{base}/#/videos/{vid}?analysis={aid}")
                 page.get_by_test_id("editor-bar").wait_for()
                 page.keyboard.press("v")
                 scene_id = page.get_by_test_id("view3d-frame").get_attribute("data-scene")
-                with httpx.Client(base_url=base, timeout=30) as client:
+                with httpx.Client(base_url=base, headers=bearer(base.token), timeout=30) as client:
                     deadline = time.monotonic() + 30
                     while client.get(f"/api/scenes/{scene_id}").json()["clients"] < 1:
                         assert time.monotonic() < deadline, "no viser client connected"

@@ -26,11 +26,9 @@ def runner(request: Request) -> JobRunner:
 
 
 def db(request: Request) -> Iterator[sqlite3.Connection]:
-    """This thread's connection to the app's database (opened once per thread, then reused)."""
-    conn: sqlite3.Connection = request.app.state.db_pool.get()
-    if conn.in_transaction:  # a request that failed mid-write must not leave one open
-        conn.execute("ROLLBACK")
-    yield conn
+    """A connection to the app's database, this request's alone until it ends (pooled)."""
+    with request.app.state.db_pool.lease() as conn:
+        yield conn
 
 
 async def loop_db(request: Request) -> sqlite3.Connection:

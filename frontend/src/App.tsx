@@ -1,7 +1,14 @@
-import { useEffect, useState } from "react";
+import { useCallback, useEffect, useState } from "react";
+import { api, type Me, setCsrf, SIGNED_OUT } from "./api/client";
+import { SessionContext } from "./components/account/SessionContext";
+import { UserMenu } from "./components/account/UserMenu";
+import { can } from "./lib/perms";
 import { parseRoute, type Route } from "./lib/route";
+import { AccountPage } from "./pages/AccountPage";
+import { AdminPage } from "./pages/AdminPage";
 import { DatasetPage } from "./pages/DatasetPage";
 import { LibraryPage } from "./pages/LibraryPage";
+import { LoginPage } from "./pages/LoginPage";
 import { ReviewPage } from "./pages/ReviewPage";
 
 function useRoute(): Route {
@@ -14,36 +21,82 @@ function useRoute(): Route {
   return route;
 }
 
+type SessionState =
+  | { readonly state: "loading" }
+  | { readonly state: "out"; readonly expired: boolean }
+  | { readonly state: "in"; readonly me: Me };
+
+/** Who is signed in: asked once at start; a 401 anywhere later signs the app out. */
+function useSession(): [SessionState, (me: Me | null, expired?: boolean) => void] {
+  const [session, setSession] = useState<SessionState>({ state: "loading" });
+  const settle = useCallback((me: Me | null, expired = false) => {
+    setCsrf(me?.csrf ?? null);
+    setSession(me ? { state: "in", me } : { state: "out", expired });
+  }, []);
+  useEffect(() => {
+    api.GET("/api/session").then(
+      ({ data }) => settle(data ?? null),
+      () => settle(null),
+    );
+    const gone = (): void => settle(null, true);
+    window.addEventListener(SIGNED_OUT, gone);
+    return () => window.removeEventListener(SIGNED_OUT, gone);
+  }, [settle]);
+  return [session, settle];
+}
+
 export function App(): React.JSX.Element {
   const route = useRoute();
+  const [session, settle] = useSession();
+  if (session.state === "loading") return <div className="app" />;
+  if (session.state === "out") {
+    // The route stays in the address: after signing in the same page opens.
+    return (
+      <div className="app">
+        <LoginPage expired={session.expired} onSignedIn={(me) => settle(me)} />
+      </div>
+    );
+  }
+  const { me } = session;
   return (
-    <div className="app">
-      <header className="topbar">
-        <a className="brand" href="#/">
-          <img src="/favicon.svg" alt="" width={20} height={20} /> SpinPhase
-        </a>
-        <nav>
-          <a href="#/" className={route.page === "library" ? "active" : ""}>
-            Library
+    <SessionContext.Provider value={me}>
+      <div className="app">
+        <header className="topbar">
+          <a className="brand" href="#/">
+            <img src="/favicon.svg" alt="" width={20} height={20} /> SpinPhase
           </a>
-          <a href="#/dataset" className={route.page === "dataset" ? "active" : ""}>
-            Dataset
-          </a>
-          <a href="/api/docs">API</a>
-        </nav>
-      </header>
-      <main>
-        {route.page === "library" && <LibraryPage />}
-        {route.page === "review" && (
-          <ReviewPage key={route.videoId} videoId={route.videoId} initialFrame={route.frame} initialAnalysis={route.analysis} />
-        )}
-        {route.page === "dataset" && <DatasetPage truth={route.truth} tag={route.tag} />}
-        {route.page === "missing" && (
-          <p className="error">
-            Nothing lives at {route.hash}. <a href="#/">Back to the library</a>.
-          </p>
-        )}
-      </main>
-    </div>
+          <nav>
+            <a href="#/" className={route.page === "library" ? "active" : ""}>
+              Library
+            </a>
+            <a href="#/dataset" className={route.page === "dataset" ? "active" : ""}>
+              Dataset
+            </a>
+            {can(me, "admin") && (
+              <a href="#/admin" className={route.page === "admin" ? "active" : ""}>
+                Users
+              </a>
+            )}
+            <a href="/api/docs">API</a>
+          </nav>
+          <UserMenu me={me} onSignedOut={() => settle(null)} />
+        </header>
+        <main>
+          {route.page === "library" && <LibraryPage />}
+          {route.page === "review" && (
+            <ReviewPage key={route.videoId} videoId={route.videoId} initialFrame={route.frame} initialAnalysis={route.analysis} />
+          )}
+          {route.page === "dataset" && <DatasetPage truth={route.truth} tag={route.tag} />}
+          {route.page === "account" && <AccountPage me={me} onRenewed={(renewed) => settle(renewed)} />}
+          {route.page === "admin" &&
+            (can(me, "admin") ? <AdminPage myId={me.user.id} /> : <p className="error">Only an admin manages users.</p>)}
+          {route.page === "missing" && (
+            <p className="error">
+              Nothing lives at {route.hash}. <a href="#/">Back to the library</a>.
+            </p>
+          )}
+        </main>
+      </div>
+    </SessionContext.Provider>
   );
 }

@@ -32,10 +32,16 @@ def upload(server: Server, path: Path) -> dict[str, Any]:
     return body
 
 
-def tier_named(server: Server, video_id: int, name: str) -> dict[str, Any]:
-    tiers = server.api.get(f"{server}/api/videos/{video_id}/tiers").json()
-    found: dict[str, Any] = next(t for t in tiers if t["name"] == name)
-    return found
+def tier_named(server: Server, video_id: int, name: str, timeout_s: float = 10) -> dict[str, Any]:
+    """The tier called ``name``, once the server has it (the page creates it a moment after a key)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        tiers = server.api.get(f"{server}/api/videos/{video_id}/tiers").json()
+        found: dict[str, Any] | None = next((t for t in tiers if t["name"] == name), None)
+        if found is not None:
+            return found
+        assert time.monotonic() < deadline, f"no tier {name!r}: {[t['name'] for t in tiers]}"
+        time.sleep(0.1)
 
 
 def spans(tier: dict[str, Any]) -> list[Span]:

@@ -66,17 +66,26 @@ def raw_request(base: str, head: bytes) -> str:
 
 def test_uploads_are_refused_by_their_declared_length_before_any_body(server: Server) -> None:
     # A client that declares 50 GB and sends nothing gets its answer at once: nothing was read.
-    answer = raw_request(
+    auth = f"Authorization: Bearer {server.token}\r\n".encode()
+    anonymous = raw_request(
         server,
         b"POST /api/videos HTTP/1.1\r\nHost: x\r\nContent-Type: multipart/form-data; boundary=b\r\n"
         b"Content-Length: 50000000000\r\n\r\n",
     )
+    assert anonymous.startswith("HTTP/1.1 401") and "sign in first" in anonymous
+    answer = raw_request(
+        server,
+        b"POST /api/videos HTTP/1.1\r\nHost: x\r\nContent-Type: multipart/form-data; boundary=b\r\n"
+        + auth
+        + b"Content-Length: 50000000000\r\n\r\n",
+    )
     assert answer.startswith("HTTP/1.1 413") and "byte limit" in answer
     chunked = raw_request(
-        server, b"POST /api/videos HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n"
+        server, b"POST /api/videos HTTP/1.1\r\nHost: x\r\n" + auth + b"Transfer-Encoding: chunked\r\n\r\n"
     )
     assert chunked.startswith("HTTP/1.1 411") and "Content-Length" in chunked
     big_eaf = raw_request(
-        server, b"POST /api/videos/1/eaf HTTP/1.1\r\nHost: x\r\nContent-Length: 999999999\r\n\r\n"
+        server,
+        b"POST /api/videos/1/eaf HTTP/1.1\r\nHost: x\r\n" + auth + b"Content-Length: 999999999\r\n\r\n",
     )
     assert big_eaf.startswith("HTTP/1.1 413")

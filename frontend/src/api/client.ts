@@ -14,7 +14,46 @@ export type Dataset = Schemas["DatasetOut"];
 export type ParamsInfo = Schemas["ParamsOut"];
 export type Segment = Schemas["SegmentOut"];
 
+export type Me = Schemas["SessionOut"];
+export type UserAccount = Schemas["UserOut"];
+export type ApiToken = Schemas["TokenOut"];
+export type Role = UserAccount["role"];
+export const ROLES: readonly Role[] = ["viewer", "instructor", "expert", "admin"];
+
 export const api = createClient<paths>({ baseUrl: "" });
+
+// The session's CSRF token: the cookie proves who is asking, this header that the app asks.
+let csrfToken: string | null = null;
+const SAFE_METHODS = new Set(["GET", "HEAD", "OPTIONS"]);
+/** Fired when the server no longer knows the session (expired, signed out elsewhere, disabled). */
+export const SIGNED_OUT = "spinphase:signed-out";
+
+export function setCsrf(token: string | null): void {
+  csrfToken = token;
+}
+
+/** Headers every state-changing request sends (for calls made without `api`). */
+export function csrfHeaders(): Record<string, string> {
+  return csrfToken ? { "X-CSRF-Token": csrfToken } : {};
+}
+
+/** A 401 from anything but the sign-in routes means the session is gone: say so once, app-wide. */
+export function noticeSignedOut(status: number, url: string): void {
+  if (status === 401 && !new URL(url, window.location.href).pathname.startsWith("/api/session")) {
+    window.dispatchEvent(new Event(SIGNED_OUT));
+  }
+}
+
+api.use({
+  onRequest({ request }) {
+    if (!SAFE_METHODS.has(request.method) && csrfToken) request.headers.set("X-CSRF-Token", csrfToken);
+    return request;
+  },
+  onResponse({ request, response }) {
+    noticeSignedOut(response.status, request.url);
+    return response;
+  },
+});
 
 /** The server's error text: every error body is `{"detail": "..."}`. */
 export function errorText(error: unknown, fallback = "the request failed"): string {
@@ -54,12 +93,14 @@ export function uploadVideo(
       } catch {
         body = null;
       }
+      noticeSignedOut(xhr.status, "/api/videos");
       if (xhr.status === 201) resolve(body as VideoDetail);
       else reject(new Error(errorText(body, `${xhr.status} ${xhr.statusText}`)));
     };
     xhr.onerror = () => reject(new Error("the upload was interrupted (is the server running?)"));
     xhr.onabort = () => reject(new Error("upload cancelled"));
     xhr.open("POST", "/api/videos");
+    for (const [name, value] of Object.entries(csrfHeaders())) xhr.setRequestHeader(name, value);
     xhr.send(form);
   });
   return { done, abort: () => xhr.abort() };

@@ -1,9 +1,12 @@
-// Hash routes: `#/`, `#/videos/12?frame=300&analysis=4`, `#/dataset?truth=human%20expert`. Pure.
+// Hash routes: `#/`, `#/videos/12?frame=300&analysis=4`, `#/dataset?truth=human%20expert`,
+// `#/account`, `#/admin`. Pure.
 
 export type Route =
   | { readonly page: "library" }
   | { readonly page: "review"; readonly videoId: number; readonly frame: number | null; readonly analysis: number | null }
   | { readonly page: "dataset"; readonly truth: string | null; readonly tag: string | null }
+  | { readonly page: "account" }
+  | { readonly page: "admin" }
   | { readonly page: "missing"; readonly hash: string };
 
 const whole = (text: string | null): number | null =>
@@ -23,6 +26,8 @@ export function parseRoute(hash: string): Route {
       analysis: whole(params.get("analysis")),
     };
   }
+  if (path === "/account") return { page: "account" };
+  if (path === "/admin") return { page: "admin" };
   if (path === "/dataset") return { page: "dataset", truth: params.get("truth"), tag: params.get("tag") };
   return { page: "missing", hash };
 }

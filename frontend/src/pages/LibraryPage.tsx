@@ -2,9 +2,11 @@
 // phase durations and Jaccard; upload by button or drop; start or cancel analyses.
 import { useCallback, useEffect, useRef, useState } from "react";
 import { type Analysis, api, type Dataset, must, type ParamsInfo, urls, uploadVideo, type Video } from "../api/client";
+import { useMe } from "../components/account/SessionContext";
 import { ParamsDialog } from "../components/ParamsDialog";
 import { PHASE_COLOURS } from "../lib/colormap";
 import { formatBytes, formatDuration, formatScore } from "../lib/format";
+import { can, needs } from "../lib/perms";
 import { reviewHref } from "../lib/route";
 
 const ACTIVE = new Set(["queued", "running"]);
@@ -17,6 +19,7 @@ interface UploadState {
 }
 
 export function LibraryPage(): React.JSX.Element {
+  const me = useMe();
   const [videos, setVideos] = useState<Video[] | null>(null);
   const [error, setError] = useState<string | null>(null);
   const [scores, setScores] = useState<Map<number, number | null>>(new Map());
@@ -106,6 +109,7 @@ export function LibraryPage(): React.JSX.Element {
     }
   };
 
+  const mayUpload = can(me, "upload");
   return (
     <section
       className={`library ${dragging ? "dragging" : ""}`}
@@ -117,12 +121,18 @@ export function LibraryPage(): React.JSX.Element {
       onDrop={(e) => {
         e.preventDefault();
         setDragging(false);
-        if (e.dataTransfer.files.length) upload(e.dataTransfer.files);
+        if (e.dataTransfer.files.length && mayUpload) upload(e.dataTransfer.files);
       }}
     >
       <div className="toolbar">
         <h1>Flights</h1>
-        <button type="button" className="primary" onClick={() => fileInput.current?.click()}>
+        <button
+          type="button"
+          className="primary"
+          onClick={() => fileInput.current?.click()}
+          disabled={!mayUpload}
+          title={mayUpload ? undefined : needs("upload")}
+        >
           Upload video…
         </button>
         <input
@@ -137,7 +147,7 @@ export function LibraryPage(): React.JSX.Element {
             e.target.value = "";
           }}
         />
-        <span className="hint">or drop video files anywhere on this page</span>
+        <span className="hint">{mayUpload ? "or drop video files anywhere on this page" : needs("upload")}</span>
       </div>
       {error && (
         <p className="error" role="alert">

@@ -6,6 +6,7 @@ import { Accumulators } from "../components/Accumulators";
 import { AgreementPanel } from "../components/AgreementPanel";
 import { ConflictDialog } from "../components/annotate/ConflictDialog";
 import { EafImportDialog } from "../components/annotate/EafImportDialog";
+import { useMe } from "../components/account/SessionContext";
 import { EditorBar } from "../components/annotate/EditorBar";
 import { ExportDialog } from "../components/annotate/ExportDialog";
 import { HistoryPanel } from "../components/annotate/HistoryPanel";
@@ -22,6 +23,7 @@ import { useTierEditor } from "../components/useTierEditor";
 import { View3DPanel } from "../components/View3DPanel";
 import { boundariesOf, moveBoundary } from "../lib/edit";
 import { editCommand, isEditAction, NO_TIER } from "../lib/edit-commands";
+import { can, needs } from "../lib/perms";
 import { frameLabel, framesIn, type Rate } from "../lib/format";
 import { actionFor } from "../lib/keys";
 import { reviewHref } from "../lib/route";
@@ -69,6 +71,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [dialog, setDialog] = useState<"new" | "history" | "import" | "export" | null>(null);
   const [importFile, setImportFile] = useState<File | null>(null);
   const [message, setMessage] = useState<string | null>(null);
+  const me = useMe();
   const [dropping, setDropping] = useState(false);
   const [show3d, setShow3d] = useState(false);
   const filePicker = useRef<HTMLInputElement>(null);
@@ -190,6 +193,10 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       e.preventDefault();
       const f = frameRef.current;
       const present = editor.present;
+      if (isEditAction(action) && !can(me, "annotate")) {
+        setMessage(`Editing tiers: ${needs("annotate")} (you are ${me?.user.role ?? "not signed in"}).`);
+        return;
+      }
       if (isEditAction(action)) {
         const out = editCommand(action, { present, frame: f, total, vocabulary: editor.tier?.vocabulary ?? null, selected });
         if (out.message !== undefined) setMessage(out.message);

@@ -2,7 +2,7 @@
 // as phases (an expert may have written "spin", "dive", "pull-out"). Nothing is stored until
 // Import; the whole document is kept so an export gives it back with the edits.
 import { useEffect, useMemo, useState } from "react";
-import { errorText, type Schemas, type Tier } from "../../api/client";
+import { csrfHeaders, errorText, noticeSignedOut, type Schemas, type Tier } from "../../api/client";
 import { PHASE_COLOURS } from "../../lib/colormap";
 import { toggled } from "../../lib/sets";
 
@@ -12,7 +12,8 @@ const LEAVE_OUT = "(leave out)";
 const PHASES = Object.keys(PHASE_COLOURS);
 
 async function post<T>(url: string, form: FormData): Promise<T> {
-  const response = await fetch(url, { method: "POST", body: form });
+  const response = await fetch(url, { method: "POST", body: form, headers: csrfHeaders() });
+  noticeSignedOut(response.status, url);
   const body: unknown = await response.json().catch(() => null);
   if (!response.ok) throw new Error(errorText(body, `${response.status} ${response.statusText}`));
   return body as T;
