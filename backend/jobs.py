@@ -12,6 +12,7 @@ tries).
 
 from __future__ import annotations
 
+import errno
 import logging
 import os
 import shutil
@@ -63,6 +64,16 @@ class JobSpec:
 def results_dir(settings: Settings, analysis_id: int) -> Path:
     """Where an analysis's results live once complete."""
     return settings.analyses_dir / str(analysis_id)
+
+
+def failure_message(exc: Exception) -> str:
+    """Why an analysis failed, in words its user can act on."""
+    if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return (
+            "the disk is full: no space was left to write the analysis's previews or results; "
+            "free space in the server's data folder and start the analysis again"
+        )
+    return f"{exc.__class__.__name__}: {exc}"
 
 
 def run_local_job(job: JobSpec) -> None:
@@ -123,7 +134,9 @@ def run_job(job: JobSpec) -> None:
     except CancelledError:
         store.finish(conn, job.analysis_id, "cancelled")
     except Exception as exc:  # the job fails with a message; the server is not affected
-        store.finish(conn, job.analysis_id, "failed", error=f"{exc.__class__.__name__}: {exc}")
+        store.finish(conn, job.analysis_id, "failed", error=failure_message(exc))
+        partial = job.results_dir.with_name(job.results_dir.name + ".partial")
+        shutil.rmtree(partial, ignore_errors=True)  # never shown; and it may be what filled the disk
     finally:
         if previews is not None:
             previews.abandon()

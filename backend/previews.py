@@ -6,6 +6,7 @@ into a temporary folder renamed into place, like results.
 
 from __future__ import annotations
 
+import contextlib
 import shutil
 import threading
 from pathlib import Path
@@ -48,7 +49,8 @@ class PreviewWriter:
 
     def abandon(self) -> None:
         """Drop what was written (the analysis did not finish)."""
-        self._file.close()
+        with contextlib.suppress(OSError):  # closing flushes, and a full disk refuses that too
+            self._file.close()
         shutil.rmtree(self.tmp, ignore_errors=True)
 
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
 import random
 import socket
 import statistics
@@ -66,7 +67,7 @@ async def reviewer(
 ) -> None:
     rng = random.Random(seed)
     await asyncio.sleep(rng.random() / max(rate, 1.0))  # clients do not start in lockstep
-    async with client:
+    async with contextlib.aclosing(client):  # signed in already: only closed here
 
         async def get(kind: str, url: str, **params: object) -> None:
             t0 = time.perf_counter()

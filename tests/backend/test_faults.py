@@ -6,12 +6,14 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import subprocess
 import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
+import pytest
 from fastapi.testclient import TestClient
 
 from backend.backup import integrity
@@ -165,3 +167,48 @@ def test_startup_removes_leftovers_and_keeps_everything_complete(tmp_path: Path,
     )
     assert files_after == files_before  # the leftovers went, everything complete stayed
     assert not (settings_dir / "previews" / f"{video['id']}.a7.partial").exists()
+
+
+def own_mount_namespace(previews: Path, size: str) -> list[str] | None:
+    """A command prefix running its program with a small tmpfs over ``previews`` (seen by it
+    and its children only), or None when this machine allows no mount namespace."""
+    mount = f'mount -t tmpfs -o size={size} tmpfs "{previews}" && exec "$0" "$@"'
+    prefix = ["unshare", "--user", "--map-root-user", "--mount", "sh", "-c", mount]
+    probe = subprocess.run([*prefix, "true"], capture_output=True, text=True)
+    return prefix if probe.returncode == 0 else None
+
+
+def test_a_full_disk_while_writing_previews_fails_the_job_clearly_and_the_server_stays_up(
+    tmp_path: Path, short_spin
+) -> None:
+    data = tmp_path / "data"
+    previews = data / "previews"
+    previews.mkdir(parents=True)
+    # A real full disk: the server's previews folder is a 96 kB tmpfs (a few frames' JPEGs).
+    prefix = own_mount_namespace(previews, "96k")
+    if prefix is None:
+        pytest.skip("this machine allows no user and mount namespace (unshare), so no small disk can be made")
+    process, base = start_server(data, tmp_path / "server.log", prefix=prefix)
+    try:
+        with short_spin.video.open("rb") as f:
+            video = base.api.post(f"{base}/api/videos", files={"file": ("spin.mp4", f)}, timeout=60).json()
+        aid = base.api.post(f"{base}/api/videos/{video['id']}/analyses").json()["id"]
+        deadline = time.monotonic() + 120
+        while (row := base.api.get(f"{base}/api/analyses/{aid}").json())["status"] in ("queued", "running"):
+            assert time.monotonic() < deadline, row
+            time.sleep(0.3)
+        assert row["status"] == "failed" and row["error"].startswith("the disk is full"), row
+        assert "free space" in row["error"]
+        # Nothing half-made is shown or kept; the server answers as before.
+        assert base.api.get(f"{base}/api/analyses/{aid}/segments").status_code == 409
+        assert base.api.get(f"{base}/api/health").status_code == 200
+        assert base.api.get(f"{base}/api/videos").json()["total"] == 1
+        assert base.api.get(f"{base}/api/videos/{video['id']}/frames/3.jpg").status_code == 200
+        # The server's own view of the small disk (its mount namespace, through /proc).
+        seen = Path(f"/proc/{process.pid}/root") / str(previews).lstrip("/")
+        assert [p.name for p in seen.iterdir()] == []
+        assert not (data / "analyses" / f"{aid}.partial").exists()
+        assert integrity(data / "spinphase.db") == "ok"
+    finally:
+        process.terminate()
+        process.wait(timeout=20)

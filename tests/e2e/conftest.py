@@ -50,15 +50,18 @@ class Server(str):
 
 
 def start_server(
-    data: Path, log_path: Path, env: dict[str, str] | None = None
+    data: Path, log_path: Path, env: dict[str, str] | None = None, prefix: list[str] | None = None
 ) -> tuple[subprocess.Popen[bytes], Server]:
-    """Start ``spinphase serve`` with an ``admin`` (password ``TEST_PASSWORD``) and wait until it answers."""
+    """Start ``spinphase serve`` with an ``admin`` (password ``TEST_PASSWORD``) and wait until it answers.
+
+    ``prefix`` runs the server through another command (which must exec it, keeping the pid).
+    """
     token = seed_user(data)
     port = free_port()
     script = Path(sys.executable).with_name("spinphase")
     log = log_path.open("w")
     process = subprocess.Popen(
-        [str(script), "serve", "--port", str(port), "--data", str(data)],
+        [*(prefix or []), str(script), "serve", "--port", str(port), "--data", str(data)],
         stdout=log,
         stderr=log,
         env={**os.environ, **(env or {})},
