@@ -22,6 +22,9 @@ services:
       - spinphase-data:/data
     environment:
       SPINPHASE_MAX_UPLOAD_BYTES: "${SPINPHASE_MAX_UPLOAD_BYTES:-4294967296}"
+      # The first admin's password on a fresh volume; empty: a random one, printed once in
+      # `docker compose logs app`.
+      SPINPHASE_ADMIN_PASSWORD: "${SPINPHASE_ADMIN_PASSWORD:-}"
       # With the dask profile the app sends analyses there; without it the name does not
       # resolve and the app logs that analyses run in its own container's processes.
       SPINPHASE_DASK_SCHEDULER: "${SPINPHASE_DASK_SCHEDULER:-tcp://dask-scheduler:8786}"
