@@ -138,6 +138,22 @@ MIGRATIONS: tuple[str, ...] = (
     );
     CREATE INDEX api_tokens_by_user ON api_tokens(user_id);
     """,
+    # 6: comments on a video at a frame (an instructor's debrief); deleting one only hides it.
+    """
+    CREATE TABLE comments (
+        id INTEGER PRIMARY KEY,
+        video_id INTEGER NOT NULL REFERENCES videos(id) ON DELETE CASCADE,
+        frame INTEGER NOT NULL CHECK (frame >= 0),
+        text TEXT NOT NULL,
+        author_id INTEGER NOT NULL REFERENCES users(id),
+        author TEXT NOT NULL,
+        created_at TEXT NOT NULL,
+        edited_at TEXT,
+        deleted_at TEXT,
+        deleted_by TEXT
+    );
+    CREATE INDEX comments_by_video ON comments(video_id, frame);
+    """,
 )
 
 

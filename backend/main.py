@@ -12,6 +12,7 @@ from fastapi.responses import JSONResponse
 from backend.api.routes import (
     agreement,
     analyses,
+    comments,
     eaf,
     frames,
     health,
@@ -98,7 +99,20 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         )
 
     app.state.login_throttle = LoginThrottle()
-    for module in (health, session, users, params, videos, analyses, tiers, eaf, agreement, frames, view3d):
+    for module in (
+        health,
+        session,
+        users,
+        params,
+        videos,
+        analyses,
+        tiers,
+        comments,
+        eaf,
+        agreement,
+        frames,
+        view3d,
+    ):
         app.include_router(module.router)
     mount_webapp(app, settings.frontend_dir)
     # The last added runs first: headers on every answer, then who is asking, then the limits.

@@ -18,14 +18,15 @@ class Perm(StrEnum):
     ANALYSE = "analyse"  # run and cancel analyses
     ANNOTATE = "annotate"  # create, edit, restore and delete expert tiers; import .eaf
     EXPORT = "export"  # .eaf, CSV and JSON downloads of tiers
+    COMMENT = "comment"  # comments on a video at a frame (one's own: edited and deleted by their author)
     DELETE = "delete"  # delete videos with everything attached
     ADMIN = "admin"  # users, roles and everyone's tokens
 
 
 ROLE_PERMS: dict[Role, frozenset[Perm]] = {
     "viewer": frozenset({Perm.READ}),
-    "instructor": frozenset({Perm.READ, Perm.UPLOAD, Perm.ANALYSE, Perm.EXPORT}),
-    "expert": frozenset({Perm.READ, Perm.ANALYSE, Perm.ANNOTATE, Perm.EXPORT}),
+    "instructor": frozenset({Perm.READ, Perm.UPLOAD, Perm.ANALYSE, Perm.EXPORT, Perm.COMMENT}),
+    "expert": frozenset({Perm.READ, Perm.ANALYSE, Perm.ANNOTATE, Perm.EXPORT, Perm.COMMENT}),
     "admin": frozenset(Perm) - {Perm.PUBLIC},
 }
 

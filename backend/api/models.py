@@ -350,3 +350,30 @@ class NewTokenOut(BaseModel):
 
     token: TokenOut
     secret: str
+
+
+class CommentIn(BaseModel):
+    """A comment at a frame of the video."""
+
+    frame: int = Field(ge=0)
+    text: str = Field(min_length=1, max_length=4000)
+
+
+class CommentPatch(BaseModel):
+    """New words for one's own comment, and optionally another frame."""
+
+    text: str = Field(min_length=1, max_length=4000)
+    frame: int | None = Field(default=None, ge=0)
+
+
+class CommentOut(BaseModel):
+    """A comment, with its time in the video."""
+
+    id: int
+    video_id: int
+    frame: int
+    ms: int
+    text: str
+    author: str
+    created_at: str
+    edited_at: str | None

@@ -24,6 +24,7 @@ describe("keyboard", () => {
     expect(actionFor(press("+"))?.kind).toBe("zoom");
     expect(actionFor(press("Home"))).toEqual({ kind: "home" });
     expect(actionFor(press("v"))).toEqual({ kind: "view3d" });
+    expect(actionFor(press("c"))).toEqual({ kind: "comment" });
     expect(actionFor(press("End"))).toEqual({ kind: "end" });
     expect(actionFor(press("?", { shiftKey: true }))).toEqual({ kind: "help" });
   });

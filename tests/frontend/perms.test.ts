@@ -1,8 +1,9 @@
 import { describe, expect, test } from "vitest";
+import { currentComment } from "../../frontend/src/lib/comments";
 import { can, needs, type Perm } from "../../frontend/src/lib/perms";
 import { parseRoute } from "../../frontend/src/lib/route";
 
-const ALL: Perm[] = ["read", "upload", "analyse", "annotate", "export", "delete", "admin"];
+const ALL: Perm[] = ["read", "upload", "analyse", "annotate", "export", "comment", "delete", "admin"];
 
 describe("permissions", () => {
   test("nothing without a session, exactly what the server sent with one", () => {
@@ -20,5 +21,20 @@ describe("permissions", () => {
     expect(parseRoute("#/account")).toEqual({ page: "account" });
     expect(parseRoute("#/admin")).toEqual({ page: "admin" });
     expect(parseRoute("#/admins").page).toBe("missing");
+  });
+});
+
+describe("comments", () => {
+  test("the playhead is in the last comment at or before it", () => {
+    const list = [
+      { id: 7, frame: 10 },
+      { id: 3, frame: 10 },
+      { id: 9, frame: 40 },
+    ];
+    expect(currentComment(list, 0)).toBeNull();
+    expect(currentComment(list, 10)).toBe(3);
+    expect(currentComment(list, 39)).toBe(3);
+    expect(currentComment(list, 40)).toBe(9);
+    expect(currentComment([], 5)).toBeNull();
   });
 });

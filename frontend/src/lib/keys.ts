@@ -25,7 +25,8 @@ export type Action =
   | { kind: "history" }
   | { kind: "importEaf" }
   | { kind: "exportTiers" }
-  | { kind: "view3d" };
+  | { kind: "view3d" }
+  | { kind: "comment" };
 
 /** The parts of a KeyboardEvent the map reads. */
 export interface KeyPress {
@@ -45,6 +46,7 @@ export const KEY_HELP: readonly (readonly [string, string])[] = [
   ["+ / −", "zoom the timeline in / out (or the mouse wheel)"],
   ["Home / End", "first / last frame"],
   ["v", "open / close the 3D view (synced to the playhead both ways)"],
+  ["c", "comment at the playhead (Enter saves, Esc cancels)"],
   ["?", "this help"],
   ["Esc", "close help or panels"],
 ];
@@ -101,6 +103,8 @@ export function actionFor(press: KeyPress): Action | null {
       return { kind: "exportTiers" };
     case "v":
       return { kind: "view3d" };
+    case "c":
+      return { kind: "comment" };
   }
   switch (press.key) {
     case " ":

@@ -1,7 +1,7 @@
 // What the signed-in user may do, from the permissions the server sent with the session. Pure.
 // The server checks every request itself; this only keeps the app from offering what it would refuse.
 
-export type Perm = "read" | "upload" | "analyse" | "annotate" | "export" | "delete" | "admin";
+export type Perm = "read" | "upload" | "analyse" | "annotate" | "export" | "comment" | "delete" | "admin";
 
 export interface HasPermissions {
   readonly permissions: readonly string[];
@@ -19,6 +19,7 @@ export function needs(perm: Perm): string {
     analyse: "an instructor, an expert or an admin",
     annotate: "an expert or an admin",
     export: "an instructor, an expert or an admin",
+    comment: "an instructor, an expert or an admin",
     delete: "an admin",
     admin: "an admin",
   };

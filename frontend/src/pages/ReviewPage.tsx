@@ -4,6 +4,7 @@ import { useCallback, useEffect, useMemo, useRef, useState } from "react";
 import { type Analysis, api, type FrameDetail, must, type Tier, urls, type VideoDetail } from "../api/client";
 import { Accumulators } from "../components/Accumulators";
 import { AgreementPanel } from "../components/AgreementPanel";
+import { CommentsPanel } from "../components/CommentsPanel";
 import { ConflictDialog } from "../components/annotate/ConflictDialog";
 import { EafImportDialog } from "../components/annotate/EafImportDialog";
 import { useMe } from "../components/account/SessionContext";
@@ -72,6 +73,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [importFile, setImportFile] = useState<File | null>(null);
   const [message, setMessage] = useState<string | null>(null);
   const me = useMe();
+  const [compose, setCompose] = useState(0);
   const [dropping, setDropping] = useState(false);
   const [show3d, setShow3d] = useState(false);
   const filePicker = useRef<HTMLInputElement>(null);
@@ -240,6 +242,9 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           if (analysis?.status === "done") setShow3d((v) => !v);
           else setMessage("The 3D view shows an analysis: choose a finished one first.");
           break;
+        case "comment":
+          setCompose((n) => n + 1);
+          break;
         case "togglePlay":
           setPlaying((p) => !p);
           break;
@@ -398,6 +403,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         <div className="side">
           <Accumulators detail={detail} />
           <AgreementPanel videoId={videoId} tiers={tiers} truth={truth} pred={pred} onTruth={setTruth} onPred={setPred} onSeek={seek} />
+          <CommentsPanel videoId={videoId} frame={frame} rate={rate} compose={compose} onSeek={seek} />
         </div>
       </div>
       {show3d && analysis?.status === "done" && (
