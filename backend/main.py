@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from typing import Any
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
@@ -23,6 +24,7 @@ from backend.api.routes import (
     videos,
     view3d,
 )
+from backend.apidocs import bearer_scheme, mount_docs
 from backend.db import ConnectionPool, connect, migrate
 from backend.frames import FrameServer
 from backend.headers import SecurityHeaders
@@ -72,7 +74,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         title="SpinPhase",
         version=__version__,
         summary="Aircraft spin-recovery phases from on-board video.",
-        docs_url="/api/docs",
+        docs_url=None,  # served by backend.apidocs, without a CDN
         openapi_url="/api/openapi.json",
         redoc_url=None,
         lifespan=lifespan,
@@ -114,7 +116,16 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         view3d,
     ):
         app.include_router(module.router)
+    mount_docs(app)
     mount_webapp(app, settings.frontend_dir)
+    plain_schema = app.openapi
+
+    def schema_with_tokens() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            app.openapi_schema = bearer_scheme(plain_schema())
+        return app.openapi_schema
+
+    app.openapi = schema_with_tokens  # type: ignore[method-assign]
     # The last added runs first: headers on every answer, then who is asking, then the limits.
     app.add_middleware(
         UploadLimit,

@@ -158,3 +158,15 @@ def test_concurrent_writes_each_get_a_connection_of_their_own(server: Server) ->
         statuses = list(pool.map(make, range(240)))
     assert statuses == [201] * 240
     assert len(server.api.get(f"{server}/api/tokens").json()) == 241  # the fixture's own and these
+
+
+def test_the_api_documentation_works_offline_under_the_apps_policy(server: Server, chromium: Browser) -> None:
+    page = signed_in_page(chromium, server)
+    violations = csp_violations(page)
+    failed: list[str] = []
+    page.on("requestfailed", lambda r: failed.append(r.url))
+    page.goto(server + "/api/docs")
+    expect(page.get_by_text("SpinPhase", exact=False).first).to_be_visible(timeout=15_000)
+    expect(page.locator(".opblock-summary-path", has_text="/api/videos").first).to_be_visible()
+    expect(page.get_by_role("button", name="Authorize")).to_be_visible()
+    assert violations == [] and failed == []  # nothing from a CDN, no inline script
