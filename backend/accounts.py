@@ -326,8 +326,24 @@ def token_identity(conn: sqlite3.Connection, secret: str) -> Identity | None:
     if last is None or dt.datetime.fromisoformat(stamp) - dt.datetime.fromisoformat(last) > dt.timedelta(
         seconds=_TOUCH_EVERY_S
     ):
-        conn.execute("UPDATE api_tokens SET last_used_at = ? WHERE id = ?", (stamp, row["token_id"]))
+        _touch(conn, row["token_id"], stamp)
     return Identity(row["id"], row["name"], row["role"], "token")
+
+
+def _touch(conn: sqlite3.Connection, token_id: int, stamp: str) -> None:
+    """Stamp a token's last use, unless another writer holds the database right now.
+
+    This runs on the server's event loop: waiting out a long write there would stall every
+    request, and a last-use stamp can wait for the next use.
+    """
+    (timeout,) = conn.execute("PRAGMA busy_timeout").fetchone()
+    conn.execute("PRAGMA busy_timeout = 50")
+    try:
+        conn.execute("UPDATE api_tokens SET last_used_at = ? WHERE id = ?", (stamp, token_id))
+    except sqlite3.OperationalError:  # "database is locked": skipped, not an error
+        pass
+    finally:
+        conn.execute(f"PRAGMA busy_timeout = {int(timeout)}")
 
 
 def list_tokens(conn: sqlite3.Connection, user_id: int) -> list[TokenRow]:

@@ -188,4 +188,5 @@ def first_admin(settings: Settings, password: str | None) -> None:
             f"created the first user: admin, password {created[1]}\n"
             "  it is shown only this once: sign in and change it, or `spinphase user reset-password admin`",
             highlight=False,
+            soft_wrap=True,  # the password stays on one line, whatever the terminal's width
         )

@@ -12,6 +12,8 @@ import time
 from collections import deque
 from collections.abc import Callable
 
+SWEEP_EVERY = 1000
+
 
 class LoginThrottle:
     """At most ``per_account`` failed logins per account name and ``per_address`` per client
@@ -27,6 +29,7 @@ class LoginThrottle:
         self.per_account, self.per_address, self.window_s = per_account, per_address, window_s
         self._clock = clock
         self._failures: dict[str, deque[float]] = {}
+        self._count = 0
         self._lock = threading.Lock()
 
     def retry_after(self, account: str, address: str) -> int:
@@ -45,6 +48,11 @@ class LoginThrottle:
             now = self._clock()
             for key in (f"account:{account.casefold()}", f"address:{address}"):
                 self._failures.setdefault(key, deque()).append(now)
+            self._count += 1
+            if self._count % SWEEP_EVERY == 0:  # names tried once and never again do not pile up
+                stale = [k for k, t in self._failures.items() if t[-1] <= now - self.window_s]
+                for key in stale:
+                    del self._failures[key]
 
     def succeeded(self, account: str) -> None:
         """Forget the account's failures (the address keeps its own)."""

@@ -3,6 +3,7 @@ API tokens, disabling, the last admin, and every write recorded under its real a
 
 from __future__ import annotations
 
+import json
 import sqlite3
 from pathlib import Path
 
@@ -196,3 +197,24 @@ def test_an_upload_is_refused_before_its_body_when_the_sender_may_not_upload(ano
     assert client.post("/api/videos", content=b"", headers=huge).status_code == 401
     refused = client.post("/api/videos", content=b"", headers={**huge, **viewer})
     assert refused.status_code == 403 and "upload" in refused.json()["detail"]
+
+
+def test_a_sign_in_posted_by_another_sites_form_is_refused(anonymous) -> None:  # type: ignore[no-untyped-def]
+    client, _, _ = anonymous
+    # A cross-site form can send text/plain but never application/json.
+    body = json.dumps({"name": "admin", "password": TEST_PASSWORD})
+    forged = client.post("/api/session", content=body, headers={"content-type": "text/plain"})
+    assert forged.status_code == 422 and SESSION_COOKIE not in forged.headers.get("set-cookie", "")
+
+
+def test_guessing_through_the_password_form_is_throttled_too(anonymous) -> None:  # type: ignore[no-untyped-def]
+    client, _, _ = anonymous
+    csrf = sign_in(client)
+    for _ in range(5):
+        wrong = client.put("/api/session/password", json={"current": "guess", "new": "x" * 12},
+                           headers={"X-CSRF-Token": csrf})  # fmt: skip
+        assert wrong.status_code == 401
+    blocked = client.put("/api/session/password", json={"current": TEST_PASSWORD, "new": "x" * 12},
+                         headers={"X-CSRF-Token": csrf})  # fmt: skip
+    assert blocked.status_code == 429
+    assert client.get("/api/session").status_code == 200  # still signed in; the password unchanged

@@ -14,6 +14,7 @@ from backend.api.deps import Db
 from backend.api.models import ErrorOut, LoginIn, PasswordChangeIn, SessionOut, UserOut
 from backend.identity import SESSION_COOKIE, session_secret
 from backend.roles import Perm, permissions
+from backend.throttle import LoginThrottle
 
 router = APIRouter(tags=["session"])
 ERRORS: dict[int | str, dict[str, Any]] = {
@@ -45,16 +46,22 @@ def set_session_cookie(response: Response, request: Request, secret: str) -> Non
     )
 
 
+def unthrottled(request: Request, name: str) -> tuple[LoginThrottle, str]:
+    """The throttle and the client's address, or a 429 while ``name`` or the address is blocked."""
+    throttle: LoginThrottle = request.app.state.login_throttle
+    address = client_address(request)
+    wait = throttle.retry_after(name, address)
+    if wait:
+        raise HTTPException(
+            429, f"too many wrong passwords: try again in {wait} s", headers={"Retry-After": str(wait)}
+        )
+    return throttle, address
+
+
 @router.post("/api/session", responses=ERRORS, **allow(Perm.PUBLIC))
 def sign_in(body: LoginIn, request: Request, response: Response, conn: Db) -> SessionOut:
     """Sign in with name and password: sets the session cookie (HttpOnly, SameSite=Strict)."""
-    throttle = request.app.state.login_throttle
-    address = client_address(request)
-    wait = throttle.retry_after(body.name, address)
-    if wait:
-        raise HTTPException(
-            429, f"too many failed sign-ins: try again in {wait} s", headers={"Retry-After": str(wait)}
-        )
+    throttle, address = unthrottled(request, body.name)
     user = accounts.authenticate(conn, body.name, body.password)
     if user is None:
         throttle.failed(body.name, address)
@@ -89,7 +96,9 @@ def change_password(
     body: PasswordChangeIn, user: User, request: Request, response: Response, conn: Db
 ) -> SessionOut:
     """Change one's own password (the current one is asked): every session ends, this one is renewed."""
+    throttle, address = unthrottled(request, user.name)  # guessing here counts as signing in
     if accounts.authenticate(conn, user.name, body.current) is None:
+        throttle.failed(user.name, address)
         raise HTTPException(401, "the current password is wrong")
     try:
         accounts.set_password(conn, user.user_id, body.new)
