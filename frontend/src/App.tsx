@@ -1,5 +1,5 @@
 import { useCallback, useEffect, useState } from "react";
-import { api, type Me, setCsrf, SIGNED_OUT } from "./api/client";
+import { api, type Me, setCsrf, SIGNED_IN, SIGNED_OUT } from "./api/client";
 import { SessionContext } from "./components/account/SessionContext";
 import { UserMenu } from "./components/account/UserMenu";
 import { can } from "./lib/perms";
@@ -24,14 +24,21 @@ function useRoute(): Route {
 type SessionState =
   | { readonly state: "loading" }
   | { readonly state: "out"; readonly expired: boolean }
-  | { readonly state: "in"; readonly me: Me };
+  | { readonly state: "in"; readonly me: Me }
+  // The session ended under an open page: the page stays (with its unsaved work) under the sign-in.
+  | { readonly state: "expired"; readonly me: Me };
 
-/** Who is signed in: asked once at start; a 401 anywhere later signs the app out. */
+/** Who is signed in: asked once at start; a 401 anywhere later asks to sign in again. */
 function useSession(): [SessionState, (me: Me | null, expired?: boolean) => void] {
   const [session, setSession] = useState<SessionState>({ state: "loading" });
   const settle = useCallback((me: Me | null, expired = false) => {
     setCsrf(me?.csrf ?? null);
-    setSession(me ? { state: "in", me } : { state: "out", expired });
+    setSession((was) => {
+      if (me) return { state: "in", me };
+      if (expired && (was.state === "in" || was.state === "expired")) return { state: "expired", me: was.me };
+      return { state: "out", expired };
+    });
+    if (me) window.dispatchEvent(new Event(SIGNED_IN));
   }, []);
   useEffect(() => {
     api.GET("/api/session").then(
@@ -60,7 +67,12 @@ export function App(): React.JSX.Element {
   const { me } = session;
   return (
     <SessionContext.Provider value={me}>
-      <div className="app">
+      {session.state === "expired" && (
+        <div className="modal" role="dialog" aria-label="session ended">
+          <LoginPage expired onSignedIn={(again) => settle(again)} />
+        </div>
+      )}
+      <div className="app" inert={session.state === "expired"}>
         <header className="topbar">
           <a className="brand" href="#/">
             <img src="/favicon.svg" alt="" width={20} height={20} /> SpinPhase

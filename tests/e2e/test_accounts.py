@@ -3,6 +3,7 @@ a session ended by an admin, a viewer's limits, and the per-user cap on uploads 
 
 from __future__ import annotations
 
+import re
 import threading
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
@@ -15,7 +16,7 @@ from pipeline.synth.dataset import Written
 from tests.accounts import TEST_PASSWORD, bearer, seed_user
 from tests.backend.test_faults import multipart
 from tests.e2e.conftest import Server, csp_violations, signed_in_page
-from tests.e2e.test_annotation import upload
+from tests.e2e.test_annotation import go_to, stored, tier_named, upload
 
 pytestmark = pytest.mark.e2e
 
@@ -170,3 +171,35 @@ def test_the_api_documentation_works_offline_under_the_apps_policy(server: Serve
     expect(page.locator(".opblock-summary-path", has_text="/api/videos").first).to_be_visible()
     expect(page.get_by_role("button", name="Authorize")).to_be_visible()
     assert violations == [] and failed == []  # nothing from a CDN, no inline script
+
+
+def test_an_edit_made_after_the_session_ended_is_saved_once_signed_in_again(
+    server: Server, chromium: Browser, short_spin: Written
+) -> None:
+    video = upload(server, short_spin.video)
+    vid, total = video["id"], video["frame_count"]
+    seed_user(server.data, "ann", "expert")
+    server.api.post(f"{server}/api/videos/{vid}/tiers", json={"name": "solo"})
+    page = signed_in_page(chromium, server, "ann", viewport={"width": 1400, "height": 1000})
+    page.goto(f"{server}/#/videos/{vid}")
+    expect(page.get_by_test_id("editor-bar")).to_be_visible(timeout=10_000)
+    page.keyboard.press("e")
+    go_to(page, 30)
+    page.keyboard.press("2")
+    stored(server, vid, "solo", [(30, total, "diving")])
+    # An admin ends ann's sessions (disable, enable); her next edit finds the session gone.
+    ann = next(u for u in server.api.get(f"{server}/api/users").json() if u["name"] == "ann")
+    for disabled in (True, False):
+        server.api.patch(f"{server}/api/users/{ann['id']}", json={"disabled": disabled})
+    go_to(page, 60)
+    page.keyboard.press("3")
+    dialog = page.get_by_role("dialog", name="session ended")
+    expect(dialog).to_be_visible(timeout=10_000)
+    expect(page.get_by_test_id("save-state")).to_have_text("not saved")
+    expect(page.get_by_test_id("save-state")).to_have_attribute("title", re.compile("your session ended"))
+    assert tier_named(server, vid, "solo")["segments"][-1]["label"] == "diving"  # not saved yet
+    dialog.get_by_label("User name").fill("ann")
+    dialog.get_by_label("Password").fill(TEST_PASSWORD)
+    dialog.get_by_role("button", name="Sign in").click()
+    expect(dialog).to_have_count(0)
+    stored(server, vid, "solo", [(30, 60, "diving"), (60, total, "recovery")])  # nothing was lost

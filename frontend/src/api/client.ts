@@ -27,6 +27,8 @@ let csrfToken: string | null = null;
 const SAFE_METHODS = new Set(["GET", "HEAD", "OPTIONS"]);
 /** Fired when the server no longer knows the session (expired, signed out elsewhere, disabled). */
 export const SIGNED_OUT = "spinphase:signed-out";
+/** Fired when a user signs in again after that: work held back (unsaved edits) goes on. */
+export const SIGNED_IN = "spinphase:signed-in";
 
 export function setCsrf(token: string | null): void {
   csrfToken = token;

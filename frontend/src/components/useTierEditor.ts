@@ -3,13 +3,14 @@
 // stale (another expert saved first) stops saving and holds both versions until the user
 // keeps one; the other stays in the tier's history (or, "keep both", becomes its own tier).
 import { useCallback, useEffect, useMemo, useRef, useState } from "react";
-import { api, errorText, must, type Tier } from "../api/client";
+import { api, errorText, must, SIGNED_IN, type Tier } from "../api/client";
 import { sameSegments } from "../lib/edit";
 import type { Seg } from "../lib/segments";
 import { push, redo, start, type UndoStack, undo } from "../lib/undo";
 
 /** Quiet time after an edit before it is saved (a drag or a burst of nudges saves once). */
 export const SAVE_DELAY_MS = 350;
+const SESSION_ENDED = "not saved: your session ended (your edits are kept here; they save once you sign in again)";
 
 export type SaveState = "saved" | "pending" | "saving" | "conflict" | "error";
 
@@ -80,6 +81,8 @@ export function useTierEditor(tier: Tier | null, onSaved: (tier: Tier) => void):
           } else if (response.status === 409 && failure && typeof failure === "object" && "current" in failure) {
             const body = failure as { detail: string; current: Tier };
             setConflict({ message: body.detail, mine: segments, theirs: body.current });
+          } else if (response.status === 401) {
+            setError(SESSION_ENDED);
           } else {
             setError(`not saved: ${errorText(failure, `${response.status} ${response.statusText}`)}`);
           }
@@ -95,6 +98,14 @@ export function useTierEditor(tier: Tier | null, onSaved: (tier: Tier) => void):
     if (!error?.includes("cannot be reached")) return;
     const handle = window.setTimeout(() => setError(null), 3000);
     return () => window.clearTimeout(handle);
+  }, [error]);
+
+  // Signed in again after the session ended: save what was held back.
+  useEffect(() => {
+    if (error !== SESSION_ENDED) return;
+    const resume = (): void => setError(null);
+    window.addEventListener(SIGNED_IN, resume);
+    return () => window.removeEventListener(SIGNED_IN, resume);
   }, [error]);
 
   // Leaving with unsaved edits asks first.
