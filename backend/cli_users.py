@@ -31,8 +31,11 @@ StdinOption = Annotated[
 
 
 @contextmanager
-def _database(data: Path) -> Iterator[sqlite3.Connection]:
+def _database(data: Path, create: bool = False) -> Iterator[sqlite3.Connection]:
+    """The data folder's database; only ``user add`` may start a new folder (a typo must not)."""
     settings = Settings(data_dir=data)
+    if not create and not settings.db_path.is_file():
+        fail(f"{data}: no SpinPhase data folder here (no {settings.db_path.name}); check --data")
     settings.prepare()
     conn = connect(settings.db_path)
     try:
@@ -66,7 +69,7 @@ def add(
 ) -> None:
     """Create an account; a made-up password is printed once."""
     password, made_up = _password(password_stdin)
-    with _database(data) as conn:
+    with _database(data, create=True) as conn:
         try:
             user = accounts.add_user(conn, name, role, password)
         except AccountError as exc:

@@ -13,7 +13,7 @@ import re
 from collections.abc import Awaitable, Callable, MutableMapping
 from typing import Any
 
-from backend.roles import Perm, allowed
+from backend.roles import Perm, allowed, refusal
 
 Scope = MutableMapping[str, Any]
 Message = MutableMapping[str, Any]
@@ -139,9 +139,7 @@ class UploadSlots:
             await _refuse(send, 401, "sign in first")
             return
         if not allowed(user.role, self.perm):
-            await _refuse(
-                send, 403, f"a {user.role} may not do this (it needs the {self.perm.value} permission)"
-            )
+            await _refuse(send, 403, refusal(user.role, self.perm))
             return
         if self._active.get(user.user_id, 0) >= self.per_user:
             await _refuse(

@@ -39,3 +39,8 @@ def allowed(role: str, perm: Perm) -> bool:
 def permissions(role: Role) -> list[str]:
     """The role's permissions, sorted, as the browser app receives them."""
     return sorted(p.value for p in ROLE_PERMS[role])
+
+
+def refusal(role: str, perm: Perm) -> str:
+    """Why a user of ``role`` was refused something that needs ``perm``."""
+    return f"a {role} may not do this (it needs the {perm.value} permission)"

@@ -14,7 +14,7 @@ from typing import Annotated, Any
 from fastapi import Depends, HTTPException, Request
 
 from backend.accounts import Identity
-from backend.roles import Perm, allowed
+from backend.roles import Perm, allowed, refusal
 
 PERMISSION_KEY = "x-permission"
 
@@ -37,7 +37,7 @@ def require(perm: Perm) -> Callable[[Request], Identity | None]:
                 401, "sign in first", headers={"WWW-Authenticate": 'Bearer realm="spinphase"'}
             )
         if not allowed(user.role, perm):
-            raise HTTPException(403, f"a {user.role} may not do this (it needs the {perm.value} permission)")
+            raise HTTPException(403, refusal(user.role, perm))
         return user
 
     check.__name__ = f"require_{perm.value}"

@@ -64,6 +64,8 @@ def test_add_list_role_reset_disable_and_token(tmp_path: Path) -> None:
     assert code != 0 and "no user named 'nobody'" in err and "ann" in err
     assert spinphase("user", "enable", "ben", "--data", data)[0] == 0
     conn.close()
+    code, _, err = spinphase("user", "list", "--data", str(tmp_path / "typo"))
+    assert code != 0 and "no SpinPhase data folder here" in err and not (tmp_path / "typo").exists()
 
 
 def test_the_first_start_makes_one_admin_and_says_its_password_once(
