@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import cv2
@@ -21,6 +21,7 @@ from pipeline.camera import rotation_between
 from pipeline.features import FrameFeatures, detect, match
 from pipeline.filtering import reject_faulty
 from pipeline.params import Params
+from pipeline.profile import ProfileTrack
 from pipeline.rules import Evidence, Flags, decide, ordered_states
 from pipeline.spread import spread_direction, spread_rotation
 from pipeline.types import (
@@ -68,6 +69,12 @@ class FrameRecord:
     camera_axis_x, camera_axis_y, camera_axis_z : float or None
         Unit axis of that rotation in camera coordinates (x right, y down, z forward), so
         the camera's attitude can be integrated over time.
+    profile_down_fh_s : float or None
+        How fast the row-brightness profile drifts down the frame (running median), frame
+        heights per second: the pull-up cue that needs no texture (``pipeline/profile.py``).
+    profile_sway_fh_s : float or None
+        How fast the column-brightness profile moves sideways, either way (running median),
+        frame heights per second: the turn cue that needs no texture.
     rotation, recovery : bool
         Rule flags (Eq. 6, 7).
     state : Phase
@@ -90,6 +97,8 @@ class FrameRecord:
     camera_axis_x: float | None
     camera_axis_y: float | None
     camera_axis_z: float | None
+    profile_down_fh_s: float | None
+    profile_sway_fh_s: float | None
     rotation: bool
     recovery: bool
     state: Phase
@@ -211,6 +220,8 @@ def _record(index: int, m: PairMeasure, keypoints: int, flags: Flags) -> FrameRe
         camera_axis_x=None if m.camera_axis is None else m.camera_axis[0],
         camera_axis_y=None if m.camera_axis is None else m.camera_axis[1],
         camera_axis_z=None if m.camera_axis is None else m.camera_axis[2],
+        profile_down_fh_s=e.profile_down_fh_s,
+        profile_sway_fh_s=e.profile_sway_fh_s,
         rotation=flags.rotation,
         recovery=flags.recovery,
         state=flags.state,
@@ -220,8 +231,8 @@ def _record(index: int, m: PairMeasure, keypoints: int, flags: Flags) -> FrameRe
 def _unmeasured(frame: int, keypoints: int, flags: Flags) -> FrameRecord:
     """A frame without a predecessor: no measures, the given flags."""
     return FrameRecord(
-        frame, keypoints, 0, 0, None, None, None, None, None, None, None, None, None, None, None, None,
-        flags.rotation, flags.recovery, flags.state,
+        frame, keypoints, 0, 0, None, None, None, None, None, None, None, None, None, None, None, None, None,
+        None, flags.rotation, flags.recovery, flags.state,
     )  # fmt: skip
 
 
@@ -263,9 +274,11 @@ def analyze(
     prev: FrameFeatures | None = None
     flags: Flags | None = None
     first_keypoints = 0
+    drift = ProfileTrack(fps, params.profile_window_s)
     index = -1
     for index, image in enumerate(frames):
         t0 = time.perf_counter_ns()
+        drifted = drift.step(image)
         feats = detect(image, params)
         if times:
             t0 = times.add("detect", t0)
@@ -280,6 +293,11 @@ def analyze(
             t0 = times.add("match", t0)
         assert grid is not None
         measure = measure_pair(pairs, params, grid, fps, times)
+        if drifted is not None:
+            cues = replace(
+                measure.evidence, profile_down_fh_s=drifted.down_fh_s, profile_sway_fh_s=drifted.sway_fh_s
+            )
+            measure = replace(measure, evidence=cues)
         if on_measure:
             on_measure(first_frame + index, measure)
         t0 = time.perf_counter_ns()

@@ -83,7 +83,7 @@ class Params:
     klt_fb_max_px: float = _p(0.5, "px", "-", "forward-backward error above which a track is dropped")
     klt_min_distance_px: float = _p(8.0, "px", "-", "minimum spacing of GFTT corners")
     # Step 2: faulty matches (Eq. 2).
-    k_sigma: float = _p(5.0, "sigma", "1..6", "keep |r_i - mu| <= k sigma (k)")
+    k_sigma: float = _p(2.0, "sigma", "1..6", "keep |r_i - mu| <= k sigma (k)")
     # Step 3: A_R (Eq. 3).
     ar_eps_px: float = _p(0.5, "px", "-", "half-width of a bisector line (normalised mode)")
     ar_eps_mode: EpsMode = _p(
@@ -120,11 +120,29 @@ class Params:
     )
     # 'motion' rule set: robust similarity fit.
     rot_rate_deg_s: float = _p(25.0, "deg/s", "-", "rotation if |fitted rotation rate| >= this")
-    dead_rot_deg_s: float = _p(20.0, "deg/s", "-", "dead band below rot_rate_deg_s")
+    dead_rot_deg_s: float = _p(22.5, "deg/s", "-", "dead band below rot_rate_deg_s")
     down_rate_fh_s: float = _p(
-        0.04, "frame heights/s", "-", "recovery if the median downward shift rate >= this"
+        0.10, "frame heights/s", "-", "recovery if the median downward shift rate >= this"
     )
-    dead_down_fh_s: float = _p(0.06, "frame heights/s", "-", "dead band below down_rate_fh_s")
+    dead_down_fh_s: float = _p(0.04, "frame heights/s", "-", "dead band below down_rate_fh_s")
+    # Texture-free pull-up cue (pipeline/profile.py): the row brightness sliding down the frame.
+    profile_down_fh_s: float = _p(
+        0.08,
+        "frame heights/s",
+        "-",
+        "recovery also if the row-brightness profile drifts down at least this fast, also where "
+        "no ground moves measurably (fog, low light, sea); 0: off",
+    )
+    dead_profile_fh_s: float = _p(0.06, "frame heights/s", "-", "dead band below profile_down_fh_s")
+    sway_rot_fh_s: float = _p(
+        0.25,
+        "frame heights/s",
+        "-",
+        "rotation also if the column-brightness profile sways sideways at least this fast where no "
+        "ground moves measurably; 0: off",
+    )
+    dead_sway_fh_s: float = _p(0.10, "frame heights/s", "-", "dead band below sway_rot_fh_s")
+    profile_window_s: float = _p(0.25, "s", "-", "running median of the profile drift")
     ordered: bool = _p(
         True,
         "-",
@@ -195,12 +213,16 @@ def validate(params: Params) -> list[str]:
         "num_octaves",
         "num_scale_levels",
         "ratio",
+        "profile_window_s",
     )
     for name in positive:
         if not getattr(params, name) > 0:
             problems.append(f"{name} must be > 0, got {getattr(params, name)!r}")
     if params.k_sigma < 0:
         problems.append(f"k_sigma must be >= 0, got {params.k_sigma}")
+    for name in ("profile_down_fh_s", "dead_profile_fh_s", "sway_rot_fh_s", "dead_sway_fh_s"):
+        if getattr(params, name) < 0:
+            problems.append(f"{name} must be >= 0, got {getattr(params, name)}")
     if not 1 <= params.camera_hfov_deg < 179:
         problems.append(f"camera_hfov_deg must be in [1, 179), got {params.camera_hfov_deg}")
     if not 0 <= params.eps_f_deg <= 180:
@@ -243,6 +265,8 @@ PAPER = Params(
     dead_t=0.03,
     eps_f_deg=40,
     min_motion_px=0.0,
+    profile_down_fh_s=0.0,
+    sway_rot_fh_s=0.0,
     ordered=False,
 )
 

@@ -48,6 +48,8 @@ class Evidence:
     down_rate_fh_s: float | None = None
     static: bool = False
     camera_rate_deg_s: float | None = None
+    profile_down_fh_s: float | None = None
+    profile_sway_fh_s: float | None = None
 
 
 def circular_distance_deg(a: float, b: float) -> float:
@@ -95,16 +97,29 @@ def decide(evidence: Evidence, prev: Flags | None, params: Params) -> Flags:
     -------
     Flags
     """
-    if evidence.static:
-        return Flags(rotation=False, recovery=False)
     prev_rot = None if prev is None else prev.rotation
     prev_rec = None if prev is None else prev.recovery
+    drift = evidence.profile_down_fh_s if params.profile_down_fh_s > 0 else None
+    if evidence.static:
+        # No ground moves measurably; the brightness profiles still show a turn (swaying
+        # sideways) and a pull-up (sliding down).
+        sway = evidence.profile_sway_fh_s if params.sway_rot_fh_s > 0 else None
+        rotation = sway is not None and hysteresis_high(
+            sway, params.sway_rot_fh_s, params.sway_rot_fh_s - params.dead_sway_fh_s, prev_rot
+        )
+        recovery = drift is not None and hysteresis_high(
+            drift, params.profile_down_fh_s, params.profile_down_fh_s - params.dead_profile_fh_s, prev_rec
+        )
+        return Flags(rotation=rotation, recovery=recovery)
     if params.rules == "motion":
         rate = None if evidence.rotation_deg_s is None else abs(evidence.rotation_deg_s)
         rotation = hysteresis_high(
             rate, params.rot_rate_deg_s, params.rot_rate_deg_s - params.dead_rot_deg_s, prev_rot
         )
+        # Where the ground moves, the faster of the two downward cues reads the pull-up.
         down = evidence.down_rate_fh_s
+        if drift is not None:
+            down = drift if down is None else max(down, drift)
         recovery = hysteresis_high(
             down, params.down_rate_fh_s, params.down_rate_fh_s - params.dead_down_fh_s, prev_rec
         )

@@ -37,6 +37,7 @@ from pipeline.executor import Executor, TaskFailedError
 from pipeline.features import detect, match
 from pipeline.io.video import iter_grey, probe
 from pipeline.params import Params
+from pipeline.profile import ProfileTrack
 from pipeline.rules import Evidence, decide_sequence
 from pipeline.timeline import Segment, states_to_segments
 from pipeline.types import Matches, Phase
@@ -51,8 +52,10 @@ MEASURE_FIELDS = (
     "k_sigma", "ar_eps_px", "ar_eps_mode", "ar_eps_literal", "ar_cell_px", "ar_coverage", "spread",
     "spread_levels", "peak_radius_cells", "peak_radius_deg", "camera_hfov_deg",
 )  # fmt: skip
+#: The row-brightness drift (pipeline/profile.py) depends only on the decoded frames.
+PROFILE_FIELDS = ("process_width", "process_height", "profile_window_s")
 RULE_FIELDS = tuple(
-    f.name for f in fields(Params) if f.name not in FEATURE_FIELDS and f.name not in MEASURE_FIELDS
+    f.name for f in fields(Params) if f.name not in (*FEATURE_FIELDS, *MEASURE_FIELDS, *PROFILE_FIELDS)
 )
 
 
@@ -89,6 +92,10 @@ MOTION_AXES = (
     Axis("down_rate_fh_s", 0.02, 0.40, 0.02),
     Axis("dead_down_fh_s", 0.0, 0.20, 0.02),
     Axis("min_motion_px", 0.0, 1.5, 0.25),
+    Axis("profile_down_fh_s", 0.0, 0.30, 0.02),
+    Axis("dead_profile_fh_s", 0.0, 0.10, 0.02),
+    Axis("sway_rot_fh_s", 0.0, 0.60, 0.05),
+    Axis("dead_sway_fh_s", 0.0, 0.20, 0.05),
 )
 #: The paper's Table 2 ranges of its rule parameters (and k).
 PAPER_AXES = (
@@ -148,6 +155,33 @@ def extract_features(job: FeatureJob) -> Path:
     return job.out
 
 
+@dataclass(frozen=True, slots=True)
+class ProfileJob:
+    """Measure one video's row-brightness drift into ``out`` (picklable)."""
+
+    video: Path
+    out: Path
+    params: dict[str, Any]
+
+
+def extract_profiles(job: ProfileJob) -> Path:
+    """Decode every frame and save both drift rates of frames 1 onwards (NaN: none) as ``.npz``."""
+    params = Params.from_dict(job.params)
+    track = ProfileTrack(float(probe(job.video).fps), params.profile_window_s)
+    drifts = [
+        track.step(image) for image in iter_grey(job.video, params.process_width, params.process_height)
+    ]
+    columns = {
+        name: np.array([np.nan if d is None else getattr(d, attr) for d in drifts[1:]], np.float64)
+        for name, attr in (("profile_down_fh_s", "down_fh_s"), ("profile_sway_fh_s", "sway_fh_s"))
+    }
+    job.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = job.out.with_name(f".{job.out.stem}.tmp.npz")
+    np.savez(tmp, **columns)  # type: ignore[arg-type]
+    tmp.replace(job.out)
+    return job.out
+
+
 # --- stage 2: measures ------------------------------------------------------------------
 
 EVIDENCE_COLUMNS = (
@@ -201,6 +235,7 @@ def _value(column: npt.NDArray[np.float64], i: int) -> float | None:
 def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) -> list[Phase]:
     """The method's final per-frame states from stage-2 evidence (as :func:`analyze` decides)."""
     items = []
+    drift, sway = evidence.get("profile_down_fh_s"), evidence.get("profile_sway_fh_s")
     for i in range(len(evidence["hs_r"])):
         motion = _value(evidence["median_motion_px"], i)
         peak = _value(evidence["at_peak_bin"], i)
@@ -211,6 +246,8 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
                 _value(evidence["down_rate_fh_s"], i),
                 static=motion is not None and motion < params.min_motion_px,
                 camera_rate_deg_s=_value(evidence["camera_rate_deg_s"], i),
+                profile_down_fh_s=_value(drift, i) if drift is not None else None,
+                profile_sway_fh_s=_value(sway, i) if sway is not None else None,
             )
         )  # fmt: skip
     return decide_sequence(items, params)
@@ -238,6 +275,7 @@ class Tuner:
     on_stage: Callable[[str, int, int], None] = lambda _stage, _done, _total: None
     _measures: dict[tuple[str, str], dict[str, npt.NDArray[np.float64]]] = field(default_factory=dict)
     _fitness: dict[str, float] = field(default_factory=dict)
+    _profiles: dict[str, dict[str, dict[str, npt.NDArray[np.float64]]]] = field(default_factory=dict)
 
     def feature_files(self, params: Params) -> dict[str, Path]:
         """Stage 1 for ``params``: every video's pairs file, extracting those not cached."""
@@ -278,7 +316,29 @@ class Tuner:
             np.savez(tmp, **outcome)  # type: ignore[arg-type]
             tmp.replace(folder / f"{name}.npz")
             self.on_stage("measures", done, len(todo))
-        return {v.name: self._measures[(key, v.name)] for v in self.videos}
+        drift = self.profiles(params)
+        return {v.name: {**self._measures[(key, v.name)], **drift[v.name]} for v in self.videos}
+
+    def profiles(self, params: Params) -> dict[str, dict[str, npt.NDArray[np.float64]]]:
+        """The brightness-profile drifts of every video (a stage of its own: it needs no features)."""
+        key = stage_key(params, PROFILE_FIELDS)
+        files = {v.name: self.cache_dir / "profiles" / key / f"{v.name}.npz" for v in self.videos}
+        todo = [
+            (v.name, ProfileJob(v.video, files[v.name], params.to_dict()))
+            for v in self.videos
+            if not files[v.name].is_file()
+        ]
+        for done, (name, outcome) in enumerate(self.executor.map_unordered(extract_profiles, todo), 1):
+            if isinstance(outcome, TaskFailedError):
+                raise RuntimeError(f"{name}: {outcome}")
+            self.on_stage("profiles", done, len(todo))
+        if key not in self._profiles:
+            loaded = {}
+            for name, path in files.items():
+                with np.load(path) as data:
+                    loaded[name] = {c: data[c] for c in data.files}
+            self._profiles[key] = loaded
+        return self._profiles[key]
 
     def scores(self, params: Params) -> dict[str, float]:
         """Jaccard of every video for ``params``."""

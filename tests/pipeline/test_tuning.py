@@ -25,9 +25,11 @@ from pipeline.tuning import (
     Axis,
     FeatureJob,
     MeasureJob,
+    ProfileJob,
     Tuner,
     TuneVideo,
     extract_features,
+    extract_profiles,
     fssrs,
     measure_features,
     stage_key,
@@ -64,6 +66,9 @@ def test_the_cached_stages_decide_what_the_detector_decides(
     video = load_dataset(small_dataset)[0].video
     features = extract_features(FeatureJob(video, tmp_path / "f.npz", params.to_dict()))
     evidence = measure_features(MeasureJob(features, params.to_dict()))
+    with np.load(extract_profiles(ProfileJob(video, tmp_path / "p.npz", params.to_dict()))) as drift:
+        evidence.update({c: drift[c] for c in drift.files})
+    assert len(evidence["profile_sway_fh_s"]) == len(evidence["hs_r"])  # frames 1 onwards, both
     cached = states_from(evidence, params)
     fps = float(probe(video).fps)
     direct = final_states(
@@ -77,17 +82,20 @@ def test_each_stage_is_computed_once_per_setting(small_dataset: Path, tmp_path: 
     videos = [TuneVideo(v.name, v.video, v.truth) for v in load_dataset(small_dataset)]
     tuner = Tuner(videos, tmp_path / "cache", LocalExecutor(2), lambda stage, _d, _t: calls.append(stage))
     first = tuner.fitness(DEFAULT)
-    assert calls.count("features") == 3 and calls.count("measures") == 3
+    assert calls.count("features") == 3 and calls.count("measures") == 3 and calls.count("profiles") == 3
     calls.clear()
     tuner.fitness(DEFAULT.with_(rot_rate_deg_s=45.0, min_motion_px=0.5))  # rules only: nothing recomputed
     assert calls == []
-    tuner.fitness(DEFAULT.with_(k_sigma=2.0))  # a new k: measures again, features from disk
-    assert calls.count("measures") == 3 and "features" not in calls
+    tuner.fitness(DEFAULT.with_(k_sigma=3.0))  # a new k: measures again, features from disk
+    assert calls.count("measures") == 3 and "features" not in calls and "profiles" not in calls
+    calls.clear()
+    tuner.fitness(DEFAULT.with_(profile_window_s=0.5))  # a new drift window: only the profiles
+    assert calls == ["profiles"] * 3
     assert 0.0 <= first <= 1.0
     calls.clear()
     again = Tuner(videos, tmp_path / "cache", LocalExecutor(2), lambda stage, _d, _t: calls.append(stage))
     assert again.fitness(DEFAULT) == first and calls == []  # a new run: both stages from disk
-    assert stage_key(DEFAULT, FEATURE_FIELDS) == stage_key(DEFAULT.with_(k_sigma=2.0), FEATURE_FIELDS)
+    assert stage_key(DEFAULT, FEATURE_FIELDS) == stage_key(DEFAULT.with_(k_sigma=3.0), FEATURE_FIELDS)
 
 
 class Bowl:

@@ -1,0 +1,104 @@
+"""Texture-free cues: how the frame's row and column brightness profiles drift.
+
+When the nose comes up, the far ground, the haze over it and then the horizon and sky
+slide down the frame. Their brightness varies by row long after keypoints have nothing
+left to hold on to (fog, haze, low light, smooth sea), so the shift that best aligns one
+frame's row-mean profile with the previous one measures that slide in frame heights per
+second. A steady spin about the nadir leaves the profile in place (the haze depends on
+distance only), and so does a dive.
+
+The column profile works the same way sideways: while the view turns, whatever makes the
+brightness uneven across the frame (low sun, haze, coast, the ground's own patches) sways
+left and right, and stops swaying when the rotation stops. Pure: arrays in, numbers out.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from pipeline.types import GreyImage
+
+Profile = npt.NDArray[np.float64]
+MAX_SHIFT_FH = 0.08  # the largest shift looked for, in frame heights per frame
+
+
+def row_profile(image: GreyImage) -> Profile:
+    """The mean brightness of each row, less its mean (a brightness change is not a shift)."""
+    rows = image.mean(axis=1)  # float64 means of the uint8 rows (cv2.reduce measured slower)
+    return np.asarray(rows - rows.mean(), np.float64)
+
+
+def profile_shift_px(prev: Profile, cur: Profile) -> float:
+    """How far ``cur`` is ``prev`` moved down, in rows (sub-row, from a parabola through the
+    variances of the differences at the best whole shift and its neighbours).
+
+    Parameters
+    ----------
+    prev, cur : Profile
+        Row profiles of two consecutive frames of the same height.
+
+    Returns
+    -------
+    float
+        Positive when the content moved down the frame.
+    """
+    h = len(cur)
+    reach = max(3, round(MAX_SHIFT_FH * h))
+    if h < 2 * reach + 8:
+        return 0.0  # too few rows to tell a shift
+    # The middle rows of this frame against the previous frame's rows at every shift at once:
+    # the same rows for every shift, less the mean difference (what enters or leaves at the
+    # edges moves the mean). Moved down by s, cur[y] = prev[y - s].
+    core = cur[reach : h - reach]
+    windows = np.lib.stride_tricks.sliding_window_view(prev, len(core))  # windows[j] = prev[j : j + L]
+    errors = np.var(windows[::-1] - core, axis=1)  # index i is the shift i - reach
+    best = int(np.argmin(errors))
+    frac = 0.0
+    if 0 < best < len(errors) - 1:
+        left, mid, right = errors[best - 1], errors[best], errors[best + 1]
+        curvature = left - 2 * mid + right
+        if curvature > 0:
+            frac = 0.5 * (left - right) / curvature
+    return best - reach + frac
+
+
+@dataclass(frozen=True, slots=True)
+class Drift:
+    """The brightness profiles' motion up to a frame, frame heights per second (running medians)."""
+
+    down_fh_s: float  # the row profile's slide down the frame (+: down): the pull-up
+    sway_fh_s: float  # how far the column profile moves side to side, either way: a turn
+
+
+class ProfileTrack:
+    """The profiles' drift frame by frame, as causal medians over ``window_s`` (streaming).
+
+    Parameters
+    ----------
+    fps : float
+        Frame rate, for frame heights per second.
+    window_s : float
+        Length of the running medians; a phase lasts seconds, single-frame jitter does not.
+    """
+
+    def __init__(self, fps: float, window_s: float) -> None:
+        self.fps = fps
+        self._prev: tuple[Profile, Profile] | None = None
+        size = max(1, round(window_s * fps))
+        self._down: deque[float] = deque(maxlen=size)
+        self._sway: deque[float] = deque(maxlen=size)
+
+    def step(self, image: GreyImage) -> Drift | None:
+        """The drift up to this frame; None for the first (it has no predecessor)."""
+        rows, cols = row_profile(image), row_profile(image.T)
+        prev, self._prev = self._prev, (rows, cols)
+        if prev is None or prev[0].shape != rows.shape or prev[1].shape != cols.shape:
+            return None
+        per_s = self.fps / len(rows)  # rows and columns both in frame heights
+        self._down.append(profile_shift_px(prev[0], rows) * per_s)
+        self._sway.append(abs(profile_shift_px(prev[1], cols)) * per_s)
+        return Drift(float(np.median(self._down)), float(np.median(self._sway)))

@@ -1,0 +1,115 @@
+"""The row-brightness drift: sub-row shifts recovered, rotation about the centre reads as
+none, and the rules read it as a pull-up where no ground moves measurably."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from pipeline.params import DEFAULT
+from pipeline.profile import ProfileTrack, profile_shift_px, row_profile
+from pipeline.rules import Evidence, decide
+from pipeline.types import Phase
+
+
+def hazy_frame(h: int = 240, w: int = 428, seed: int = 0) -> np.ndarray:
+    """Haze brightening towards the top and a faint horizon, with sensor noise."""
+    rng = np.random.default_rng(seed)
+    y = np.arange(h, dtype=np.float64)[:, None]
+    rows = 90 + 70 / (1 + np.exp((y - 80) / 12)) + 6 * np.sin(y / 9)
+    image = np.broadcast_to(rows, (h, w)) + rng.normal(0, 2.0, (h, w))
+    return np.clip(image, 0, 255).astype(np.uint8)
+
+
+def moved(image: np.ndarray, down_px: float) -> np.ndarray:
+    shift = np.float32([[1, 0, 0], [0, 1, down_px]])
+    return cv2.warpAffine(
+        image, shift, image.shape[::-1], flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+    )
+
+
+@pytest.mark.parametrize("down_px", [-6.0, -1.5, 0.0, 0.4, 2.4, 9.0])
+def test_a_vertical_slide_is_measured_to_a_fraction_of_a_row(down_px: float) -> None:
+    frame = hazy_frame()
+    shifted = moved(frame, down_px)
+    assert profile_shift_px(row_profile(frame), row_profile(shifted)) == pytest.approx(down_px, abs=0.25)
+
+
+def test_a_brightness_change_is_not_a_slide() -> None:
+    frame = hazy_frame()
+    brighter = np.clip(frame.astype(np.int16) + 25, 0, 255).astype(np.uint8)
+    assert abs(profile_shift_px(row_profile(frame), row_profile(brighter))) < 0.25
+
+
+def test_a_turn_about_the_centre_of_a_haze_symmetric_about_it_reads_as_no_slide() -> None:
+    # Steady spin over uniform haze: the brightness depends on the distance from the nadir only.
+    h, w = 240, 428
+    y, x = np.mgrid[0:h, 0:w]
+    radial = 120 + 60 * np.hypot(x - w / 2, y - h / 2) / 240
+    frame = np.clip(radial + np.random.default_rng(1).normal(0, 2, (h, w)), 0, 255).astype(np.uint8)
+    turned = cv2.warpAffine(frame, cv2.getRotationMatrix2D((w / 2, h / 2), 8.0, 1.0), (w, h),
+                            borderMode=cv2.BORDER_REPLICATE)  # fmt: skip
+    assert abs(profile_shift_px(row_profile(frame), row_profile(turned))) < 0.3
+
+
+def test_the_track_gives_frame_heights_per_second_with_a_running_median() -> None:
+    frame, fps = hazy_frame(), 30.0
+    track = ProfileTrack(fps, window_s=0.1)  # 3 frames
+    assert track.step(frame) is None  # no predecessor
+    drifts = []
+    position = 0.0
+    for i in range(8):
+        position += 12.0 if i == 4 else 2.0  # one jolt among steady 2-row steps
+        drifts.append(track.step(moved(frame, position)))
+    steady = 2.0 / 240 * fps
+    assert all(d is not None and d.down_fh_s == pytest.approx(steady, rel=0.15) for d in drifts)
+    assert all(d is not None and d.sway_fh_s < 0.05 * steady for d in drifts)  # nothing moved sideways
+
+
+def test_a_view_turning_sways_the_column_profile_either_way() -> None:
+    rng = np.random.default_rng(2)
+    h, w = 240, 428
+    x = np.arange(w, dtype=np.float64)[None, :]
+    lit = 100 + 40 * np.tanh((x - w / 2) / 60)  # brighter towards the low sun, to the right
+    frame = np.clip(np.broadcast_to(lit, (h, w)) + rng.normal(0, 2, (h, w)), 0, 255).astype(np.uint8)
+    track, fps = ProfileTrack(30.0, window_s=0.1), 30.0
+    track.step(frame)
+    sways = []
+    for dx in (3.0, 6.0, 3.0, 0.0, -3.0, -6.0):  # sideways one way, then back
+        turned = cv2.warpAffine(
+            frame, np.float32([[1, 0, dx], [0, 1, 0]]), (w, h), borderMode=cv2.BORDER_REPLICATE
+        )
+        drift = track.step(turned)
+        assert drift is not None and abs(drift.down_fh_s) < 0.02
+        sways.append(drift.sway_fh_s)
+    assert min(sways[2:]) == pytest.approx(3.0 / h * fps, rel=0.2)  # 3 columns a frame, both ways
+
+
+def evidence(drift: float | None, static: bool, down: float | None = None) -> Evidence:
+    return Evidence(None, None, None, 0.0, 0.0, down, static=static, profile_down_fh_s=drift)
+
+
+def test_the_rules_read_the_drift_as_a_pull_up_also_where_nothing_moves() -> None:
+    p = DEFAULT
+    assert decide(evidence(p.profile_down_fh_s + 0.01, static=True), None, p).state is Phase.RECOVERY
+    assert decide(evidence(0.0, static=True), None, p).state is Phase.DIVING
+    assert decide(evidence(None, static=True), None, p).state is Phase.DIVING
+    off = p.with_(profile_down_fh_s=0.0)
+    assert decide(evidence(1.0, static=True), None, off).state is Phase.DIVING  # the cue switched off
+    # Where the ground moves, the faster of the two downward cues counts.
+    assert decide(evidence(p.down_rate_fh_s + 0.01, static=False, down=0.0), None, p).state is Phase.RECOVERY
+    assert decide(evidence(0.0, static=False, down=p.down_rate_fh_s + 0.01), None, p).state is Phase.RECOVERY
+    assert decide(evidence(0.0, static=False, down=0.0), None, p).state is Phase.DIVING
+
+
+def test_the_rules_read_a_sway_as_a_turn_only_where_nothing_moves() -> None:
+    p = DEFAULT
+    swaying = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, profile_sway_fh_s=p.sway_rot_fh_s + 0.01)
+    assert decide(swaying, None, p).state is Phase.ROTATION
+    calm = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, profile_sway_fh_s=p.sway_rot_fh_s / 2)
+    assert decide(calm, None, p).state is Phase.DIVING
+    # Where the ground moves, the fitted rotation decides: a sway there changes nothing.
+    moving = Evidence(None, None, None, 0.0, 0.0, 0.0, static=False, profile_sway_fh_s=1.0)
+    assert decide(moving, None, p).state is Phase.DIVING
+    assert decide(swaying, None, p.with_(sway_rot_fh_s=0.0)).state is Phase.DIVING  # switched off
