@@ -108,10 +108,25 @@ PAPER_AXES = (
 )
 
 
-def stage_key(params: Params, names: Sequence[str]) -> str:
-    """A short stable hash of the named fields (the cache key of one stage)."""
+def source_digest(*modules: str) -> str:
+    """A hash of these pipeline source files: a stage's cache is stale once its code changed."""
+    digest = hashlib.sha1()
+    for module in modules:
+        digest.update((Path(__file__).parent / module).read_bytes())
+    return digest.hexdigest()[:8]
+
+
+#: The code each cached stage runs, so editing it invalidates that stage's cache by itself.
+FEATURE_CODE = source_digest("features.py", "io/video.py")
+MEASURE_CODE = source_digest("detector.py", "filtering.py", "voting.py", "spread.py", "camera.py")
+PROFILE_CODE = source_digest("profile.py", "io/video.py")
+
+
+def stage_key(params: Params, names: Sequence[str], code: str = "") -> str:
+    """A short stable hash of the named fields and the stage's code (the cache key of one stage)."""
     data = {n: getattr(params, n) for n in names}
-    return hashlib.sha1(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:12]
+    text = json.dumps(data, sort_keys=True, default=str) + code
+    return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
 # --- stage 1: features ------------------------------------------------------------------
@@ -279,7 +294,7 @@ class Tuner:
 
     def feature_files(self, params: Params) -> dict[str, Path]:
         """Stage 1 for ``params``: every video's pairs file, extracting those not cached."""
-        key = stage_key(params, FEATURE_FIELDS)
+        key = stage_key(params, FEATURE_FIELDS, FEATURE_CODE)
         files = {v.name: self.cache_dir / "features" / key / f"{v.name}.npz" for v in self.videos}
         todo = [
             (v.name, FeatureJob(v.video, files[v.name], params.to_dict()))
@@ -295,7 +310,7 @@ class Tuner:
     def evidence(self, params: Params) -> dict[str, dict[str, npt.NDArray[np.float64]]]:
         """Stage 2 for ``params``: every video's evidence, measured once per setting."""
         files = self.feature_files(params)
-        key = stage_key(params, (*FEATURE_FIELDS, *MEASURE_FIELDS))
+        key = stage_key(params, (*FEATURE_FIELDS, *MEASURE_FIELDS), FEATURE_CODE + MEASURE_CODE)
         folder = self.cache_dir / "measures" / key
         for v in self.videos:  # measured by an earlier run: from disk
             stored = folder / f"{v.name}.npz"
@@ -321,7 +336,7 @@ class Tuner:
 
     def profiles(self, params: Params) -> dict[str, dict[str, npt.NDArray[np.float64]]]:
         """The brightness-profile drifts of every video (a stage of its own: it needs no features)."""
-        key = stage_key(params, PROFILE_FIELDS)
+        key = stage_key(params, PROFILE_FIELDS, PROFILE_CODE)
         files = {v.name: self.cache_dir / "profiles" / key / f"{v.name}.npz" for v in self.videos}
         todo = [
             (v.name, ProfileJob(v.video, files[v.name], params.to_dict()))

@@ -65,7 +65,8 @@ def test_upload_analyse_step_seek_and_read_agreement(
     expect(row.get_by_test_id("turns")).to_have_text(re.compile(r"^\d+\.\d turns at \d+ °/s$"))
 
     row.get_by_role("link", name=short_spin.video.stem).click()
-    expect(page.get_by_test_id("curves").locator(".uplot")).to_have_count(3, timeout=10_000)
+    expect(page.get_by_test_id("curves").locator(".uplot")).to_have_count(4, timeout=10_000)
+    expect(page.get_by_test_id("curves")).to_contain_text("rows sliding down fh/s")  # the brightness cues
     wait_drawn(page, 0)
 
     # Stepping: each step shows the next exact frame, and its overlays change with it.

@@ -32,6 +32,7 @@ from pipeline.tuning import (
     extract_profiles,
     fssrs,
     measure_features,
+    source_digest,
     stage_key,
     states_from,
 )
@@ -96,6 +97,9 @@ def test_each_stage_is_computed_once_per_setting(small_dataset: Path, tmp_path: 
     again = Tuner(videos, tmp_path / "cache", LocalExecutor(2), lambda stage, _d, _t: calls.append(stage))
     assert again.fitness(DEFAULT) == first and calls == []  # a new run: both stages from disk
     assert stage_key(DEFAULT, FEATURE_FIELDS) == stage_key(DEFAULT.with_(k_sigma=3.0), FEATURE_FIELDS)
+    # Changed code is a new key: a cache made by older code is never read.
+    assert stage_key(DEFAULT, FEATURE_FIELDS, "code-a") != stage_key(DEFAULT, FEATURE_FIELDS, "code-b")
+    assert len(source_digest("profile.py")) == 8 and source_digest("profile.py") != source_digest("rules.py")
 
 
 class Bowl:

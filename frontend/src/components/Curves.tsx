@@ -1,7 +1,7 @@
 // Curves over the whole video, synchronised with the playhead and the timeline's view:
 // HS(A_R), HS(A_T) with T and T + dead band (Figure 14); the image rotation rate and downward
 // rate with their thresholds (the default 'motion' rules) beside the camera's own spin rate;
-// matched and kept keypoints (Figure 15).
+// the brightness drift and sway with theirs; matched and kept keypoints (Figure 15).
 import { useEffect, useRef } from "react";
 import type { View } from "../lib/timeline-math";
 import { CurvesChart, type CurvesSpec } from "./CurvesChart";
@@ -48,6 +48,18 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
         { value: p("down_rate_fh_s"), label: "recovery ≥", colour: "#35b779", dashed: false, scale: "down" },
         { value: p("down_rate_fh_s") - p("dead_down_fh_s"), label: "dead band", colour: "#35b779", dashed: true, scale: "down" },
       ],
+    },
+    {
+      // The texture-free cues, read where no ground moves measurably (pipeline/profile.py).
+      axes: [{ scale: "drift", label: "brightness drift frame-h/s", side: "left" }],
+      series: [
+        { label: "rows sliding down fh/s", values: num(columns.profile_down_fh_s), colour: "#2dd4bf", scale: "drift" },
+        { label: "columns swaying fh/s", values: num(columns.profile_sway_fh_s), colour: "#f472b6", scale: "drift" },
+      ],
+      thresholds: [
+        { value: p("profile_down_fh_s"), label: "recovery ≥", colour: "#2dd4bf", dashed: false, scale: "drift" },
+        { value: p("sway_rot_fh_s"), label: "rotation ≥", colour: "#f472b6", dashed: false, scale: "drift" },
+      ].filter((t) => t.value > 0),
     },
     {
       axes: [{ scale: "count", label: "keypoints", side: "left" }],
