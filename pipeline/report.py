@@ -116,7 +116,7 @@ def write_figures(
         frames = np.arange(1, n)
         states = [s.value for s in states_from(e, params)]
         truth = segments_to_states(v.truth, n)
-        fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True, constrained_layout=True)
+        fig, axes = plt.subplots(4, 1, figsize=(10, 9), sharex=True, constrained_layout=True)
         ax = axes[0]
         ax.plot(frames, e["hs_r"], color="#f97316", lw=1, label="HS(A_R)")
         ax.plot(frames, e["hs_t"], color="#3b82f6", lw=1, label="HS(A_T)")
@@ -141,7 +141,15 @@ def write_figures(
         twin.set_ylabel("frame heights/s")
         ax.legend(loc="upper left", fontsize=8)
         twin.legend(loc="upper right", fontsize=8)
-        ax = axes[2]
+        ax = axes[2]  # the brightness cues, read where no ground moves (pipeline/profile.py)
+        ax.plot(frames, e["profile_down_fh_s"], color="#0d9488", lw=1, label="rows sliding down frame-h/s")
+        ax.plot(frames, e["profile_sway_fh_s"], color="#db2777", lw=1, label="columns swaying frame-h/s")
+        for value, colour in ((params.profile_down_fh_s, "#0d9488"), (params.sway_rot_fh_s, "#db2777")):
+            if value > 0:
+                ax.axhline(value, color=colour, lw=0.8)
+        ax.set_ylabel("frame heights/s")
+        ax.legend(loc="upper right", fontsize=8)
+        ax = axes[3]
         ax.step(
             range(n),
             [code.get(t, np.nan) if t else np.nan for t in truth],
