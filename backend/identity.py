@@ -11,7 +11,6 @@ someone not allowed to upload be refused before a byte of it lands on disk.
 
 from __future__ import annotations
 
-import json
 import secrets
 from http.cookies import SimpleCookie
 from urllib.parse import urlsplit
@@ -20,6 +19,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from backend.accounts import Identity, session_identity, token_identity
 from backend.db import ConnectionPool
+from backend.limits import refuse
 
 SESSION_COOKIE = "spinphase_session"
 CSRF_HEADER = "x-csrf-token"
@@ -102,12 +102,7 @@ class Authenticate:
 
 
 async def _refuse(scope: Scope, send: Send, status: int, detail: str) -> None:
-    if scope["type"] == "websocket":
+    if scope["type"] == "websocket":  # closed before it is accepted: the handshake fails
         await send({"type": "websocket.close", "code": 1008, "reason": detail[:120]})
         return
-    body = json.dumps({"detail": detail}).encode()
-    headers = [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())]
-    if status == 401:
-        headers.append((b"www-authenticate", b'Bearer realm="spinphase"'))
-    await send({"type": "http.response.start", "status": status, "headers": headers})
-    await send({"type": "http.response.body", "body": body})
+    await refuse(send, status, detail)

@@ -64,10 +64,10 @@ class UploadLimit:
                 await self._bounded(scope, receive, send, declared, self.body_limit)
             return
         if declared is None or not declared.isdigit():
-            await _refuse(send, 411, "an upload must declare its Content-Length")
+            await refuse(send, 411, "an upload must declare its Content-Length")
             return
         if int(declared) > limit + MULTIPART_OVERHEAD:
-            await _refuse(send, 413, f"the upload is larger than the {limit}-byte limit")
+            await refuse(send, 413, f"the upload is larger than the {limit}-byte limit")
             return
         counted = _counting(receive, int(declared), "the body is longer than its Content-Length")
         await self.app(scope, counted, send)
@@ -77,7 +77,7 @@ class UploadLimit:
     ) -> None:
         """A request body of at most ``limit`` bytes, declared or not."""
         if declared is not None and declared.isdigit() and int(declared) > limit:
-            await _refuse(send, 413, f"the request body is larger than the {limit}-byte limit")
+            await refuse(send, 413, f"the request body is larger than the {limit}-byte limit")
             return
         counted = _counting(receive, limit, f"the request body is larger than the {limit}-byte limit")
         started = False
@@ -92,7 +92,7 @@ class UploadLimit:
         except BodyTooLargeError as exc:
             if started:
                 raise
-            await _refuse(send, 413, str(exc))
+            await refuse(send, 413, str(exc))
 
 
 def _counting(receive: Receive, budget: int, too_long: str) -> Receive:
@@ -110,9 +110,12 @@ def _counting(receive: Receive, budget: int, too_long: str) -> Receive:
     return counted
 
 
-async def _refuse(send: Send, status: int, detail: str) -> None:
+async def refuse(send: Send, status: int, detail: str) -> None:
+    """Answer an HTTP request with ``{"detail": ...}`` before the app sees it (a 401 says how to sign in)."""
     body = json.dumps({"detail": detail}).encode()
     headers = [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())]
+    if status == 401:
+        headers.append((b"www-authenticate", b'Bearer realm="spinphase"'))
     await send({"type": "http.response.start", "status": status, "headers": headers})
     await send({"type": "http.response.body", "body": body})
 
@@ -136,13 +139,13 @@ class UploadSlots:
             return
         user = scope.get("state", {}).get("identity")
         if user is None:
-            await _refuse(send, 401, "sign in first")
+            await refuse(send, 401, "sign in first")
             return
         if not allowed(user.role, self.perm):
-            await _refuse(send, 403, refusal(user.role, self.perm))
+            await refuse(send, 403, refusal(user.role, self.perm))
             return
         if self._active.get(user.user_id, 0) >= self.per_user:
-            await _refuse(
+            await refuse(
                 send,
                 429,
                 f"{user.name} already has {self.per_user} uploads in progress: wait for one to finish",
