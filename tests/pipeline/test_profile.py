@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pipeline.params import DEFAULT
-from pipeline.profile import ProfileTrack, profile_shift_px, row_profile
+from pipeline.profile import ProfileTrack, column_profile, profile_shift_px, row_profile
 from pipeline.rules import Evidence, decide
 from pipeline.types import Phase
 
@@ -27,6 +27,13 @@ def moved(image: np.ndarray, down_px: float) -> np.ndarray:
     return cv2.warpAffine(
         image, shift, image.shape[::-1], flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
     )
+
+
+def test_the_profiles_are_the_centred_row_and_column_means() -> None:
+    frame = hazy_frame()
+    rows, cols = frame.astype(np.float64).mean(axis=1), frame.astype(np.float64).mean(axis=0)
+    np.testing.assert_allclose(row_profile(frame), rows - rows.mean(), atol=1e-9)
+    np.testing.assert_allclose(column_profile(frame), cols - cols.mean(), atol=1e-9)
 
 
 @pytest.mark.parametrize("down_px", [-6.0, -1.5, 0.0, 0.4, 2.4, 9.0])

@@ -1,0 +1,71 @@
+"""What accounts and the brightness cues add per request and per frame, medians in one run.
+
+    python scripts/overhead_bench.py [--calls 3000]
+
+Times, on a real SQLite file with one user: parsing the session cookie, looking the session
+up, looking an API token up (the middleware's work on every request), and one step of the
+brightness cues on a frame at the default processing size (the detector's work per frame).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from backend import accounts
+from backend.db import connect
+from backend.identity import SESSION_COOKIE, session_secret
+from pipeline.params import DEFAULT
+from pipeline.profile import ProfileTrack
+from tests.accounts import seed_user
+
+
+def median_us(fn: Callable[[], object], calls: int) -> float:
+    times = []
+    for _ in range(calls):
+        t0 = time.perf_counter_ns()
+        fn()
+        times.append(time.perf_counter_ns() - t0)
+    return statistics.median(times) / 1000
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--calls", type=int, default=3000)
+    calls = parser.parse_args().calls
+    data = Path(tempfile.mkdtemp(prefix="spinphase-overhead-")) / "data"
+    token = seed_user(data)
+    conn = connect(data / "spinphase.db")
+    secret, _ = accounts.open_session(conn, 1, "127.0.0.1")
+    headers = {"cookie": f"{SESSION_COOKIE}={secret}; theme=dark"}
+    rng = np.random.default_rng(0)
+    frames = [
+        rng.integers(0, 256, (DEFAULT.process_height, DEFAULT.process_width), dtype=np.uint8)
+        for _ in range(50)
+    ]
+    track = ProfileTrack(30.0, DEFAULT.profile_window_s)
+    state = {"i": 0}
+
+    def cue_step() -> None:
+        state["i"] += 1
+        track.step(frames[state["i"] % len(frames)])
+
+    rows = (
+        ("cookie parse", lambda: session_secret(headers)),
+        ("session lookup", lambda: accounts.session_identity(conn, secret)),
+        ("token lookup", lambda: accounts.token_identity(conn, token)),
+        (f"brightness cues, one frame at {DEFAULT.process_width}x{DEFAULT.process_height}", cue_step),
+    )
+    for name, fn in rows:
+        print(f"{name:44s} {median_us(fn, calls):8.1f} us (median of {calls})")
+    conn.close()
+
+
+if __name__ == "__main__":
+    main()
