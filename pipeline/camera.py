@@ -1,10 +1,10 @@
-"""The camera's own rotation between two frames, from the homography of the kept matches.
+"""The camera's own rotation between two frames, fitted to the kept matches.
 
 At altitude the ground is far compared with the distance flown between frames, so the
 inter-frame homography is close to a pure rotation: ``H ~ K R K^-1`` with ``K`` the pinhole
-intrinsics from the horizontal field of view. ``R`` gives the spin itself in degrees per
-second, whatever the camera's tilt (the image-plane rotation of a similarity fit is only the
-part about the optical axis).
+intrinsics from the horizontal field of view, and ``R`` is fitted directly. ``R`` gives the
+spin itself in degrees per second, whatever the camera's tilt (the image-plane rotation of a
+similarity fit is only the part about the optical axis).
 """
 
 from __future__ import annotations
@@ -46,20 +46,33 @@ def intrinsics(width: int, height: int, hfov_deg: float) -> npt.NDArray[np.float
     return np.array([[f, 0, width / 2], [0, f, height / 2], [0, 0, 1]], dtype=np.float64)
 
 
-def nearest_rotation(m: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    """The rotation matrix closest to ``m`` (Frobenius), from its SVD."""
-    u, _s, vt = np.linalg.svd(m)
-    r = u @ vt
-    if np.linalg.det(r) < 0:  # a reflection: flip the weakest direction
-        u[:, -1] = -u[:, -1]
-        r = u @ vt
-    return np.asarray(r, np.float64)
+def _unit_rays(pts: FloatArray, k_inv: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    rays = np.column_stack([pts.astype(np.float64), np.ones(len(pts))]) @ k_inv.T
+    return rays / np.linalg.norm(rays, axis=1, keepdims=True)
+
+
+def _fit_rotations(a: npt.NDArray[np.float64], b: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """Kabsch: the rotations R (batched over the leading axis) minimising sum |R a_i - b_i|^2."""
+    u, _s, vt = np.linalg.svd(np.swapaxes(b, -1, -2) @ a)
+    flip = np.sign(np.linalg.det(u @ vt))  # a reflection: flip the weakest direction
+    u[..., :, -1] *= flip[..., None]
+    return np.asarray(u @ vt, np.float64)
 
 
 def rotation_between(
-    prev_pts: FloatArray, cur_pts: FloatArray, width: int, height: int, hfov_deg: float
+    prev_pts: FloatArray,
+    cur_pts: FloatArray,
+    width: int,
+    height: int,
+    hfov_deg: float,
+    tolerance_px: float = 1.5,
 ) -> InterFrameRotation | None:
     """The camera rotation that maps frame t-1's view onto frame t's, or None.
+
+    The model is the rotation itself (3 degrees of freedom), fitted by RANSAC on pairs of
+    pairs and refined on its inliers. A general homography (8 degrees of freedom) fitted to
+    the 15 to 50 pairs a spinning frame keeps bent itself to a few wrong matches and read
+    up to five times the true rate on some frames.
 
     Parameters
     ----------
@@ -67,26 +80,66 @@ def rotation_between(
         Kept pairs in pixels of a ``width`` x ``height`` frame (N >= 8 for an answer).
     hfov_deg : float
         Horizontal field of view of the camera.
+    tolerance_px : float
+        A pair is an inlier when the rotation puts its point within this many pixels.
 
     Returns
     -------
     InterFrameRotation or None
-        None when too few pairs or no homography fits.
+        None when too few pairs, or when no rotation agrees with a third of them.
     """
-    if len(prev_pts) < 8:
+    n = len(prev_pts)
+    if n < 8:
         return None
-    h, mask = cv2.findHomography(prev_pts, cur_pts, cv2.RANSAC, 1.5, maxIters=500)
-    inliers = int(mask.sum()) if mask is not None else 0
-    if h is None or inliers < max(8, len(prev_pts) // 3):
-        return None  # no model most pairs agree on: no answer rather than a wrong one
     k = intrinsics(width, height, hfov_deg)
-    # Points of t-1 map to t by H = K R K^-1 (R: camera t-1 -> t in camera coordinates).
-    m = np.linalg.inv(k) @ h @ k
-    det = np.linalg.det(m)
-    if not np.isfinite(det) or det <= 0:
+    k_inv = np.linalg.inv(k)
+    a, b = _unit_rays(prev_pts, k_inv), _unit_rays(cur_pts, k_inv)
+    tol = tolerance_px / k[0, 0]  # on unit rays, near the optical axis
+    inliers = _consensus(a, b, 1.0 - tol * tol / 2)
+    for _ in range(2):  # refine on the inliers, then take the inliers of the refined fit
+        if inliers.sum() < max(8, n // 3):
+            return None  # no rotation most pairs agree on: no answer rather than a wrong one
+        r = _fit_rotations(a[inliers], b[inliers])
+        inliers = np.einsum("ij,ij->i", a @ r.T, b) > 1.0 - tol * tol / 2
+    if inliers.sum() < max(8, n // 3):
         return None
-    r = nearest_rotation(m / np.cbrt(det))
     vector, _ = cv2.Rodrigues(r)
     angle = float(np.linalg.norm(vector))
     axis = (0.0, 0.0, 0.0) if angle < 1e-12 else tuple(float(v) / angle for v in vector.ravel())
-    return InterFrameRotation(math.degrees(angle), axis, inliers)  # type: ignore[arg-type]
+    return InterFrameRotation(math.degrees(angle), axis, int(inliers.sum()))  # type: ignore[arg-type]
+
+
+def _consensus(
+    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], min_cos: float
+) -> npt.NDArray[np.bool_]:
+    """RANSAC on 2-pair samples: the inliers of the rotation most pairs agree with.
+
+    Samples come in batches, and sampling stops once the best consensus so far makes a clean
+    sample all but certain (P(every sample drew a wrong pair) < 1e-9): a frame whose pairs
+    nearly all agree costs one batch.
+    """
+    n = len(a)
+    # A fixed seed: the same pairs give the same answer, run after run.
+    rng = np.random.default_rng(n)
+    best = np.zeros(n, bool)
+    drawn = 0
+    while drawn < _MAX_SAMPLES:
+        picks = rng.integers(0, n, size=(_BATCH, 2))
+        picks = picks[picks[:, 0] != picks[:, 1]]
+        drawn += _BATCH
+        rotations = _fit_rotations(a[picks], b[picks])
+        # cos(angle between R a_i and b_i), for every sample at once: one (N, 3) x (3, 3S) product
+        rotated = (a @ rotations.transpose(2, 0, 1).reshape(3, -1)).reshape(n, -1, 3)
+        agree = np.einsum("nsk,nk->ns", rotated, b) > min_cos
+        counts = agree.sum(axis=0)
+        top = int(np.argmax(counts))
+        if counts[top] > best.sum():
+            best = agree[:, top]
+        share = best.sum() / n
+        if (1.0 - share * share) ** drawn < 1e-9:
+            break
+    return best
+
+
+_BATCH = 24
+_MAX_SAMPLES = 192  # with half the pairs wrong, P(no clean sample in 192) = 0.75^192 ~ 1e-24

@@ -35,7 +35,7 @@ from pipeline.types import (
 )
 from pipeline.voting import make_grid, vote_direction, vote_rotation
 
-STAGES = ("detect", "match", "filter", "vote", "spread", "rules")
+STAGES = ("detect", "match", "filter", "vote", "spread", "camera", "rules")
 
 
 @dataclass(frozen=True, slots=True)
@@ -152,7 +152,7 @@ def measure_pair(
     fps : float
         Frame rate, to turn the fitted inter-frame rotation into degrees per second.
     times : StageTimes, optional
-        Receives the filter, vote and spread durations.
+        Receives the filter, vote, spread and camera-rotation durations.
     """
     t0 = time.perf_counter_ns()
     kept = reject_faulty(matches.prev_pts, matches.cur_pts, params.k_sigma)
@@ -175,11 +175,11 @@ def measure_pair(
     rotation_deg_s, shift_down = _similarity(p0, p1, fps)
     down_rate = None if shift_down is None else shift_down * fps / grid.frame_height
     if times:
-        times.add("spread", t0)
+        t0 = times.add("spread", t0)
     turn = rotation_between(p0, p1, grid.frame_width, grid.frame_height, params.camera_hfov_deg)
     camera_rate = None if turn is None else turn.angle_deg * fps
     if times:
-        times.add("spread", t0)
+        times.add("camera", t0)
     evidence = Evidence(
         hs_r, hs_t, a_t.peak_bin(), rotation_deg_s, shift_down, down_rate, static, camera_rate
     )

@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.camera import intrinsics, nearest_rotation, rotation_between
+from pipeline.camera import intrinsics, rotation_between
 from pipeline.params import DEFAULT
 from pipeline.run import analyze_video
 from pipeline.summary import spin_summary
@@ -46,13 +46,35 @@ def test_too_few_pairs_or_a_bad_fov_say_so() -> None:
         intrinsics(480, 270, 0.0)
 
 
-def test_nearest_rotation_is_orthonormal() -> None:
-    m = np.eye(3) + np.random.default_rng(2).normal(0, 0.05, (3, 3))
-    r = nearest_rotation(m)
-    assert np.allclose(r @ r.T, np.eye(3), atol=1e-9) and np.linalg.det(r) == pytest.approx(1.0)
+def test_a_rotation_is_recovered_through_wrong_matches() -> None:
+    # A spinning frame keeps 15 to 50 pairs, and some of them are wrong: a fit that bends to
+    # them reads several times the true rate.
+    rng = np.random.default_rng(3)
+    k = intrinsics(480, 270, 70.0)
+    pix = np.column_stack([rng.uniform(40, 440, 30), rng.uniform(30, 240, 30), np.ones(30)])
+    rays = (np.linalg.inv(k) @ pix.T).T
+    r, _ = cv2.Rodrigues(np.array([0.1, -0.6, 0.8]) / np.linalg.norm([0.1, -0.6, 0.8]) * math.radians(6.0))
+    p0, p1 = project(k, rays), project(k, (r @ rays.T).T)
+    p1 += rng.normal(0, 0.3, p1.shape).astype(np.float32)
+    wrong = rng.choice(30, 12, replace=False)  # 40 % of the pairs matched elsewhere
+    p1[wrong] = rng.uniform([40, 30], [440, 240], (12, 2)).astype(np.float32)
+    found = rotation_between(p0, p1, 480, 270, 70.0)
+    assert found is not None
+    assert found.angle_deg == pytest.approx(6.0, rel=0.03)
+    assert found.inliers == 30 - 12
+    assert rotation_between(p0, p1, 480, 270, 70.0) == found  # the same pairs, the same answer
 
 
-@pytest.mark.parametrize("seed, rate, pitch, hfov", [(31, 180.0, 65.0, 70.0), (32, -140.0, 55.0, 95.0)])
+def test_pairs_that_agree_on_no_rotation_get_no_answer() -> None:
+    rng = np.random.default_rng(4)
+    p0 = rng.uniform([40, 30], [440, 240], (40, 2)).astype(np.float32)
+    p1 = rng.uniform([40, 30], [440, 240], (40, 2)).astype(np.float32)
+    assert rotation_between(p0, p1, 480, 270, 70.0) is None
+
+
+@pytest.mark.parametrize(
+    "seed, rate, pitch, hfov", [(31, 180.0, 65.0, 70.0), (32, -140.0, 55.0, 95.0), (33, 220.0, 60.0, 80.0)]
+)
 def test_the_spin_rate_and_turns_of_a_synthetic_spin(
     tmp_path: Path, seed: int, rate: float, pitch: float, hfov: float
 ) -> None:
@@ -67,7 +89,8 @@ def test_the_spin_rate_and_turns_of_a_synthetic_spin(
     steady = range(2, n1 - round(flight.spin_stop_s * flight.fps) - 1)  # full rate, before the ease-out
     rates = [analysis.records[i].camera_rate_deg_s for i in steady]
     measured = statistics.median(r for r in rates if r is not None)
-    assert measured == pytest.approx(abs(rate), rel=0.10), f"{measured:.1f} deg/s against {abs(rate)}"
+    assert measured == pytest.approx(abs(rate), rel=0.04), f"{measured:.1f} deg/s against {abs(rate)}"
+    assert max(r for r in rates if r is not None) < 1.5 * abs(rate), "a frame read far above the spin"
     # Turns integrated from the camera's measured rate over the flight's own rotation phase,
     # against its heading change: this checks the integration, apart from where the method puts
     # the phase boundaries (their accuracy is the Jaccard benchmarks' business, and a boundary
@@ -76,7 +99,7 @@ def test_the_spin_rate_and_turns_of_a_synthetic_spin(
     states = [seg.label for seg in truth for _ in range(seg.length)]
     turns = spin_summary(analysis.records[: len(states)], states, truth, flight.fps)["turns"]
     true_turns = abs(rate) * (flight.rotation_s - flight.spin_stop_s / 2) / 360
-    assert turns == pytest.approx(true_turns, rel=0.10), f"{turns:.2f} turns against {true_turns:.2f}"
+    assert turns == pytest.approx(true_turns, rel=0.04), f"{turns:.2f} turns against {true_turns:.2f}"
     method_states = [seg.label for seg in analysis.segments for _ in range(seg.length)]
     method_turns = spin_summary(analysis.records, method_states, analysis.segments, flight.fps)["turns"]
     assert method_turns == pytest.approx(true_turns, rel=0.25), f"{method_turns:.2f} with the method's phases"

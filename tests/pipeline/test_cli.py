@@ -159,7 +159,8 @@ def test_synth_writes_videos_truth_and_manifest(tmp_path: Path) -> None:
 def test_bench_reports_stages_speed_and_ratio(tiny_video: Path) -> None:
     code, out, err = run("bench", tiny_video, "--repeats", "1")
     assert code == 0, err
-    for word in ("decode", "detect", "match", "filter", "vote", "spread", "rules", "frames/s", "decode-only"):
+    stages = ("decode", "detect", "match", "filter", "vote", "spread", "camera", "rules")
+    for word in (*stages, "frames/s", "decode-only"):
         assert word in out
 
 

@@ -37,10 +37,8 @@ def test_a_rotating_scene_is_rotation_with_the_axis_found() -> None:
         assert abs(r.ar_peak_x - 240) < 24 and abs(r.ar_peak_y - 135) < 24
     assert abs(np.median([r.ar_peak_x for r in records[1:]]) - 240) < 8
     assert abs(np.median([r.ar_peak_y for r in records[1:]]) - 135) < 8
-    assert (
-        all(len(times.ns[s]) == 7 for s in ("detect", "match", "filter", "vote", "spread", "rules")) is False
-    )
-    assert len(times.ns["match"]) == 7 and len(times.ns["detect"]) == 8
+    assert all(len(times.ns[s]) == 7 for s in ("match", "filter", "vote", "spread", "camera")), "one per pair"
+    assert len(times.ns["detect"]) == 8 and len(times.ns["rules"]) > 0
 
 
 def test_a_still_scene_is_diving_and_one_frame_gives_one_record() -> None:
