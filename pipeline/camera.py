@@ -48,7 +48,7 @@ def intrinsics(width: int, height: int, hfov_deg: float) -> npt.NDArray[np.float
 
 def _unit_rays(pts: FloatArray, k_inv: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     rays = np.column_stack([pts.astype(np.float64), np.ones(len(pts))]) @ k_inv.T
-    return rays / np.linalg.norm(rays, axis=1, keepdims=True)
+    return np.asarray(rays / np.linalg.norm(rays, axis=1, keepdims=True), np.float64)
 
 
 def _fit_rotations(a: npt.NDArray[np.float64], b: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -92,7 +92,7 @@ def rotation_between(
     if n < 8:
         return None
     k = intrinsics(width, height, hfov_deg)
-    k_inv = np.linalg.inv(k)
+    k_inv = np.asarray(np.linalg.inv(k), np.float64)
     a, b = _unit_rays(prev_pts, k_inv), _unit_rays(cur_pts, k_inv)
     tol = tolerance_px / k[0, 0]  # on unit rays, near the optical axis
     inliers = _consensus(a, b, 1.0 - tol * tol / 2)

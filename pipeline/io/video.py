@@ -7,6 +7,9 @@ counted, not decoded), since container headers are often wrong.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import functools
 import queue
 import threading
 from collections.abc import Callable, Iterable, Iterator
@@ -258,6 +261,45 @@ def _encode_all(container: Any, stream: Any, frames: Iterable[Any]) -> int:
     return count
 
 
+@contextlib.contextmanager
+def _filled_heap() -> Iterator[None]:
+    """Fill every heap block with one byte as it is handed out, while encoding (glibc only).
+
+    libx264 reads memory it never wrote when motion is fast (a spin): without the fill the
+    same frames encoded to different bytes, depending on what the process had freed before.
+    The fill costs about 2 % of an encode.
+    """
+    mallopt = _glibc_mallopt()
+    if mallopt is None:
+        yield
+        return
+    global _heap_fillers
+    with _HEAP_LOCK:  # a process-wide setting: on for the first encode, off after the last
+        _heap_fillers += 1
+        mallopt(_M_PERTURB, 0xA5)
+    try:
+        yield
+    finally:
+        with _HEAP_LOCK:
+            _heap_fillers -= 1
+            if _heap_fillers == 0:
+                mallopt(_M_PERTURB, 0)
+
+
+@functools.cache
+def _glibc_mallopt() -> Callable[[int, int], int] | None:
+    try:
+        libc = ctypes.CDLL(None)
+        return libc.mallopt if hasattr(libc, "gnu_get_libc_version") else None
+    except OSError:
+        return None
+
+
+_M_PERTURB = -6  # glibc's malloc.h
+_HEAP_LOCK = threading.Lock()
+_heap_fillers = 0  # encodes under way
+
+
 def write_video(
     path: str | Path,
     frames: Iterator[npt.NDArray[np.uint8]] | list[npt.NDArray[np.uint8]],
@@ -286,7 +328,8 @@ def write_video(
                         stream.height, stream.width = image.shape[:2]
                     yield av.VideoFrame.from_ndarray(np.ascontiguousarray(image), format="bgr24")
 
-            count = _encode_all(container, stream, encoded())
+            with _filled_heap():  # the same frames, the same bytes
+                count = _encode_all(container, stream, encoded())
         tmp.replace(path)
     finally:
         tmp.unlink(missing_ok=True)

@@ -3,17 +3,24 @@ divergence in the dive and downward flow in the pull-up; truth and determinism h
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 
+from pipeline.synth.dataset import write_synthetic
 from pipeline.synth.flight import attitude, poses
 from pipeline.synth.render import render_frame, texture_pyramid
 from pipeline.synth.scenario import SynthSpec, resolve
 from pipeline.synth.textures import TERRAINS, procedural_texture
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def affine_flow(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
@@ -160,3 +167,27 @@ def test_an_unreadable_texture_is_named(tmp_path) -> None:
     bad.write_text("not an image")
     with pytest.raises(ValueError, match="not a readable image"):
         read_texture(bad)
+
+
+_SPIN = dict(
+    seed=31, width=480, height=270, terrain="fields", spin_rate_deg_s=180.0, pitch_deg=65.0, hfov_deg=70.0,
+    rotation_s=1.0, diving_s=0.5, altitude_ft=6000,
+)  # fmt: skip
+
+
+def test_a_synthetic_video_is_the_same_bytes_every_time(tmp_path: Path) -> None:
+    # The first encode of a fresh process and later ones in a used process differed (the
+    # encoder read memory it never wrote), so benchmarks on rendered data moved run to run.
+    fresh = tmp_path / "fresh"
+    fresh.mkdir()
+    script = (
+        "import sys; from pathlib import Path; from pipeline.synth.dataset import write_synthetic; "
+        "from pipeline.synth.scenario import SynthSpec; "
+        f"write_synthetic(Path(sys.argv[1]), SynthSpec(**{_SPIN!r}), name='spin')"
+    )
+    subprocess.run([sys.executable, "-c", script, str(fresh)], check=True, cwd=ROOT)
+    digests = [hashlib.sha256((fresh / "spin.mp4").read_bytes()).hexdigest()]
+    for i in range(2):
+        written = write_synthetic(tmp_path, SynthSpec(**_SPIN), name=f"spin{i}")  # type: ignore[arg-type]
+        digests.append(hashlib.sha256(written.video.read_bytes()).hexdigest())
+    assert digests[0] == digests[1] == digests[2]
