@@ -35,6 +35,8 @@ FLOAT_COLUMNS = (
     "camera_axis_z",
     "profile_down_fh_s",
     "profile_sway_fh_s",
+    "flow_turn_deg_s",
+    "flow_down_fh_s",
 )
 INT_COLUMNS = ("frame", "keypoints", "matches", "kept", "at_peak_bin")
 BOOL_COLUMNS = ("rotation", "recovery")

@@ -75,6 +75,11 @@ class FrameRecord:
     profile_sway_fh_s : float or None
         How fast the column-brightness profile moves sideways, either way (running median),
         frame heights per second: the turn cue that needs no texture.
+    flow_turn_deg_s : float or None
+        How fast the dense flow of a small copy of the frame turns about the optical axis,
+        either way (running median), degrees per second (``pipeline/flow.py``).
+    flow_down_fh_s : float or None
+        How fast that flow slides down the frame (running median), frame heights per second.
     rotation, recovery : bool
         Rule flags (Eq. 6, 7).
     state : Phase
@@ -99,6 +104,8 @@ class FrameRecord:
     camera_axis_z: float | None
     profile_down_fh_s: float | None
     profile_sway_fh_s: float | None
+    flow_turn_deg_s: float | None
+    flow_down_fh_s: float | None
     rotation: bool
     recovery: bool
     state: Phase
@@ -222,6 +229,8 @@ def _record(index: int, m: PairMeasure, keypoints: int, flags: Flags) -> FrameRe
         camera_axis_z=None if m.camera_axis is None else m.camera_axis[2],
         profile_down_fh_s=e.profile_down_fh_s,
         profile_sway_fh_s=e.profile_sway_fh_s,
+        flow_turn_deg_s=e.flow_turn_deg_s,
+        flow_down_fh_s=e.flow_down_fh_s,
         rotation=flags.rotation,
         recovery=flags.recovery,
         state=flags.state,
@@ -232,7 +241,7 @@ def _unmeasured(frame: int, keypoints: int, flags: Flags) -> FrameRecord:
     """A frame without a predecessor: no measures, the given flags."""
     return FrameRecord(
         frame, keypoints, 0, 0, None, None, None, None, None, None, None, None, None, None, None, None, None,
-        None, flags.rotation, flags.recovery, flags.state,
+        None, None, None, flags.rotation, flags.recovery, flags.state,
     )  # fmt: skip
 
 
@@ -295,7 +304,11 @@ def analyze(
         measure = measure_pair(pairs, params, grid, fps, times)
         if drifted is not None:
             cues = replace(
-                measure.evidence, profile_down_fh_s=drifted.down_fh_s, profile_sway_fh_s=drifted.sway_fh_s
+                measure.evidence,
+                profile_down_fh_s=drifted.down_fh_s,
+                profile_sway_fh_s=drifted.sway_fh_s,
+                flow_turn_deg_s=drifted.flow_turn_deg_s,
+                flow_down_fh_s=drifted.flow_down_fh_s,
             )
             measure = replace(measure, evidence=cues)
         if on_measure:

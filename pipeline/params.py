@@ -142,6 +142,22 @@ class Params:
         "ground moves measurably; 0: off",
     )
     dead_sway_fh_s: float = _p(0.10, "frame heights/s", "-", "dead band below sway_rot_fh_s")
+    flow_turn_deg_s: float = _p(
+        16.0,
+        "deg/s",
+        "-",
+        "rotation also if the dense flow of a small copy of the frame turns at least this fast "
+        "where no ground moves measurably (faint shading in fog or haze); 0: off",
+    )
+    dead_flow_turn_deg_s: float = _p(4.0, "deg/s", "-", "dead band below flow_turn_deg_s")
+    flow_down_fh_s: float = _p(
+        0.05,
+        "frame heights/s",
+        "-",
+        "recovery also if that dense flow slides down at least this fast where no ground moves "
+        "measurably; 0: off",
+    )
+    dead_flow_down_fh_s: float = _p(0.02, "frame heights/s", "-", "dead band below flow_down_fh_s")
     profile_window_s: float = _p(0.25, "s", "-", "running median of the profile drift")
     ordered: bool = _p(
         True,
@@ -220,7 +236,9 @@ def validate(params: Params) -> list[str]:
             problems.append(f"{name} must be > 0, got {getattr(params, name)!r}")
     if params.k_sigma < 0:
         problems.append(f"k_sigma must be >= 0, got {params.k_sigma}")
-    for name in ("profile_down_fh_s", "dead_profile_fh_s", "sway_rot_fh_s", "dead_sway_fh_s"):
+    cues = ("profile_down_fh_s", "dead_profile_fh_s", "sway_rot_fh_s", "dead_sway_fh_s")
+    flows = ("flow_turn_deg_s", "dead_flow_turn_deg_s", "flow_down_fh_s", "dead_flow_down_fh_s")
+    for name in (*cues, *flows):
         if getattr(params, name) < 0:
             problems.append(f"{name} must be >= 0, got {getattr(params, name)}")
     if not 1 <= params.camera_hfov_deg < 179:
@@ -267,6 +285,8 @@ PAPER = Params(
     min_motion_px=0.0,
     profile_down_fh_s=0.0,
     sway_rot_fh_s=0.0,
+    flow_turn_deg_s=0.0,
+    flow_down_fh_s=0.0,
     ordered=False,
 )
 

@@ -15,12 +15,13 @@ left and right, and stops swaying when the rotation stops. Pure: arrays in, numb
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import cv2
 import numpy as np
 import numpy.typing as npt
 
+from pipeline.flow import dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
 from pipeline.types import GreyImage
 
 Profile = npt.NDArray[np.float64]
@@ -86,10 +87,13 @@ class Drift:
 
     down_fh_s: float  # the row profile's slide down the frame (+: down): the pull-up
     sway_fh_s: float  # how far the column profile moves side to side, either way: a turn
+    flow_turn_deg_s: float  # the dense flow's turn about the optical axis, either way: the spin
+    flow_down_fh_s: float  # the dense flow's slide down the frame (+: down): the pull-up
 
 
 class ProfileTrack:
-    """The profiles' drift frame by frame, as causal medians over ``window_s`` (streaming).
+    """The profiles' drift and the dense flow (:mod:`pipeline.flow`) frame by frame, as causal
+    medians over ``window_s`` (streaming).
 
     Parameters
     ----------
@@ -101,18 +105,25 @@ class ProfileTrack:
 
     def __init__(self, fps: float, window_s: float) -> None:
         self.fps = fps
-        self._prev: tuple[Profile, Profile] | None = None
+        self._prev: tuple[Profile, Profile, GreyImage] | None = None
+        self._flow = make_flow()
         size = max(1, round(window_s * fps))
-        self._down: deque[float] = deque(maxlen=size)
-        self._sway: deque[float] = deque(maxlen=size)
+        self._cues: tuple[deque[float], ...] = tuple(deque(maxlen=size) for _ in fields(Drift))
 
     def step(self, image: GreyImage) -> Drift | None:
         """The drift up to this frame; None for the first (it has no predecessor)."""
-        rows, cols = row_profile(image), column_profile(image)
-        prev, self._prev = self._prev, (rows, cols)
-        if prev is None or prev[0].shape != rows.shape or prev[1].shape != cols.shape:
+        rows, cols, small = row_profile(image), column_profile(image), small_frame(image)
+        prev, self._prev = self._prev, (rows, cols, small)
+        if prev is None or prev[2].shape != small.shape or prev[0].shape != rows.shape:
             return None
         per_s = self.fps / len(rows)  # rows and columns both in frame heights
-        self._down.append(profile_shift_px(prev[0], rows) * per_s)
-        self._sway.append(abs(profile_shift_px(prev[1], cols, len(rows))) * per_s)
-        return Drift(float(np.median(self._down)), float(np.median(self._sway)))
+        motion = dense_motion(prev[2], small, self._flow)
+        now = (
+            profile_shift_px(prev[0], rows) * per_s,
+            abs(profile_shift_px(prev[1], cols, len(rows))) * per_s,
+            turn_deg_s(motion, self.fps),
+            down_fh_s(motion, self.fps),
+        )
+        for cue, value in zip(self._cues, now, strict=True):
+            cue.append(value)
+        return Drift(*(float(np.median(cue)) for cue in self._cues))

@@ -141,14 +141,22 @@ def write_figures(
         twin.set_ylabel("frame heights/s")
         ax.legend(loc="upper left", fontsize=8)
         twin.legend(loc="upper right", fontsize=8)
-        ax = axes[2]  # the brightness cues, read where no ground moves (pipeline/profile.py)
+        ax = axes[2]  # the low-texture cues, read where no ground moves (profile.py, flow.py)
         ax.plot(frames, e["profile_down_fh_s"], color="#0d9488", lw=1, label="rows sliding down frame-h/s")
         ax.plot(frames, e["profile_sway_fh_s"], color="#db2777", lw=1, label="columns swaying frame-h/s")
-        for value, colour in ((params.profile_down_fh_s, "#0d9488"), (params.sway_rot_fh_s, "#db2777")):
+        ax.plot(frames, e["flow_down_fh_s"], color="#0284c7", lw=1, label="flow sliding down frame-h/s")
+        downs = ((params.profile_down_fh_s, "#0d9488"), (params.sway_rot_fh_s, "#db2777"))
+        for value, colour in (*downs, (params.flow_down_fh_s, "#0284c7")):
             if value > 0:
                 ax.axhline(value, color=colour, lw=0.8)
         ax.set_ylabel("frame heights/s")
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="upper left", fontsize=8)
+        twin = ax.twinx()
+        twin.plot(frames, e["flow_turn_deg_s"], color="#ea580c", lw=1, label="flow turn deg/s")
+        if params.flow_turn_deg_s > 0:
+            twin.axhline(params.flow_turn_deg_s, color="#ea580c", lw=0.8)
+        twin.set_ylabel("deg/s")
+        twin.legend(loc="upper right", fontsize=8)
         ax = axes[3]
         ax.step(
             range(n),

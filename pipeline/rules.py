@@ -50,6 +50,8 @@ class Evidence:
     camera_rate_deg_s: float | None = None
     profile_down_fh_s: float | None = None
     profile_sway_fh_s: float | None = None
+    flow_turn_deg_s: float | None = None
+    flow_down_fh_s: float | None = None
 
 
 def circular_distance_deg(a: float, b: float) -> float:
@@ -101,14 +103,32 @@ def decide(evidence: Evidence, prev: Flags | None, params: Params) -> Flags:
     prev_rec = None if prev is None else prev.recovery
     drift = evidence.profile_down_fh_s if params.profile_down_fh_s > 0 else None
     if evidence.static:
-        # No ground moves measurably; the brightness profiles still show a turn (swaying
-        # sideways) and a pull-up (sliding down).
+        # No ground moves measurably; the brightness profiles and the dense flow of the faint
+        # shading still show a turn (swaying sideways, turning) and a pull-up (sliding down).
         sway = evidence.profile_sway_fh_s if params.sway_rot_fh_s > 0 else None
-        rotation = sway is not None and hysteresis_high(
-            sway, params.sway_rot_fh_s, params.sway_rot_fh_s - params.dead_sway_fh_s, prev_rot
+        turn = evidence.flow_turn_deg_s if params.flow_turn_deg_s > 0 else None
+        flow_down = evidence.flow_down_fh_s if params.flow_down_fh_s > 0 else None
+        rotation = (
+            sway is not None
+            and hysteresis_high(
+                sway, params.sway_rot_fh_s, params.sway_rot_fh_s - params.dead_sway_fh_s, prev_rot
+            )
+        ) or (
+            turn is not None
+            and hysteresis_high(
+                turn, params.flow_turn_deg_s, params.flow_turn_deg_s - params.dead_flow_turn_deg_s, prev_rot
+            )
         )
-        recovery = drift is not None and hysteresis_high(
-            drift, params.profile_down_fh_s, params.profile_down_fh_s - params.dead_profile_fh_s, prev_rec
+        recovery = (
+            drift is not None
+            and hysteresis_high(
+                drift, params.profile_down_fh_s, params.profile_down_fh_s - params.dead_profile_fh_s, prev_rec
+            )
+        ) or (
+            flow_down is not None
+            and hysteresis_high(
+                flow_down, params.flow_down_fh_s, params.flow_down_fh_s - params.dead_flow_down_fh_s, prev_rec
+            )
         )
         return Flags(rotation=rotation, recovery=recovery)
     if params.rules == "motion":

@@ -96,6 +96,10 @@ MOTION_AXES = (
     Axis("dead_profile_fh_s", 0.0, 0.10, 0.02),
     Axis("sway_rot_fh_s", 0.0, 0.60, 0.05),
     Axis("dead_sway_fh_s", 0.0, 0.20, 0.05),
+    Axis("flow_turn_deg_s", 0.0, 40.0, 2.0),
+    Axis("dead_flow_turn_deg_s", 0.0, 12.0, 2.0),
+    Axis("flow_down_fh_s", 0.0, 0.20, 0.01),
+    Axis("dead_flow_down_fh_s", 0.0, 0.08, 0.01),
 )
 #: The paper's Table 2 ranges of its rule parameters (and k).
 PAPER_AXES = (
@@ -119,7 +123,7 @@ def source_digest(*modules: str) -> str:
 #: The code each cached stage runs, so editing it invalidates that stage's cache by itself.
 FEATURE_CODE = source_digest("features.py", "io/video.py")
 MEASURE_CODE = source_digest("detector.py", "filtering.py", "voting.py", "spread.py", "camera.py")
-PROFILE_CODE = source_digest("profile.py", "io/video.py")
+PROFILE_CODE = source_digest("profile.py", "flow.py", "io/video.py")
 
 
 def stage_key(params: Params, names: Sequence[str], code: str = "") -> str:
@@ -188,7 +192,12 @@ def extract_profiles(job: ProfileJob) -> Path:
     ]
     columns = {
         name: np.array([np.nan if d is None else getattr(d, attr) for d in drifts[1:]], np.float64)
-        for name, attr in (("profile_down_fh_s", "down_fh_s"), ("profile_sway_fh_s", "sway_fh_s"))
+        for name, attr in (
+            ("profile_down_fh_s", "down_fh_s"),
+            ("profile_sway_fh_s", "sway_fh_s"),
+            ("flow_turn_deg_s", "flow_turn_deg_s"),
+            ("flow_down_fh_s", "flow_down_fh_s"),
+        )
     }
     job.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = job.out.with_name(f".{job.out.stem}.tmp.npz")
@@ -251,6 +260,7 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
     """The method's final per-frame states from stage-2 evidence (as :func:`analyze` decides)."""
     items = []
     drift, sway = evidence.get("profile_down_fh_s"), evidence.get("profile_sway_fh_s")
+    turn, flow_down = evidence.get("flow_turn_deg_s"), evidence.get("flow_down_fh_s")
     for i in range(len(evidence["hs_r"])):
         motion = _value(evidence["median_motion_px"], i)
         peak = _value(evidence["at_peak_bin"], i)
@@ -263,6 +273,8 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
                 camera_rate_deg_s=_value(evidence["camera_rate_deg_s"], i),
                 profile_down_fh_s=_value(drift, i) if drift is not None else None,
                 profile_sway_fh_s=_value(sway, i) if sway is not None else None,
+                flow_turn_deg_s=_value(turn, i) if turn is not None else None,
+                flow_down_fh_s=_value(flow_down, i) if flow_down is not None else None,
             )
         )  # fmt: skip
     return decide_sequence(items, params)

@@ -31,7 +31,7 @@ def main() -> None:
     tuner = Tuner(
         [TuneVideo(v.name, v.video, v.truth) for v in videos], dataset / ".spinphase-cache", LocalExecutor(2)
     )
-    print(f"{'params':<24} {'train':>6} {'test':>6} {'all':>6} {'min':>6}  groups (all)")
+    print(f"{'params':<24} {'train':>6} {'test':>6} {'all':>6} {'min':>6}  groups (all), then held-out")
     for arg in sys.argv[2:]:
         name, _, text = arg.partition("=")
         changes = json.loads(text or "{}")
@@ -44,11 +44,22 @@ def main() -> None:
         train = [scores[v.name] for v in videos if v.split == "train"]
         test = [scores[v.name] for v in videos if v.split == "test"]
         groups: dict[str, list[float]] = {}
+        held_out: dict[str, list[float]] = {}
         for v in videos:
             groups.setdefault(v.group, []).append(scores[v.name])
+            if v.split == "test":
+                held_out.setdefault(v.group, []).append(scores[v.name])
+        low = sorted((scores[v.name], v.name) for v in videos if v.split == "test" and scores[v.name] < 0.70)
         print(
             f"{name:<24} {np.mean(train):6.3f} {np.mean(test):6.3f} {np.mean(list(scores.values())):6.3f}"
             f" {min(scores.values()):6.3f}  " + " ".join(f"{g} {np.mean(s):.3f}" for g, s in groups.items()),
+            flush=True,
+        )
+        print(
+            f"{'':<24} held-out: "
+            + " ".join(f"{g} {np.mean(s):.3f}" for g, s in held_out.items())
+            + f", min {min(test):.3f}; under 0.70: "
+            + (", ".join(f"{n} {j:.3f}" for j, n in low) or "none"),
             flush=True,
         )
 

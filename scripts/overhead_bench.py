@@ -1,10 +1,11 @@
-"""What accounts and the brightness cues add per request and per frame, medians in one run.
+"""What accounts and the low-texture cues add per request and per frame, medians in one run.
 
     python scripts/overhead_bench.py [--calls 3000]
 
 Times, on a real SQLite file with one user: parsing the session cookie, looking the session
 up, looking an API token up (the middleware's work on every request), and one step of the
-brightness cues on a frame at the default processing size (the detector's work per frame).
+low-texture cues on a frame at the default processing size (brightness profiles and dense
+flow, then the dense flow alone: the detector's extra work per frame).
 """
 
 from __future__ import annotations
@@ -16,11 +17,13 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from backend import accounts
 from backend.db import connect
 from backend.identity import SESSION_COOKIE, session_secret
+from pipeline.flow import dense_motion, make_flow, small_frame
 from pipeline.params import DEFAULT
 from pipeline.profile import ProfileTrack
 from tests.accounts import seed_user
@@ -46,9 +49,13 @@ def main() -> None:
     headers = {"cookie": f"{SESSION_COOKIE}={secret}; theme=dark"}
     rng = np.random.default_rng(0)
     frames = [
-        rng.integers(0, 256, (DEFAULT.process_height, DEFAULT.process_width), dtype=np.uint8)
+        cv2.GaussianBlur(
+            rng.integers(0, 256, (DEFAULT.process_height, DEFAULT.process_width), np.uint8), (0, 0), 2
+        )
         for _ in range(50)
     ]
+    smalls = [small_frame(f) for f in frames]
+    flow = make_flow()
     track = ProfileTrack(30.0, DEFAULT.profile_window_s)
     state = {"i": 0}
 
@@ -56,11 +63,17 @@ def main() -> None:
         state["i"] += 1
         track.step(frames[state["i"] % len(frames)])
 
+    def flow_step() -> None:
+        state["i"] += 1
+        i = state["i"] % len(frames)
+        dense_motion(smalls[i - 1], small_frame(frames[i]), flow)
+
     rows = (
         ("cookie parse", lambda: session_secret(headers)),
         ("session lookup", lambda: accounts.session_identity(conn, secret)),
         ("token lookup", lambda: accounts.token_identity(conn, token)),
-        (f"brightness cues, one frame at {DEFAULT.process_width}x{DEFAULT.process_height}", cue_step),
+        (f"low-texture cues, one frame at {DEFAULT.process_width}x{DEFAULT.process_height}", cue_step),
+        ("  of which the dense flow", flow_step),
     )
     for name, fn in rows:
         print(f"{name:44s} {median_us(fn, calls):8.1f} us (median of {calls})")

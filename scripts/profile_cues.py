@@ -1,10 +1,12 @@
-"""The brightness cues per phase of every video of a dataset: how much the row profile slides
-and the column profile sways (per-frame rates, no running median), median over each truth phase.
+"""The low-texture cues per phase of every video of a dataset: how much the row profile slides
+and the column profile sways, how fast the dense flow turns and slides down (per-frame rates,
+no running median), median over each truth phase.
 
-    python scripts/profile_cues.py DATASET
+    python scripts/profile_cues.py DATASET [--split train|test|all]
 
 Prints one line per video, then per phase the smallest and largest of those medians: where a
-threshold can sit between the spin and the other phases (pipeline/profile.py).
+threshold can sit between the spin and the other phases (pipeline/profile.py, flow.py). The
+split defaults to train, so thresholds read from it leave the held-out videos unseen.
 """
 
 from __future__ import annotations
@@ -15,49 +17,67 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.executor import LocalExecutor, TaskFailedError
+from pipeline.flow import dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
 from pipeline.io.manifest import load_dataset
 from pipeline.io.video import iter_grey, probe
 from pipeline.params import DEFAULT
 from pipeline.profile import column_profile, profile_shift_px, row_profile
 
+CUES = ("slide", "sway", "turn", "fdown")  # fh/s, fh/s, deg/s, fh/s
+
 
 def rates(video: Path) -> np.ndarray:
-    """Per frame pair: |row slide| and |column sway|, frame heights per second."""
+    """Per frame pair: |row slide|, |column sway| (frame heights per second), the flow's
+    |turn| (degrees per second) and its slide down (frame heights per second)."""
     fps = float(probe(video).fps)
+    flow = make_flow()
     prev = None
     out = []
     for image in iter_grey(video, DEFAULT.process_width, DEFAULT.process_height):
-        now = row_profile(image), column_profile(image)
+        now = row_profile(image), column_profile(image), small_frame(image)
         if prev is not None:
             per_s = fps / len(now[0])  # both in frame heights, searched as far (as the detector does)
             slide = abs(profile_shift_px(prev[0], now[0])) * per_s
-            out.append((slide, abs(profile_shift_px(prev[1], now[1], len(now[0]))) * per_s))
+            sway = abs(profile_shift_px(prev[1], now[1], len(now[0]))) * per_s
+            motion = dense_motion(prev[2], now[2], flow)
+            out.append((slide, sway, turn_deg_s(motion, fps), down_fh_s(motion, fps)))
         prev = now
     return np.array(out)
 
 
 def main() -> None:
-    if len(sys.argv) != 2:
+    args = sys.argv[1:]
+    split = "train"
+    if len(args) == 3 and args[1] == "--split" and args[2] in ("train", "test", "all"):
+        split = args[2]
+    elif len(args) != 1:
         raise SystemExit(__doc__)
-    videos = load_dataset(Path(sys.argv[1]))
+    videos = [v for v in load_dataset(Path(args[0])) if split in ("all", v.split)]
     executor = LocalExecutor(2)
     found = dict(executor.map_unordered(rates, [(v.name, v.video) for v in videos]))
     executor.close()
-    spread: dict[str, list[tuple[float, float]]] = {}
+    spread: dict[str, list[np.ndarray]] = {}
     for v in videos:
         a = found[v.name]
         if isinstance(a, TaskFailedError):
             raise SystemExit(f"{v.name}: {a}")
         cells = []
         for seg in v.truth:
-            part = a[max(0, seg.start - 1) : seg.end - 1]
-            slide, sway = float(np.median(part[:, 0])), float(np.median(part[:, 1]))
-            spread.setdefault(seg.label, []).append((slide, sway))
-            cells.append(f"{seg.label[:3]} slide {slide:5.3f} sway {sway:5.3f}")
+            medians = np.median(a[max(0, seg.start - 1) : seg.end - 1], axis=0)
+            spread.setdefault(seg.label, []).append(medians)
+            cells.append(
+                f"{seg.label[:3]} " + " ".join(f"{c} {m:5.3f}" for c, m in zip(CUES, medians, strict=True))
+            )
         print(f"{v.name:18s} {v.condition:10s} " + " | ".join(cells))
+    print(f"{split} split, {len(videos)} videos: the smallest and largest phase medians")
     for label, values in spread.items():
-        slides, sways = zip(*values, strict=True)
-        print(f"{label:9s} slide {min(slides):.3f}-{max(slides):.3f}  sway {min(sways):.3f}-{max(sways):.3f}")
+        table = np.array(values)
+        print(
+            f"{label:9s} "
+            + "  ".join(
+                f"{c} {lo:.3f}-{hi:.3f}" for c, lo, hi in zip(CUES, table.min(0), table.max(0), strict=True)
+            )
+        )
 
 
 if __name__ == "__main__":

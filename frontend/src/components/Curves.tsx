@@ -50,15 +50,22 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
       ],
     },
     {
-      // The texture-free cues, read where no ground moves measurably (pipeline/profile.py).
-      axes: [{ scale: "drift", label: "brightness drift frame-h/s", side: "left" }],
+      // The low-texture cues, read where no ground moves measurably (pipeline/profile.py, flow.py).
+      axes: [
+        { scale: "drift", label: "drift frame-h/s", side: "left" },
+        { scale: "turn", label: "flow turn °/s", side: "right" },
+      ],
       series: [
         { label: "rows sliding down fh/s", values: num(columns.profile_down_fh_s), colour: "#2dd4bf", scale: "drift" },
         { label: "columns swaying fh/s", values: num(columns.profile_sway_fh_s), colour: "#f472b6", scale: "drift" },
+        { label: "flow sliding down fh/s", values: num(columns.flow_down_fh_s), colour: "#38bdf8", scale: "drift" },
+        { label: "flow turn °/s", values: num(columns.flow_turn_deg_s), colour: "#fb923c", scale: "turn" },
       ],
       thresholds: [
         { value: p("profile_down_fh_s"), label: "recovery ≥", colour: "#2dd4bf", dashed: false, scale: "drift" },
         { value: p("sway_rot_fh_s"), label: "rotation ≥", colour: "#f472b6", dashed: false, scale: "drift" },
+        { value: p("flow_down_fh_s"), label: "recovery ≥", colour: "#38bdf8", dashed: false, scale: "drift" },
+        { value: p("flow_turn_deg_s"), label: "rotation ≥", colour: "#fb923c", dashed: false, scale: "turn" },
       ].filter((t) => t.value > 0),
     },
     {

@@ -31,7 +31,7 @@ import { reviewHref } from "../lib/route";
 import { boundaryFrames, disagreement, nextBoundary, previousBoundary } from "../lib/segments";
 import { follow, fullView, type View, zoom } from "../lib/timeline-math";
 
-const FIELDS = "frame,keypoints,matches,kept,hs_r,hs_t,rotation_deg_s,shift_down_px,camera_rate_deg_s,profile_down_fh_s,profile_sway_fh_s";
+const FIELDS = "frame,keypoints,matches,kept,hs_r,hs_t,rotation_deg_s,shift_down_px,camera_rate_deg_s,profile_down_fh_s,profile_sway_fh_s,flow_turn_deg_s,flow_down_fh_s";
 
 const OVERLAY_NAMES: readonly [keyof Overlays, string][] = [
   ["previous", "keypoints t−1"],

@@ -1,0 +1,92 @@
+"""The dense-flow cues: a turn and a slide of faint shading are measured where keypoints see
+nothing, a still frame reads as none, and the rules read them only where nothing moves."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from pipeline.flow import FLOW_WIDTH, dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
+from pipeline.params import DEFAULT
+from pipeline.profile import ProfileTrack
+from pipeline.rules import Evidence, decide
+from pipeline.types import Phase
+
+
+def foggy_frame(h: int = 360, w: int = 640, contrast: float = 6.0, seed: int = 0) -> np.ndarray:
+    """Large, faint shading (a few grey levels, as ground through fog), with sensor noise."""
+    rng = np.random.default_rng(seed)
+    shading = cv2.resize(rng.random((9, 16)), (w, h), interpolation=cv2.INTER_CUBIC)
+    image = 170 + contrast * (shading - shading.mean()) / shading.std()
+    return np.clip(image + rng.normal(0, 1.0, (h, w)), 0, 255).astype(np.uint8)
+
+
+def turned(image: np.ndarray, degrees: float) -> np.ndarray:
+    h, w = image.shape
+    m = cv2.getRotationMatrix2D((w / 2, h / 2), degrees, 1.0)  # anticlockwise on screen
+    return cv2.warpAffine(image, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT_101)
+
+
+def slid(image: np.ndarray, down_px: float) -> np.ndarray:
+    h, w = image.shape
+    m = np.float32([[1, 0, 0], [0, 1, down_px]])
+    return cv2.warpAffine(image, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT_101)
+
+
+def test_the_small_frame_keeps_the_aspect() -> None:
+    small = small_frame(np.zeros((1080, 1920), np.uint8))
+    assert small.shape == (90, FLOW_WIDTH)
+
+
+@pytest.mark.parametrize("degrees", [2.0, -4.0])
+def test_a_turn_of_faint_shading_is_measured_with_its_sign(degrees: float) -> None:
+    frame = foggy_frame()
+    motion = dense_motion(small_frame(frame), small_frame(turned(frame, degrees)), make_flow())
+    # Anticlockwise on screen is a negative turn (y points down).
+    assert np.degrees(motion.turn_rad) == pytest.approx(-degrees, rel=0.25)
+    assert abs(motion.down_px) < 0.3
+    assert turn_deg_s(motion, 30.0) == pytest.approx(abs(degrees) * 30.0, rel=0.25)
+
+
+def test_a_slide_down_is_measured_in_frame_heights() -> None:
+    frame = foggy_frame()
+    motion = dense_motion(small_frame(frame), small_frame(slid(frame, 8.0)), make_flow())
+    assert down_fh_s(motion, 25.0) == pytest.approx(8.0 / 360 * 25.0, rel=0.2)
+    assert turn_deg_s(motion, 25.0) < 3.0
+
+
+def test_a_still_frame_reads_as_no_motion() -> None:
+    a, b = foggy_frame(seed=1), foggy_frame(seed=1)
+    noisy = np.clip(b.astype(int) + np.random.default_rng(9).normal(0, 1.0, b.shape), 0, 255).astype(np.uint8)
+    motion = dense_motion(small_frame(a), small_frame(noisy), make_flow())
+    assert turn_deg_s(motion, 30.0) < 3.0 and abs(down_fh_s(motion, 30.0)) < 0.01
+
+
+def test_the_track_carries_the_flow_cues_as_running_medians() -> None:
+    frame, fps = foggy_frame(), 30.0
+    track = ProfileTrack(fps, window_s=0.1)
+    assert track.step(frame) is None
+    cues = [track.step(turned(frame, 2.0 * (i + 1))) for i in range(5)]  # 2 degrees a frame
+    assert all(c is not None for c in cues)
+    assert [c.flow_turn_deg_s for c in cues if c] == pytest.approx([60.0] * 5, rel=0.25)
+
+
+def test_the_rules_read_the_flow_only_where_nothing_moves() -> None:
+    p = DEFAULT
+    turning = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, flow_turn_deg_s=p.flow_turn_deg_s + 1)
+    assert decide(turning, None, p).state is Phase.ROTATION
+    sliding = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, flow_down_fh_s=p.flow_down_fh_s + 0.01)
+    assert decide(sliding, None, p).state is Phase.RECOVERY
+    calm = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, flow_turn_deg_s=p.flow_turn_deg_s / 3)
+    assert decide(calm, None, p).state is Phase.DIVING
+    # Where the ground moves, the keypoints decide.
+    moving = Evidence(
+        None, None, None, 0.0, 0.0, 0.0, static=False, flow_turn_deg_s=500.0, flow_down_fh_s=5.0
+    )
+    assert decide(moving, None, p).state is Phase.DIVING
+    # The dead band holds a turn that slows a little; switched off, the cue says nothing.
+    slower = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, flow_turn_deg_s=p.flow_turn_deg_s - 1)
+    held = decide(slower, decide(turning, None, p), p)
+    assert held.rotation is (p.dead_flow_turn_deg_s > 1)
+    assert decide(turning, None, p.with_(flow_turn_deg_s=0.0)).state is Phase.DIVING
