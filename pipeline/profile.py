@@ -14,6 +14,7 @@ left and right, and stops swaying when the rotation stops. Pure: arrays in, numb
 
 from __future__ import annotations
 
+import statistics
 from collections import deque
 from dataclasses import dataclass, fields
 
@@ -126,4 +127,5 @@ class ProfileTrack:
         )
         for cue, value in zip(self._cues, now, strict=True):
             cue.append(value)
-        return Drift(*(float(np.median(cue)) for cue in self._cues))
+        # statistics.median: a window of a few floats costs 1 us there against 30 us in numpy
+        return Drift(*(statistics.median(cue) for cue in self._cues))
