@@ -82,6 +82,12 @@ def hysteresis_high(value: float | None, on_at: float, off_at: float, prev: bool
     return prev
 
 
+def _cue(value: float | None, on_at: float, dead: float, prev: bool | None) -> bool:
+    """A low-texture cue at or over its threshold, held through its dead band; a threshold of
+    0 switches the cue off, and a frame without the measure reads as under it."""
+    return on_at > 0 and value is not None and hysteresis_high(value, on_at, on_at - dead, prev)
+
+
 def decide(evidence: Evidence, prev: Flags | None, params: Params) -> Flags:
     """The flags of one frame from its evidence and the previous frame's flags.
 
@@ -105,30 +111,12 @@ def decide(evidence: Evidence, prev: Flags | None, params: Params) -> Flags:
     if evidence.static:
         # No ground moves measurably; the brightness profiles and the dense flow of the faint
         # shading still show a turn (swaying sideways, turning) and a pull-up (sliding down).
-        sway = evidence.profile_sway_fh_s if params.sway_rot_fh_s > 0 else None
-        turn = evidence.flow_turn_deg_s if params.flow_turn_deg_s > 0 else None
-        flow_down = evidence.flow_down_fh_s if params.flow_down_fh_s > 0 else None
-        rotation = (
-            sway is not None
-            and hysteresis_high(
-                sway, params.sway_rot_fh_s, params.sway_rot_fh_s - params.dead_sway_fh_s, prev_rot
-            )
-        ) or (
-            turn is not None
-            and hysteresis_high(
-                turn, params.flow_turn_deg_s, params.flow_turn_deg_s - params.dead_flow_turn_deg_s, prev_rot
-            )
+        p, e = params, evidence
+        rotation = _cue(e.profile_sway_fh_s, p.sway_rot_fh_s, p.dead_sway_fh_s, prev_rot) or _cue(
+            e.flow_turn_deg_s, p.flow_turn_deg_s, p.dead_flow_turn_deg_s, prev_rot
         )
-        recovery = (
-            drift is not None
-            and hysteresis_high(
-                drift, params.profile_down_fh_s, params.profile_down_fh_s - params.dead_profile_fh_s, prev_rec
-            )
-        ) or (
-            flow_down is not None
-            and hysteresis_high(
-                flow_down, params.flow_down_fh_s, params.flow_down_fh_s - params.dead_flow_down_fh_s, prev_rec
-            )
+        recovery = _cue(e.profile_down_fh_s, p.profile_down_fh_s, p.dead_profile_fh_s, prev_rec) or _cue(
+            e.flow_down_fh_s, p.flow_down_fh_s, p.dead_flow_down_fh_s, prev_rec
         )
         return Flags(rotation=rotation, recovery=recovery)
     if params.rules == "motion":
