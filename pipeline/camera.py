@@ -72,7 +72,7 @@ def rotation_between(
     The model is the rotation itself (3 degrees of freedom), fitted by RANSAC on pairs of
     pairs and refined on its inliers. A general homography (8 degrees of freedom) fitted to
     the 15 to 50 pairs a spinning frame keeps bent itself to a few wrong matches and read
-    up to five times the true rate on some frames.
+    5 to 12 times the true rate on some frames.
 
     Parameters
     ----------

@@ -145,8 +145,12 @@ def write_figures(
         ax.plot(frames, e["profile_down_fh_s"], color="#0d9488", lw=1, label="rows sliding down frame-h/s")
         ax.plot(frames, e["profile_sway_fh_s"], color="#db2777", lw=1, label="columns swaying frame-h/s")
         ax.plot(frames, e["flow_down_fh_s"], color="#0284c7", lw=1, label="flow sliding down frame-h/s")
-        downs = ((params.profile_down_fh_s, "#0d9488"), (params.sway_rot_fh_s, "#db2777"))
-        for value, colour in (*downs, (params.flow_down_fh_s, "#0284c7")):
+        thresholds = (
+            (params.profile_down_fh_s, "#0d9488"),
+            (params.sway_rot_fh_s, "#db2777"),
+            (params.flow_down_fh_s, "#0284c7"),
+        )
+        for value, colour in thresholds:
             if value > 0:
                 ax.axhline(value, color=colour, lw=0.8)
         ax.set_ylabel("frame heights/s")
