@@ -22,7 +22,7 @@ from pipeline.features import FrameFeatures, detect, match
 from pipeline.filtering import reject_faulty
 from pipeline.params import Params
 from pipeline.profile import ProfileTrack
-from pipeline.rules import Evidence, Flags, decide, ordered_states
+from pipeline.rules import Evidence, Flags, decide, no_ground_motion, ordered_states
 from pipeline.spread import spread_direction, spread_rotation
 from pipeline.types import (
     BoolArray,
@@ -188,7 +188,14 @@ def measure_pair(
     if times:
         times.add("camera", t0)
     evidence = Evidence(
-        hs_r, hs_t, a_t.peak_bin(), rotation_deg_s, shift_down, down_rate, static, camera_rate
+        hs_r,
+        hs_t,
+        a_t.peak_bin(),
+        rotation_deg_s,
+        shift_down,
+        down_rate,
+        no_ground_motion(median_motion, params),
+        camera_rate,
     )
     axis = None if turn is None else turn.axis
     return PairMeasure(matches, kept, a_r, a_t, evidence, median_motion, camera_rate, axis)

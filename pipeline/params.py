@@ -159,6 +159,13 @@ class Params:
     )
     dead_flow_down_fh_s: float = _p(0.02, "frame heights/s", "-", "dead band below flow_down_fh_s")
     profile_window_s: float = _p(0.25, "s", "-", "running median of the profile drift")
+    unmatched_as_static: bool = _p(
+        True,
+        "-",
+        "-",
+        "a frame without a single kept pair (blank snow, sea, blur) is read by the low-texture "
+        "cues, as where no ground moves measurably, instead of holding the previous state",
+    )
     ordered: bool = _p(
         True,
         "-",
@@ -287,6 +294,7 @@ PAPER = Params(
     sway_rot_fh_s=0.0,
     flow_turn_deg_s=0.0,
     flow_down_fh_s=0.0,
+    unmatched_as_static=False,
     ordered=False,
 )
 

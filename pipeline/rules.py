@@ -82,6 +82,14 @@ def hysteresis_high(value: float | None, on_at: float, off_at: float, prev: bool
     return prev
 
 
+def no_ground_motion(median_motion_px: float | None, params: Params) -> bool:
+    """Whether the rules read a frame by its low-texture cues: its kept pairs moved less than
+    ``min_motion_px`` (median), or, with ``unmatched_as_static``, it kept no pair at all."""
+    if median_motion_px is None:
+        return params.unmatched_as_static
+    return median_motion_px < params.min_motion_px
+
+
 def _cue(value: float | None, on_at: float, dead: float, prev: bool | None) -> bool:
     """A low-texture cue at or over its threshold, held through its dead band; a threshold of
     0 switches the cue off, and a frame without the measure reads as under it."""

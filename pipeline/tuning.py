@@ -38,7 +38,7 @@ from pipeline.features import detect, match
 from pipeline.io.video import iter_grey, probe
 from pipeline.params import Params
 from pipeline.profile import ProfileTrack
-from pipeline.rules import Evidence, decide_sequence
+from pipeline.rules import Evidence, decide_sequence, no_ground_motion
 from pipeline.timeline import Segment, states_to_segments
 from pipeline.types import Matches, Phase
 from pipeline.voting import make_grid
@@ -269,7 +269,7 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
                 _value(evidence["hs_r"], i), _value(evidence["hs_t"], i), None if peak is None else int(peak),
                 _value(evidence["rotation_deg_s"], i), _value(evidence["shift_down_px"], i),
                 _value(evidence["down_rate_fh_s"], i),
-                static=motion is not None and motion < params.min_motion_px,
+                static=no_ground_motion(motion, params),
                 camera_rate_deg_s=_value(evidence["camera_rate_deg_s"], i),
                 profile_down_fh_s=_value(drift, i) if drift is not None else None,
                 profile_sway_fh_s=_value(sway, i) if sway is not None else None,

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from pipeline.flow import FLOW_WIDTH, dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
-from pipeline.params import DEFAULT
+from pipeline.params import DEFAULT, PAPER
 from pipeline.profile import ProfileTrack
-from pipeline.rules import Evidence, decide
+from pipeline.rules import Evidence, decide, no_ground_motion
 from pipeline.types import Phase
 
 
@@ -90,3 +90,12 @@ def test_the_rules_read_the_flow_only_where_nothing_moves() -> None:
     held = decide(slower, decide(turning, None, p), p)
     assert held.rotation is (p.dead_flow_turn_deg_s > 1)
     assert decide(turning, None, p.with_(flow_turn_deg_s=0.0)).state is Phase.DIVING
+
+
+def test_a_frame_without_kept_pairs_is_read_by_the_low_texture_cues() -> None:
+    # Blank snow or sea: every match rejected, no median motion to gate on.
+    assert no_ground_motion(None, DEFAULT) is True
+    assert no_ground_motion(None, PAPER) is False  # the paper's rules hold their state there
+    assert no_ground_motion(DEFAULT.min_motion_px / 2, DEFAULT) is True
+    assert no_ground_motion(DEFAULT.min_motion_px * 4, DEFAULT) is False
+    assert no_ground_motion(None, DEFAULT.with_(unmatched_as_static=False)) is False
