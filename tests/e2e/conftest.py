@@ -14,12 +14,15 @@ from typing import Any
 
 import httpx
 import pytest
-from playwright.sync_api import Browser, BrowserContext, Page, sync_playwright
+from playwright.sync_api import Browser, BrowserContext, Page, expect, sync_playwright
 
 from backend.identity import SESSION_COOKIE
 from tests.accounts import TEST_PASSWORD, bearer, seed_user
 
 CHROMIUM = Path(os.environ.get("SPINPHASE_CHROMIUM", "/usr/bin/chromium"))
+# Expectations wait up to 15 s (Playwright's default is 5): a shared CI machine running an
+# analysis and another test worker on the same two cores has starved the page that long.
+expect.set_options(timeout=15_000)
 # Off the network (Playwright adds --headless): without these Chromium keeps dialling out.
 CHROMIUM_ARGS = [
     "--no-sandbox",
