@@ -28,6 +28,11 @@ services:
       # With the dask profile the app sends analyses there; without it the name does not
       # resolve and the app logs that analyses run in its own container's processes.
       SPINPHASE_DASK_SCHEDULER: "${SPINPHASE_DASK_SCHEDULER:-tcp://dask-scheduler:8786}"
+      # The TLS proxy in front reaches the app through Docker's network, not from 127.0.0.1:
+      # believe its X-Forwarded-For/-Proto (only the host's loopback reaches the port), and
+      # mark session cookies Secure whatever it forwards.
+      SPINPHASE_FORWARDED_ALLOW_IPS: "${SPINPHASE_FORWARDED_ALLOW_IPS:-*}"
+      SPINPHASE_SECURE_COOKIES: "${SPINPHASE_SECURE_COOKIES:-true}"
     depends_on:
       dask-scheduler:
         condition: service_healthy

@@ -12,6 +12,7 @@ import functools
 import hashlib
 import secrets
 import sqlite3
+import threading
 from dataclasses import dataclass
 from typing import Literal
 
@@ -30,6 +31,9 @@ TOKEN_PREFIX = "sp_"
 _TOUCH_EVERY_S = 60  # a token's last use is written at most once a minute, not per request
 
 _hasher = PasswordHasher()  # RFC 9106's second recommendation: Argon2id, 64 MiB, t=3, p=4
+#: Password checks running at once: each takes 64 MiB and a core for tens of ms, and a burst
+#: of sign-ins must not take the memory and both cores from everyone else.
+_checks = threading.BoundedSemaphore(2)
 
 
 @functools.cache
@@ -227,7 +231,8 @@ def authenticate(conn: sqlite3.Connection, name: str, password: str) -> UserRow 
     row = conn.execute("SELECT * FROM users WHERE name = ?", (name.strip(),)).fetchone()
     stored = row["password_hash"] if row else _dummy_hash()
     try:
-        _hasher.verify(stored, password)
+        with _checks:
+            _hasher.verify(stored, password)
     except (VerificationError, InvalidHashError):
         return None
     if row is None:

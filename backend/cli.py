@@ -40,7 +40,10 @@ def serve(
     )
     first_admin(settings, os.environ.get("SPINPHASE_ADMIN_PASSWORD") or None)
     # Live streams (progress, 3D scenes) never end by themselves: give them 3 s at shutdown.
-    uvicorn.run(create_app(settings), host=host, port=port, log_level="info", timeout_graceful_shutdown=3)
+    uvicorn.run(
+        create_app(settings), host=host, port=port, log_level="info", timeout_graceful_shutdown=3,
+        proxy_headers=True, forwarded_allow_ips=settings.forwarded_allow_ips,
+    )  # fmt: skip
 
 
 @app.command("import")

@@ -25,6 +25,7 @@ from pipeline.io.eaf import (
     add_tier,
     new_document,
     parse_bytes,
+    read_bytes,
     read_document,
     to_bytes,
 )
@@ -127,7 +128,7 @@ def tier_frames(
 
 def preview_eaf(data: bytes, filename: str, video: VideoRow) -> tuple[EafDocument, list[TierPreview]]:
     """What an ``.eaf`` holds and how each tier would import, without storing anything."""
-    doc = read_document(parse_bytes(data, filename), Path(filename))
+    doc = read_bytes(data, filename)
     out = []
     for tier in doc.tiers.values():
         values = Counter(s.label for s in tier.segments if s.label.strip())
@@ -148,6 +149,73 @@ def preview_eaf(data: bytes, filename: str, video: VideoRow) -> tuple[EafDocumen
     return doc, out
 
 
+@dataclass(frozen=True, slots=True)
+class PreparedImport:
+    """An ``.eaf``'s tiers checked against a video, ready to store: nothing is stored yet."""
+
+    ready: list[tuple[str, list[Segment], tuple[str, ...], dict[str, str], str | None]]
+    skipped: dict[str, str]
+
+
+def prepare_import(
+    video: VideoRow, data: bytes, filename: str, chosen: list[str] | None, mapping: Mapping[str, str] | None
+) -> PreparedImport:
+    """Parse and check every chosen tier (all by default) against ``video``; pure, so it can
+    run in another process. Raises EafError naming the defect or the tiers the file lacks."""
+    values = check_mapping(mapping or {})
+    doc = read_bytes(data, filename)
+    names = chosen if chosen else list(doc.tiers)
+    missing = [n for n in names if n not in doc.tiers]
+    if missing:
+        known = ", ".join(repr(t) for t in doc.tiers) or "none"
+        raise EafError(f"{filename}: no tier named {', '.join(map(repr, missing))} (tiers: {known})")
+    ready: list[tuple[str, list[Segment], tuple[str, ...], dict[str, str], str | None]] = []
+    skipped: dict[str, str] = {}
+    for name in names:  # check every tier before anything is stored
+        tier = doc.tiers[name]
+        used = {k: v for k, v in values.items() if any(s.label == k for s in tier.segments)}
+        try:
+            checked, vocabulary = tier_frames(tier, video, used)
+            ready.append((name, checked, vocabulary, used, tier.annotator))
+        except ValueError as exc:
+            skipped[name] = str(exc)
+    if not ready and skipped:
+        reasons = "; ".join(f"{n!r}: {why}" for n, why in skipped.items())
+        raise EafError(f"{filename}: no tier could be imported ({reasons})")
+    return PreparedImport(ready, skipped)
+
+
+def store_import(
+    conn: sqlite3.Connection,
+    video: VideoRow,
+    data: bytes,
+    filename: str,
+    prepared: PreparedImport,
+    author: str,
+) -> ImportResult:
+    """Keep the document and make an expert tier of each prepared one."""
+    imported = []
+    skipped = dict(prepared.skipped)
+    with transaction(conn):
+        cur = conn.execute(
+            "INSERT INTO eaf_documents (video_id, original_name, content, imported_at, imported_by)"
+            " VALUES (?, ?, ?, ?, ?)",
+            (video.id, filename, data, now(), author),
+        )
+        document_id = int(cur.lastrowid or 0)
+    for name, checked, vocabulary, used, annotator in prepared.ready:
+        try:
+            imported.append(
+                tiers.create_tier(
+                    conn, video.id, _free_name(conn, video.id, name), "expert", checked, author,
+                    annotator=annotator, vocabulary=vocabulary, origin=tiers.Origin(document_id, name, used),
+                )
+            )  # fmt: skip
+        except ValueError as exc:
+            skipped[name] = str(exc)
+    return ImportResult(imported, skipped)
+
+
 def import_eaf(
     conn: sqlite3.Connection,
     video: VideoRow,
@@ -163,46 +231,8 @@ def import_eaf(
     value out). Raises EafError naming the defect of an unreadable file, or the tiers it lacks;
     then nothing is stored.
     """
-    values = check_mapping(mapping or {})
-    doc = read_document(parse_bytes(data, filename), Path(filename))
-    names = chosen if chosen else list(doc.tiers)
-    missing = [n for n in names if n not in doc.tiers]
-    if missing:
-        known = ", ".join(repr(t) for t in doc.tiers) or "none"
-        raise EafError(f"{filename}: no tier named {', '.join(map(repr, missing))} (tiers: {known})")
-    ready: list[tuple[str, list[Segment], tuple[str, ...], dict[str, str]]] = []
-    skipped: dict[str, str] = {}
-    for name in names:  # check every tier before anything is stored
-        tier = doc.tiers[name]
-        used = {k: v for k, v in values.items() if any(s.label == k for s in tier.segments)}
-        try:
-            checked, vocabulary = tier_frames(tier, video, used)
-            ready.append((name, checked, vocabulary, used))
-        except ValueError as exc:
-            skipped[name] = str(exc)
-    if not ready and skipped:
-        reasons = "; ".join(f"{n!r}: {why}" for n, why in skipped.items())
-        raise EafError(f"{filename}: no tier could be imported ({reasons})")
-    imported = []
-    with transaction(conn):
-        cur = conn.execute(
-            "INSERT INTO eaf_documents (video_id, original_name, content, imported_at, imported_by)"
-            " VALUES (?, ?, ?, ?, ?)",
-            (video.id, filename, data, now(), author),
-        )
-        document_id = int(cur.lastrowid or 0)
-    for name, checked, vocabulary, used in ready:
-        try:
-            imported.append(
-                tiers.create_tier(
-                    conn, video.id, _free_name(conn, video.id, name), "expert", checked, author,
-                    annotator=doc.tiers[name].annotator, vocabulary=vocabulary,
-                    origin=tiers.Origin(document_id, name, used),
-                )
-            )  # fmt: skip
-        except ValueError as exc:
-            skipped[name] = str(exc)
-    return ImportResult(imported, skipped)
+    prepared = prepare_import(video, data, filename, chosen, mapping)
+    return store_import(conn, video, data, filename, prepared, author)
 
 
 def clip(segments: list[Segment], frame_count: int) -> list[Segment]:

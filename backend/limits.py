@@ -24,6 +24,11 @@ ASGIApp = Callable[[Scope, Receive, Send], Awaitable[None]]
 MULTIPART_OVERHEAD = 64 * 1024  # form fields and boundaries around the file
 
 
+def _is_length(text: str) -> bool:
+    """A Content-Length as HTTP writes it: ASCII digits only ("²".isdigit() is true, int() refuses it)."""
+    return text.isascii() and text.isdigit()
+
+
 class BodyTooLargeError(Exception):
     """More bytes arrived than the request declared."""
 
@@ -63,7 +68,7 @@ class UploadLimit:
             else:
                 await self._bounded(scope, receive, send, declared, self.body_limit)
             return
-        if declared is None or not declared.isdigit():
+        if declared is None or not _is_length(declared):
             await refuse(send, 411, "an upload must declare its Content-Length")
             return
         if int(declared) > limit + MULTIPART_OVERHEAD:
@@ -76,7 +81,7 @@ class UploadLimit:
         self, scope: Scope, receive: Receive, send: Send, declared: str | None, limit: int
     ) -> None:
         """A request body of at most ``limit`` bytes, declared or not."""
-        if declared is not None and declared.isdigit() and int(declared) > limit:
+        if declared is not None and _is_length(declared) and int(declared) > limit:
             await refuse(send, 413, f"the request body is larger than the {limit}-byte limit")
             return
         counted = _counting(receive, limit, f"the request body is larger than the {limit}-byte limit")

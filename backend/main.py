@@ -31,6 +31,7 @@ from backend.headers import SecurityHeaders
 from backend.identity import Authenticate
 from backend.jobs import JobRunner
 from backend.limits import UploadLimit, UploadSlots
+from backend.offload import Isolated
 from backend.proxies import ProxyRunner
 from backend.roles import Perm
 from backend.settings import Settings
@@ -67,6 +68,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
                 runner.stop()
                 proxies.stop()
             app.state.frames.close()
+            app.state.isolated.close()
             app.state.view3d.stop()
             app.state.db_pool.close_all()
 
@@ -82,6 +84,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
     app.state.settings = settings
     app.state.db_pool = ConnectionPool(settings.db_path)
     app.state.view3d = View3D()  # viser starts on the first scene, not with the app
+    app.state.isolated = Isolated()  # its worker process starts on the first .eaf, not with the app
 
     @app.exception_handler(RequestValidationError)
     async def validation_error(_request: Request, exc: RequestValidationError) -> JSONResponse:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import secrets
+from collections.abc import Awaitable, Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
@@ -88,9 +89,16 @@ def video_values(
 
 
 async def store_upload(
-    upload: AsyncReader, original_name: str, media_dir: Path, max_bytes: int
+    upload: AsyncReader,
+    original_name: str,
+    media_dir: Path,
+    max_bytes: int,
+    run_probe: Callable[[Path], Awaitable[VideoInfo]],
 ) -> StoredUpload:
-    """Copy an upload to ``media_dir`` chunk by chunk, then probe it.
+    """Copy an upload to ``media_dir`` chunk by chunk, then probe it with ``run_probe``.
+
+    The probe demuxes every packet (seconds for a long file), so the server passes one that
+    runs it off the event loop with a time limit.
 
     Raises
     ------
@@ -111,7 +119,7 @@ async def store_upload(
                 out.write(chunk)
         if size == 0:
             raise VideoError("the uploaded file is empty")
-        info = analysable(probe(path))
+        info = analysable(await run_probe(path))
     except BaseException:
         path.unlink(missing_ok=True)
         raise

@@ -26,6 +26,12 @@ class Settings(BaseSettings):
     #: How long to try reaching it before analysing on this machine instead (logged).
     dask_connect_timeout_s: float = 20.0
     progress_every_frames: int = 10
+    #: Proxy addresses whose ``X-Forwarded-For`` and ``X-Forwarded-Proto`` are believed (comma
+    #: separated; ``*`` any: compose sets it, since only the host's loopback reaches the port).
+    forwarded_allow_ips: str = "127.0.0.1"
+    #: Mark the session cookie ``Secure`` whatever scheme a request arrived with (a TLS proxy
+    #: that sends no ``X-Forwarded-Proto``); otherwise only requests seen as HTTPS get it.
+    secure_cookies: bool = False
     #: The built browser app; None: ``frontend/dist`` of this source tree.
     frontend_dir: Path | None = None
 

@@ -35,7 +35,7 @@ from backend.previews import read_preview
 from backend.results import PairIndex, read_columns, read_json
 from pipeline.params import Params
 from pipeline.types import Grid
-from pipeline.voting import make_grid, vote_rotation
+from pipeline.voting import eps_for, grid_for, vote_rotation
 
 log = logging.getLogger(__name__)
 MAX_SESSIONS = 64
@@ -105,8 +105,7 @@ def load_scene_data(
         track=scene.axis_track(layout, cols["ar_peak_x"], cols["ar_peak_y"], cols["state"]),
         trail=scene.attitude_trail(layout, attitudes, cols["state"]), box=scene.time_box(layout),
         onsets=scene.phase_onsets(cols["state"]),
-        grid=make_grid(p.process_width, p.process_height, p.ar_cell_px, p.ar_coverage),
-        eps=p.ar_eps_px if p.ar_eps_mode == "normalised" else p.ar_eps_literal, eps_mode=p.ar_eps_mode,
+        grid=grid_for(p), eps=eps_for(p), eps_mode=p.ar_eps_mode,
         hfov_deg=p.camera_hfov_deg, previews=previews, pairs=PairIndex(results),
     )  # fmt: skip
 

@@ -33,7 +33,7 @@ from pipeline.types import (
     Phase,
     RotationAccumulator,
 )
-from pipeline.voting import make_grid, vote_direction, vote_rotation
+from pipeline.voting import grid_for, revote
 
 STAGES = ("detect", "match", "filter", "vote", "spread", "camera", "rules")
 
@@ -155,7 +155,7 @@ def measure_pair(
         Pairs of frames t-1 and t.
     params : Params
     grid : Grid
-        A_R axes (:func:`pipeline.voting.make_grid`).
+        A_R axes (:func:`pipeline.voting.grid_for`).
     fps : float
         Frame rate, to turn the fitted inter-frame rotation into degrees per second.
     times : StageTimes, optional
@@ -171,9 +171,7 @@ def measure_pair(
         t0 = times.add("filter", t0)
     if static:
         p0 = p1 = p0[:0]
-    eps = params.ar_eps_px if params.ar_eps_mode == "normalised" else params.ar_eps_literal
-    a_r = vote_rotation(p0, p1, grid, eps, params.ar_eps_mode)
-    a_t = vote_direction(p0, p1)
+    a_r, a_t = revote(p0, p1, params, grid)
     if times:
         t0 = times.add("vote", t0)
     voters = len(p0)
@@ -299,7 +297,7 @@ def analyze(
         if times:
             t0 = times.add("detect", t0)
         if prev is None:
-            grid = make_grid(image.shape[1], image.shape[0], params.ar_cell_px, params.ar_coverage)
+            grid = grid_for(params, image.shape[1], image.shape[0])
             prev, first_keypoints = feats, len(feats.points)
             if on_frame:
                 on_frame(index)
@@ -365,7 +363,7 @@ def frame_detail(
     params : Params
     fps : float
     """
-    grid = make_grid(cur_image.shape[1], cur_image.shape[0], params.ar_cell_px, params.ar_coverage)
+    grid = grid_for(params, cur_image.shape[1], cur_image.shape[0])
     pairs = match(detect(prev_image, params), detect(cur_image, params), params)
     m = measure_pair(pairs, params, grid, fps)
     return FrameDetail(pairs.prev_pts, pairs.cur_pts, m.kept, m.a_r, m.a_t, m.evidence)

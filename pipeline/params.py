@@ -26,6 +26,7 @@ Metric              ``metric``: SSD -> L2, SAD -> L1 (float descriptors; binary 
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import MISSING, asdict, dataclass, field, fields, replace
 from typing import Any, Literal
 
@@ -38,9 +39,13 @@ RuleSet = Literal["paper", "motion"]
 Contrast = Literal["none", "clahe"]
 
 
-def _p(default: Any, unit: str, table2: str, doc: str) -> Any:
-    """A dataclass field carrying its unit, its paper Table 2 range and a one-line doc."""
-    return field(default=default, metadata={"unit": unit, "table2": table2, "doc": doc})
+def _p(
+    default: Any, unit: str, table2: str, doc: str, low: float | None = None, high: float | None = None
+) -> Any:
+    """A dataclass field carrying its unit, its paper Table 2 range, a one-line doc and, for a
+    number, the closed range ``[low, high]`` it must lie in (``validate`` checks it)."""
+    bounds = {} if low is None else {"low": low, "high": high}
+    return field(default=default, metadata={"unit": unit, "table2": table2, "doc": doc, **bounds})
 
 
 @dataclass(frozen=True, slots=True)
@@ -52,8 +57,8 @@ class Params:
     """
 
     # Processing size (Section 3: FullHD scaled down 4x).
-    process_width: int = _p(480, "px", "-", "width frames are scaled to before analysis")
-    process_height: int = _p(270, "px", "-", "height frames are scaled to before analysis")
+    process_width: int = _p(480, "px", "-", "width frames are scaled to before analysis", low=16, high=1920)
+    process_height: int = _p(270, "px", "-", "height frames are scaled to before analysis", low=16, high=1080)
     static_mask: tuple[tuple[float, float, float, float], ...] = _p(
         (),
         "frame fraction",
@@ -68,63 +73,101 @@ class Params:
     detector: Detector = _p("orb", "-", "SURF", "keypoint detector / tracker")
     matcher: Matcher = _p("bf", "-", "approx. NN", "descriptor matcher (not used by klt)")
     metric_threshold: float = _p(
-        100.0, "SURF units", "100..1500 step 100", "detector strength threshold (MetricThreshold)"
+        100.0,
+        "SURF units",
+        "100..1500 step 100",
+        "detector strength threshold (MetricThreshold)",
+        low=1,
+        high=10000,
     )
-    num_octaves: int = _p(2, "-", "1..4", "pyramid octaves (NumOctaves)")
-    num_scale_levels: int = _p(6, "-", "3..6", "scale levels per octave (NumScaleLevels)")
-    feature_size: int = _p(64, "-", "64, 128", "descriptor size (FeatureSize)")
+    num_octaves: int = _p(2, "-", "1..4", "pyramid octaves (NumOctaves)", low=1, high=8)
+    num_scale_levels: int = _p(6, "-", "3..6", "scale levels per octave (NumScaleLevels)", low=1, high=12)
+    feature_size: int = _p(64, "-", "64, 128", "descriptor size (FeatureSize)", low=64, high=128)
     match_threshold_pct: float = _p(
-        10.0, "%", "1, 10..100 step 10", "largest accepted descriptor distance (MatchThreshold)"
+        10.0,
+        "%",
+        "1, 10..100 step 10",
+        "largest accepted descriptor distance (MatchThreshold)",
+        low=0,
+        high=100,
     )
     metric: Metric = _p("ssd", "-", "SAD, SSD", "float-descriptor distance (Metric)")
-    ratio: float = _p(0.8, "-", "-", "Lowe ratio test: best / second-best distance")
-    max_keypoints: int = _p(400, "count", "-", "keypoints kept per frame, strongest first")
-    klt_window_px: int = _p(21, "px", "-", "Lucas-Kanade window side")
-    klt_fb_max_px: float = _p(0.5, "px", "-", "forward-backward error above which a track is dropped")
-    klt_min_distance_px: float = _p(8.0, "px", "-", "minimum spacing of GFTT corners")
+    ratio: float = _p(0.8, "-", "-", "Lowe ratio test: best / second-best distance", low=0.01, high=1)
+    max_keypoints: int = _p(400, "count", "-", "keypoints kept per frame, strongest first", low=1, high=5000)
+    klt_window_px: int = _p(21, "px", "-", "Lucas-Kanade window side", low=3, high=101)
+    klt_fb_max_px: float = _p(
+        0.5, "px", "-", "forward-backward error above which a track is dropped", low=0, high=50
+    )
+    klt_min_distance_px: float = _p(8.0, "px", "-", "minimum spacing of GFTT corners", low=0, high=100)
     # Step 2: faulty matches (Eq. 2).
-    k_sigma: float = _p(2.0, "sigma", "1..6", "keep |r_i - mu| <= k sigma (k)")
+    k_sigma: float = _p(2.0, "sigma", "1..6", "keep |r_i - mu| <= k sigma (k)", low=0, high=10)
     # Step 3: A_R (Eq. 3).
-    ar_eps_px: float = _p(0.5, "px", "-", "half-width of a bisector line (normalised mode)")
+    ar_eps_px: float = _p(
+        0.5, "px", "-", "half-width of a bisector line (normalised mode)", low=0.01, high=20
+    )
     ar_eps_mode: EpsMode = _p(
         "normalised", "-", "-", "normalised: distance in px; literal: Eq. 3 units (px^2)"
     )
-    ar_eps_literal: float = _p(2.0, "px^2", "-", "epsilon of Eq. 3 taken literally")
-    ar_cell_px: float = _p(4.0, "px", "-", "side of one A_R cell")
+    ar_eps_literal: float = _p(2.0, "px^2", "-", "epsilon of Eq. 3 taken literally", low=0.01, high=1000000.0)
+    ar_cell_px: float = _p(4.0, "px", "-", "side of one A_R cell", low=0.5, high=64)
     ar_coverage: float = _p(
-        2.0, "x frame", "-", "A_R covers this multiple of the frame, centred (paper: 1, 2 for gliders)"
+        2.0,
+        "x frame",
+        "-",
+        "A_R covers this multiple of the frame, centred (paper: 1, 2 for gliders)",
+        low=0.25,
+        high=4,
     )
     camera_hfov_deg: float = _p(
         90.0,
         "deg",
         "-",
         "camera horizontal field of view, for the spin rate from the homography (action cameras: 80-120)",
+        low=1,
+        high=178,
     )
     # Step 5: histogram spread (Eq. 5).
     spread: SpreadName = _p("peak", "-", "-", "histogram-spread measure, see pipeline.spread")
-    spread_levels: int = _p(256, "levels", "-", "intensity levels of the 'intensity' reading")
-    peak_radius_cells: int = _p(2, "cells", "-", "neighbourhood of the A_R peak ('peak' measure)")
-    peak_radius_deg: int = _p(15, "deg", "-", "neighbourhood of the A_T peak ('peak' measure)")
+    spread_levels: int = _p(
+        256, "levels", "-", "intensity levels of the 'intensity' reading", low=2, high=4096
+    )
+    peak_radius_cells: int = _p(
+        2, "cells", "-", "neighbourhood of the A_R peak ('peak' measure)", low=0, high=64
+    )
+    peak_radius_deg: int = _p(
+        15, "deg", "-", "neighbourhood of the A_T peak ('peak' measure)", low=0, high=180
+    )
     # Step 6: rules (Eq. 6-8).
     rules: RuleSet = _p("motion", "-", "-", "paper: HS rules; motion: similarity-fit rules")
-    t_r: float = _p(0.13, "HS", "0.05..0.15 step 0.01", "threshold on HS(A_R) (T_R)")
-    dead_r: float = _p(0.02, "HS", "0.01..0.05 step 0.01", "dead band of HS(A_R) (Delta_R)")
-    t_t: float = _p(0.10, "HS", "0.01..0.10 step 0.01", "threshold on HS(A_T) (T_T)")
-    dead_t: float = _p(0.03, "HS", "0.01..0.05 step 0.01", "dead band of HS(A_T) (Delta_T)")
-    eps_f_deg: float = _p(40.0, "deg", "0..45 step 5", "allowed deviation from downward (eps)")
+    t_r: float = _p(0.13, "HS", "0.05..0.15 step 0.01", "threshold on HS(A_R) (T_R)", low=0, high=1)
+    dead_r: float = _p(0.02, "HS", "0.01..0.05 step 0.01", "dead band of HS(A_R) (Delta_R)", low=0, high=1)
+    t_t: float = _p(0.10, "HS", "0.01..0.10 step 0.01", "threshold on HS(A_T) (T_T)", low=0, high=1)
+    dead_t: float = _p(0.03, "HS", "0.01..0.05 step 0.01", "dead band of HS(A_T) (Delta_T)", low=0, high=1)
+    eps_f_deg: float = _p(
+        40.0, "deg", "0..45 step 5", "allowed deviation from downward (eps)", low=0, high=180
+    )
     min_motion_px: float = _p(
         0.75,
         "px",
         "-",
         "motion gate: a frame whose median displacement is below this votes for nothing and reads as diving",
+        low=0,
+        high=50,
     )
     # 'motion' rule set: robust similarity fit.
-    rot_rate_deg_s: float = _p(25.0, "deg/s", "-", "rotation if |fitted rotation rate| >= this")
-    dead_rot_deg_s: float = _p(22.5, "deg/s", "-", "dead band below rot_rate_deg_s")
-    down_rate_fh_s: float = _p(
-        0.10, "frame heights/s", "-", "recovery if the median downward shift rate >= this"
+    rot_rate_deg_s: float = _p(
+        25.0, "deg/s", "-", "rotation if |fitted rotation rate| >= this", low=0, high=2000
     )
-    dead_down_fh_s: float = _p(0.04, "frame heights/s", "-", "dead band below down_rate_fh_s")
+    dead_rot_deg_s: float = _p(22.5, "deg/s", "-", "dead band below rot_rate_deg_s", low=0, high=2000)
+    down_rate_fh_s: float = _p(
+        0.10,
+        "frame heights/s",
+        "-",
+        "recovery if the median downward shift rate >= this",
+        low=0,
+        high=10,
+    )
+    dead_down_fh_s: float = _p(0.04, "frame heights/s", "-", "dead band below down_rate_fh_s", low=0, high=10)
     # Texture-free pull-up cue (pipeline/profile.py): the row brightness sliding down the frame.
     profile_down_fh_s: float = _p(
         0.08,
@@ -132,33 +175,45 @@ class Params:
         "-",
         "recovery also if the row-brightness profile drifts down at least this fast, also where "
         "no ground moves measurably (fog, low light, sea); 0: off",
+        low=0,
+        high=10,
     )
-    dead_profile_fh_s: float = _p(0.06, "frame heights/s", "-", "dead band below profile_down_fh_s")
+    dead_profile_fh_s: float = _p(
+        0.06, "frame heights/s", "-", "dead band below profile_down_fh_s", low=0, high=10
+    )
     sway_rot_fh_s: float = _p(
         0.25,
         "frame heights/s",
         "-",
         "rotation also if the column-brightness profile sways sideways at least this fast where no "
         "ground moves measurably; 0: off",
+        low=0,
+        high=10,
     )
-    dead_sway_fh_s: float = _p(0.10, "frame heights/s", "-", "dead band below sway_rot_fh_s")
+    dead_sway_fh_s: float = _p(0.10, "frame heights/s", "-", "dead band below sway_rot_fh_s", low=0, high=10)
     flow_turn_deg_s: float = _p(
         16.0,
         "deg/s",
         "-",
         "rotation also if the dense flow of a small copy of the frame turns at least this fast "
         "where no ground moves measurably (faint shading in fog or haze); 0: off",
+        low=0,
+        high=2000,
     )
-    dead_flow_turn_deg_s: float = _p(4.0, "deg/s", "-", "dead band below flow_turn_deg_s")
+    dead_flow_turn_deg_s: float = _p(4.0, "deg/s", "-", "dead band below flow_turn_deg_s", low=0, high=2000)
     flow_down_fh_s: float = _p(
         0.05,
         "frame heights/s",
         "-",
         "recovery also if that dense flow slides down at least this fast where no ground moves "
         "measurably; 0: off",
+        low=0,
+        high=10,
     )
-    dead_flow_down_fh_s: float = _p(0.02, "frame heights/s", "-", "dead band below flow_down_fh_s")
-    profile_window_s: float = _p(0.25, "s", "-", "running median of the profile drift")
+    dead_flow_down_fh_s: float = _p(
+        0.02, "frame heights/s", "-", "dead band below flow_down_fh_s", low=0, high=10
+    )
+    profile_window_s: float = _p(0.25, "s", "-", "running median of the profile drift", low=0.01, high=10)
     unmatched_as_static: bool = _p(
         True,
         "-",
@@ -172,6 +227,8 @@ class Params:
         "-",
         "with unmatched_as_static, a frame keeping fewer pairs than this is read as one keeping "
         "none: a similarity fit to a handful of pairs at dusk or over sea is noise",
+        low=0,
+        high=1000,
     )
     ordered: bool = _p(
         True,
@@ -226,44 +283,58 @@ _CHOICES: dict[str, tuple[str, ...]] = {
 }
 
 
+#: The most A_R cells a parameter set may ask for: every frame detail and 3D scene rebuilds
+#: the grid, and 2^20 float32 cells are 4 MiB (the paper's frame-sized 1 px grid at twice
+#: the frame, its glider setting, is 518,400).
+MAX_AR_CELLS = 1 << 20
+_WHOLE = ("process_width", "process_height", "max_keypoints", "klt_window_px", "num_octaves",
+          "num_scale_levels", "spread_levels", "peak_radius_cells", "peak_radius_deg",
+          "min_kept_pairs")  # fmt: skip
+_FEATURE_SIZES = (64, 128)
+
+
+def ar_cells(params: Params) -> int:
+    """The number of cells of the A_R grid ``params`` asks for (see ``pipeline.voting.make_grid``)."""
+    cols = math.ceil(params.process_width * params.ar_coverage / params.ar_cell_px)
+    rows = math.ceil(params.process_height * params.ar_coverage / params.ar_cell_px)
+    return cols * rows
+
+
 def validate(params: Params) -> list[str]:
-    """Return human-readable problems with ``params`` (empty when valid)."""
+    """Return human-readable problems with ``params`` (empty when valid).
+
+    Every number must lie in the ``[low, high]`` its field declares (the paper's Table 2
+    range widened to an engineering limit), and the A_R grid may have at most
+    ``MAX_AR_CELLS`` cells.
+    """
     problems: list[str] = []
     for name, choices in _CHOICES.items():
         value = getattr(params, name)
         if value not in choices:
             problems.append(f"{name}={value!r} is not one of {', '.join(choices)}")
-    positive = (
-        "process_width",
-        "process_height",
-        "max_keypoints",
-        "klt_window_px",
-        "ar_cell_px",
-        "ar_coverage",
-        "ar_eps_px",
-        "ar_eps_literal",
-        "spread_levels",
-        "num_octaves",
-        "num_scale_levels",
-        "ratio",
-        "profile_window_s",
-    )
-    for name in positive:
-        if not getattr(params, name) > 0:
-            problems.append(f"{name} must be > 0, got {getattr(params, name)!r}")
-    if params.k_sigma < 0:
-        problems.append(f"k_sigma must be >= 0, got {params.k_sigma}")
-    cues = ("profile_down_fh_s", "dead_profile_fh_s", "sway_rot_fh_s", "dead_sway_fh_s")
-    flows = ("flow_turn_deg_s", "dead_flow_turn_deg_s", "flow_down_fh_s", "dead_flow_down_fh_s")
-    for name in (*cues, *flows):
-        if getattr(params, name) < 0:
-            problems.append(f"{name} must be >= 0, got {getattr(params, name)}")
-    if not (isinstance(params.min_kept_pairs, int) and params.min_kept_pairs >= 0):
-        problems.append(f"min_kept_pairs must be a whole number >= 0, got {params.min_kept_pairs!r}")
-    if not 1 <= params.camera_hfov_deg < 179:
-        problems.append(f"camera_hfov_deg must be in [1, 179), got {params.camera_hfov_deg}")
-    if not 0 <= params.eps_f_deg <= 180:
-        problems.append(f"eps_f_deg must be in [0, 180], got {params.eps_f_deg}")
+    for f in fields(params):
+        if "low" not in f.metadata:
+            continue
+        value = getattr(params, f.name)
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            problems.append(f"{f.name} must be a number, got {value!r}")
+            continue
+        if f.name in _WHOLE and not float(value).is_integer():
+            problems.append(f"{f.name} must be a whole number, got {value!r}")
+        if not f.metadata["low"] <= value <= f.metadata["high"]:
+            problems.append(
+                f"{f.name} must be in [{f.metadata['low']:g}, {f.metadata['high']:g}] {f.metadata['unit']},"
+                f" got {value!r}"
+            )
+    if params.feature_size not in _FEATURE_SIZES:
+        problems.append(f"feature_size must be 64 or 128, got {params.feature_size!r}")
+    if not problems and ar_cells(params) > MAX_AR_CELLS:
+        problems.append(
+            f"the A_R grid would have {ar_cells(params):,} cells, over the limit of {MAX_AR_CELLS:,}: "
+            "raise ar_cell_px or lower ar_coverage"
+        )
+    if len(params.static_mask) > 64:
+        problems.append(f"static_mask may hold at most 64 rectangles, got {len(params.static_mask)}")
     for rect in params.static_mask:
         if len(rect) != 4 or not (0 <= rect[0] < rect[2] <= 1 and 0 <= rect[1] < rect[3] <= 1):
             problems.append(f"static_mask rectangle {rect!r} must be (x0, y0, x1, y1) in [0, 1]")

@@ -41,7 +41,7 @@ from pipeline.profile import ProfileTrack
 from pipeline.rules import Evidence, decide_sequence, no_ground_motion
 from pipeline.timeline import Segment, states_to_segments
 from pipeline.types import Matches, Phase
-from pipeline.voting import make_grid
+from pipeline.voting import grid_for
 
 FEATURE_FIELDS = (
     "process_width", "process_height", "static_mask", "contrast", "detector", "matcher", "metric_threshold",
@@ -229,7 +229,7 @@ def measure_features(job: MeasureJob) -> dict[str, npt.NDArray[np.float64]]:
     with np.load(job.features) as data:
         pairs, offsets, fps = data["pairs"], data["offsets"], float(data["fps"])
         keypoints = data["keypoints"]
-    grid = make_grid(params.process_width, params.process_height, params.ar_cell_px, params.ar_coverage)
+    grid = grid_for(params)
     n = len(offsets) - 1
     out = {c: np.full(n, np.nan) for c in EVIDENCE_COLUMNS}
     out["fps"] = np.array([fps])

@@ -13,7 +13,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.params import EpsMode
+from pipeline.params import EpsMode, Params
 from pipeline.types import DirectionAccumulator, FloatArray, Grid, IntArray, RotationAccumulator
 
 
@@ -42,6 +42,40 @@ def make_grid(width: int, height: int, cell_px: float, coverage: float) -> Grid:
         cols=cols,
         rows=rows,
     )
+
+
+def grid_for(params: Params, width: int | None = None, height: int | None = None) -> Grid:
+    """The A_R grid ``params`` asks for, over a ``width`` x ``height`` frame (default: the
+    processing size): the one place the analysis, the frame detail and the 3D view build it."""
+    return make_grid(
+        params.process_width if width is None else width,
+        params.process_height if height is None else height,
+        params.ar_cell_px,
+        params.ar_coverage,
+    )
+
+
+def eps_for(params: Params) -> float:
+    """The bisector half-width of Eq. 3 in the units of ``params.ar_eps_mode`` (px or px^2)."""
+    return params.ar_eps_px if params.ar_eps_mode == "normalised" else params.ar_eps_literal
+
+
+def revote(
+    prev_pts: FloatArray, cur_pts: FloatArray, params: Params, grid: Grid | None = None
+) -> tuple[RotationAccumulator, DirectionAccumulator]:
+    """Both accumulators of one frame from its kept pairs, as the analysis filled them.
+
+    Parameters
+    ----------
+    prev_pts, cur_pts : FloatArray
+        ``(N, 2)`` kept pairs ``(x, y)`` in processing pixels, frames t-1 and t.
+    params : Params
+        The analysis's parameters (grid, epsilon and its mode).
+    grid : Grid, optional
+        The grid, when the caller has it already (default: :func:`grid_for`).
+    """
+    a_r = vote_rotation(prev_pts, cur_pts, grid or grid_for(params), eps_for(params), params.ar_eps_mode)
+    return a_r, vote_direction(prev_pts, cur_pts)
 
 
 def vote_rotation(

@@ -19,9 +19,10 @@ from __future__ import annotations
 import datetime as dt
 import re
 import urllib.parse
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import cast
 
 from lxml import etree
 
@@ -33,6 +34,8 @@ PHASE_TYPE = "spinphase-phase"
 MAX_EAF_BYTES = 50 * 1024 * 1024
 MAX_TIERS = 2_000  # far above any real annotation scheme; past it a file is an attack, not a spin
 MAX_ANNOTATIONS = 200_000
+MAX_TIME_SLOTS = 2 * MAX_ANNOTATIONS  # two per alignable annotation at most, as ELAN writes them
+_TIME_VALUE = re.compile(r"[0-9]{1,15}")  # ASCII digits only ("²".isdigit() is true); < 31,000 years
 XSI = "http://www.w3.org/2001/XMLSchema-instance"
 _FORBIDDEN = re.compile(rb"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
 
@@ -89,8 +92,14 @@ def parse_tree(path: str | Path, max_bytes: int = MAX_EAF_BYTES) -> etree._Eleme
     return parse_bytes(path.read_bytes(), str(path))
 
 
-def parse_bytes(data: bytes, name: str = "the .eaf", max_bytes: int = MAX_EAF_BYTES) -> etree._ElementTree:
-    """Parse ``.eaf`` content safely (as :func:`parse_tree`); ``name`` labels the messages."""
+def parse_bytes(
+    data: bytes, name: str = "the .eaf", max_bytes: int = MAX_EAF_BYTES, check_references: bool = True
+) -> etree._ElementTree:
+    """Parse ``.eaf`` content safely (as :func:`parse_tree`); ``name`` labels the messages.
+
+    ``check_references=False`` checks only the limits, for a caller that reads the document
+    next (:func:`read_bytes`): :func:`read_document` checks every reference as it resolves it.
+    """
     if len(data) > max_bytes:
         raise EafError(f"{name}: {len(data)} bytes is over the {max_bytes}-byte limit for .eaf files")
     if _FORBIDDEN.search(data):
@@ -102,18 +111,78 @@ def parse_bytes(data: bytes, name: str = "the .eaf", max_bytes: int = MAX_EAF_BY
     root = tree.getroot()
     if root.tag != "ANNOTATION_DOCUMENT":
         raise EafError(f"{name}: not an ELAN file (root element is <{root.tag}>, not <ANNOTATION_DOCUMENT>)")
-    _check_references(name, root)
+    _check_limits(name, root)
+    if check_references:
+        _check_references(name, root)
     return tree
 
 
-def _check_references(path: str, root: etree._Element) -> None:
-    tier_count = sum(1 for _ in root.iterfind("TIER"))
+def read_bytes(data: bytes, name: str = "the .eaf", max_bytes: int = MAX_EAF_BYTES) -> EafDocument:
+    """Every tier of ``.eaf`` content (see :func:`read_eaf`), parsed and checked once."""
+    return read_document(parse_bytes(data, name, max_bytes, check_references=False), Path(name))
+
+
+def _count(expr: str) -> Callable[[etree._Element], int]:
+    """A compiled XPath ``count(...)``, as an int."""
+    compiled = etree.XPath(expr)
+    return lambda root: int(cast(float, compiled(root)))
+
+
+def _strings(expr: str) -> Callable[[etree._Element], list[str]]:
+    """A compiled XPath selecting attribute values, as plain strings."""
+    compiled = etree.XPath(expr, smart_strings=False)
+    return lambda root: cast(list[str], compiled(root))
+
+
+_COUNT_TIERS = _count("count(TIER)")
+_COUNT_ANNOTATIONS = _count("count(TIER/ANNOTATION)")
+_COUNT_SLOTS = _count("count(TIME_ORDER/TIME_SLOT)")
+_COUNT_UNNAMED_TIERS = _count("count(TIER[not(@TIER_ID)])")
+_COUNT_ALIGNABLE = _count("count(TIER/ANNOTATION/ALIGNABLE_ANNOTATION)")
+_COUNT_REFERENCES = _count("count(TIER/ANNOTATION/REF_ANNOTATION)")
+_SLOT_IDS = _strings("TIME_ORDER/TIME_SLOT/@TIME_SLOT_ID")
+_SLOT_VALUES = _strings("TIME_ORDER/TIME_SLOT/@TIME_VALUE")
+_SLOT_REFS_1 = _strings("TIER/ANNOTATION/ALIGNABLE_ANNOTATION/@TIME_SLOT_REF1")
+_SLOT_REFS_2 = _strings("TIER/ANNOTATION/ALIGNABLE_ANNOTATION/@TIME_SLOT_REF2")
+_ANNOTATION_IDS = _strings("TIER/ANNOTATION/*/@ANNOTATION_ID")
+_ANNOTATION_REFS = _strings("TIER/ANNOTATION/REF_ANNOTATION/@ANNOTATION_REF")
+
+
+def _check_limits(path: str, root: etree._Element) -> None:
+    """At most ``MAX_TIERS`` tiers, ``MAX_ANNOTATIONS`` annotations, ``MAX_TIME_SLOTS`` slots."""
+    tier_count = _COUNT_TIERS(root)
     if tier_count > MAX_TIERS:
         raise EafError(f"{path}: {tier_count} tiers is over the limit of {MAX_TIERS}")
-    annotation_count = sum(1 for _ in root.iterfind("TIER/ANNOTATION"))
+    annotation_count = _COUNT_ANNOTATIONS(root)
     if annotation_count > MAX_ANNOTATIONS:
         raise EafError(f"{path}: {annotation_count} annotations is over the limit of {MAX_ANNOTATIONS}")
-    slots = {ts.get("TIME_SLOT_ID") for ts in root.iterfind("TIME_ORDER/TIME_SLOT")}
+    slot_count = _COUNT_SLOTS(root)
+    if slot_count > MAX_TIME_SLOTS:
+        raise EafError(f"{path}: {slot_count} time slots is over the limit of {MAX_TIME_SLOTS}")
+
+
+def _check_references(path: str, root: etree._Element) -> None:
+    """The document's references, checked by XPath (in C, linear); the slow walk below runs
+    only to name the defect once something is wrong."""
+    slots = set(_SLOT_IDS(root))
+    starts, ends = _SLOT_REFS_1(root), _SLOT_REFS_2(root)
+    refs = _ANNOTATION_REFS(root)
+    alignable = _COUNT_ALIGNABLE(root)
+    sound = (
+        _COUNT_UNNAMED_TIERS(root) == 0
+        and len(starts) == len(ends) == alignable
+        and slots.issuperset(starts)
+        and slots.issuperset(ends)
+        and len(refs) == _COUNT_REFERENCES(root)
+        and set(_ANNOTATION_IDS(root)).issuperset(refs)
+        and all(_TIME_VALUE.fullmatch(v.strip()) for v in _SLOT_VALUES(root))
+    )
+    if not sound:
+        _name_the_defect(path, root, slots)
+
+
+def _name_the_defect(path: str, root: etree._Element, slots: set[str]) -> None:
+    """Walk the document to raise an EafError naming its first dangling reference or bad time."""
     ids: set[str | None] = set()
     for tier in root.iterfind("TIER"):
         name = tier.get("TIER_ID")
@@ -136,7 +205,7 @@ def _check_references(path: str, root: etree._Element) -> None:
             )
     for ts in root.iterfind("TIME_ORDER/TIME_SLOT"):
         value = ts.get("TIME_VALUE")
-        if value is not None and not value.strip().isdigit():
+        if value is not None and not _TIME_VALUE.fullmatch(value.strip()):
             raise EafError(f"{path}: time slot {ts.get('TIME_SLOT_ID')} has a bad TIME_VALUE {value!r}")
 
 
@@ -157,41 +226,129 @@ def read_eaf(path: str | Path, max_bytes: int = MAX_EAF_BYTES) -> EafDocument:
     return read_document(parse_tree(path, max_bytes), path)
 
 
+def _resolve(
+    aid: str,
+    spans: dict[str, tuple[int, int]],
+    refs: dict[str, str],
+    children: dict[str, list[str]],
+    position: dict[str, int],
+    path: Path,
+) -> None:
+    """Give reference annotation ``aid`` (and the chain above it) the time of the alignable
+    annotation it hangs from, split evenly among siblings in a symbolic subdivision."""
+    chain: list[str] = []
+    seen: set[str] = set()  # a set beside the chain: membership in a list was quadratic
+    while aid not in spans:  # walk up to an alignable annotation, then fill in going down
+        if aid not in refs:
+            raise EafError(
+                f"{path}: reference annotation {chain[-1]} points to {aid!r}, which does not exist"
+                if chain
+                else f"{path}: annotation {aid} has no resolvable time"
+            )
+        if aid in seen:
+            raise EafError(f"{path}: annotation {aid} has no resolvable time (reference cycle)")
+        chain.append(aid)
+        seen.add(aid)
+        aid = refs[aid]
+    for child in reversed(chain):
+        start, end = spans[refs[child]]
+        n = len(children[refs[child]])
+        if n > 1:  # symbolic subdivision: split the parent evenly, in order
+            k = position[child]
+            start, end = start + (end - start) * k // n, start + (end - start) * (k + 1) // n
+        spans[child] = (start, end)
+
+
+@dataclass(slots=True)
+class _Walk:
+    """The annotations of a document: alignable spans (ms), references, and per tier its
+    annotations (id, value) in document order."""
+
+    spans: dict[str, tuple[int, int]]
+    refs: dict[str, str]
+    children: dict[str, list[str]]
+    tiers: list[tuple[etree._Element, list[tuple[str, str]]]]
+
+
+def _walk(root: etree._Element, times: dict[str, int], path: Path) -> _Walk:
+    """One pass over the tiers' annotations and values as a flat stream in document order
+    (lxml's tag-filtered iteration: one Python step per element, where nested loops and
+    path lookups per annotation cost seconds on the limit's 200,000 annotations)."""
+    walk = _Walk({}, {}, {}, [])
+    tier_id: str | None = None
+    entries: list[tuple[str, str]] = []
+    aid: str | None = None  # the annotation whose value comes next
+    for el in root.iter("TIER", "ALIGNABLE_ANNOTATION", "REF_ANNOTATION", "ANNOTATION_VALUE"):
+        tag = el.tag
+        if tag == "ANNOTATION_VALUE":
+            if aid is not None:
+                entries.append((aid, el.text or ""))
+                aid = None
+            continue
+        if aid is not None:  # the previous annotation had no value
+            entries.append((aid, ""))
+            aid = None
+        if tag == "TIER":
+            if el.getparent() is not root:
+                continue
+            tier_id = el.get("TIER_ID")
+            if tier_id is None:
+                raise EafError(f"{path}: a <TIER> has no TIER_ID")
+            entries = []
+            walk.tiers.append((el, entries))
+            continue
+        if tier_id is None:
+            continue  # an annotation outside any tier belongs to nothing
+        aid = el.get("ANNOTATION_ID", "")
+        if tag == "ALIGNABLE_ANNOTATION":
+            start_slot, end_slot = el.get("TIME_SLOT_REF1"), el.get("TIME_SLOT_REF2")
+            start, end = times.get(start_slot or ""), times.get(end_slot or "")
+            if start is None or end is None:
+                raise EafError(
+                    f"{path}: annotation {aid} on tier {tier_id!r} refers to time slot "
+                    f"{start_slot if start is None else end_slot!r}, which does not exist"
+                )
+            walk.spans[aid] = (start, end)
+        else:
+            ref = el.get("ANNOTATION_REF", "")
+            walk.refs[aid] = ref
+            walk.children.setdefault(ref, []).append(aid)
+    if aid is not None:
+        entries.append((aid, ""))
+    return walk
+
+
 def read_document(tree: etree._ElementTree, path: Path) -> EafDocument:
-    """Every tier of a parsed document (see :func:`read_eaf`); ``path`` names it in messages."""
+    """Every tier of a parsed document (see :func:`read_eaf`); ``path`` names it in messages.
+
+    Linear in the document: its annotations are read as columns (or element by element
+    when it is not shaped as ELAN writes it), then each reference is resolved once.
+    """
     root = tree.getroot()
     raw_slots = [
         (ts.get("TIME_SLOT_ID", ""), ts.get("TIME_VALUE")) for ts in root.iterfind("TIME_ORDER/TIME_SLOT")
     ]
+    for sid, v in raw_slots:
+        if v is not None and not _TIME_VALUE.fullmatch(v.strip()):
+            raise EafError(f"{path}: time slot {sid} has a bad TIME_VALUE {v!r}")
     times = _slot_times([(sid, None if v is None else int(v)) for sid, v in raw_slots])
-    spans: dict[str, tuple[int, int]] = {}
-    refs: dict[str, str] = {}
-    children: dict[str, list[str]] = {}
-    for ann in root.iterfind("TIER/ANNOTATION/ALIGNABLE_ANNOTATION"):
-        spans[ann.get("ANNOTATION_ID", "")] = (
-            times[ann.get("TIME_SLOT_REF1", "")],
-            times[ann.get("TIME_SLOT_REF2", "")],
-        )
-    for ann in root.iterfind("TIER/ANNOTATION/REF_ANNOTATION"):
-        aid, ref = ann.get("ANNOTATION_ID", ""), ann.get("ANNOTATION_REF", "")
-        refs[aid] = ref
-        children.setdefault(ref, []).append(aid)
+    walk = _walk(root, times, path)
+    spans, refs, children, tier_entries = walk.spans, walk.refs, walk.children, walk.tiers
 
-    def span(aid: str) -> tuple[int, int]:
-        chain = []
-        while aid not in spans:  # walk up to an alignable annotation, then fill in going down
-            if aid in chain or aid not in refs:
-                raise EafError(f"{path}: annotation {aid} has no resolvable time (reference cycle)")
-            chain.append(aid)
-            aid = refs[aid]
-        for child in reversed(chain):
-            start, end = spans[refs[child]]
-            siblings = children[refs[child]]
-            if len(siblings) > 1:  # symbolic subdivision: split the parent evenly, in order
-                k, n = siblings.index(child), len(siblings)
-                start, end = start + (end - start) * k // n, start + (end - start) * (k + 1) // n
-            spans[child] = (start, end)
-        return spans[aid if not chain else chain[0]]
+    # Each sibling's place, once: a list's index() per child made subdivisions quadratic.
+    position = {aid: k for siblings in children.values() for k, aid in enumerate(siblings)}
+    for aid, ref in refs.items():  # in document order: the parent is mostly resolved already
+        parent = spans.get(ref)
+        if parent is None:
+            if aid not in spans:
+                _resolve(aid, spans, refs, children, position, path)
+            continue
+        start, end = parent
+        n = len(children[ref])
+        if n > 1:  # symbolic subdivision: split the parent evenly, in order
+            k = position[aid]
+            start, end = start + (end - start) * k // n, start + (end - start) * (k + 1) // n
+        spans[aid] = (start, end)
 
     vocabularies = controlled_vocabularies(root)
     type_vocabulary = {
@@ -199,22 +356,24 @@ def read_document(tree: etree._ElementTree, path: Path) -> EafDocument:
         for lt in root.iterfind("LINGUISTIC_TYPE")
     }
     tiers: dict[str, Tier] = {}
-    for tier in root.iterfind("TIER"):
+    for tier, entries in tier_entries:
         name = tier.get("TIER_ID", "")
         segs = []
-        for ann in tier.iterfind("ANNOTATION/*"):
-            value = ann.findtext("ANNOTATION_VALUE") or ""
-            aid = ann.get("ANNOTATION_ID", "")
-            start, end = span(aid)
+        for aid, value in entries:
+            found = spans.get(aid)
+            if found is None:  # neither alignable nor a resolvable reference
+                raise EafError(f"{path}: annotation {aid} has no resolvable time (reference cycle)")
+            start, end = found
             if end < start:
                 raise EafError(
                     f"{path}: annotation {aid} on tier {name!r} ends before it starts ({start} > {end} ms)"
                 )
             segs.append(Segment(start, end, value))
+        segs.sort(key=lambda seg: (seg.start, seg.end, seg.label))
         tiers[name] = Tier(
             name=name, linguistic_type=tier.get("LINGUISTIC_TYPE_REF", ""), parent=tier.get("PARENT_REF"),
             annotator=tier.get("ANNOTATOR"), participant=tier.get("PARTICIPANT"),
-            segments=tuple(sorted(segs)), vocabulary=type_vocabulary.get(tier.get("LINGUISTIC_TYPE_REF", "")),
+            segments=tuple(segs), vocabulary=type_vocabulary.get(tier.get("LINGUISTIC_TYPE_REF", "")),
         )  # fmt: skip
     media = tuple(dict(m.attrib) for m in root.iterfind("HEADER/MEDIA_DESCRIPTOR"))
     version = root.get("VERSION") or root.get("FORMAT") or "?"
@@ -373,7 +532,9 @@ def add_tier(
         _ensure_phase_type(root)
     last = root.find("HEADER/PROPERTY[@NAME='lastUsedAnnotationId']")
     if last is not None:
-        last.text = str(max(next_ann - 1, int(last.text or 0) if (last.text or "").isdigit() else 0))
+        last.text = str(
+            max(next_ann - 1, int(last.text or 0) if _TIME_VALUE.fullmatch(last.text or "") else 0)
+        )
 
 
 def _is_top_level_alignable(root: etree._Element, tier: etree._Element) -> bool:

@@ -65,13 +65,49 @@ class VideoInfo:
         }  # fmt: skip
 
 
+#: Top-level ISO BMFF boxes a .mp4 / .mov may start with.
+_MP4_BOXES = (b"ftyp", b"moov", b"mdat", b"free", b"skip", b"wide", b"pnot", b"uuid")
+
+
+def container_of(head: bytes) -> str | None:
+    """The FFmpeg demuxer for a recording's first bytes (at least 400), or None.
+
+    Only the containers cameras and editors write are accepted: MP4/MOV, Matroska/WebM, AVI
+    and MPEG transport or program streams. FFmpeg's own probing would also pick playlist and
+    text demuxers (HLS, DASH, concat, subtitles) that open further files or URLs named inside
+    the upload, so the demuxer is chosen here and forced.
+    """
+    if head[4:8] in _MP4_BOXES:
+        return "mov"
+    if head[:4] == b"\x1a\x45\xdf\xa3":
+        return "matroska"
+    if head[:4] == b"RIFF" and head[8:12] == b"AVI ":
+        return "avi"
+    if len(head) >= 377 and head[0] == head[188] == head[376] == 0x47:
+        return "mpegts"
+    if len(head) >= 389 and head[4] == head[196] == head[388] == 0x47:
+        return "mpegts"  # M2TS (AVCHD): 192-byte packets with a 4-byte time code
+    if head[:4] == b"\x00\x00\x01\xba":
+        return "mpeg"
+    return None
+
+
 def _open(path: Path) -> Any:
     if not path.exists():
         raise VideoError(f"{path}: no such file")
     if not path.is_file():
         raise VideoError(f"{path}: not a file")
+    with path.open("rb") as f:
+        head = f.read(512)
+    if not head:
+        raise VideoError(f"{path}: the file ends before any video data (empty or truncated)")
+    demuxer = container_of(head)
+    if demuxer is None:
+        raise VideoError(
+            f"{path}: not a video file in a container SpinPhase reads (MP4/MOV, MKV/WebM, AVI, MPEG-TS/PS)"
+        )
     try:
-        return av.open(str(path))
+        return av.open(str(path), format=demuxer)
     except av.EOFError:
         raise VideoError(f"{path}: the file ends before any video data (empty or truncated)") from None
     except (av.FFmpegError, UnicodeDecodeError) as exc:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import sqlite3
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -88,10 +90,36 @@ def test_guessing_is_throttled_per_account_then_per_address(anonymous) -> None: 
     assert "try again in" in blocked.json()["detail"]
     seed_user(data, "ann", "expert")
     assert client.post("/api/session", json={"name": "ann", "password": TEST_PASSWORD}).status_code == 200
-    # Names that do not exist count against the address too: 20 failures from it, then nothing.
-    for i in range(15):
+    # Names that do not exist count against the address too: past 20 failures from it a wrong
+    # password is answered 429, while a right one still gets through (a shared school address).
+    for i in range(14):
         assert client.post("/api/session", json={"name": f"nobody{i}", "password": "x"}).status_code == 401
-    assert client.post("/api/session", json={"name": "ann", "password": TEST_PASSWORD}).status_code == 429
+    assert client.post("/api/session", json={"name": "nobody", "password": "x"}).status_code == 429
+    assert client.post("/api/session", json={"name": "ann", "password": "wrong guess"}).status_code == 429
+    assert client.post("/api/session", json={"name": "ann", "password": TEST_PASSWORD}).status_code == 200
+
+
+def test_spellings_of_one_name_share_its_tries(anonymous) -> None:  # type: ignore[no-untyped-def]
+    client, _, _ = anonymous
+    spellings = ["admin", " admin", "admin\t", "ADMIN", "Admin "]
+    codes = [client.post("/api/session", json={"name": n, "password": "wrong guess"}).status_code
+             for n in spellings]  # fmt: skip
+    assert codes == [401] * 5
+    blocked = client.post("/api/session", json={"name": "\tadmin", "password": TEST_PASSWORD})
+    assert blocked.status_code == 429  # on today's code each spelling had five tries of its own
+
+
+def test_a_parallel_burst_cannot_pass_the_limit(anonymous) -> None:  # type: ignore[no-untyped-def]
+    client, _, _ = anonymous
+    barrier = threading.Barrier(12)
+
+    def guess(_: int) -> int:
+        barrier.wait()  # all at once: each hashes for tens of ms, so all were in flight together
+        return int(client.post("/api/session", json={"name": "admin", "password": "wrong"}).status_code)
+
+    with ThreadPoolExecutor(12) as pool:
+        codes = list(pool.map(guess, range(12)))
+    assert codes.count(401) == 5 and codes.count(429) == 7, codes
 
 
 def test_api_tokens_are_hashed_listed_and_revocable(anonymous) -> None:  # type: ignore[no-untyped-def]

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from backend import accounts
 from backend.db import connect
-from backend.throttle import SWEEP_EVERY, LoginThrottle
+from backend.throttle import SWEEP_EVERY, LoginThrottle, account_key
 from tests.accounts import seed_user
 
 
@@ -20,40 +20,49 @@ class Clock:
         return self.now
 
 
-def test_failures_block_for_the_rest_of_the_window_then_expire() -> None:
+def test_attempts_block_for_the_rest_of_the_window_then_expire() -> None:
     clock = Clock()
     throttle = LoginThrottle(per_account=3, per_address=5, window_s=60, clock=clock)
+    ann = account_key(7, "Ann")
     for _ in range(3):
-        assert throttle.retry_after("Ann", "10.0.0.1") == 0
-        throttle.failed("Ann", "10.0.0.1")
+        assert throttle.begin(ann) == 0  # counted before the password is checked
         clock.now += 10
-    assert throttle.retry_after("ann", "10.0.0.2") == 30  # names match in any case; 60 - 30 s left
+    assert throttle.begin(ann) == 30  # 60 - 30 s left, and this one was not counted
     clock.now += 29
-    assert throttle.retry_after("ann", "10.0.0.2") == 1
+    assert throttle.begin(ann) == 1
     clock.now += 1
-    assert throttle.retry_after("ann", "10.0.0.2") == 0  # the oldest failure left the window
+    assert throttle.begin(ann) == 0  # the oldest attempt left the window
+
+
+def test_an_account_is_keyed_by_what_it_resolves_to() -> None:
+    assert account_key(1, "admin") == account_key(1, " ADMIN\t")
+    assert account_key(None, " Nobody\t") == account_key(None, "nobody")
+    assert account_key(None, "1") != account_key(1, "1")  # a name is never taken for an id
 
 
 def test_a_success_clears_the_account_but_not_the_address() -> None:
     clock = Clock()
     throttle = LoginThrottle(per_account=2, per_address=3, window_s=60, clock=clock)
-    throttle.failed("ann", "10.0.0.1")
-    throttle.failed("ann", "10.0.0.1")
-    assert throttle.retry_after("ann", "10.0.0.9") > 0
-    throttle.succeeded("ann")
-    assert throttle.retry_after("ann", "10.0.0.9") == 0
-    throttle.failed("ben", "10.0.0.1")  # the address's third failure
-    assert throttle.retry_after("cy", "10.0.0.1") > 0 and throttle.retry_after("cy", "10.0.0.2") == 0
+    ann = account_key(1, "ann")
+    for _ in range(2):
+        throttle.begin(ann)
+        throttle.failed("10.0.0.1")
+    assert throttle.begin(ann) > 0
+    throttle.succeeded(ann)
+    assert throttle.begin(ann) == 0
+    assert throttle.address_wait("10.0.0.1") == 0
+    throttle.failed("10.0.0.1")  # the address's third failure
+    assert throttle.address_wait("10.0.0.1") > 0 and throttle.address_wait("10.0.0.2") == 0
 
 
 def test_names_tried_once_are_swept_away() -> None:
     clock = Clock()
     throttle = LoginThrottle(per_account=5, per_address=10**9, window_s=60, clock=clock)
     for i in range(SWEEP_EVERY - 1):
-        throttle.failed(f"name{i}", "10.0.0.1")
+        throttle.begin(account_key(None, f"name{i}"))
     clock.now += 61
-    throttle.failed("last", "10.0.0.1")  # the sweep runs here
-    assert len(throttle._failures) == 2  # the last name and the address: the stale ones are gone
+    throttle.failed("10.0.0.1")  # the sweep runs here
+    assert len(throttle._attempts) == 1  # the address: the stale names are gone
 
 
 def test_a_token_works_while_another_writer_holds_the_database(tmp_path: Path) -> None:

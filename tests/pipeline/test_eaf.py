@@ -2,17 +2,23 @@
 
 from __future__ import annotations
 
+import itertools
+import time
 from pathlib import Path
 
 import pytest
 from lxml import etree
 
 from pipeline.io.eaf import (
+    MAX_ANNOTATIONS,
     METHOD_TIER,
     PHASE_TYPE,
     EafError,
     add_tier,
+    parse_bytes,
     parse_tree,
+    read_bytes,
+    read_document,
     read_eaf,
     read_tier,
     write_method_eaf,
@@ -194,6 +200,14 @@ BAD = {
             '<REF_ANNOTATION ANNOTATION_ID="a9" ANNOTATION_REF="a1"><ANNOTATION_VALUE/></REF_ANNOTATION>'
             "</ANNOTATION></TIER>"), "points to 'a1', which does not exist"),
     "time": (BASIC.replace('TIME_VALUE="900"', 'TIME_VALUE="-5"'), "bad TIME_VALUE '-5'"),
+    # "²".isdigit() is true and int("²") fails: that was a server error.
+    "superscript": (BASIC.replace('TIME_VALUE="900"', 'TIME_VALUE="²"'), "bad TIME_VALUE '²'"),
+    "arabic digits": (BASIC.replace('TIME_VALUE="900"', 'TIME_VALUE="٩٠٠"'), "bad TIME_VALUE"),
+    "huge time": (BASIC.replace('TIME_VALUE="900"', 'TIME_VALUE="' + "9" * 5000 + '"'), "bad TIME_VALUE"),
+    "cycle": (BASIC.replace("</TIER>", '</TIER><TIER LINGUISTIC_TYPE_REF="lt" TIER_ID="r"><ANNOTATION>'
+              '<REF_ANNOTATION ANNOTATION_ID="b1" ANNOTATION_REF="b2"><ANNOTATION_VALUE/></REF_ANNOTATION>'
+              '</ANNOTATION><ANNOTATION><REF_ANNOTATION ANNOTATION_ID="b2" ANNOTATION_REF="b1">'
+              "<ANNOTATION_VALUE/></REF_ANNOTATION></ANNOTATION></TIER>"), "reference cycle"),
 }  # fmt: skip
 
 
@@ -205,6 +219,58 @@ def test_bad_files_are_refused_with_the_defect_named(case: str, tmp_path: Path) 
     with pytest.raises(EafError, match=message) as info:
         read_eaf(path)
     assert str(path) in str(info.value)
+    with pytest.raises(EafError, match=message):  # the server's path: references checked as read
+        read_bytes(text.encode(), "upload.eaf")
+
+
+def document_of_references(count: int, chained: bool) -> bytes:
+    """One alignable annotation and ``count`` references to it: siblings of one symbolic
+    subdivision, or a chain each pointing at the one before."""
+    refs = "".join(
+        f'<ANNOTATION><REF_ANNOTATION ANNOTATION_ID="a{i}" ANNOTATION_REF="a{i - 1 if chained else 0}">'
+        "<ANNOTATION_VALUE>v</ANNOTATION_VALUE></REF_ANNOTATION></ANNOTATION>"
+        for i in range(1, count + 1)
+    )
+    return (
+        BASIC.replace('ANNOTATION_ID="a7"', 'ANNOTATION_ID="a0"')
+        .replace(
+            "</TIER>",
+            f'</TIER><TIER LINGUISTIC_TYPE_REF="lt" TIER_ID="refs" PARENT_REF="human expert">{refs}</TIER>',
+        )
+        .encode()
+    )
+
+
+@pytest.mark.parametrize("chained", [False, True], ids=["siblings", "chain"])
+def test_references_resolve_in_linear_time(chained: bool) -> None:
+    # The limit's worth: 20,000 references took 7 s when resolving was quadratic (a list's
+    # index() per sibling, membership in a list per chain step), so the limit would take
+    # about 700 s. Thread CPU time, so other work on the machine does not count.
+    limit = MAX_ANNOTATIONS - 1
+    started = time.thread_time()
+    doc = read_bytes(document_of_references(limit, chained), "big.eaf")
+    spent = time.thread_time() - started
+    segments = doc.tiers["refs"].segments
+    assert len(segments) == limit
+    if chained:  # every link of the chain takes the time of the alignable annotation
+        assert {(s.start, s.end) for s in segments} == {(0, 900)}
+    else:  # siblings split the parent evenly, in order, covering it exactly
+        assert segments[0].start == 0 and segments[-1].end == 900
+        assert all(a.end == b.start for a, b in itertools.pairwise(segments))
+    assert spent < 5.0, f"{limit} references took {spent:.1f} s of CPU"
+
+
+def test_the_server_path_reads_every_corpus_file_as_the_checked_path_does(shared_data: Path) -> None:
+    for path in sorted((shared_data / "eaf").rglob("*.eaf")):
+        data = path.read_bytes()
+        try:
+            checked = read_document(parse_bytes(data, path.name), Path(path.name))
+        except EafError as exc:
+            with pytest.raises(EafError) as info:
+                read_bytes(data, path.name)
+            assert str(info.value).split(":")[0] == str(exc).split(":")[0]
+            continue
+        assert read_bytes(data, path.name).tiers == checked.tiers, path.name
 
 
 def test_missing_file_size_limit_and_unknown_tier(tmp_path: Path) -> None:

@@ -116,6 +116,6 @@ def test_a_frame_keeping_a_handful_of_pairs_is_read_as_one_keeping_none() -> Non
 def test_min_kept_pairs_takes_whole_numbers_only() -> None:
     assert DEFAULT.with_(min_kept_pairs=8.0).min_kept_pairs == 8  # a tuner grid value
     assert Params.from_dict({"min_kept_pairs": 4}).to_dict()["min_kept_pairs"] == 4
-    for bad in (-1, 2.5, "six"):
-        with pytest.raises(ValueError, match="min_kept_pairs must be a whole number >= 0"):
+    for bad, why in ((-1, r"in \[0, 1000\] pairs"), (2.5, "a whole number"), ("six", "a number")):
+        with pytest.raises(ValueError, match=f"min_kept_pairs must be {why}"):
             DEFAULT.with_(min_kept_pairs=bad)

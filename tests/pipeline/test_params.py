@@ -3,10 +3,23 @@
 from __future__ import annotations
 
 import json
+import re
+from dataclasses import fields
 
 import pytest
 
-from pipeline.params import DEFAULT, PAPER, Params, describe, preset
+from pipeline.params import (
+    DEFAULT,
+    MAX_AR_CELLS,
+    PAPER,
+    PRESETS,
+    Params,
+    ar_cells,
+    describe,
+    preset,
+    validate,
+)
+from pipeline.tuning import MOTION_AXES, PAPER_AXES
 
 
 def test_every_field_documents_unit_range_and_meaning() -> None:
@@ -37,17 +50,46 @@ def test_json_round_trip() -> None:
     "changes,message",
     [
         ({"detector": "surf"}, "detector='surf' is not one of klt, orb, sift, akaze"),
-        ({"ar_cell_px": 0}, "ar_cell_px must be > 0"),
-        ({"k_sigma": -1}, "k_sigma must be >= 0"),
-        ({"eps_f_deg": 200}, "eps_f_deg must be in"),
+        ({"ar_cell_px": 0}, "ar_cell_px must be in [0.5, 64] px, got 0"),
+        ({"ar_cell_px": 0.1}, "ar_cell_px must be in [0.5, 64] px, got 0.1"),  # 52 million cells
+        ({"k_sigma": -1}, "k_sigma must be in [0, 10] sigma, got -1"),
+        ({"eps_f_deg": 200}, "eps_f_deg must be in [0, 180] deg"),
+        ({"max_keypoints": 10**9}, "max_keypoints must be in [1, 5000] count"),
+        ({"process_width": 7680}, "process_width must be in [16, 1920] px"),
+        ({"t_r": float("nan")}, "t_r must be a number, got nan"),
+        ({"num_octaves": 2.5}, "num_octaves must be a whole number, got 2.5"),
+        ({"feature_size": 96}, "feature_size must be 64 or 128, got 96"),
         ({"static_mask": ((0.5, 0.5, 0.2, 0.9),)}, "static_mask rectangle"),
+        ({"static_mask": ((0.0, 0.0, 0.1, 0.1),) * 65}, "static_mask may hold at most 64 rectangles"),
+        (
+            {"ar_cell_px": 0.5, "ar_coverage": 2.0},
+            "the A_R grid would have 2,073,600 cells, over the limit of 1,048,576",
+        ),
     ],
 )
 def test_bad_values_are_named(changes: dict, message: str) -> None:
-    with pytest.raises(
-        ValueError, match="invalid params: .*" + message.replace("(", r"\(").replace(")", r"\)")
-    ):
+    with pytest.raises(ValueError, match="invalid params: .*" + re.escape(message)):
         Params(**changes)
+
+
+def test_every_number_has_both_bounds_and_every_default_and_preset_lies_inside() -> None:
+    numbers = [f for f in fields(Params) if f.type in ("int", "float") or isinstance(f.default, int | float)]
+    for f in numbers:
+        if isinstance(f.default, bool):
+            continue
+        assert {"low", "high"} <= set(f.metadata), f"{f.name} has no bounds"
+        assert f.metadata["low"] <= f.default <= f.metadata["high"], f.name
+        with pytest.raises(ValueError, match=f.name):
+            Params(**{f.name: f.metadata["high"] * 2 + 1})
+    for params in PRESETS.values():
+        assert validate(params) == [] and ar_cells(params) <= MAX_AR_CELLS
+
+
+def test_the_tuners_search_stays_inside_the_bounds() -> None:
+    by_name = {f.name: f for f in fields(Params)}
+    for axis in (*MOTION_AXES, *PAPER_AXES):
+        meta = by_name[axis.name].metadata
+        assert meta["low"] <= axis.low and axis.high <= meta["high"], axis.name
 
 
 def test_unknown_keys_and_presets_are_named() -> None:

@@ -83,8 +83,8 @@ def test_audio_only_has_no_video_stream(tmp_path: Path) -> None:
         w.setsampwidth(2)
         w.setframerate(8000)
         w.writeframes(b"\x00\x00" * 8000)
-    with pytest.raises(VideoError, match="contains no video stream"):
-        probe(path)
+    with pytest.raises(VideoError, match="not a video file in a container SpinPhase reads"):
+        probe(path)  # a WAV is refused by its signature, before a demuxer runs
 
 
 def test_a_video_with_no_frames(tmp_path: Path) -> None:

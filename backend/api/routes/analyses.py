@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import asyncio
 import json
-from collections.abc import AsyncIterator
-from typing import Annotated
+import sqlite3
+from collections.abc import AsyncIterator, Callable
+from typing import Annotated, TypeVar
 
 import cv2
 import numpy as np
@@ -34,15 +35,16 @@ from backend.api.models import (
 )
 from backend.db import connect
 from backend.jobs import results_dir
+from backend.offload import off_loop
 from backend.results import COLUMNS, read_columns, read_json, read_pairs
 from backend.roles import Perm
+from backend.settings import Settings
 from pipeline import __version__
-from pipeline.params import Params, preset
-from pipeline.spread import spread_direction, spread_rotation
+from pipeline.detail import RevotedFrame, revote_frame
+from pipeline.params import Params, ar_cells, preset
 from pipeline.timeline import frame_to_ms
-from pipeline.types import DirectionAccumulator, RotationAccumulator
-from pipeline.voting import make_grid, vote_direction, vote_rotation
 
+T = TypeVar("T")
 router = APIRouter(tags=["analyses"])
 TERMINAL = ("done", "failed", "cancelled")
 
@@ -168,20 +170,45 @@ async def frame_records(
     return FrameColumns(start=start, end=stop, columns=columns)
 
 
-def recompute(
-    settings: AppSettings, conn: Db, analysis_id: int, frame: int
-) -> tuple[Params, np.ndarray, np.ndarray, RotationAccumulator, DirectionAccumulator]:
-    """A frame's params, pairs, kept flags and both accumulators, from the stored pairs."""
+#: A frame detail whose A_R has at most this many cells is built on the event loop (a few
+#: ms; a thread hop costs more than that under load); a larger one goes to a thread.
+ON_LOOP_CELLS = 65_536
+DETAIL_LIMIT_S = 20.0
+
+
+def stored_frame(
+    settings: Settings, conn: sqlite3.Connection, analysis_id: int, frame: int
+) -> tuple[Params, np.ndarray, np.ndarray]:
+    """A frame's params, pairs and kept flags, as stored by its analysis."""
     row, _video = done_results(settings, conn, analysis_id)
     params = Params.from_dict(row.params)
     found = read_pairs(results_dir(settings, analysis_id), frame)
     if found is None:
         raise HTTPException(404, f"frame {frame} has no predecessor in analysis {analysis_id}")
-    pairs, kept = found
-    p0, p1 = pairs[kept, :2], pairs[kept, 2:]
-    grid = make_grid(params.process_width, params.process_height, params.ar_cell_px, params.ar_coverage)
-    eps = params.ar_eps_px if params.ar_eps_mode == "normalised" else params.ar_eps_literal
-    return params, pairs, kept, vote_rotation(p0, p1, grid, eps, params.ar_eps_mode), vote_direction(p0, p1)
+    return params, found[0], found[1]
+
+
+async def revoted(
+    params: Params, pairs: np.ndarray, kept: np.ndarray, build: Callable[[RevotedFrame], T]
+) -> T:
+    """``build`` of the frame's accumulators: on the loop for a small grid, else on a thread."""
+    if ar_cells(params) <= ON_LOOP_CELLS:
+        return build(revote_frame(pairs, kept, params))
+    return await off_loop(
+        "rebuilding the frame's accumulators",
+        DETAIL_LIMIT_S,
+        lambda: build(revote_frame(pairs, kept, params)),
+    )
+
+
+def heatmap_png(frame: RevotedFrame) -> bytes:
+    """A_R as an inferno PNG, a pixel per cell."""
+    top = max(int(frame.a_r.votes.max()), 1)
+    scaled = (frame.a_r.votes.astype(np.float32) * (255.0 / top)).astype(np.uint8)
+    ok, png = cv2.imencode(".png", cv2.applyColorMap(scaled, cv2.COLORMAP_INFERNO))
+    if not ok:
+        raise HTTPException(500, "PNG encoding failed")
+    return bytes(png.tobytes())
 
 
 @router.get(
@@ -190,69 +217,62 @@ def recompute(
     responses={200: {"content": {"image/png": {}}}, 404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
     **allow(Perm.READ),
 )
-def rotation_heatmap(settings: AppSettings, conn: Db, analysis_id: int, frame: int) -> Response:
+async def rotation_heatmap(settings: LoopSettings, conn: LoopDb, analysis_id: int, frame: int) -> Response:
     """A_R of a frame as a heatmap (inferno: black is no votes, brightest the peak), a pixel per cell.
 
     Its axes are those of ``GET .../frames/{frame}`` (``a_r_axes``).
     """
-    _params, _pairs, _kept, a_r, _a_t = recompute(settings, conn, analysis_id, frame)
-    top = max(int(a_r.votes.max()), 1)
-    scaled = (a_r.votes.astype(np.float32) * (255.0 / top)).astype(np.uint8)
-    ok, png = cv2.imencode(".png", cv2.applyColorMap(scaled, cv2.COLORMAP_INFERNO))
-    if not ok:
-        raise HTTPException(500, "PNG encoding failed")
-    return Response(
-        png.tobytes(), media_type="image/png", headers={"Cache-Control": "private, max-age=86400"}
-    )
+    params, pairs, kept = stored_frame(settings, conn, analysis_id, frame)
+    png = await revoted(params, pairs, kept, heatmap_png)
+    return Response(png, media_type="image/png", headers={"Cache-Control": "private, max-age=86400"})
 
 
-@router.get(
-    "/api/analyses/{analysis_id}/frames/{frame}",
-    responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
-    **allow(Perm.READ),
-)
-async def frame_detail(settings: LoopSettings, conn: LoopDb, analysis_id: int, frame: int) -> FrameDetailOut:
-    """Frame ``frame`` in full: its pairs (kept or rejected), A_R with axes, A_T, spreads, thresholds.
-
-    Recomputed from the stored pairs by the same pure functions as the analysis (a few ms,
-    done on the event loop: a thread hop costs more than that under load).
-    """
-    params, pairs, kept, a_r, a_t = recompute(settings, conn, analysis_id, frame)
-    voters = int(kept.sum())
-    peak = a_r.peak()
+def detail_out(
+    frame: int, params: Params, pairs: np.ndarray, kept: np.ndarray, f: RevotedFrame
+) -> FrameDetailOut:
+    """The frame detail's body (its lists are most of a large grid's cost)."""
+    peak = f.a_r.peak()
+    grid = f.a_r.grid
     return FrameDetailOut(
         frame=frame,
         pairs=np.round(pairs, 3).tolist(),
         kept=kept.tolist(),
         a_r_axes=AccumulatorAxes(
-            origin_x=a_r.grid.origin_x,
-            origin_y=a_r.grid.origin_y,
-            cell_px=a_r.grid.cell_px,
-            cols=a_r.grid.cols,
-            rows=a_r.grid.rows,
-            frame_width=a_r.grid.frame_width,
-            frame_height=a_r.grid.frame_height,
+            origin_x=grid.origin_x, origin_y=grid.origin_y, cell_px=grid.cell_px, cols=grid.cols,
+            rows=grid.rows, frame_width=grid.frame_width, frame_height=grid.frame_height,
         ),
-        a_r_values=a_r.votes.tolist(),
+        a_r_values=f.a_r.votes.tolist(),
         a_r_peak=None if peak is None else list(peak),
-        a_t=a_t.votes.tolist(),
-        a_t_peak_bin=a_t.peak_bin(),
-        hs_r=spread_rotation(
-            params.spread, a_r.votes, voters, params.spread_levels, params.peak_radius_cells
-        ),
-        hs_t=spread_direction(params.spread, a_t.votes, voters, params.spread_levels, params.peak_radius_deg),
+        a_t=f.a_t.votes.tolist(),
+        a_t_peak_bin=f.a_t.peak_bin(),
+        hs_r=f.hs_r,
+        hs_t=f.hs_t,
         thresholds={
-            "t_r": params.t_r,
-            "dead_r": params.dead_r,
-            "t_t": params.t_t,
-            "dead_t": params.dead_t,
-            "eps_f_deg": params.eps_f_deg,
-            "rot_rate_deg_s": params.rot_rate_deg_s,
-            "dead_rot_deg_s": params.dead_rot_deg_s,
-            "down_rate_fh_s": params.down_rate_fh_s,
-            "dead_down_fh_s": params.dead_down_fh_s,
+            name: getattr(params, name)
+            for name in ("t_r", "dead_r", "t_t", "dead_t", "eps_f_deg", "rot_rate_deg_s", "dead_rot_deg_s",
+                         "down_rate_fh_s", "dead_down_fh_s")
         },
+    )  # fmt: skip
+
+
+@router.get(
+    "/api/analyses/{analysis_id}/frames/{frame}",
+    response_model=FrameDetailOut,
+    responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}, 503: {"model": ErrorOut}},
+    **allow(Perm.READ),
+)
+async def frame_detail(settings: LoopSettings, conn: LoopDb, analysis_id: int, frame: int) -> Response:
+    """Frame ``frame`` in full: its pairs (kept or rejected), A_R with axes, A_T, spreads, thresholds.
+
+    Recomputed from the stored pairs by the same pure functions as the analysis, and
+    serialised where it was built: FastAPI would validate an async route's model on the
+    event loop, which for a large A_R takes longer than the rebuild.
+    """
+    params, pairs, kept = stored_frame(settings, conn, analysis_id, frame)
+    body = await revoted(
+        params, pairs, kept, lambda f: detail_out(frame, params, pairs, kept, f).model_dump_json().encode()
     )
+    return Response(body, media_type="application/json")
 
 
 @router.get(

@@ -6,7 +6,7 @@ import json
 from dataclasses import asdict
 from typing import Annotated
 
-from fastapi import APIRouter, Form, HTTPException, Query, Response, UploadFile
+from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, UploadFile
 from pydantic import BaseModel
 
 from backend import tiers
@@ -14,7 +14,8 @@ from backend.api.auth import User, allow
 from backend.api.deps import Db, video_or_404
 from backend.api.models import ErrorOut, TierOut
 from backend.api.routes.tiers import tier_out
-from backend.exchange import export_eaf, import_eaf, preview_eaf
+from backend.exchange import export_eaf, prepare_import, preview_eaf, store_import
+from backend.offload import Isolated, off_loop
 from backend.roles import Perm
 from backend.store import VideoRow
 from pipeline.io.eaf import MAX_EAF_BYTES, EafError
@@ -47,8 +48,11 @@ class PreviewOut(BaseModel):
 
 
 EAF_ERRORS: dict[int | str, dict[str, object]] = {
-    404: {"model": ErrorOut}, 413: {"model": ErrorOut}, 422: {"model": ErrorOut}
+    404: {"model": ErrorOut}, 413: {"model": ErrorOut}, 422: {"model": ErrorOut}, 503: {"model": ErrorOut}
 }  # fmt: skip
+#: Parsing is linear and capped (size, tiers, annotations, slots): the largest legal file
+#: reads in a few seconds; past this the server is overloaded, and says so.
+EAF_LIMIT_S = 30.0
 
 
 async def _read_upload(file: UploadFile) -> bytes:
@@ -87,20 +91,28 @@ def _mapping(text: str | None) -> dict[str, str]:
     return value
 
 
-@router.post("/api/videos/{video_id}/eaf/preview", responses=EAF_ERRORS, **allow(Perm.ANNOTATE))
-async def preview_tiers(conn: Db, video_id: int, file: UploadFile) -> PreviewOut:
-    """The tiers of an ``.eaf``, their values, vocabularies and suggested phase mapping; stores nothing."""
-    video: VideoRow = video_or_404(conn, video_id)
-    data = await _read_upload(file)
-    name = file.filename or "upload.eaf"
-    try:
-        doc, previews = preview_eaf(data, name, video)
-    except EafError as exc:
-        raise HTTPException(422, str(exc)) from None
+def preview_out(data: bytes, name: str, video: VideoRow) -> PreviewOut:
+    """The preview of an upload, built where the document is parsed and freed (a worker
+    process: only this small answer comes back)."""
+    doc, previews = preview_eaf(data, name, video)
     return PreviewOut(
         filename=name, version=doc.version, media=list(doc.media),
         tiers=[TierPreviewOut.model_validate(asdict(p)) for p in previews],
     )  # fmt: skip
+
+
+@router.post("/api/videos/{video_id}/eaf/preview", responses=EAF_ERRORS, **allow(Perm.ANNOTATE))
+async def preview_tiers(request: Request, conn: Db, video_id: int, file: UploadFile) -> PreviewOut:
+    """The tiers of an ``.eaf``, their values, vocabularies and suggested phase mapping; stores nothing."""
+    video: VideoRow = video_or_404(conn, video_id)
+    data = await _read_upload(file)
+    isolated: Isolated = request.app.state.isolated
+    try:
+        return await isolated.run(
+            "reading the .eaf", EAF_LIMIT_S, preview_out, data, file.filename or "upload.eaf", video
+        )
+    except EafError as exc:
+        raise HTTPException(422, str(exc)) from None
 
 
 class ImportOut(BaseModel):
@@ -117,6 +129,7 @@ class ImportOut(BaseModel):
     **allow(Perm.ANNOTATE),
 )
 async def import_tiers(
+    request: Request,
     conn: Db,
     video_id: int,
     file: UploadFile,
@@ -134,10 +147,16 @@ async def import_tiers(
     chosen = _names(tiers_)
     values = _mapping(mapping)
     name = file.filename or "upload.eaf"
+    isolated: Isolated = request.app.state.isolated
     try:
-        result = import_eaf(conn, video, data, name, chosen, user.name, values)
+        prepared = await isolated.run(
+            "reading the .eaf", EAF_LIMIT_S, prepare_import, video, data, name, chosen, values
+        )
     except EafError as exc:
         raise HTTPException(422, str(exc)) from None
+    result = await off_loop(
+        "storing the tiers", EAF_LIMIT_S, store_import, conn, video, data, name, prepared, user.name
+    )
     return ImportOut(imported=[tier_out(conn, t) for t in result.imported], skipped=result.skipped)
 
 

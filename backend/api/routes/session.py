@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sqlite3
 from dataclasses import asdict
 from typing import Any, Literal
 
@@ -14,7 +15,7 @@ from backend.api.deps import Db
 from backend.api.models import ErrorOut, LoginIn, PasswordChangeIn, SessionOut, UserOut
 from backend.identity import SESSION_COOKIE, session_secret
 from backend.roles import Perm, permissions
-from backend.throttle import LoginThrottle
+from backend.throttle import LoginThrottle, account_key
 
 router = APIRouter(tags=["session"])
 ERRORS: dict[int | str, dict[str, Any]] = {
@@ -41,35 +42,55 @@ def set_session_cookie(response: Response, request: Request, secret: str) -> Non
         max_age=SESSION_DAYS * 86400,
         httponly=True,
         samesite="strict",
-        secure=request.url.scheme == "https",  # behind a TLS proxy that says so (X-Forwarded-Proto)
+        # Behind a TLS proxy that says so (X-Forwarded-Proto), or always when the settings say.
+        secure=request.app.state.settings.secure_cookies or request.url.scheme == "https",
         path="/",
     )
 
 
-def unthrottled(request: Request, name: str) -> tuple[LoginThrottle, str]:
-    """The throttle and the client's address, or a 429 while ``name`` or the address is blocked."""
+def too_many(wait: int) -> HTTPException:
+    """The 429 of a throttled sign-in, saying when to try again."""
+    return HTTPException(
+        429, f"too many wrong passwords: try again in {wait} s", headers={"Retry-After": str(wait)}
+    )
+
+
+def checked_password(
+    request: Request, conn: sqlite3.Connection, name: str, password: str
+) -> accounts.UserRow | None:
+    """The user whose name and password match, through the sign-in throttle.
+
+    The attempt is counted against the account before the hash is checked (429 when it has
+    none left); a wrong password also counts against the address, which answers 429 past its
+    limit while a right password from it still gets through.
+    """
     throttle: LoginThrottle = request.app.state.login_throttle
     address = client_address(request)
-    wait = throttle.retry_after(name, address)
+    known = accounts.user_named(conn, name)
+    key = account_key(known.id if known else None, name)
+    wait = throttle.begin(key)
     if wait:
-        raise HTTPException(
-            429, f"too many wrong passwords: try again in {wait} s", headers={"Retry-After": str(wait)}
-        )
-    return throttle, address
+        raise too_many(wait)
+    user = accounts.authenticate(conn, name, password)
+    if user is None:
+        throttle.failed(address)
+        wait = throttle.address_wait(address)
+        if wait:
+            raise too_many(wait)
+        return None
+    throttle.succeeded(key)
+    return user
 
 
 @router.post("/api/session", responses=ERRORS, **allow(Perm.PUBLIC))
 def sign_in(body: LoginIn, request: Request, response: Response, conn: Db) -> SessionOut:
     """Sign in with name and password: sets the session cookie (HttpOnly, SameSite=Strict)."""
-    throttle, address = unthrottled(request, body.name)
-    user = accounts.authenticate(conn, body.name, body.password)
+    user = checked_password(request, conn, body.name, body.password)
     if user is None:
-        throttle.failed(body.name, address)
         raise HTTPException(401, "wrong user name or password")
     if user.disabled:
         raise HTTPException(403, f"the account {user.name} is disabled: ask an admin")
-    throttle.succeeded(body.name)
-    secret, csrf = accounts.open_session(conn, user.id, address)
+    secret, csrf = accounts.open_session(conn, user.id, client_address(request))
     set_session_cookie(response, request, secret)
     return session_out(user, "session", csrf)
 
@@ -96,9 +117,7 @@ def change_password(
     body: PasswordChangeIn, user: User, request: Request, response: Response, conn: Db
 ) -> SessionOut:
     """Change one's own password (the current one is asked): every session ends, this one is renewed."""
-    throttle, address = unthrottled(request, user.name)  # guessing here counts as signing in
-    if accounts.authenticate(conn, user.name, body.current) is None:
-        throttle.failed(user.name, address)
+    if checked_password(request, conn, user.name, body.current) is None:  # guessing here counts too
         raise HTTPException(401, "the current password is wrong")
     try:
         accounts.set_password(conn, user.user_id, body.new)

@@ -13,10 +13,14 @@ from backend.api.deps import AppSettings, Db, video_or_404
 from backend.api.models import AnalysisOut, ErrorOut, VideoListItem, VideoOut, VideoPage, VideoPatch
 from backend.jobs import results_dir
 from backend.media import UploadTooLargeError, store_upload, video_values
+from backend.offload import off_loop
 from backend.previews import preview_dir
 from backend.proxies import proxy_path
 from backend.roles import Perm
-from pipeline.io.video import VideoError
+from pipeline.io.video import VideoError, probe
+
+#: A demux pass over a 4 GB file takes a few seconds; past this the server is overloaded.
+PROBE_LIMIT_S = 120.0
 
 router = APIRouter(tags=["videos"])
 
@@ -29,7 +33,12 @@ def parse_tags(text: str | None) -> list[str]:
 @router.post(
     "/api/videos",
     status_code=201,
-    responses={413: {"model": ErrorOut}, 415: {"model": ErrorOut}, 422: {"model": ErrorOut}},
+    responses={
+        413: {"model": ErrorOut},
+        415: {"model": ErrorOut},
+        422: {"model": ErrorOut},
+        503: {"model": ErrorOut},
+    },
     **allow(Perm.UPLOAD),
 )
 async def upload_video(
@@ -44,7 +53,10 @@ async def upload_video(
     """Store a flight video: refused with the reason if it is not a decodable video with frames."""
     name = file.filename or "upload"
     try:
-        stored = await store_upload(file, name, settings.media_dir, settings.max_upload_bytes)
+        stored = await store_upload(
+            file, name, settings.media_dir, settings.max_upload_bytes,
+            lambda path: off_loop("probing the upload", PROBE_LIMIT_S, probe, path),
+        )  # fmt: skip
     except UploadTooLargeError as exc:
         raise HTTPException(413, str(exc)) from None
     except VideoError as exc:

@@ -12,14 +12,17 @@ from pydantic import BaseModel, Field
 
 from backend.accounts import Identity
 from backend.api.auth import allow
-from backend.api.deps import AppSettings, Db, analysis_or_404, video_or_404
+from backend.api.deps import LoopDb, LoopSettings, analysis_or_404, video_or_404
 from backend.api.models import ErrorOut
+from backend.offload import off_loop
 from backend.previews import preview_dir
 from backend.roles import Perm, allowed
-from backend.view3d import SceneSession, View3D, load_scene_data, subscribe, viser_client_html
+from backend.view3d import SceneData, SceneSession, View3D, load_scene_data, subscribe, viser_client_html
 
 router = APIRouter(tags=["3d"])
-ERRORS: dict[int | str, dict[str, object]] = {404: {"model": ErrorOut}, 409: {"model": ErrorOut}}
+ERRORS: dict[int | str, dict[str, object]] = {
+    404: {"model": ErrorOut}, 409: {"model": ErrorOut}, 503: {"model": ErrorOut}
+}  # fmt: skip
 
 
 class SceneIn(BaseModel):
@@ -84,9 +87,13 @@ def session_or_404(request: Request, scene_id: str) -> SceneSession:
     return session
 
 
+#: Loading a long analysis's columns and previews for a scene takes under a second or two.
+SCENE_LIMIT_S = 30.0
+
+
 @router.post("/api/analyses/{analysis_id}/scene", status_code=201, responses=ERRORS, **allow(Perm.READ))
-def create_scene(
-    request: Request, settings: AppSettings, conn: Db, analysis_id: int, body: SceneIn
+async def create_scene(
+    request: Request, settings: LoopSettings, conn: LoopDb, analysis_id: int, body: SceneIn
 ) -> SceneOut:
     """A 3D scene of a finished analysis for one viewer (its own, whatever other tabs show)."""
     row = analysis_or_404(conn, analysis_id)
@@ -96,11 +103,15 @@ def create_scene(
         raise HTTPException(
             409, f"analysis {analysis_id} is {row.status}: the 3D view needs finished results"
         )
-    data = load_scene_data(
-        analysis_id, video.id, row.params, float(video.fps), video.frame_count, results,
-        preview_dir(settings.previews_dir, video.id),
-    )  # fmt: skip
-    session = view3d(request).create(data, body.frame)
+
+    def build() -> tuple[SceneSession, SceneData]:
+        data = load_scene_data(
+            analysis_id, video.id, row.params, float(video.fps), video.frame_count, results,
+            preview_dir(settings.previews_dir, video.id),
+        )  # fmt: skip
+        return view3d(request).create(data, body.frame), data
+
+    session, data = await off_loop("building the 3D scene", SCENE_LIMIT_S, build)
     return SceneOut(
         id=session.id, url=f"/view3d/{session.id}/", analysis_id=analysis_id, video_id=video.id,
         frame=session.frame, frame_count=data.layout.frame_count, onsets=data.onsets,

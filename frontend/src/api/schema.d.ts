@@ -115,8 +115,9 @@ export interface paths {
          * Frame Detail
          * @description Frame ``frame`` in full: its pairs (kept or rejected), A_R with axes, A_T, spreads, thresholds.
          *
-         *     Recomputed from the stored pairs by the same pure functions as the analysis (a few ms,
-         *     done on the event loop: a thread hop costs more than that under load).
+         *     Recomputed from the stored pairs by the same pure functions as the analysis, and
+         *     serialised where it was built: FastAPI would validate an async route's model on the
+         *     event loop, which for a large A_R takes longer than the rebuild.
          */
         get: operations["frame_detail_api_analyses__analysis_id__frames__frame__get"];
         put?: never;
@@ -242,7 +243,8 @@ export interface paths {
         };
         /**
          * Health
-         * @description The server is up; its version and database version.
+         * @description The server is up; its version and database version (answered on the event loop, so a
+         *     slow answer means the loop itself is stalled).
          */
         get: operations["health_api_health_get"];
         put?: never;
@@ -2026,6 +2028,15 @@ export interface operations {
                     "application/json": components["schemas"]["HTTPValidationError"];
                 };
             };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
         };
     };
     rotation_heatmap_api_analyses__analysis_id__frames__frame__a_r_png_get: {
@@ -2127,6 +2138,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };
@@ -2418,6 +2438,15 @@ export interface operations {
                     "application/json": components["schemas"]["HTTPValidationError"];
                 };
             };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
         };
     };
     close_scene_api_scenes__scene_id__delete: {
@@ -2463,6 +2492,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };
@@ -2512,6 +2550,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };
@@ -2565,6 +2612,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };
@@ -3688,6 +3744,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
             };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
         };
     };
     get_video_api_videos__video_id__get: {
@@ -4135,6 +4200,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
             };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
         };
     };
     preview_tiers_api_videos__video_id__eaf_preview_post: {
@@ -4181,6 +4255,15 @@ export interface operations {
             };
             /** @description Unprocessable Entity */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
