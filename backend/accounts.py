@@ -27,6 +27,7 @@ MIN_PASSWORD = 10
 MAX_PASSWORD = 1024
 MAX_NAME = 64
 SESSION_DAYS = 14
+MAX_TOKEN_DAYS = 3650
 TOKEN_PREFIX = "sp_"
 _TOUCH_EVERY_S = 60  # a token's last use is written at most once a minute, not per request
 
@@ -80,6 +81,7 @@ class TokenRow:
     created_at: str
     last_used_at: str | None
     revoked_at: str | None
+    expires_at: str | None  # None: until revoked
 
 
 def digest(secret: str) -> str:
@@ -297,32 +299,41 @@ def _token(row: sqlite3.Row) -> TokenRow:
         created_at=row["created_at"],
         last_used_at=row["last_used_at"],
         revoked_at=row["revoked_at"],
+        expires_at=row["expires_at"],
     )
 
 
-def create_token(conn: sqlite3.Connection, user_id: int, name: str) -> tuple[TokenRow, str]:
-    """A new API token for the user: its row and its secret, shown once and never stored."""
+def create_token(
+    conn: sqlite3.Connection, user_id: int, name: str, expires_days: float | None = None
+) -> tuple[TokenRow, str]:
+    """A new API token for the user, valid for ``expires_days`` (None: until revoked): its
+    row and its secret, shown once and never stored."""
     label = name.strip() or "token"
     if len(label) > MAX_NAME:
         raise AccountError(f"a token name may have at most {MAX_NAME} characters")
+    if expires_days is not None and not 0 < expires_days <= MAX_TOKEN_DAYS:
+        raise AccountError(f"a token may last from a moment to {MAX_TOKEN_DAYS} days, not {expires_days}")
     secret = TOKEN_PREFIX + secrets.token_urlsafe(32)
+    expires = None if expires_days is None else _later(expires_days)
     with transaction(conn):
         _require(conn, user_id)
         cursor = conn.execute(
-            "INSERT INTO api_tokens (user_id, name, token_hash, prefix, created_at) VALUES (?, ?, ?, ?, ?)",
-            (user_id, label, digest(secret), secret[:10], now()),
+            "INSERT INTO api_tokens (user_id, name, token_hash, prefix, created_at, expires_at)"
+            " VALUES (?, ?, ?, ?, ?, ?)",
+            (user_id, label, digest(secret), secret[:10], now(), expires),
         )
     row = conn.execute("SELECT * FROM api_tokens WHERE id = ?", (cursor.lastrowid,)).fetchone()
     return _token(row), secret
 
 
 def token_identity(conn: sqlite3.Connection, secret: str) -> Identity | None:
-    """Who holds this API token: None if unknown, revoked, or the user is disabled."""
+    """Who holds this API token: None if unknown, revoked, expired, or the user is disabled."""
     row = conn.execute(
         "SELECT t.id AS token_id, t.last_used_at, u.id, u.name, u.role FROM api_tokens t"
         " JOIN users u ON u.id = t.user_id"
-        " WHERE t.token_hash = ? AND t.revoked_at IS NULL AND u.disabled = 0",
-        (digest(secret),),
+        " WHERE t.token_hash = ? AND t.revoked_at IS NULL AND u.disabled = 0"
+        " AND (t.expires_at IS NULL OR t.expires_at > ?)",
+        (digest(secret), now()),
     ).fetchone()
     if row is None:
         return None

@@ -17,7 +17,7 @@ from fastapi import FastAPI
 from fastapi.responses import HTMLResponse, Response
 from starlette.staticfiles import StaticFiles
 
-from backend.api.auth import PERMISSION_KEY
+from backend.api.auth import BODY_KEY, PERMISSION_KEY
 from backend.roles import Perm
 
 SWAGGER_FILES = Path(fastapi_offline.__file__).parent / "static"
@@ -69,9 +69,22 @@ def bearer_scheme(schema: dict[str, Any]) -> dict[str, Any]:
             "description": "an API token (`spinphase user token NAME`)",
         }
     }
+    error = {"content": {"application/json": {"schema": {"$ref": "#/components/schemas/ErrorOut"}}}}
     for item in schema.get("paths", {}).values():
         for operation in item.values():
             # The browser's session cookie works too; the schema names the token only.
             public = operation.get(PERMISSION_KEY) == Perm.PUBLIC.value
             operation["security"] = [] if public else [{"token": []}]
+            # What the middlewares answer before a route runs, declared where it can happen.
+            answers = operation.setdefault("responses", {})
+            refusals = {
+                "401": "not signed in, or the token or session is no longer valid",
+                "403": "the role may not do this, or a cookie request without its CSRF token",
+            }
+            if public:
+                refusals = {}
+            if BODY_KEY in operation or "requestBody" in operation:
+                refusals["413"] = "the body is longer than this route takes"
+            for status, why in refusals.items():
+                answers.setdefault(status, {"description": why, **error})
     return schema

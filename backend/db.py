@@ -154,6 +154,10 @@ MIGRATIONS: tuple[str, ...] = (
     );
     CREATE INDEX comments_by_video ON comments(video_id, frame);
     """,
+    # 7: an API token may be given an expiry; past it the token opens nothing.
+    """
+    ALTER TABLE api_tokens ADD COLUMN expires_at TEXT;
+    """,
 )
 
 

@@ -12,6 +12,7 @@ someone not allowed to upload be refused before a byte of it lands on disk.
 from __future__ import annotations
 
 import secrets
+import sqlite3
 from http.cookies import SimpleCookie
 from urllib.parse import urlsplit
 
@@ -50,6 +51,16 @@ def same_origin(headers: dict[str, str]) -> bool:
     """Whether a websocket's Origin names the host it connects to (browsers always send it)."""
     origin = headers.get("origin")
     return origin is not None and urlsplit(origin).netloc == headers.get("host")
+
+
+def resolve(conn: sqlite3.Connection, headers: dict[str, str]) -> Identity | None:
+    """Who a request's token or session cookie names now (None: nobody, or no longer)."""
+    authorization = headers.get("authorization", "")
+    if authorization:
+        scheme, _, secret = authorization.partition(" ")
+        return token_identity(conn, secret.strip()) if scheme.lower() == "bearer" and secret.strip() else None
+    cookie = session_secret(headers)
+    return session_identity(conn, cookie) if cookie else None
 
 
 class Authenticate:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import errno
 import logging
 import os
+import re
 import shutil
 import sqlite3
 import statistics
@@ -66,14 +67,23 @@ def results_dir(settings: Settings, analysis_id: int) -> Path:
     return settings.analyses_dir / str(analysis_id)
 
 
+#: The folders of an absolute path (``/srv/data/media/``): the server's layout is nobody's business.
+_FOLDERS = re.compile(r"(?<![\w.])(?:/[\w.+@~-]+)+/")
+
+
+def without_paths(text: str) -> str:
+    """``text`` with the folders of every absolute path left out (file names stay)."""
+    return _FOLDERS.sub("", text)
+
+
 def failure_message(exc: Exception) -> str:
-    """Why an analysis failed, in words its user can act on."""
+    """Why an analysis failed, in words its user can act on (no server paths)."""
     if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
         return (
             "the disk is full: no space was left to write the analysis's previews or results; "
             "free space in the server's data folder and start the analysis again"
         )
-    return f"{exc.__class__.__name__}: {exc}"
+    return without_paths(f"{exc.__class__.__name__}: {exc}")
 
 
 def run_local_job(job: JobSpec) -> None:
@@ -259,7 +269,8 @@ class JobRunner(BackgroundLoop):
                 row = store.get_analysis(conn, analysis_id)  # read after the end: its last word counts
                 if row is not None and row.status == "running":  # died without saying why
                     why = task.failure() or "it ended without reporting"
-                    store.finish(conn, analysis_id, "failed", error=f"the analysis task failed: {why}")
+                    error = without_paths(f"the analysis task failed: {why}")
+                    store.finish(conn, analysis_id, "failed", error=error)
                     self._drop_partials(conn, analysis_id, row.video_id)
                 continue
             row = store.get_analysis(conn, analysis_id)

@@ -24,7 +24,7 @@ ASGIApp = Callable[[Scope, Receive, Send], Awaitable[None]]
 MULTIPART_OVERHEAD = 64 * 1024  # form fields and boundaries around the file
 
 
-def _is_length(text: str) -> bool:
+def is_length(text: str) -> bool:
     """A Content-Length as HTTP writes it: ASCII digits only ("²".isdigit() is true, int() refuses it)."""
     return text.isascii() and text.isdigit()
 
@@ -68,23 +68,23 @@ class UploadLimit:
             else:
                 await self._bounded(scope, receive, send, declared, self.body_limit)
             return
-        if declared is None or not _is_length(declared):
+        if declared is None or not is_length(declared):
             await refuse(send, 411, "an upload must declare its Content-Length")
             return
         if int(declared) > limit + MULTIPART_OVERHEAD:
             await refuse(send, 413, f"the upload is larger than the {limit}-byte limit")
             return
-        counted = _counting(receive, int(declared), "the body is longer than its Content-Length")
+        counted = counting(receive, int(declared), "the body is longer than its Content-Length")
         await self.app(scope, counted, send)
 
     async def _bounded(
         self, scope: Scope, receive: Receive, send: Send, declared: str | None, limit: int
     ) -> None:
         """A request body of at most ``limit`` bytes, declared or not."""
-        if declared is not None and _is_length(declared) and int(declared) > limit:
+        if declared is not None and is_length(declared) and int(declared) > limit:
             await refuse(send, 413, f"the request body is larger than the {limit}-byte limit")
             return
-        counted = _counting(receive, limit, f"the request body is larger than the {limit}-byte limit")
+        counted = counting(receive, limit, f"the request body is larger than the {limit}-byte limit")
         started = False
 
         async def watched(message: Message) -> None:
@@ -100,7 +100,7 @@ class UploadLimit:
             await refuse(send, 413, str(exc))
 
 
-def _counting(receive: Receive, budget: int, too_long: str) -> Receive:
+def counting(receive: Receive, budget: int, too_long: str) -> Receive:
     """``receive``, raising BodyTooLargeError(``too_long``) once more than ``budget`` bytes arrived."""
 
     async def counted() -> Message:

@@ -27,6 +27,7 @@ from backend.api.routes import (
 from backend.apidocs import bearer_scheme, mount_docs
 from backend.db import ConnectionPool, connect, migrate
 from backend.frames import FrameServer
+from backend.gate import PermissionGate, guarded_routes
 from backend.headers import SecurityHeaders
 from backend.identity import Authenticate
 from backend.jobs import JobRunner
@@ -35,6 +36,7 @@ from backend.offload import Isolated
 from backend.proxies import ProxyRunner
 from backend.roles import Perm
 from backend.settings import Settings
+from backend.streams import Streams
 from backend.throttle import LoginThrottle
 from backend.view3d import View3D
 from backend.webapp import mount_webapp
@@ -84,6 +86,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
     app.state.settings = settings
     app.state.db_pool = ConnectionPool(settings.db_path)
     app.state.view3d = View3D()  # viser starts on the first scene, not with the app
+    app.state.streams = Streams(app.state.db_pool)
     app.state.isolated = Isolated()  # its worker process starts on the first .eaf, not with the app
 
     @app.exception_handler(RequestValidationError)
@@ -144,6 +147,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         perm=Perm.UPLOAD,
         per_user=settings.max_uploads_per_user,
     )
+    app.add_middleware(PermissionGate, routes=guarded_routes(app.routes))
     app.add_middleware(Authenticate, pool=app.state.db_pool)
     app.add_middleware(SecurityHeaders)
     return app

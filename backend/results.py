@@ -9,39 +9,26 @@ from __future__ import annotations
 
 import json
 import shutil
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.detector import FrameRecord, PairMeasure
+from pipeline.detector import PairMeasure
+from pipeline.record import COLUMN_NAMES, RECORD_COLUMNS, FrameRecord
 from pipeline.timeline import Segment
 from pipeline.types import PHASES, Phase
 
 STATE_CODES = {p: i for i, p in enumerate(PHASES)}
-FLOAT_COLUMNS = (
-    "hs_r",
-    "hs_t",
-    "ar_peak_x",
-    "ar_peak_y",
-    "rotation_deg_s",
-    "shift_down_px",
-    "median_motion_px",
-    "camera_rate_deg_s",
-    "camera_axis_x",
-    "camera_axis_y",
-    "camera_axis_z",
-    "profile_down_fh_s",
-    "profile_sway_fh_s",
-    "flow_turn_deg_s",
-    "flow_down_fh_s",
-)
-INT_COLUMNS = ("frame", "keypoints", "matches", "kept", "at_peak_bin")
-BOOL_COLUMNS = ("rotation", "recovery")
-COLUMNS = (*INT_COLUMNS, *FLOAT_COLUMNS, *BOOL_COLUMNS, "state")
-assert set(COLUMNS) == {f.name for f in fields(FrameRecord)}
+#: The stored columns by kind, derived from the record's declaration (``pipeline.record``).
+FLOAT_COLUMNS = tuple(c.name for c in RECORD_COLUMNS if c.kind == "float")
+INT_COLUMNS = tuple(c.name for c in RECORD_COLUMNS if c.kind == "int")
+BOOL_COLUMNS = tuple(c.name for c in RECORD_COLUMNS if c.kind == "bool")
+#: Whole numbers that may be missing, stored as -1 (all of them are >= 0 when measured).
+NULLABLE_INTS = frozenset(c.name for c in RECORD_COLUMNS if c.kind == "int" and c.nullable)
+COLUMNS = COLUMN_NAMES
 
 
 @dataclass
@@ -76,13 +63,13 @@ def write_results(
     shutil.rmtree(tmp, ignore_errors=True)
     (tmp / "columns").mkdir(parents=True)
     for name in COLUMNS:
-        values = [getattr(r, name) for r in records]
+        values = [r.value(name) for r in records]
         if name in FLOAT_COLUMNS:
             column = np.array([np.nan if v is None else v for v in values], np.float64)
-        elif name == "at_peak_bin":
+        elif name in NULLABLE_INTS:
             column = np.array([-1 if v is None else v for v in values], np.int32)
         elif name == "state":
-            column = np.array([STATE_CODES[Phase(v)] for v in values], np.int8)
+            column = np.array([STATE_CODES[Phase(v)] for v in values], np.int8)  # value() gives its name
         elif name in BOOL_COLUMNS:
             column = np.array(values, np.bool_)
         else:
@@ -117,7 +104,7 @@ def read_columns(
         values = np.load(path, mmap_mode="r")[lo:hi].tolist()  # one C pass
         if name in FLOAT_COLUMNS:
             out[name] = [None if v != v else v for v in values]  # NaN is the only value unequal to itself
-        elif name == "at_peak_bin":
+        elif name in NULLABLE_INTS:
             out[name] = [None if v < 0 else v for v in values]
         elif name == "state":
             out[name] = [labels[v] for v in values]

@@ -24,6 +24,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+from urllib.parse import parse_qs, urlsplit
 
 import cv2
 import numpy as np
@@ -40,6 +41,7 @@ from pipeline.voting import eps_for, grid_for, vote_rotation
 log = logging.getLogger(__name__)
 MAX_SESSIONS = 64
 CONNECT_TIMEOUT_S = 10.0
+CLAIM_PARAM = "spinphase_claim"
 
 
 def viser_client_html() -> bytes:
@@ -299,8 +301,9 @@ class View3D:
         self._server: Any = None
         self._start_lock = threading.Lock()
         self._sessions: dict[str, SceneSession] = {}
-        self._claim: _Claim | None = None
-        self._connect_lock: asyncio.Lock | None = None
+        # Connections to viser on their way to a scene, by the secret in their URL: a client
+        # that reaches the loopback port by itself names none and is given no scene.
+        self._claims: dict[str, _Claim] = {}
 
     @property
     def running(self) -> bool:
@@ -347,8 +350,20 @@ class View3D:
         """Forget a session (its clients keep what they show until they disconnect)."""
         return self._sessions.pop(session_id, None) is not None
 
+    def _claim_secret(self, client: Any) -> str | None:
+        """The claim secret in the URL the client connected to viser with."""
+        # viser keeps each client's websocket connection (and its request) by client id.
+        live = getattr(getattr(self._server, "_websock_server", None), "_live_connections", {})
+        connection = live.get(client.client_id)
+        request = getattr(connection, "request", None)
+        if request is None:
+            return None
+        found = parse_qs(urlsplit(request.path).query).get(CLAIM_PARAM)
+        return found[0] if found else None
+
     def _on_connect(self, client: Any) -> None:
-        claim, self._claim = self._claim, None
+        secret = self._claim_secret(client)
+        claim = self._claims.pop(secret, None) if secret else None
         if claim is None:  # someone reached the loopback port without going through the app
             client.gui.add_markdown("Open the 3D view from a SpinPhase review page.")
             return
@@ -360,39 +375,41 @@ class View3D:
             with session.lock:
                 session.clients.pop(client.client_id, None)
 
-    async def bridge(self, websocket: WebSocket, session: SceneSession) -> None:
-        """Carry one browser websocket to viser and back, binding its client to ``session``."""
+    async def bridge(
+        self, websocket: WebSocket, session: SceneSession, still_allowed: Callable[[], bool] = lambda: True
+    ) -> None:
+        """Carry one browser websocket to viser and back, binding its client to ``session``,
+        until either side closes or ``still_allowed()`` (asked every second) turns false."""
         offered = list(websocket.scope.get("subprotocols") or [])
         protocol = next((p for p in offered if p.startswith("viser-v")), None)
         if protocol is None:
             await websocket.close(code=1002, reason="not a viser client")
             return
         try:
-            await self._bridge(websocket, session, protocol)
+            await self._bridge(websocket, session, protocol, still_allowed)
         except Exception:
             log.exception("the 3D view's websocket for scene %s failed", session.id)
             with contextlib.suppress(RuntimeError):
                 await websocket.close(code=1011, reason="the 3D view failed: see the server log")
 
-    async def _bridge(self, websocket: WebSocket, session: SceneSession, protocol: str) -> None:
+    async def _bridge(
+        self, websocket: WebSocket, session: SceneSession, protocol: str, still_allowed: Callable[[], bool]
+    ) -> None:
         from websockets.asyncio.client import connect
         from websockets.typing import Subprotocol
 
         port = await asyncio.to_thread(self.port)
         await websocket.accept(subprotocol=protocol)
-        if self._connect_lock is None:  # made here: it belongs to the serving event loop
-            self._connect_lock = asyncio.Lock()
-        await self._connect_lock.acquire()  # one claim at a time, set before viser can call back
+        secret = secrets.token_urlsafe(24)
         claim = _Claim(session)
-        self._claim = claim
+        self._claims[secret] = claim
         try:
             upstream = await connect(
-                f"ws://127.0.0.1:{port}", subprotocols=[Subprotocol(protocol)], max_size=None,
-                compression=None, open_timeout=CONNECT_TIMEOUT_S,
+                f"ws://127.0.0.1:{port}/?{CLAIM_PARAM}={secret}", subprotocols=[Subprotocol(protocol)],
+                max_size=None, compression=None, open_timeout=CONNECT_TIMEOUT_S,
             )  # fmt: skip
         except BaseException:
-            self._claim = None
-            self._connect_lock.release()
+            self._claims.pop(secret, None)
             raise
 
         async def browser_to_viser() -> None:
@@ -413,13 +430,20 @@ class View3D:
 
         # Carry messages from the start: viser counts a client as connected (and calls back)
         # only after the client's first camera message has come through.
-        tasks = [asyncio.create_task(browser_to_viser()), asyncio.create_task(viser_to_browser())]
+        async def while_allowed() -> None:
+            while still_allowed():
+                await asyncio.sleep(1.0)
+
+        tasks = [
+            asyncio.create_task(browser_to_viser()),
+            asyncio.create_task(viser_to_browser()),
+            asyncio.create_task(while_allowed()),
+        ]
         try:
-            try:
+            try:  # a silent browser times out here, holding up no one else's scene
                 bound = await asyncio.to_thread(claim.done.wait, CONNECT_TIMEOUT_S)
             finally:
-                self._claim = None
-                self._connect_lock.release()
+                self._claims.pop(secret, None)
             client = claim.client if bound else None
             if client is None:
                 log.error("scene %s: the 3D client sent nothing in %s s", session.id, CONNECT_TIMEOUT_S)

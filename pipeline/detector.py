@@ -11,8 +11,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import asdict, dataclass, field, replace
-from typing import Any
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -22,6 +21,7 @@ from pipeline.features import FrameFeatures, detect, match
 from pipeline.filtering import reject_faulty
 from pipeline.params import Params
 from pipeline.profile import ProfileTrack
+from pipeline.record import Counts, FrameRecord, Geometry
 from pipeline.rules import Evidence, Flags, decide, no_ground_motion, ordered_states
 from pipeline.spread import spread_direction, spread_rotation
 from pipeline.types import (
@@ -36,85 +36,6 @@ from pipeline.types import (
 from pipeline.voting import grid_for, revote
 
 STAGES = ("detect", "match", "filter", "vote", "spread", "camera", "rules")
-
-
-@dataclass(frozen=True, slots=True)
-class FrameRecord:
-    """Everything the method measured and decided for one frame.
-
-    Attributes
-    ----------
-    frame : int
-        Frame index (0-based, in the analysed sequence).
-    keypoints : int
-        Keypoints detected in this frame.
-    matches, kept : int
-        Pairs matched with the previous frame, and those kept by Eq. 2.
-    hs_r, hs_t : float or None
-        HS(A_R) and HS(A_T) by the configured measure (None: nothing voted).
-    ar_peak_x, ar_peak_y : float or None
-        A_R peak (estimated rotation axis) in image coordinates, pixels.
-    at_peak_bin : int or None
-        A_T peak, beta in 1..360 (270 = downward).
-    rotation_deg_s : float or None
-        Image rotation rate from a robust similarity fit, degrees per second (+ = clockwise
-        on screen, since y points down).
-    shift_down_px : float or None
-        Median downward displacement of the kept pairs, pixels per frame.
-    median_motion_px : float or None
-        Median displacement length of the kept pairs, pixels per frame.
-    camera_rate_deg_s : float or None
-        The camera's own rotation rate (the angle of the inter-frame rotation from the kept
-        pairs' homography and ``camera_hfov_deg``), degrees per second: the spin rate.
-    camera_axis_x, camera_axis_y, camera_axis_z : float or None
-        Unit axis of that rotation in camera coordinates (x right, y down, z forward), so
-        the camera's attitude can be integrated over time.
-    profile_down_fh_s : float or None
-        How fast the row-brightness profile drifts down the frame (running median), frame
-        heights per second: the pull-up cue that needs no texture (``pipeline/profile.py``).
-    profile_sway_fh_s : float or None
-        How fast the column-brightness profile moves sideways, either way (running median),
-        frame heights per second: the turn cue that needs no texture.
-    flow_turn_deg_s : float or None
-        How fast the dense flow of a small copy of the frame turns about the optical axis,
-        either way (running median), degrees per second (``pipeline/flow.py``).
-    flow_down_fh_s : float or None
-        How fast that flow slides down the frame (running median), frame heights per second.
-    rotation, recovery : bool
-        Rule flags (Eq. 6, 7).
-    state : Phase
-        Eq. 8 with rotation-over-recovery priority.
-    """
-
-    frame: int
-    keypoints: int
-    matches: int
-    kept: int
-    hs_r: float | None
-    hs_t: float | None
-    ar_peak_x: float | None
-    ar_peak_y: float | None
-    at_peak_bin: int | None
-    rotation_deg_s: float | None
-    shift_down_px: float | None
-    median_motion_px: float | None
-    camera_rate_deg_s: float | None
-    camera_axis_x: float | None
-    camera_axis_y: float | None
-    camera_axis_z: float | None
-    profile_down_fh_s: float | None
-    profile_sway_fh_s: float | None
-    flow_turn_deg_s: float | None
-    flow_down_fh_s: float | None
-    rotation: bool
-    recovery: bool
-    state: Phase
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-able dict (state as its string value)."""
-        data = asdict(self)
-        data["state"] = self.state.value
-        return data
 
 
 @dataclass(frozen=True, slots=True)
@@ -186,14 +107,14 @@ def measure_pair(
     if times:
         times.add("camera", t0)
     evidence = Evidence(
-        hs_r,
-        hs_t,
-        a_t.peak_bin(),
-        rotation_deg_s,
-        shift_down,
-        down_rate,
-        no_ground_motion(median_motion, int(kept.sum()), params),
-        camera_rate,
+        hs_r=hs_r,
+        hs_t=hs_t,
+        at_peak_bin=a_t.peak_bin(),
+        rotation_deg_s=rotation_deg_s,
+        shift_down_px=shift_down,
+        down_rate_fh_s=down_rate,
+        static=no_ground_motion(median_motion, int(kept.sum()), params),
+        camera_rate_deg_s=camera_rate,
     )
     axis = None if turn is None else turn.axis
     return PairMeasure(matches, kept, a_r, a_t, evidence, median_motion, camera_rate, axis)
@@ -214,40 +135,27 @@ def _similarity(p0: np.ndarray, p1: np.ndarray, fps: float) -> tuple[float | Non
 
 def _record(index: int, m: PairMeasure, keypoints: int, flags: Flags) -> FrameRecord:
     peak = m.a_r.peak()
-    e = m.evidence
+    axis = m.camera_axis
     return FrameRecord(
-        frame=index,
-        keypoints=keypoints,
-        matches=m.matches.count,
-        kept=int(m.kept.sum()),
-        hs_r=e.hs_r,
-        hs_t=e.hs_t,
-        ar_peak_x=None if peak is None else peak[0],
-        ar_peak_y=None if peak is None else peak[1],
-        at_peak_bin=e.at_peak_bin,
-        rotation_deg_s=e.rotation_deg_s,
-        shift_down_px=e.shift_down_px,
-        median_motion_px=m.median_motion_px,
-        camera_rate_deg_s=m.camera_rate_deg_s,
-        camera_axis_x=None if m.camera_axis is None else m.camera_axis[0],
-        camera_axis_y=None if m.camera_axis is None else m.camera_axis[1],
-        camera_axis_z=None if m.camera_axis is None else m.camera_axis[2],
-        profile_down_fh_s=e.profile_down_fh_s,
-        profile_sway_fh_s=e.profile_sway_fh_s,
-        flow_turn_deg_s=e.flow_turn_deg_s,
-        flow_down_fh_s=e.flow_down_fh_s,
-        rotation=flags.rotation,
-        recovery=flags.recovery,
-        state=flags.state,
+        counts=Counts(frame=index, keypoints=keypoints, matches=m.matches.count, kept=int(m.kept.sum())),
+        evidence=m.evidence,
+        geometry=Geometry(
+            ar_peak_x=None if peak is None else peak[0],
+            ar_peak_y=None if peak is None else peak[1],
+            median_motion_px=m.median_motion_px,
+            camera_axis_x=None if axis is None else axis[0],
+            camera_axis_y=None if axis is None else axis[1],
+            camera_axis_z=None if axis is None else axis[2],
+        ),
+        flags=flags,
     )
 
 
 def _unmeasured(frame: int, keypoints: int, flags: Flags) -> FrameRecord:
     """A frame without a predecessor: no measures, the given flags."""
     return FrameRecord(
-        frame, keypoints, 0, 0, None, None, None, None, None, None, None, None, None, None, None, None, None,
-        None, None, None, flags.rotation, flags.recovery, flags.state,
-    )  # fmt: skip
+        counts=Counts(frame=frame, keypoints=keypoints), evidence=Evidence(), geometry=Geometry(), flags=flags
+    )
 
 
 def analyze(
@@ -308,14 +216,7 @@ def analyze(
         assert grid is not None
         measure = measure_pair(pairs, params, grid, fps, times)
         if drifted is not None:
-            cues = replace(
-                measure.evidence,
-                profile_down_fh_s=drifted.down_fh_s,
-                profile_sway_fh_s=drifted.sway_fh_s,
-                flow_turn_deg_s=drifted.flow_turn_deg_s,
-                flow_down_fh_s=drifted.flow_down_fh_s,
-            )
-            measure = replace(measure, evidence=cues)
+            measure = replace(measure, evidence=drifted.onto(measure.evidence))
         if on_measure:
             on_measure(first_frame + index, measure)
         t0 = time.perf_counter_ns()

@@ -16,13 +16,15 @@ from __future__ import annotations
 
 import statistics
 from collections import deque
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
+from typing import Any
 
 import cv2
 import numpy as np
 import numpy.typing as npt
 
 from pipeline.flow import dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
+from pipeline.rules import Evidence
 from pipeline.types import GreyImage
 
 Profile = npt.NDArray[np.float64]
@@ -90,6 +92,24 @@ class Drift:
     sway_fh_s: float  # how far the column profile moves side to side, either way: a turn
     flow_turn_deg_s: float  # the dense flow's turn about the optical axis, either way: the spin
     flow_down_fh_s: float  # the dense flow's slide down the frame (+: down): the pull-up
+
+    def cues(self) -> dict[str, float]:
+        """These rates by the names of the ``Evidence`` fields the rules read them as."""
+        return {
+            "profile_down_fh_s": self.down_fh_s,
+            "profile_sway_fh_s": self.sway_fh_s,
+            "flow_turn_deg_s": self.flow_turn_deg_s,
+            "flow_down_fh_s": self.flow_down_fh_s,
+        }
+
+    def onto(self, evidence: Evidence) -> Evidence:
+        """``evidence`` with these cues set."""
+        cues: dict[str, Any] = self.cues()
+        return replace(evidence, **cues)
+
+
+#: The ``Evidence`` fields the profiles and the dense flow give (:meth:`Drift.cues`).
+DRIFT_CUES = ("profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow_down_fh_s")
 
 
 class ProfileTrack:

@@ -15,7 +15,8 @@ Decisions METHOD.md takes where the paper is silent:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 from pipeline.params import Params
 from pipeline.types import DOWNWARD_DEG, Phase
@@ -36,22 +37,48 @@ class Flags:
         return Phase.RECOVERY if self.recovery else Phase.DIVING
 
 
-@dataclass(frozen=True, slots=True)
-class Evidence:
-    """What the rules read for one frame (None: not measurable, e.g. no votes)."""
+def measure(unit: str, doc: str, stored: bool = True) -> Any:
+    """A per-frame measure: None by default (not measurable), with its unit and meaning; a
+    ``stored`` one is a column of every analysis's records (``pipeline.record``)."""
+    return field(default=None, metadata={"unit": unit, "doc": doc, "stored": stored})
 
-    hs_r: float | None
-    hs_t: float | None
-    at_peak_bin: int | None
-    rotation_deg_s: float | None
-    shift_down_px: float | None
-    down_rate_fh_s: float | None = None
-    static: bool = False
-    camera_rate_deg_s: float | None = None
-    profile_down_fh_s: float | None = None
-    profile_sway_fh_s: float | None = None
-    flow_turn_deg_s: float | None = None
-    flow_down_fh_s: float | None = None
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Evidence:
+    """What the rules read for one frame (None: not measurable, e.g. no votes).
+
+    Each measure is declared here once, with its unit: the records, the results store, the
+    tuner and the API's column list are derived from these fields. A new cue is a field here,
+    its parameters and its rule.
+    """
+
+    hs_r: float | None = measure("HS", "HS(A_R) by the configured measure (Eq. 5)")
+    hs_t: float | None = measure("HS", "HS(A_T) by the configured measure (Eq. 5)")
+    at_peak_bin: int | None = measure("deg", "A_T peak, beta in 1..360 (270 = downward)")
+    rotation_deg_s: float | None = measure(
+        "deg/s", "image rotation rate of a robust similarity fit (+ = clockwise on screen)"
+    )
+    shift_down_px: float | None = measure("px/frame", "median downward displacement of the kept pairs")
+    down_rate_fh_s: float | None = measure(
+        "frame heights/s", "shift_down_px as a rate (derived, not stored)", stored=False
+    )
+    static: bool = field(
+        default=False,
+        metadata={"unit": "-", "doc": "no ground moves measurably (derived, not stored)", "stored": False},
+    )
+    camera_rate_deg_s: float | None = measure(
+        "deg/s", "the camera's own rotation rate from the kept pairs and the field of view: the spin rate"
+    )
+    profile_down_fh_s: float | None = measure(
+        "frame heights/s", "row-brightness profile drifting down (running median): the texture-free pull-up"
+    )
+    profile_sway_fh_s: float | None = measure(
+        "frame heights/s", "column-brightness profile moving sideways (running median): the texture-free turn"
+    )
+    flow_turn_deg_s: float | None = measure(
+        "deg/s", "dense flow of a small copy of the frame turning about the optical axis (running median)"
+    )
+    flow_down_fh_s: float | None = measure("frame heights/s", "that dense flow sliding down (running median)")
 
 
 def circular_distance_deg(a: float, b: float) -> float:

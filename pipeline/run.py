@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from pipeline import __version__
-from pipeline.detector import FrameDetail, FrameRecord, StageTimes, analyze, final_states, frame_detail
+from pipeline.detector import FrameDetail, StageTimes, analyze, final_states, frame_detail
 from pipeline.evaluation import Score, boundary_offsets, boundary_offsets_ms, jaccard
 from pipeline.io.eaf import (
     METHOD_TIER,
@@ -25,6 +25,7 @@ from pipeline.io.eaf import (
 )
 from pipeline.io.video import VideoError, VideoInfo, iter_grey, probe
 from pipeline.params import Params
+from pipeline.record import FrameRecord
 from pipeline.timeline import FpsLike, Segment, segments_to_frames, segments_to_ms, states_to_segments
 from pipeline.types import PHASES
 

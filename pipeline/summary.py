@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.detector import FrameRecord
+from pipeline.record import FrameRecord
 from pipeline.timeline import Segment
 
 
@@ -26,12 +26,15 @@ def spin_summary(
     for seg in segments:
         durations[seg.label] = durations.get(seg.label, 0.0) + seg.length / fps
     in_rotation = [r for r, s in zip(records, states, strict=True) if s == "rotation"]
-    rates = [r.camera_rate_deg_s for r in in_rotation if r.camera_rate_deg_s is not None]
+    rates = [r.evidence.camera_rate_deg_s for r in in_rotation if r.evidence.camera_rate_deg_s is not None]
     median = statistics.median(rates) if rates else None
     turns = None
     if median is not None:
         values = np.array(
-            [np.nan if r.camera_rate_deg_s is None else r.camera_rate_deg_s for r in in_rotation]
+            [
+                np.nan if r.evidence.camera_rate_deg_s is None else r.evidence.camera_rate_deg_s
+                for r in in_rotation
+            ]
         )
         known = np.flatnonzero(~np.isnan(values))
         filled = np.interp(np.arange(len(values)), known, values[known])

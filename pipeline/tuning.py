@@ -37,7 +37,7 @@ from pipeline.executor import Executor, TaskFailedError
 from pipeline.features import detect, match
 from pipeline.io.video import iter_grey, probe
 from pipeline.params import Params
-from pipeline.profile import ProfileTrack
+from pipeline.profile import DRIFT_CUES, ProfileTrack
 from pipeline.rules import Evidence, decide_sequence, no_ground_motion
 from pipeline.timeline import Segment, states_to_segments
 from pipeline.types import Matches, Phase
@@ -192,13 +192,8 @@ def extract_profiles(job: ProfileJob) -> Path:
         track.step(image) for image in iter_grey(job.video, params.process_width, params.process_height)
     ]
     columns = {
-        name: np.array([np.nan if d is None else getattr(d, attr) for d in drifts[1:]], np.float64)
-        for name, attr in (
-            ("profile_down_fh_s", "down_fh_s"),
-            ("profile_sway_fh_s", "sway_fh_s"),
-            ("flow_turn_deg_s", "flow_turn_deg_s"),
-            ("flow_down_fh_s", "flow_down_fh_s"),
-        )
+        name: np.array([np.nan if d is None else d.cues()[name] for d in drifts[1:]], np.float64)
+        for name in DRIFT_CUES
     }
     job.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = job.out.with_name(f".{job.out.stem}.tmp.npz")
@@ -209,10 +204,10 @@ def extract_profiles(job: ProfileJob) -> Path:
 
 # --- stage 2: measures ------------------------------------------------------------------
 
-EVIDENCE_COLUMNS = (
-    "hs_r", "hs_t", "at_peak_bin", "rotation_deg_s", "shift_down_px", "down_rate_fh_s",
-    "median_motion_px", "camera_rate_deg_s", "matches", "kept",
-)  # fmt: skip
+#: What a frame pair's measure gives the rules: the evidence but the drift cues (stage 3's own)
+#: and ``static`` (decided by the rules stage from the motion and the kept pairs).
+PAIR_EVIDENCE = tuple(f.name for f in fields(Evidence) if f.name not in (*DRIFT_CUES, "static"))
+EVIDENCE_COLUMNS = (*PAIR_EVIDENCE, "median_motion_px", "matches", "kept")
 
 
 @dataclass(frozen=True, slots=True)
@@ -238,11 +233,8 @@ def measure_features(job: MeasureJob) -> dict[str, npt.NDArray[np.float64]]:
         m = measure_pair(
             Matches(chunk[:, :2], chunk[:, 2:], int(keypoints[i]), int(keypoints[i + 1])), params, grid, fps
         )
-        e = m.evidence
-        values = (
-            e.hs_r, e.hs_t, e.at_peak_bin, e.rotation_deg_s, e.shift_down_px, e.down_rate_fh_s,
-            m.median_motion_px, m.camera_rate_deg_s, m.matches.count, int(m.kept.sum()),
-        )  # fmt: skip
+        values = [getattr(m.evidence, name) for name in PAIR_EVIDENCE]
+        values += [m.median_motion_px, m.matches.count, int(m.kept.sum())]
         for column, value in zip(EVIDENCE_COLUMNS, values, strict=True):
             if value is not None:
                 out[column][i] = float(value)
@@ -257,28 +249,22 @@ def _value(column: npt.NDArray[np.float64], i: int) -> float | None:
     return None if math.isnan(v) else v
 
 
+#: The evidence the rules stage reads from the cached columns, with the int ones named.
+_READ_EVIDENCE = tuple(f.name for f in fields(Evidence) if f.name != "static")
+_INT_EVIDENCE = frozenset(f.name for f in fields(Evidence) if str(f.type).startswith("int"))
+
+
 def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) -> list[Phase]:
     """The method's final per-frame states from stage-2 evidence (as :func:`analyze` decides)."""
-    items = []
-    drift, sway = evidence.get("profile_down_fh_s"), evidence.get("profile_sway_fh_s")
-    turn, flow_down = evidence.get("flow_turn_deg_s"), evidence.get("flow_down_fh_s")
+    present = {name: evidence[name] for name in _READ_EVIDENCE if name in evidence}
     kept = np.nan_to_num(evidence["kept"]).astype(int).tolist()  # once per video, not per frame
+    items = []
     for i in range(len(evidence["hs_r"])):
-        motion = _value(evidence["median_motion_px"], i)
-        peak = _value(evidence["at_peak_bin"], i)
-        items.append(
-            Evidence(
-                _value(evidence["hs_r"], i), _value(evidence["hs_t"], i), None if peak is None else int(peak),
-                _value(evidence["rotation_deg_s"], i), _value(evidence["shift_down_px"], i),
-                _value(evidence["down_rate_fh_s"], i),
-                static=no_ground_motion(motion, kept[i], params),
-                camera_rate_deg_s=_value(evidence["camera_rate_deg_s"], i),
-                profile_down_fh_s=_value(drift, i) if drift is not None else None,
-                profile_sway_fh_s=_value(sway, i) if sway is not None else None,
-                flow_turn_deg_s=_value(turn, i) if turn is not None else None,
-                flow_down_fh_s=_value(flow_down, i) if flow_down is not None else None,
-            )
-        )  # fmt: skip
+        values: dict[str, Any] = {name: _value(column, i) for name, column in present.items()}
+        for name in _INT_EVIDENCE & values.keys():
+            values[name] = None if values[name] is None else int(values[name])
+        static = no_ground_motion(_value(evidence["median_motion_px"], i), kept[i], params)
+        items.append(Evidence(**values, static=static))
     return decide_sequence(items, params)
 
 

@@ -97,6 +97,19 @@ async def reviewer(
                 await asyncio.sleep(max(0.0, 1.0 / rate - (time.perf_counter() - started)))
 
 
+async def worst_eaf(base: str, token: str, vid: int, until: float, attacks: list[tuple[int, float]]) -> None:
+    """One expert sending the limit's worth of references as an .eaf preview, again and again."""
+    from pipeline.io.eaf import MAX_ANNOTATIONS
+    from tests.pipeline.test_eaf import document_of_references
+
+    body = document_of_references(MAX_ANNOTATIONS - 1, chained=False)
+    async with httpx.AsyncClient(base_url=base, headers=bearer(token), timeout=120) as client:
+        while time.perf_counter() < until:
+            started = time.perf_counter()
+            answer = await client.post(f"/api/videos/{vid}/eaf/preview", files={"file": ("worst.eaf", body)})
+            attacks.append((answer.status_code, time.perf_counter() - started))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--clients", type=int, default=50)
@@ -105,6 +118,9 @@ def main() -> None:
     parser.add_argument("--video", type=Path)
     parser.add_argument("--no-busy", action="store_true", help="no second analysis during the load")
     parser.add_argument("--warmup", type=float, default=2.0, help="seconds left out of the second table")
+    parser.add_argument(
+        "--worst-eaf", action="store_true", help="one more client sends the worst .eaf preview in a loop"
+    )
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="spinphase-load-"))
     video = args.video
@@ -116,6 +132,7 @@ def main() -> None:
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     token = seed_user(work / "data")  # the admin, by token, sets the scene up
+    attacker = seed_user(work / "data", "attacker", "expert")
     names = [f"reviewer-{i}" for i in range(args.clients)]
     for name in names:
         seed_user(work / "data", name, "viewer")
@@ -145,6 +162,7 @@ def main() -> None:
             busy = admin.post(f"/api/videos/{v['id']}/analyses", json=heavy).json()["id"]
         latencies: dict[str, list[tuple[float, float]]] = {}
         errors: list[str] = []
+        attacks: list[tuple[int, float]] = []
         began = until = 0.0
 
         async def run() -> None:
@@ -154,10 +172,13 @@ def main() -> None:
             print(f"{len(sessions)} reviewers signed in (Argon2 each) in {time.perf_counter() - t0:.1f} s")
             began = time.perf_counter()
             until = began + args.seconds
-            await asyncio.gather(*(
+            loads = [
                 reviewer(client, v["id"], aid, v["frame_count"], until, i, args.rate, latencies, errors)
                 for i, client in enumerate(sessions)
-            ))  # fmt: skip
+            ]
+            if args.worst_eaf:
+                loads.append(worst_eaf(base, attacker, v["id"], until, attacks))
+            await asyncio.gather(*loads)
 
         asyncio.run(run())
         still = "not started" if busy is None else admin.get(f"/api/analyses/{busy}").json()["status"]
@@ -177,6 +198,10 @@ def main() -> None:
                 p50, p95, p99 = statistics.median(values), percentile(values, 0.95), percentile(values, 0.99)
                 print(f"{kind:12s} {len(values):7d} {p50:8.1f} {p95:8.1f} {p99:8.1f}")
         print(f"{total} requests, errors: {len(errors)} {sorted(set(errors))[:5]}")
+        if args.worst_eaf:
+            codes = sorted({code for code, _ in attacks})
+            seconds = statistics.median(s for _, s in attacks) if attacks else float("nan")
+            print(f"worst .eaf previews sent: {len(attacks)}, answers {codes}, median {seconds:.2f} s each")
     finally:
         admin.close()
         server.terminate()

@@ -17,6 +17,7 @@ from backend.accounts import Identity
 from backend.roles import Perm, allowed, refusal
 
 PERMISSION_KEY = "x-permission"
+BODY_KEY = "x-body-limit"  # the most body bytes the route takes, when less than the server's limit
 
 
 def identity_of(request: Request) -> Identity | None:
@@ -44,9 +45,13 @@ def require(perm: Perm) -> Callable[[Request], Identity | None]:
     return check
 
 
-def allow(perm: Perm) -> dict[str, Any]:
-    """Route keyword arguments: the role check and its schema entry."""
-    return {"dependencies": [Depends(require(perm))], "openapi_extra": {PERMISSION_KEY: perm.value}}
+def allow(perm: Perm, body_bytes: int | None = None) -> dict[str, Any]:
+    """Route keyword arguments: the role check, and its schema entry that ``backend.gate``
+    enforces before the body is read (with ``body_bytes``, the route's own body cap)."""
+    extra: dict[str, Any] = {PERMISSION_KEY: perm.value}
+    if body_bytes is not None:
+        extra[BODY_KEY] = body_bytes
+    return {"dependencies": [Depends(require(perm))], "openapi_extra": extra}
 
 
 def current_user(request: Request) -> Identity:

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from enum import StrEnum
+from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import BaseModel, Field, model_validator
 
 from backend.store import AnalysisRow, VideoRow
+from pipeline.record import COLUMN_NAMES
 
 
 class ErrorOut(BaseModel):
@@ -141,12 +143,20 @@ class SegmentOut(BaseModel):
     end_ms: int
 
 
+if TYPE_CHECKING:
+    RecordField = str
+else:
+    # The per-frame fields as an enum in the schema, made from the record's declaration
+    # (pipeline.record), so the app's field names are typed from it and never kept by hand.
+    RecordField = StrEnum("RecordField", {name: name for name in COLUMN_NAMES})
+
+
 class FrameColumns(BaseModel):
     """Per-frame records for a range, one list per field (columnar)."""
 
     start: int
     end: int
-    columns: dict[str, list[Any]]
+    columns: dict[RecordField, list[Any]]
 
 
 class AccumulatorAxes(BaseModel):
@@ -331,6 +341,9 @@ class TokenIn(BaseModel):
     """A new API token, named for what will use it."""
 
     name: str = Field(default="token", max_length=64)
+    expires_in_days: float | None = Field(
+        default=None, gt=0, le=3650, description="how long the token opens the API; none: until revoked"
+    )
 
 
 class TokenOut(BaseModel):
@@ -343,6 +356,7 @@ class TokenOut(BaseModel):
     created_at: str
     last_used_at: str | None
     revoked_at: str | None
+    expires_at: str | None
 
 
 class NewTokenOut(BaseModel):

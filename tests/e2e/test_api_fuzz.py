@@ -14,8 +14,13 @@ from typing import Any
 
 import pytest
 import schemathesis
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, seed, settings
 from schemathesis.checks import not_a_server_error
+from schemathesis.specs.openapi.checks import (
+    content_type_conformance,
+    response_schema_conformance,
+    status_code_conformance,
+)
 
 from pipeline.synth.dataset import Written
 from tests.accounts import bearer, seed_user
@@ -56,7 +61,13 @@ def operations(base: str) -> list[Any]:
     return [op.ok() for op in schema.get_all_operations() if not op.ok().path.endswith("/events")]
 
 
-def test_no_input_makes_a_server_error(live: Server) -> None:
+#: Fixed, so a failure found in CI reproduces here (SPINPHASE_FUZZ_SEED tries another).
+SEED = int(os.environ.get("SPINPHASE_FUZZ_SEED", "20261217"))
+CHECKS = [not_a_server_error, response_schema_conformance, status_code_conformance, content_type_conformance]
+
+
+@pytest.mark.parametrize("role", ["admin", "expert", "instructor", "viewer", None])
+def test_no_input_makes_a_server_error_or_breaks_the_schema(live: Server, role: str | None) -> None:
     tried: list[str] = []
     for operation in operations(live):
 
@@ -64,13 +75,12 @@ def test_no_input_makes_a_server_error(live: Server) -> None:
         @settings(
             max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck), database=None
         )
+        @seed(SEED)
         def run(case: Any) -> None:
-            # Signed in as an admin: every route is reached. A fresh token each time, and the
-            # admin brought back, since the fuzzer may revoke tokens or disable the account.
-            token = seed_user(live.data, "admin", "admin", restore=True)
-            case.call_and_validate(
-                base_url=live, headers=bearer(token), checks=[not_a_server_error], timeout=30
-            )
+            # A fresh token each time, and the account brought back, since the fuzzer may revoke
+            # tokens or disable accounts (as an admin); anonymous cases send none.
+            headers = bearer(seed_user(live.data, role, role, restore=True)) if role else {}
+            case.call_and_validate(base_url=live, headers=headers, checks=CHECKS, timeout=30)
 
         run()
         tried.append(f"{operation.method.upper()} {operation.path}")

@@ -87,7 +87,7 @@ def test_the_spin_rate_and_turns_of_a_synthetic_spin(
     analysis = analyze_video(written.video, DEFAULT.with_(camera_hfov_deg=hfov))
     n1 = flight.frame_counts[0]
     steady = range(2, n1 - round(flight.spin_stop_s * flight.fps) - 1)  # full rate, before the ease-out
-    rates = [analysis.records[i].camera_rate_deg_s for i in steady]
+    rates = [analysis.records[i].evidence.camera_rate_deg_s for i in steady]
     measured = statistics.median(r for r in rates if r is not None)
     assert measured == pytest.approx(abs(rate), rel=0.04), f"{measured:.1f} deg/s against {abs(rate)}"
     assert max(r for r in rates if r is not None) < 1.5 * abs(rate), "a frame read far above the spin"

@@ -29,14 +29,18 @@ def test_a_rotating_scene_is_rotation_with_the_axis_found() -> None:
     records = list(analyze(frames, Params(), fps=30.0, times=times))
     assert [r.frame for r in records] == list(range(8))
     assert all(r.state == Phase.ROTATION for r in records)
-    assert records[0].matches == 0 and records[0].state == records[1].state  # frame 0 takes frame 1's state
+    assert (
+        records[0].counts.matches == 0 and records[0].state == records[1].state
+    )  # frame 0 takes frame 1's state
     for r in records[1:]:
-        assert r.kept > 30 and r.rotation_deg_s == pytest.approx(-90.0, abs=6)  # 3 deg/frame, anticlockwise
+        assert r.counts.kept > 30 and r.evidence.rotation_deg_s == pytest.approx(
+            -90.0, abs=6
+        )  # 3 deg/frame, anticlockwise
         # Half a pixel of keypoint error on a ~5 px vector tilts its bisector by ~0.1 rad: the peak of
         # one frame wanders ~10 px around the centre (5 % of the width at most), their median less.
-        assert abs(r.ar_peak_x - 240) < 24 and abs(r.ar_peak_y - 135) < 24
-    assert abs(np.median([r.ar_peak_x for r in records[1:]]) - 240) < 8
-    assert abs(np.median([r.ar_peak_y for r in records[1:]]) - 135) < 8
+        assert abs(r.geometry.ar_peak_x - 240) < 24 and abs(r.geometry.ar_peak_y - 135) < 24
+    assert abs(np.median([r.geometry.ar_peak_x for r in records[1:]]) - 240) < 8
+    assert abs(np.median([r.geometry.ar_peak_y for r in records[1:]]) - 135) < 8
     assert all(len(times.ns[s]) == 7 for s in ("match", "filter", "vote", "spread", "camera")), "one per pair"
     assert len(times.ns["detect"]) == 8 and len(times.ns["rules"]) > 0
 
@@ -66,8 +70,11 @@ def test_detail_at_matches_the_streamed_record(tiny_video) -> None:
     analysis = analyze_video(tiny_video, params)
     detail = detail_at(tiny_video, 40, params)
     record = analysis.records[40]
-    assert len(detail.prev_pts) == record.matches and int(detail.kept.sum()) == record.kept
-    assert detail.evidence.hs_r == record.hs_r and detail.evidence.at_peak_bin == record.at_peak_bin
+    assert len(detail.prev_pts) == record.counts.matches and int(detail.kept.sum()) == record.counts.kept
+    assert (
+        detail.evidence.hs_r == record.evidence.hs_r
+        and detail.evidence.at_peak_bin == record.evidence.at_peak_bin
+    )
     with pytest.raises(ValueError, match="frame 0 has no predecessor"):
         detail_at(tiny_video, 0, params)
     assert final_states(analysis.records, params.with_(ordered=False)) == [r.state for r in analysis.records]

@@ -74,19 +74,44 @@ def test_the_track_carries_the_flow_cues_as_running_medians() -> None:
 
 def test_the_rules_read_the_flow_only_where_nothing_moves() -> None:
     p = DEFAULT
-    turning = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, flow_turn_deg_s=p.flow_turn_deg_s + 1)
+    turning = Evidence(
+        rotation_deg_s=0.0,
+        shift_down_px=0.0,
+        down_rate_fh_s=0.0,
+        static=True,
+        flow_turn_deg_s=p.flow_turn_deg_s + 1,
+    )
     assert decide(turning, None, p).state is Phase.ROTATION
-    sliding = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, flow_down_fh_s=p.flow_down_fh_s + 0.01)
+    sliding = Evidence(
+        rotation_deg_s=0.0,
+        shift_down_px=0.0,
+        down_rate_fh_s=0.0,
+        static=True,
+        flow_down_fh_s=p.flow_down_fh_s + 0.01,
+    )
     assert decide(sliding, None, p).state is Phase.RECOVERY
-    calm = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, flow_turn_deg_s=p.flow_turn_deg_s / 3)
+    calm = Evidence(
+        rotation_deg_s=0.0,
+        shift_down_px=0.0,
+        down_rate_fh_s=0.0,
+        static=True,
+        flow_turn_deg_s=p.flow_turn_deg_s / 3,
+    )
     assert decide(calm, None, p).state is Phase.DIVING
     # Where the ground moves, the keypoints decide.
     moving = Evidence(
-        None, None, None, 0.0, 0.0, 0.0, static=False, flow_turn_deg_s=500.0, flow_down_fh_s=5.0
-    )
+        rotation_deg_s=0.0, shift_down_px=0.0, down_rate_fh_s=0.0, static=False, flow_turn_deg_s=500.0,
+        flow_down_fh_s=5.0,
+    )  # fmt: skip
     assert decide(moving, None, p).state is Phase.DIVING
     # The dead band holds a turn that slows a little; switched off, the cue says nothing.
-    slower = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, flow_turn_deg_s=p.flow_turn_deg_s - 1)
+    slower = Evidence(
+        rotation_deg_s=0.0,
+        shift_down_px=0.0,
+        down_rate_fh_s=0.0,
+        static=True,
+        flow_turn_deg_s=p.flow_turn_deg_s - 1,
+    )
     held = decide(slower, decide(turning, None, p), p)
     assert held.rotation is (p.dead_flow_turn_deg_s > 1)
     assert decide(turning, None, p.with_(flow_turn_deg_s=0.0)).state is Phase.DIVING

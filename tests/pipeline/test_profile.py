@@ -94,7 +94,9 @@ def test_a_view_turning_sways_the_column_profile_either_way() -> None:
 
 
 def evidence(drift: float | None, static: bool, down: float | None = None) -> Evidence:
-    return Evidence(None, None, None, 0.0, 0.0, down, static=static, profile_down_fh_s=drift)
+    return Evidence(
+        rotation_deg_s=0.0, shift_down_px=0.0, down_rate_fh_s=down, static=static, profile_down_fh_s=drift
+    )
 
 
 def test_the_rules_read_the_drift_as_a_pull_up_also_where_nothing_moves() -> None:
@@ -112,11 +114,25 @@ def test_the_rules_read_the_drift_as_a_pull_up_also_where_nothing_moves() -> Non
 
 def test_the_rules_read_a_sway_as_a_turn_only_where_nothing_moves() -> None:
     p = DEFAULT
-    swaying = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, profile_sway_fh_s=p.sway_rot_fh_s + 0.01)
+    swaying = Evidence(
+        rotation_deg_s=0.0,
+        shift_down_px=0.0,
+        down_rate_fh_s=0.0,
+        static=True,
+        profile_sway_fh_s=p.sway_rot_fh_s + 0.01,
+    )
     assert decide(swaying, None, p).state is Phase.ROTATION
-    calm = Evidence(None, None, None, 0.0, 0.0, 0.0, static=True, profile_sway_fh_s=p.sway_rot_fh_s / 2)
+    calm = Evidence(
+        rotation_deg_s=0.0,
+        shift_down_px=0.0,
+        down_rate_fh_s=0.0,
+        static=True,
+        profile_sway_fh_s=p.sway_rot_fh_s / 2,
+    )
     assert decide(calm, None, p).state is Phase.DIVING
     # Where the ground moves, the fitted rotation decides: a sway there changes nothing.
-    moving = Evidence(None, None, None, 0.0, 0.0, 0.0, static=False, profile_sway_fh_s=1.0)
+    moving = Evidence(
+        rotation_deg_s=0.0, shift_down_px=0.0, down_rate_fh_s=0.0, static=False, profile_sway_fh_s=1.0
+    )
     assert decide(moving, None, p).state is Phase.DIVING
     assert decide(swaying, None, p.with_(sway_rot_fh_s=0.0)).state is Phase.DIVING  # switched off

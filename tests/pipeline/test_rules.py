@@ -15,7 +15,9 @@ PAPER_RULES = Params(rules="paper", t_r=0.13, dead_r=0.02, t_t=0.10, dead_t=0.03
 
 
 def ev(hs_r=None, hs_t=None, peak=270, rate=None, down=None, static=False) -> Evidence:
-    return Evidence(hs_r, hs_t, peak, rate, None, down, static)
+    return Evidence(
+        hs_r=hs_r, hs_t=hs_t, at_peak_bin=peak, rotation_deg_s=rate, down_rate_fh_s=down, static=static
+    )
 
 
 def run(evidence: list[Evidence], params: Params = PAPER_RULES) -> list[Phase]:

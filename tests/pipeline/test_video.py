@@ -10,7 +10,7 @@ import av
 import numpy as np
 import pytest
 
-from pipeline.io.video import VideoError, iter_grey, probe, read_frame, to_grey, write_video
+from pipeline.io.video import VideoError, container_of, iter_grey, probe, read_frame, to_grey, write_video
 
 
 def test_probe_reads_the_metadata(short_spin) -> None:
@@ -123,3 +123,35 @@ def test_the_frame_reader_is_exact_in_any_order(tiny_video: Path) -> None:
             assert best == index, (index, best)  # exactly this frame, not a neighbour
         with pytest.raises(VideoError, match="outside"):
             reader.read(len(plain))
+
+
+@pytest.mark.parametrize(
+    "name,text",
+    [
+        (
+            "playlist.mp4",
+            "#EXTM3U\n#EXT-X-TARGETDURATION:10\n#EXTINF:10,\nfile:///etc/passwd\n#EXT-X-ENDLIST\n",
+        ),
+        ("concat.mp4", "ffconcat version 1.0\nfile '/etc/passwd'\n"),
+        ("subtitles.mkv", "1\n00:00:00,000 --> 00:00:01,000\nhello\n"),
+    ],
+)
+def test_playlists_and_text_demuxers_are_never_opened(tmp_path: Path, name: str, text: str) -> None:
+    # FFmpeg's own probing picks HLS, concat or subtitle demuxers for these, which open the
+    # files or URLs named inside: a container is chosen from the signature and forced.
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(VideoError, match="not a video file in a container SpinPhase reads"):
+        probe(path)
+
+
+def test_camera_containers_are_recognised_by_their_signature() -> None:
+    assert container_of(b"\x00\x00\x00\x18ftypmp42" + bytes(400)) == "mov"
+    assert container_of(b"\x00\x00\x00\x08wide" + bytes(400)) == "mov"
+    assert container_of(b"\x1a\x45\xdf\xa3" + bytes(400)) == "matroska"
+    assert container_of(b"RIFF\x00\x00\x00\x00AVI LIST" + bytes(400)) == "avi"
+    ts = bytearray(600)
+    ts[0] = ts[188] = ts[376] = 0x47
+    assert container_of(bytes(ts)) == "mpegts"
+    assert container_of(b"#EXTM3U\n" + bytes(400)) is None
+    assert container_of(b"RIFF\x00\x00\x00\x00WAVEfmt " + bytes(400)) is None

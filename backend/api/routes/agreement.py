@@ -13,6 +13,7 @@ from backend import store, tiers
 from backend.api.auth import allow
 from backend.api.deps import Db, video_or_404
 from backend.api.models import ErrorOut
+from backend.downloads import attachment, csv_cell
 from backend.roles import Perm
 from pipeline.evaluation import boundary_offsets, score
 from pipeline.io.eaf import METHOD_TIER
@@ -175,11 +176,11 @@ def dataset_agreement(
         writer.writerow(
             [
                 r.video_id,
-                r.title,
-                " ".join(r.tags),
+                csv_cell(r.title),
+                csv_cell(" ".join(r.tags)),
                 r.jaccard,
                 *(r.per_phase.get(p) for p in ("rotation", "diving", "recovery")),
-                r.missing or "",
+                csv_cell(r.missing or ""),
             ]
         )
     writer.writerow(["", "mean", "", out.mean, "", "", "", ""])
@@ -187,5 +188,5 @@ def dataset_agreement(
     return Response(
         text.getvalue(),
         media_type="text/csv",
-        headers={"Content-Disposition": 'attachment; filename="agreement.csv"'},
+        headers={"Content-Disposition": attachment("agreement.csv")},
     )

@@ -39,6 +39,7 @@ from backend.offload import off_loop
 from backend.results import COLUMNS, read_columns, read_json, read_pairs
 from backend.roles import Perm
 from backend.settings import Settings
+from backend.streams import Streams
 from pipeline import __version__
 from pipeline.detail import RevotedFrame, revote_frame
 from pipeline.params import Params, ar_cells, preset
@@ -53,7 +54,7 @@ TERMINAL = ("done", "failed", "cancelled")
     "/api/videos/{video_id}/analyses",
     status_code=202,
     responses={404: {"model": ErrorOut}, 422: {"model": ErrorOut}},
-    **allow(Perm.ANALYSE),
+    **allow(Perm.ANALYSE, body_bytes=65536),
 )
 def start_analysis(
     conn: Db, jobs: Runner, video_id: int, user: User, body: Annotated[AnalysisIn | None, Body()] = None
@@ -103,14 +104,24 @@ def cancel_analysis(conn: Db, jobs: Runner, analysis_id: int) -> AnalysisOut:
 @router.get(
     "/api/analyses/{analysis_id}/events",
     response_class=StreamingResponse,
-    responses={200: {"content": {"text/event-stream": {}}}, 404: {"model": ErrorOut}},
+    responses={
+        200: {"content": {"text/event-stream": {}}},
+        404: {"model": ErrorOut},
+        429: {"model": ErrorOut},
+    },
     **allow(Perm.READ),
 )
 async def analysis_events(
-    request: Request, settings: AppSettings, conn: Db, analysis_id: int
+    request: Request, settings: AppSettings, conn: Db, analysis_id: int, user: User
 ) -> StreamingResponse:
-    """Progress as server-sent events (``event: progress``), ending with ``event: end``."""
+    """Progress as server-sent events (``event: progress``), ending with ``event: end``.
+
+    A user may hold a few streams at once (429 past that); one ends when its sign-in does.
+    """
     analysis_or_404(conn, analysis_id)
+    streams: Streams = request.app.state.streams
+    slot = streams.take(user.user_id, user.name)
+    signed_in = streams.watcher(request.scope)
 
     async def events() -> AsyncIterator[str]:
         # Its own connection: request dependencies are closed before a streamed body is sent.
@@ -118,6 +129,9 @@ async def analysis_events(
         last = None
         try:
             while not await request.is_disconnected():
+                if not signed_in():
+                    yield 'event: error\ndata: {"detail": "signed out: sign in again"}\n\n'
+                    return
                 row = store.get_analysis(watch, analysis_id)
                 if row is None:
                     yield 'event: error\ndata: {"detail": "the analysis was deleted"}\n\n'
@@ -133,7 +147,9 @@ async def analysis_events(
         finally:
             watch.close()
 
-    return StreamingResponse(events(), media_type="text/event-stream", headers={"Cache-Control": "no-store"})
+    return StreamingResponse(
+        slot.until_done(events()), media_type="text/event-stream", headers={"Cache-Control": "no-store"}
+    )
 
 
 def done_results(

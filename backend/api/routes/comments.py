@@ -45,7 +45,12 @@ def list_comments(video_id: int, conn: Db) -> list[CommentOut]:
     return [comment_out(conn, c) for c in comments.list_comments(conn, video_id)]
 
 
-@router.post("/api/videos/{video_id}/comments", status_code=201, responses=ERRORS, **allow(Perm.COMMENT))
+@router.post(
+    "/api/videos/{video_id}/comments",
+    status_code=201,
+    responses=ERRORS,
+    **allow(Perm.COMMENT, body_bytes=65536),
+)
 def add_comment(video_id: int, body: CommentIn, user: User, conn: Db) -> CommentOut:
     """Say something at a frame of the video."""
     video = video_or_404(conn, video_id)
@@ -57,7 +62,7 @@ def add_comment(video_id: int, body: CommentIn, user: User, conn: Db) -> Comment
     return comment_out(conn, row)
 
 
-@router.patch("/api/comments/{comment_id}", responses=ERRORS, **allow(Perm.COMMENT))
+@router.patch("/api/comments/{comment_id}", responses=ERRORS, **allow(Perm.COMMENT, body_bytes=65536))
 def edit_comment(comment_id: int, body: CommentPatch, user: User, conn: Db) -> CommentOut:
     """Change one's own comment (its words, or the frame it is at)."""
     row = comment_or_404(conn, comment_id)

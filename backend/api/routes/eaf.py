@@ -14,6 +14,7 @@ from backend.api.auth import User, allow
 from backend.api.deps import Db, video_or_404
 from backend.api.models import ErrorOut, TierOut
 from backend.api.routes.tiers import tier_out
+from backend.downloads import attachment
 from backend.exchange import export_eaf, prepare_import, preview_eaf, store_import
 from backend.offload import Isolated, off_loop
 from backend.roles import Perm
@@ -190,5 +191,5 @@ def export_tiers(
     return Response(
         body,
         media_type="application/xml",
-        headers={"Content-Disposition": f'attachment; filename="{stem}.eaf"'},
+        headers={"Content-Disposition": attachment(f"{stem}.eaf")},
     )

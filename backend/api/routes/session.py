@@ -82,7 +82,7 @@ def checked_password(
     return user
 
 
-@router.post("/api/session", responses=ERRORS, **allow(Perm.PUBLIC))
+@router.post("/api/session", responses=ERRORS, **allow(Perm.PUBLIC, body_bytes=8192))
 def sign_in(body: LoginIn, request: Request, response: Response, conn: Db) -> SessionOut:
     """Sign in with name and password: sets the session cookie (HttpOnly, SameSite=Strict)."""
     user = checked_password(request, conn, body.name, body.password)
@@ -112,7 +112,11 @@ def sign_out(request: Request, response: Response, conn: Db) -> None:
     response.delete_cookie(SESSION_COOKIE, path="/", httponly=True, samesite="strict")
 
 
-@router.put("/api/session/password", responses={**ERRORS, 422: {"model": ErrorOut}}, **allow(Perm.READ))
+@router.put(
+    "/api/session/password",
+    responses={**ERRORS, 422: {"model": ErrorOut}},
+    **allow(Perm.READ, body_bytes=8192),
+)
 def change_password(
     body: PasswordChangeIn, user: User, request: Request, response: Response, conn: Db
 ) -> SessionOut:

@@ -24,6 +24,7 @@ from backend.api.models import (
     TierPut,
     TierSegmentOut,
 )
+from backend.downloads import attachment, csv_cell
 from backend.roles import Perm
 from pipeline.timeline import Segment, frame_to_ms
 
@@ -122,7 +123,6 @@ def export_tier(conn: Db, tier_id: int, format: Literal["csv", "json"] = "csv") 
     tier = tier_out(conn, row)
     fields = ("start_frame", "end_frame", "start_ms", "end_ms", "label")
     stem = f"{video.original_name.rsplit('.', 1)[0] or f'video-{video.id}'} - {row.name}"
-    safe = "".join(c if c.isalnum() or c in " ._-()" else "_" for c in stem)
     if format == "json":
         body = json.dumps(
             {
@@ -139,11 +139,9 @@ def export_tier(conn: Db, tier_id: int, format: Literal["csv", "json"] = "csv") 
         writer = csv.writer(out, lineterminator="\n")
         writer.writerow(fields)
         for seg in tier.segments:
-            writer.writerow([getattr(seg, f) for f in fields])
+            writer.writerow([csv_cell(getattr(seg, f)) for f in fields])
         body, media = out.getvalue(), "text/csv"
-    return Response(
-        body, media_type=media, headers={"Content-Disposition": f'attachment; filename="{safe}.{format}"'}
-    )
+    return Response(body, media_type=media, headers={"Content-Disposition": attachment(f"{stem}.{format}")})
 
 
 @router.put(

@@ -54,7 +54,10 @@ def list_users(conn: Db) -> list[UserOut]:
 
 
 @router.post(
-    "/api/users", status_code=201, responses={**ERRORS, 409: {"model": ErrorOut}}, **allow(Perm.ADMIN)
+    "/api/users",
+    status_code=201,
+    responses={**ERRORS, 409: {"model": ErrorOut}},
+    **allow(Perm.ADMIN, body_bytes=8192),
 )
 def add_user(body: UserIn, conn: Db) -> UserWithPasswordOut:
     """Create an account; its password (given or made up) is returned this once."""
@@ -69,7 +72,11 @@ def add_user(body: UserIn, conn: Db) -> UserWithPasswordOut:
     return UserWithPasswordOut(user=user_out(row), password=password)
 
 
-@router.patch("/api/users/{user_id}", responses={**ERRORS, 409: {"model": ErrorOut}}, **allow(Perm.ADMIN))
+@router.patch(
+    "/api/users/{user_id}",
+    responses={**ERRORS, 409: {"model": ErrorOut}},
+    **allow(Perm.ADMIN, body_bytes=8192),
+)
 def change_user(user_id: int, body: UserPatch, conn: Db) -> UserOut:
     """Change a role, or disable (ending every session) or enable an account."""
     user_or_404(conn, user_id)
@@ -112,11 +119,11 @@ def my_tokens(user: User, conn: Db) -> list[TokenOut]:
     return [token_out(t) for t in accounts.list_tokens(conn, user.user_id)]
 
 
-@router.post("/api/tokens", status_code=201, responses=ERRORS, **allow(Perm.READ))
+@router.post("/api/tokens", status_code=201, responses=ERRORS, **allow(Perm.READ, body_bytes=8192))
 def new_token(body: TokenIn, user: User, conn: Db) -> NewTokenOut:
     """A new token of one's own, with the rights of one's role; the secret is shown this once."""
     try:
-        row, secret = accounts.create_token(conn, user.user_id, body.name)
+        row, secret = accounts.create_token(conn, user.user_id, body.name, body.expires_in_days)
     except AccountError as exc:
         raise HTTPException(422, str(exc)) from None
     return NewTokenOut(token=token_out(row), secret=secret)

@@ -103,7 +103,7 @@ def get_video(conn: Db, video_id: int) -> VideoOut:
 @router.patch(
     "/api/videos/{video_id}",
     responses={404: {"model": ErrorOut}, 422: {"model": ErrorOut}},
-    **allow(Perm.UPLOAD),
+    **allow(Perm.UPLOAD, body_bytes=65536),
 )
 def patch_video(conn: Db, video_id: int, patch: VideoPatch) -> VideoOut:
     """Change the title, the tags, or the analysed fragment ``[start_frame, end_frame)``."""

@@ -11,12 +11,13 @@ from fastapi.responses import HTMLResponse, StreamingResponse
 from pydantic import BaseModel, Field
 
 from backend.accounts import Identity
-from backend.api.auth import allow
+from backend.api.auth import User, allow
 from backend.api.deps import LoopDb, LoopSettings, analysis_or_404, video_or_404
 from backend.api.models import ErrorOut
 from backend.offload import off_loop
 from backend.previews import preview_dir
 from backend.roles import Perm, allowed
+from backend.streams import RECHECK_S, Streams
 from backend.view3d import SceneData, SceneSession, View3D, load_scene_data, subscribe, viser_client_html
 
 router = APIRouter(tags=["3d"])
@@ -91,7 +92,12 @@ def session_or_404(request: Request, scene_id: str) -> SceneSession:
 SCENE_LIMIT_S = 30.0
 
 
-@router.post("/api/analyses/{analysis_id}/scene", status_code=201, responses=ERRORS, **allow(Perm.READ))
+@router.post(
+    "/api/analyses/{analysis_id}/scene",
+    status_code=201,
+    responses=ERRORS,
+    **allow(Perm.READ, body_bytes=4096),
+)
 async def create_scene(
     request: Request, settings: LoopSettings, conn: LoopDb, analysis_id: int, body: SceneIn
 ) -> SceneOut:
@@ -124,7 +130,7 @@ def scene_state(request: Request, scene_id: str) -> SceneState:
     return SceneState(**session_or_404(request, scene_id).describe())
 
 
-@router.put("/api/scenes/{scene_id}/frame", responses=ERRORS, **allow(Perm.READ))
+@router.put("/api/scenes/{scene_id}/frame", responses=ERRORS, **allow(Perm.READ, body_bytes=4096))
 def move_scene(request: Request, scene_id: str, body: FrameIn) -> FrameOut:
     """Move the scene's playhead (its nodes update in place)."""
     session = session_or_404(request, scene_id)
@@ -136,16 +142,27 @@ def move_scene(request: Request, scene_id: str, body: FrameIn) -> FrameOut:
     return FrameOut(frame=session.frame, update_ms=round(spent, 3))
 
 
-@router.get("/api/scenes/{scene_id}/events", responses=ERRORS, **allow(Perm.READ))
-async def scene_events(request: Request, scene_id: str) -> StreamingResponse:
-    """Server-sent events: ``frame`` whenever the playhead is moved in the scene's own controls."""
+@router.get(
+    "/api/scenes/{scene_id}/events", responses={**ERRORS, 429: {"model": ErrorOut}}, **allow(Perm.READ)
+)
+async def scene_events(request: Request, scene_id: str, user: User) -> StreamingResponse:
+    """Server-sent events: ``frame`` whenever the playhead is moved in the scene's own controls.
+
+    A user may hold a few streams at once (429 past that); one ends when its sign-in does.
+    """
     session = session_or_404(request, scene_id)
+    streams: Streams = request.app.state.streams
+    slot = streams.take(user.user_id, user.name)
+    signed_in = streams.watcher(request.scope)
     queue, stop = subscribe(session)
 
     async def events() -> AsyncIterator[str]:
         try:
             yield ": connected\n\n"
             while not await request.is_disconnected():
+                if not signed_in():
+                    yield 'event: error\ndata: {"detail": "signed out: sign in again"}\n\n'
+                    return
                 try:
                     frame = await _next(queue)
                 except TimeoutError:
@@ -155,11 +172,13 @@ async def scene_events(request: Request, scene_id: str) -> StreamingResponse:
         finally:
             stop()
 
-    return StreamingResponse(events(), media_type="text/event-stream", headers={"Cache-Control": "no-store"})
+    return StreamingResponse(
+        slot.until_done(events()), media_type="text/event-stream", headers={"Cache-Control": "no-store"}
+    )
 
 
 async def _next(queue: asyncio.Queue[int]) -> int:
-    frame: int = await asyncio.wait_for(queue.get(), timeout=15)
+    frame: int = await asyncio.wait_for(queue.get(), timeout=RECHECK_S)  # then a keep-alive and a re-check
     return frame
 
 
@@ -191,4 +210,13 @@ async def scene_socket(websocket: WebSocket, scene_id: str) -> None:
     if session is None:
         await websocket.close(code=4404, reason="no such scene")
         return
-    await hub.bridge(websocket, session)
+    streams: Streams = websocket.app.state.streams
+    try:
+        slot = streams.take(user.user_id, user.name)
+    except HTTPException as exc:
+        await websocket.close(code=4429, reason=str(exc.detail)[:120])
+        return
+    try:
+        await hub.bridge(websocket, session, streams.watcher(websocket.scope))
+    finally:
+        slot.release()

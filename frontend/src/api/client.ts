@@ -9,6 +9,8 @@ export type VideoDetail = Schemas["VideoOut"];
 export type Analysis = Schemas["AnalysisOut"];
 export type Tier = Schemas["TierOut"];
 export type FrameDetail = Schemas["FrameDetailOut"];
+/** A per-frame field's name, from the server's declaration of the record (never typed by hand). */
+export type RecordField = Schemas["RecordField"];
 export type Agreement = Schemas["AgreementOut"];
 export type Dataset = Schemas["DatasetOut"];
 export type ParamsInfo = Schemas["ParamsOut"];

@@ -3,13 +3,14 @@
 // rate with their thresholds (the default 'motion' rules) beside the camera's own spin rate;
 // the brightness drift and sway with theirs; matched and kept keypoints (Figure 15).
 import { useEffect, useRef } from "react";
+import type { RecordField } from "../api/client";
 import type { View } from "../lib/timeline-math";
 import { CurvesChart, type CurvesSpec } from "./CurvesChart";
 import { metrics, record } from "./metrics";
 
-export type Columns = Record<string, (number | boolean | string | null)[]>;
+export type Columns = Partial<Record<RecordField, (number | boolean | string | null)[]>>;
 
-const num = (values: Columns[string] | undefined): (number | null)[] =>
+const num = (values: Columns[RecordField] | undefined): (number | null)[] =>
   (values ?? []).map((v) => (typeof v === "number" && Number.isFinite(v) ? v : null));
 
 /** The three charts' series and thresholds from the per-frame columns and the analysis params. */

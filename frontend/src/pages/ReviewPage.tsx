@@ -1,7 +1,7 @@
 // The review page: frame viewer, accumulators, curves, timeline and agreement, all on one
 // playhead, driven by the keyboard.
 import { useCallback, useEffect, useMemo, useRef, useState } from "react";
-import { type Analysis, api, type FrameDetail, must, type Tier, urls, type VideoDetail } from "../api/client";
+import { type Analysis, api, type FrameDetail, must, type RecordField, type Tier, urls, type VideoDetail } from "../api/client";
 import { Accumulators } from "../components/Accumulators";
 import { AgreementPanel } from "../components/AgreementPanel";
 import { CommentsPanel } from "../components/CommentsPanel";
@@ -31,7 +31,11 @@ import { reviewHref } from "../lib/route";
 import { boundaryFrames, disagreement, nextBoundary, previousBoundary } from "../lib/segments";
 import { follow, fullView, type View, zoom } from "../lib/timeline-math";
 
-const FIELDS = "frame,keypoints,matches,kept,hs_r,hs_t,rotation_deg_s,shift_down_px,camera_rate_deg_s,profile_down_fh_s,profile_sway_fh_s,flow_turn_deg_s,flow_down_fh_s";
+// The fields the curves and the frame panel read: names typed by the server's schema.
+const FIELDS: readonly RecordField[] = [
+  "frame", "keypoints", "matches", "kept", "hs_r", "hs_t", "rotation_deg_s", "shift_down_px", "camera_rate_deg_s",
+  "profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow_down_fh_s",
+];
 
 const OVERLAY_NAMES: readonly [keyof Overlays, string][] = [
   ["previous", "keypoints t−1"],
@@ -114,7 +118,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     setColumns(null);
     if (analysis?.status !== "done") return;
     let live = true;
-    must(api.GET("/api/analyses/{analysis_id}/frames", { params: { path: { analysis_id: analysis.id }, query: { fields: FIELDS } } })).then(
+    must(api.GET("/api/analyses/{analysis_id}/frames", { params: { path: { analysis_id: analysis.id }, query: { fields: FIELDS.join(",") } } })).then(
       (c) => live && setColumns(c.columns as Columns),
       (e: Error) => live && setError(e.message),
     );
