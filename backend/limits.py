@@ -157,11 +157,26 @@ class UploadSlots:
             )
             return
         self._active[user.user_id] = self._active.get(user.user_id, 0) + 1
+        held = True
+
+        def release() -> None:
+            nonlocal held
+            if held:
+                held = False
+                left = self._active[user.user_id] - 1
+                if left:
+                    self._active[user.user_id] = left
+                else:
+                    del self._active[user.user_id]
+
+        async def answered(message: Message) -> None:
+            # The slot is free once the answer is out: the client may send its next upload
+            # before the app has closed the spooled file of this one.
+            if message["type"] == "http.response.body" and not message.get("more_body", False):
+                release()
+            await send(message)
+
         try:
-            await self.app(scope, receive, send)
+            await self.app(scope, receive, answered)
         finally:
-            left = self._active[user.user_id] - 1
-            if left:
-                self._active[user.user_id] = left
-            else:
-                del self._active[user.user_id]
+            release()
