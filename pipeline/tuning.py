@@ -20,6 +20,7 @@ keep the move when the mean Jaccard improves. Every visited point is remembered.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -113,18 +114,22 @@ PAPER_AXES = (
 )
 
 
+@functools.cache
 def source_digest(*modules: str) -> str:
-    """A hash of these pipeline source files: a stage's cache is stale once its code changed."""
+    """A hash of these pipeline source files: a stage's cache is stale once its code changed.
+
+    Read on first use (cached), never at import."""
     digest = hashlib.sha1()
     for module in modules:
         digest.update((Path(__file__).parent / module).read_bytes())
     return digest.hexdigest()[:8]
 
 
-#: The code each cached stage runs, so editing it invalidates that stage's cache by itself.
-FEATURE_CODE = source_digest("features.py", "io/video.py")
-MEASURE_CODE = source_digest("detector.py", "filtering.py", "voting.py", "spread.py", "camera.py")
-PROFILE_CODE = source_digest("profile.py", "flow.py", "io/video.py")
+#: The code each cached stage runs, so editing it invalidates that stage's cache by itself
+#: (the measures' columns are the fields of ``Evidence``, in rules.py).
+FEATURE_CODE = ("features.py", "io/video.py")
+MEASURE_CODE = ("detector.py", "filtering.py", "voting.py", "spread.py", "camera.py", "rules.py")
+PROFILE_CODE = ("profile.py", "flow.py", "io/video.py")
 
 
 def stage_key(params: Params, names: Sequence[str], code: str = "") -> str:
@@ -300,7 +305,7 @@ class Tuner:
 
     def feature_files(self, params: Params) -> dict[str, Path]:
         """Stage 1 for ``params``: every video's pairs file, extracting those not cached."""
-        key = stage_key(params, FEATURE_FIELDS, FEATURE_CODE)
+        key = stage_key(params, FEATURE_FIELDS, source_digest(*FEATURE_CODE))
         files = {v.name: self.cache_dir / "features" / key / f"{v.cache_stem()}.npz" for v in self.videos}
         todo = [
             (v.name, FeatureJob(v.video, files[v.name], params.to_dict()))
@@ -316,7 +321,9 @@ class Tuner:
     def evidence(self, params: Params) -> dict[str, dict[str, npt.NDArray[np.float64]]]:
         """Stage 2 for ``params``: every video's evidence, measured once per setting."""
         files = self.feature_files(params)
-        key = stage_key(params, (*FEATURE_FIELDS, *MEASURE_FIELDS), FEATURE_CODE + MEASURE_CODE)
+        key = stage_key(
+            params, (*FEATURE_FIELDS, *MEASURE_FIELDS), source_digest(*FEATURE_CODE, *MEASURE_CODE)
+        )
         folder = self.cache_dir / "measures" / key
         stems = {v.name: v.cache_stem() for v in self.videos}
         for v in self.videos:  # measured by an earlier run: from disk
@@ -343,7 +350,7 @@ class Tuner:
 
     def profiles(self, params: Params) -> dict[str, dict[str, npt.NDArray[np.float64]]]:
         """The brightness-profile drifts of every video (a stage of its own: it needs no features)."""
-        key = stage_key(params, PROFILE_FIELDS, PROFILE_CODE)
+        key = stage_key(params, PROFILE_FIELDS, source_digest(*PROFILE_CODE))
         files = {v.name: self.cache_dir / "profiles" / key / f"{v.cache_stem()}.npz" for v in self.videos}
         todo = [
             (v.name, ProfileJob(v.video, files[v.name], params.to_dict()))

@@ -62,13 +62,13 @@ def start_server(
     token = seed_user(data)
     port = free_port()
     script = Path(sys.executable).with_name("spinphase")
-    log = log_path.open("w")
-    process = subprocess.Popen(
-        [*(prefix or []), str(script), "serve", "--port", str(port), "--data", str(data)],
-        stdout=log,
-        stderr=log,
-        env={**os.environ, **(env or {})},
-    )
+    with log_path.open("w") as log:  # the server writes to its own copy of the descriptor
+        process = subprocess.Popen(
+            [*(prefix or []), str(script), "serve", "--port", str(port), "--data", str(data)],
+            stdout=log,
+            stderr=log,
+            env={**os.environ, **(env or {})},
+        )
     base = Server(f"http://127.0.0.1:{port}")
     base.token, base.api, base.data = token, httpx.Client(headers=bearer(token), timeout=30), data
     deadline = time.monotonic() + 30
