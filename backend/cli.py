@@ -1,4 +1,5 @@
-"""The full ``spinphase`` command: the pipeline's commands plus ``serve``."""
+"""The full ``spinphase`` command: the pipeline's commands plus the server's, built by
+:func:`build_app` (nothing is registered at import)."""
 
 from __future__ import annotations
 
@@ -8,10 +9,9 @@ from typing import Annotated
 
 import typer
 
-from pipeline.cli import app
+from pipeline.cli import build_app as pipeline_app
 
 
-@app.command()
 def serve(
     host: Annotated[str, typer.Option("--host", help="Address to bind (loopback by default).")] = "127.0.0.1",
     port: Annotated[int, typer.Option("--port")] = 8000,
@@ -46,7 +46,6 @@ def serve(
     )  # fmt: skip
 
 
-@app.command("import")
 def import_command(
     folder: Annotated[Path, typer.Argument(help="Folder of videos (and NAME.eaf files beside them).")],
     data: Annotated[Path, typer.Option("--data", help="Data folder of the server.")] = Path("data"),
@@ -60,8 +59,8 @@ def import_command(
     """Register a folder of videos with their .eaf tiers in the server's data folder."""
     from backend.importer import import_folder
     from backend.settings import Settings
+    from pipeline import PRESETS
     from pipeline.cli import err, fail
-    from pipeline.params import PRESETS
 
     if not folder.is_dir():
         fail(f"{folder}: no such folder")
@@ -79,7 +78,6 @@ def import_command(
     )
 
 
-@app.command("backup")
 def backup_command(
     dest: Annotated[Path, typer.Argument(help="A new (or empty) folder for the backup.")],
     data: Annotated[Path, typer.Option("--data", help="Data folder of the server.")] = Path("data"),
@@ -100,7 +98,6 @@ def backup_command(
     )
 
 
-@app.command("restore")
 def restore_command(
     source: Annotated[Path, typer.Argument(help="A folder written by `spinphase backup`.")],
     data: Annotated[Path, typer.Option("--data", help="Data folder to restore into.")] = Path("data"),
@@ -125,7 +122,6 @@ def restore_command(
     )
 
 
-@app.command()
 def openapi(
     out: Annotated[Path, typer.Argument(help="Where to write the schema (JSON).")] = Path(
         "frontend/openapi.json"
@@ -139,15 +135,21 @@ def openapi(
     err.print(f"{out}: {'updated' if changed else 'unchanged'}", highlight=False)
 
 
-def _add_user_commands() -> None:
+def build_app() -> typer.Typer:
+    """Every ``spinphase`` command: the pipeline's, then serve, import, backup, restore, openapi
+    and the ``user`` group."""
     from backend.cli_users import user_app
 
+    app = pipeline_app()
+    app.command()(serve)
+    app.command("import")(import_command)
+    app.command("backup")(backup_command)
+    app.command("restore")(restore_command)
+    app.command()(openapi)
     app.add_typer(user_app, name="user")
-
-
-_add_user_commands()
+    return app
 
 
 def main() -> None:
     """Console-script entry point."""
-    app(prog_name="spinphase")
+    build_app()(prog_name="spinphase")

@@ -18,18 +18,21 @@ from pathlib import Path
 from backend import tiers
 from backend.db import transaction
 from backend.store import VideoRow, now
-from pipeline.io.eaf import (
+from pipeline import (
     EafDocument,
     EafError,
+    Segment,
     Tier,
     add_tier,
+    frame_to_ms,
     new_document,
     parse_bytes,
     read_bytes,
     read_document,
+    segments_to_frames,
+    segments_to_ms,
     to_bytes,
 )
-from pipeline.timeline import Segment, frame_to_ms, segments_to_frames, segments_to_ms
 
 # Words experts write for each phase (lower case, punctuation folded to spaces).
 _PHASE_WORDS: dict[str, tuple[str, ...]] = {

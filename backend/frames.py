@@ -9,7 +9,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from pipeline.io.video import FrameReader
+from pipeline import FrameReader
 
 
 class FrameServer:

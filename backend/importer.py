@@ -12,11 +12,7 @@ from backend.db import connect, migrate
 from backend.exchange import import_eaf
 from backend.media import UploadTooLargeError, store_file, video_values
 from backend.settings import Settings
-from pipeline import __version__
-from pipeline.batch import find_videos
-from pipeline.io.eaf import EafError
-from pipeline.io.video import VideoError
-from pipeline.params import preset
+from pipeline import EafError, VideoError, __version__, find_videos, preset
 
 
 @dataclass

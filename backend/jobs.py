@@ -29,13 +29,19 @@ from backend.db import connect
 from backend.previews import PREVIEW_WIDTH, PreviewWriter, preview_dir
 from backend.results import PairStore, write_results
 from backend.settings import Settings
-from pipeline.detector import STAGES, StageTimes, analyze, final_states
-from pipeline.executor import Executor, LocalExecutor, Task, make_executor
-from pipeline.io.eaf import METHOD_TIER
-from pipeline.io.video import iter_grey
-from pipeline.params import Params
-from pipeline.summary import spin_summary
-from pipeline.timeline import states_to_segments
+from pipeline import (
+    METHOD_TIER,
+    STAGES,
+    Executor,
+    LocalExecutor,
+    Params,
+    StageTimes,
+    Task,
+    analyse_stream,
+    iter_grey,
+    make_executor,
+    spin_summary,
+)
 
 log = logging.getLogger("spinphase.jobs")
 CANCEL_GRACE_S = 10.0
@@ -114,12 +120,10 @@ def run_job(job: JobSpec) -> None:
             job.video_path, params.process_width, params.process_height, job.start_frame, job.end_frame,
             on_preview=previews, preview_width=PREVIEW_WIDTH,
         )  # fmt: skip
-        records = list(
-            analyze(frames, params, job.fps, times, on_frame, first_frame=job.start_frame, on_measure=pairs)
-        )
+        timeline = analyse_stream(frames, params, job.fps, job.start_frame, times, on_frame, on_measure=pairs)
         wall = time.perf_counter() - started
-        states = [s.value for s in final_states(records, params)]
-        segments = states_to_segments(states, job.start_frame)
+        records, segments = timeline.records, timeline.segments
+        states = [s.value for s in timeline.states]
         timings = {s: statistics.median(times.ns[s]) / 1e6 for s in STAGES if times.ns[s]}
         timings["wall_s"] = wall
         summary = spin_summary(records, states, segments, job.fps)

@@ -40,8 +40,7 @@ from backend.streams import Streams
 from backend.throttle import LoginThrottle
 from backend.view3d import View3D
 from backend.webapp import mount_webapp
-from pipeline import __version__
-from pipeline.io.eaf import MAX_EAF_BYTES
+from pipeline import MAX_EAF_BYTES, __version__
 
 
 def create_app(settings: Settings | None = None, start_worker: bool = True) -> FastAPI:

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Protocol
 
 from backend.store import now
-from pipeline.io.video import VideoError, VideoInfo, probe
+from pipeline import VideoError, VideoInfo, probe
 
 CHUNK = 1024 * 1024
 

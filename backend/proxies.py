@@ -15,7 +15,7 @@ from backend import store
 from backend.background import BackgroundLoop
 from backend.db import connect
 from backend.settings import Settings
-from pipeline.io.video import write_proxy
+from pipeline import write_proxy
 
 log = logging.getLogger("spinphase.proxies")
 PROXY_NICENESS = 15

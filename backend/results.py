@@ -16,10 +16,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.detector import PairMeasure
-from pipeline.record import COLUMN_NAMES, RECORD_COLUMNS, FrameRecord
-from pipeline.timeline import Segment
-from pipeline.types import PHASES, Phase
+from pipeline import COLUMN_NAMES, PHASES, RECORD_COLUMNS, FrameRecord, PairMeasure, Phase, Segment
 
 STATE_CODES = {p: i for i, p in enumerate(PHASES)}
 #: The stored columns by kind, derived from the record's declaration (``pipeline.record``).

@@ -19,7 +19,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.types import PHASES, Grid
+from pipeline import PHASES, Grid
 
 F32 = npt.NDArray[np.float32]
 U8 = npt.NDArray[np.uint8]

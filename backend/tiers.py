@@ -17,8 +17,7 @@ from typing import Any, Literal
 
 from backend.db import transaction
 from backend.store import now
-from pipeline.timeline import Segment
-from pipeline.types import PHASES
+from pipeline import PHASES, Segment
 
 PHASE_VOCABULARY: tuple[str, ...] = tuple(p.value for p in PHASES)
 Kind = Literal["expert", "method"]

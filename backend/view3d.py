@@ -34,9 +34,7 @@ from starlette.websockets import WebSocket, WebSocketDisconnect
 from backend import scene
 from backend.previews import read_preview
 from backend.results import PairIndex, read_columns, read_json
-from pipeline.params import Params
-from pipeline.types import Grid
-from pipeline.voting import eps_for, grid_for, vote_rotation
+from pipeline import Grid, Params, eps_for, grid_for, vote_rotation
 
 log = logging.getLogger(__name__)
 MAX_SESSIONS = 64

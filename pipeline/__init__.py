@@ -1,7 +1,99 @@
 """SpinPhase pipeline: the spin-recovery phase method of Kapuscinski et al. (2020).
 
 Pure core (arrays and :class:`~pipeline.params.Params` in, arrays and frozen dataclasses
-out); only :mod:`pipeline.io` touches files and codecs.
+out); only :mod:`pipeline.io` touches files and codecs. What other packages (the server)
+use is exported here, in ``__all__``: they import from ``pipeline`` and never from its
+modules (checked by ``tests/test_architecture.py``), so the modules can move.
 """
 
 __version__ = "0.1.0"
+
+# The version first: modules below read it while this package is still importing.
+from pipeline.batch import find_videos
+from pipeline.detail import RevotedFrame, revote_frame
+from pipeline.detector import STAGES, PairMeasure, StageTimes, Timeline, analyse_stream
+from pipeline.evaluation import boundary_offsets, score
+from pipeline.executor import Executor, LocalExecutor, Task, make_executor
+from pipeline.io.eaf import (
+    MAX_EAF_BYTES,
+    METHOD_TIER,
+    TRUTH_TIER,
+    EafDocument,
+    EafError,
+    Tier,
+    add_tier,
+    new_document,
+    parse_bytes,
+    read_bytes,
+    read_document,
+    to_bytes,
+)
+from pipeline.io.video import FrameReader, VideoError, VideoInfo, iter_grey, probe, write_proxy
+from pipeline.params import PRESETS, Params, ar_cells, describe, preset
+from pipeline.record import COLUMN_NAMES, RECORD_COLUMNS, FrameRecord
+from pipeline.summary import spin_summary
+from pipeline.timeline import (
+    Segment,
+    frame_to_ms,
+    segments_to_frames,
+    segments_to_ms,
+    states_to_segments,
+)
+from pipeline.types import PHASES, Grid, Phase
+from pipeline.voting import eps_for, grid_for, vote_rotation
+
+__all__ = [
+    "COLUMN_NAMES",
+    "MAX_EAF_BYTES",
+    "METHOD_TIER",
+    "PHASES",
+    "PRESETS",
+    "RECORD_COLUMNS",
+    "STAGES",
+    "TRUTH_TIER",
+    "EafDocument",
+    "EafError",
+    "Executor",
+    "FrameReader",
+    "FrameRecord",
+    "Grid",
+    "LocalExecutor",
+    "PairMeasure",
+    "Params",
+    "Phase",
+    "RevotedFrame",
+    "Segment",
+    "StageTimes",
+    "Task",
+    "Tier",
+    "Timeline",
+    "VideoError",
+    "VideoInfo",
+    "__version__",
+    "add_tier",
+    "analyse_stream",
+    "ar_cells",
+    "boundary_offsets",
+    "describe",
+    "eps_for",
+    "find_videos",
+    "frame_to_ms",
+    "grid_for",
+    "iter_grey",
+    "make_executor",
+    "new_document",
+    "parse_bytes",
+    "preset",
+    "probe",
+    "read_bytes",
+    "read_document",
+    "revote_frame",
+    "score",
+    "segments_to_frames",
+    "segments_to_ms",
+    "spin_summary",
+    "states_to_segments",
+    "to_bytes",
+    "vote_rotation",
+    "write_proxy",
+]

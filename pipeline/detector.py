@@ -24,6 +24,7 @@ from pipeline.profile import ProfileTrack
 from pipeline.record import Counts, FrameRecord, Geometry
 from pipeline.rules import Evidence, Flags, decide, no_ground_motion, ordered_states
 from pipeline.spread import spread_direction, spread_rotation
+from pipeline.timeline import Segment, states_to_segments
 from pipeline.types import (
     BoolArray,
     DirectionAccumulator,
@@ -238,6 +239,44 @@ def final_states(records: Iterable[FrameRecord], params: Params) -> list[Phase]:
     """The analysed timeline: per-frame states, cleaned by the ordered segmentation if enabled."""
     states = [r.state for r in records]
     return ordered_states(states) if params.ordered else states
+
+
+@dataclass(frozen=True, slots=True)
+class Timeline:
+    """A stream analysed: every frame's record, the final states and their segments (frames)."""
+
+    records: list[FrameRecord]
+    states: list[Phase]
+    segments: list[Segment]
+
+
+def analyse_stream(
+    frames: Iterable[GreyImage],
+    params: Params,
+    fps: float,
+    first_frame: int = 0,
+    times: StageTimes | None = None,
+    on_frame: Callable[[int], None] | None = None,
+    on_measure: Callable[[int, PairMeasure], None] | None = None,
+) -> Timeline:
+    """Analyse frames into records, then decide the final timeline: the one way a file, a
+    server job and the benchmark turn frames into phases.
+
+    Parameters
+    ----------
+    frames : iterable of GreyImage
+        ``(H, W)`` uint8 frames at the processing size, in order.
+    params : Params
+    fps : float
+        Frame rate of the sequence.
+    first_frame : int
+        Index of the first frame in its video (records and segments carry video frames).
+    times, on_frame, on_measure
+        As for :func:`analyze`.
+    """
+    records = list(analyze(frames, params, fps, times, on_frame, first_frame, on_measure))
+    states = final_states(records, params)
+    return Timeline(records, states, states_to_segments([s.value for s in states], first_frame))
 
 
 @dataclass(frozen=True, slots=True)

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from pipeline import __version__
-from pipeline.detector import FrameDetail, StageTimes, analyze, final_states, frame_detail
+from pipeline.detector import FrameDetail, StageTimes, analyse_stream, frame_detail
 from pipeline.evaluation import Score, boundary_offsets, boundary_offsets_ms, jaccard
 from pipeline.io.eaf import (
     METHOD_TIER,
@@ -26,7 +26,7 @@ from pipeline.io.eaf import (
 from pipeline.io.video import VideoError, VideoInfo, iter_grey, probe
 from pipeline.params import Params
 from pipeline.record import FrameRecord
-from pipeline.timeline import FpsLike, Segment, segments_to_frames, segments_to_ms, states_to_segments
+from pipeline.timeline import FpsLike, Segment, segments_to_frames, segments_to_ms
 from pipeline.types import PHASES
 
 
@@ -72,11 +72,8 @@ def analyze_video(
     path = Path(video)
     info = probe(path)
     frames = iter_grey(path, params.process_width, params.process_height, start_frame, end_frame)
-    records = list(
-        analyze(frames, params, fps=float(info.fps), times=times, on_frame=on_frame, first_frame=start_frame)
-    )
-    states = [s.value for s in final_states(records, params)]
-    return Analysis(path, info, params, records, states_to_segments(states, start_frame))
+    timeline = analyse_stream(frames, params, float(info.fps), start_frame, times, on_frame)
+    return Analysis(path, info, params, timeline.records, timeline.segments)
 
 
 def detail_at(video: str | Path, frame: int, params: Params) -> FrameDetail:

@@ -70,3 +70,74 @@ def test_the_3d_scene_is_described_without_viser() -> None:
         str(p.relative_to(ROOT)) for p in (ROOT / "backend").rglob("*.py") if "viser" in imports(p)
     )
     assert users == ["backend/view3d.py"]  # the adapter is the only place viser is used
+
+
+def pipeline_imports(path: Path) -> list[str]:
+    """The pipeline modules a file imports, by their full dotted names."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "pipeline":
+            found.append(node.module)
+        elif isinstance(node, ast.Import):
+            found.extend(a.name for a in node.names if a.name.split(".")[0] == "pipeline")
+    return found
+
+
+def test_the_backend_uses_the_pipeline_through_its_public_names() -> None:
+    # The command line (`pipeline.cli`, a package the server's commands extend) and everything
+    # else from `pipeline`'s __all__, so the pipeline's modules can move.
+    wrong = [
+        f"{p.relative_to(ROOT)} imports {module}"
+        for p in (ROOT / "backend").rglob("*.py")
+        for module in pipeline_imports(p)
+        if module not in ("pipeline", "pipeline.cli")
+    ]
+    assert wrong == []
+    import pipeline
+
+    assert all(hasattr(pipeline, name) for name in pipeline.__all__)
+    assert len(set(pipeline.__all__)) == len(pipeline.__all__)
+
+
+def module_graph() -> dict[str, set[str]]:
+    """Every project module and the project modules it imports at its top level."""
+    graph: dict[str, set[str]] = {}
+    for package in ("pipeline", "backend"):
+        for path in (ROOT / package).rglob("*.py"):
+            rel = path.relative_to(ROOT).with_suffix("")
+            name = ".".join(rel.parts[:-1] if rel.name == "__init__" else rel.parts)
+            found: set[str] = set()
+            for node in ast.parse(path.read_text(encoding="utf-8")).body:  # top level: what runs at import
+                if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                    found.add(node.module)
+                elif isinstance(node, ast.Import):
+                    found.update(a.name for a in node.names)
+            graph[name] = {m for m in found if m.split(".")[0] in ("pipeline", "backend")}
+    return graph
+
+
+def test_no_import_cycles() -> None:
+    graph = module_graph()
+    # A package's __init__ re-exporting its modules is not a cycle: `pipeline` imports its
+    # modules, which may import the version or names from each other, never the package back.
+    edges = {m: {d for d in deps if d in graph and d != m} for m, deps in graph.items()}
+    state: dict[str, int] = {}
+    cycle: list[str] = []
+
+    def visit(node: str, path: list[str]) -> bool:
+        state[node] = 1
+        for dep in sorted(edges[node]):
+            if dep == "pipeline" and node.startswith("pipeline."):
+                continue  # `from pipeline import __version__`: the package is importing already
+            if state.get(dep) == 1:
+                cycle.extend([*path, node, dep])
+                return True
+            if state.get(dep) is None and visit(dep, [*path, node]):
+                return True
+        state[node] = 2
+        return False
+
+    for module in sorted(edges):
+        if state.get(module) is None and visit(module, []):
+            break
+    assert cycle == []

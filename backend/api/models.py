@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any, Literal
 from pydantic import BaseModel, Field, model_validator
 
 from backend.store import AnalysisRow, VideoRow
-from pipeline.record import COLUMN_NAMES
+from pipeline import COLUMN_NAMES
 
 
 class ErrorOut(BaseModel):

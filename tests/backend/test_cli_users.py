@@ -10,7 +10,7 @@ import typer
 from typer.testing import CliRunner
 
 from backend import accounts
-from backend.cli import app
+from backend.cli import build_app
 from backend.cli_users import first_admin
 from backend.db import connect
 from backend.settings import Settings
@@ -19,7 +19,7 @@ runner = CliRunner()
 
 
 def spinphase(*args: str, stdin: str | None = None) -> tuple[int, str, str]:
-    result = runner.invoke(app, list(args), input=stdin)
+    result = runner.invoke(build_app(), list(args), input=stdin)
     return result.exit_code, result.stdout, result.stderr
 
 

@@ -11,14 +11,14 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from pipeline.cli import app
+from pipeline.cli import build_app
 from pipeline.io.eaf import METHOD_TIER, TRUTH_TIER, read_eaf
 
 runner = CliRunner()
 
 
 def run(*args: str | Path) -> tuple[int, str, str]:
-    result = runner.invoke(app, [str(a) for a in args])
+    result = runner.invoke(build_app(), [str(a) for a in args])
     return result.exit_code, result.stdout, result.stderr
 
 

@@ -15,8 +15,7 @@ from backend.api.deps import Db, video_or_404
 from backend.api.models import ErrorOut
 from backend.downloads import attachment, csv_cell
 from backend.roles import Perm
-from pipeline.evaluation import boundary_offsets, score
-from pipeline.io.eaf import METHOD_TIER
+from pipeline import METHOD_TIER, boundary_offsets, score
 
 router = APIRouter(tags=["agreement"])
 

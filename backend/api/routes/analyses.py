@@ -40,10 +40,7 @@ from backend.results import COLUMNS, read_columns, read_json, read_pairs
 from backend.roles import Perm
 from backend.settings import Settings
 from backend.streams import Streams
-from pipeline import __version__
-from pipeline.detail import RevotedFrame, revote_frame
-from pipeline.params import Params, ar_cells, preset
-from pipeline.timeline import frame_to_ms
+from pipeline import Params, RevotedFrame, __version__, ar_cells, frame_to_ms, preset, revote_frame
 
 T = TypeVar("T")
 router = APIRouter(tags=["analyses"])

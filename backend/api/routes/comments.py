@@ -13,7 +13,7 @@ from backend.api.deps import Db, video_or_404
 from backend.api.models import CommentIn, CommentOut, CommentPatch, ErrorOut
 from backend.comments import CommentError, CommentRow
 from backend.roles import Perm, allowed
-from pipeline.timeline import frame_to_ms
+from pipeline import frame_to_ms
 
 router = APIRouter(tags=["comments"])
 ERRORS: dict[int | str, dict[str, Any]] = {

@@ -19,7 +19,7 @@ from backend.exchange import export_eaf, prepare_import, preview_eaf, store_impo
 from backend.offload import Isolated, off_loop
 from backend.roles import Perm
 from backend.store import VideoRow
-from pipeline.io.eaf import MAX_EAF_BYTES, EafError
+from pipeline import MAX_EAF_BYTES, EafError
 
 router = APIRouter(tags=["eaf"])
 

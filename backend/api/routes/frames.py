@@ -15,7 +15,7 @@ from backend.frames import FrameServer
 from backend.previews import PREVIEW_WIDTH, preview_dir, read_preview
 from backend.proxies import proxy_path
 from backend.roles import Perm
-from pipeline.io.video import VideoError
+from pipeline import VideoError
 
 router = APIRouter(tags=["frames"])
 

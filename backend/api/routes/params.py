@@ -7,7 +7,7 @@ from fastapi import APIRouter
 from backend.api.auth import allow
 from backend.api.models import ParamField, ParamsOut
 from backend.roles import Perm
-from pipeline.params import PRESETS, describe
+from pipeline import PRESETS, describe
 
 router = APIRouter(tags=["params"])
 

@@ -26,7 +26,7 @@ from backend.api.models import (
 )
 from backend.downloads import attachment, csv_cell
 from backend.roles import Perm
-from pipeline.timeline import Segment, frame_to_ms
+from pipeline import Segment, frame_to_ms
 
 router = APIRouter(tags=["tiers"])
 ERRORS: dict[int | str, dict[str, object]] = {404: {"model": ErrorOut}, 422: {"model": ErrorOut}}

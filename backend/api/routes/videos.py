@@ -17,7 +17,7 @@ from backend.offload import off_loop
 from backend.previews import preview_dir
 from backend.proxies import proxy_path
 from backend.roles import Perm
-from pipeline.io.video import VideoError, probe
+from pipeline import VideoError, probe
 
 #: A demux pass over a 4 GB file takes a few seconds; past this the server is overloaded.
 PROBE_LIMIT_S = 120.0

@@ -13,7 +13,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from pipeline.cli import _progress, app, err, fail, load_params
+from pipeline.cli.common import err, fail, load_params, progress_bar
 from pipeline.params import Params, preset
 
 CACHE = ".spinphase-cache"
@@ -39,7 +39,6 @@ def _tuner(dataset: Path, split: str, scheduler: str | None, workers: int, on_st
     return Tuner(tune_videos, dataset / CACHE, executor, on_stage or (lambda *_a: None)), chosen
 
 
-@app.command()
 def tune(
     dataset: Annotated[
         Path, typer.Argument(help="Dataset folder (manifest.json from `spinphase synth --dataset`).")
@@ -66,7 +65,7 @@ def tune(
     axes = MOTION_AXES if start.rules == "motion" else PAPER_AXES
     out_dir = out or dataset / "tuning"
     out_dir.mkdir(parents=True, exist_ok=True)
-    progress = _progress()
+    progress = progress_bar()
     stage_task: dict[str, Any] = {}
 
     def on_stage(stage: str, done: int, total: int) -> None:
@@ -122,7 +121,6 @@ def tune(
     err.print(f"-> {out_dir / 'params.json'}, {out_dir / 'report.md'}", highlight=False)
 
 
-@app.command()
 def report(
     dataset: Annotated[Path, typer.Argument(help="Dataset folder (manifest.json).")],
     params_file: Annotated[
@@ -146,7 +144,7 @@ def report(
     out_dir.mkdir(parents=True, exist_ok=True)
     tuner, chosen = _tuner(dataset, "all", scheduler, workers)
     compared: dict[str, Params] = {"ours": params, "paper": preset("paper")}
-    with _progress() as progress:
+    with progress_bar() as progress:
         task = progress.add_task("evaluating (ours, then the paper preset)", total=len(compared))
         scores = {}
         for label, p in compared.items():
@@ -156,7 +154,7 @@ def report(
     text = write_table4(out_dir, rows, list(compared))
     Console().print(text, markup=False, highlight=False)
     if figures:
-        with _progress() as progress:
+        with progress_bar() as progress:
             task = progress.add_task("figures", total=len(chosen))
             write_figures(out_dir / "figures", tuner, chosen, params, lambda: progress.advance(task))
     tuner.executor.close()

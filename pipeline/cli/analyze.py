@@ -1,0 +1,84 @@
+"""``spinphase analyze``: one video's phases as an ``.eaf`` (and its records as JSON)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from pipeline.cli.common import err, fail, load_params, progress_bar
+from pipeline.io.eaf import METHOD_TIER, EafError
+from pipeline.io.video import VideoError, probe
+
+
+def analyze(
+    video: Annotated[Path, typer.Argument(help="Video file to analyse.")],
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "-o", "--output", help="Output .eaf (default: VIDEO-STEM.spinphase.eaf beside the video)."
+        ),
+    ] = None,
+    json_out: Annotated[
+        Path | None, typer.Option("--json", help="Also write the per-frame records as JSON.")
+    ] = None,
+    params_file: Annotated[
+        Path | None, typer.Option("--params", help="JSON file of parameters (over the preset).")
+    ] = None,
+    preset_name: Annotated[
+        str | None, typer.Option("--preset", help="Named parameter set: default, paper.")
+    ] = None,
+    into: Annotated[
+        Path | None, typer.Option("--into", help="Merge the tier into a copy of this existing .eaf.")
+    ] = None,
+    replace: Annotated[
+        bool, typer.Option("--replace", help=f"With --into: replace an existing {METHOD_TIER!r} tier.")
+    ] = False,
+    start_frame: Annotated[int, typer.Option("--start-frame", min=0, help="First frame analysed.")] = 0,
+    end_frame: Annotated[
+        int | None, typer.Option("--end-frame", min=1, help="Frame after the last one analysed.")
+    ] = None,
+) -> None:
+    """Label every frame of VIDEO as rotation, diving or recovery; write an ELAN tier."""
+    from pipeline.run import analyze_video, check_outputs, default_output, preflight_into, write_analysis
+
+    params = load_params(params_file, preset_name)
+    eaf_out = output or default_output(video)
+    try:
+        info = probe(video)
+        inputs = [video] + ([into] if into else []) + ([params_file] if params_file else [])
+        check_outputs(inputs, [eaf_out] + ([json_out] if json_out else []))
+        if into is not None:
+            preflight_into(into, replace)
+        end = info.frame_count if end_frame is None else min(end_frame, info.frame_count)
+        if end <= start_frame:
+            fail(f"empty frame range [{start_frame}, {end}) for a video of {info.frame_count} frames")
+        with progress_bar() as progress:
+            task = progress.add_task(video.name, total=end - start_frame)
+            result = analyze_video(
+                video,
+                params,
+                on_frame=lambda _i: progress.advance(task),
+                start_frame=start_frame,
+                end_frame=end,
+            )
+        write_analysis(result, eaf_out, json_out, into=into, replace=replace)
+    except (VideoError, EafError, ValueError) as exc:
+        fail(str(exc))
+    durations = {s.label: 0 for s in result.segments}
+    for s in result.segments:
+        durations[s.label] += s.length
+    fps = float(info.fps)
+    parts = ", ".join(f"{k} {v / fps:.2f} s" for k, v in durations.items())
+    err.print(f"{len(result.records)} frames: {parts} -> {eaf_out}", highlight=False)
+    from pipeline.summary import spin_summary
+
+    states = [seg.label for seg in result.segments for _ in range(seg.length)]
+    spin = spin_summary(result.records, states, result.segments, fps)
+    if spin["turns"] is not None:
+        err.print(
+            f"spin: {spin['turns']:.1f} turns at {spin['rotation_rate_deg_s']:.0f} deg/s "
+            f"(camera_hfov_deg {params.camera_hfov_deg:g})",
+            highlight=False,
+        )
