@@ -19,6 +19,11 @@ class BackgroundLoop(ABC):
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, name=name, daemon=True)
 
+    @property
+    def started(self) -> bool:
+        """Whether the loop thread runs (an app made with ``start_worker=False`` has none)."""
+        return self._thread.is_alive()
+
     @abstractmethod
     def _loop(self) -> None:
         """The runner's work loop, until ``self._stop`` is set."""

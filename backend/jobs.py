@@ -246,14 +246,15 @@ class JobRunner(BackgroundLoop):
         finally:
             conn.close()
 
-    def _launch(self, conn: sqlite3.Connection, row: store.AnalysisRow) -> None:
+    def _spec(self, conn: sqlite3.Connection, row: store.AnalysisRow) -> JobSpec | None:
+        """What a claimed analysis needs to run; None (and the row failed) without its video."""
         video = store.get_video(conn, row.video_id)
         if video is None:
             store.finish(conn, row.id, "failed", error="the video was deleted")
-            return
+            return None
         start = video.start_frame or 0
         end = video.end_frame if video.end_frame is not None else video.frame_count
-        job = JobSpec(
+        return JobSpec(
             analysis_id=row.id, db_path=self.settings.db_path,
             video_path=self.settings.media_dir / video.stored_name,
             results_dir=results_dir(self.settings, row.id),
@@ -261,6 +262,29 @@ class JobRunner(BackgroundLoop):
             progress_every=self.settings.progress_every_frames,
             previews_dir=preview_dir(self.settings.previews_dir, video.id),
         )  # fmt: skip
+
+    def run_queued(self) -> int:
+        """Run every queued analysis now, one after another, in the calling thread; return how
+        many ran. For tests and scripts that do not test the process boundary (an app made with
+        ``start_worker=False``): no process, no polling, the same job body."""
+        if self.started:
+            raise RuntimeError("the job loop is running: it runs the queue itself")
+        conn = connect(self.settings.db_path)
+        ran = 0
+        try:
+            while (row := store.claim_next(conn)) is not None:
+                job = self._spec(conn, row)
+                if job is not None:
+                    run_job(job)
+                    ran += 1
+        finally:
+            conn.close()
+        return ran
+
+    def _launch(self, conn: sqlite3.Connection, row: store.AnalysisRow) -> None:
+        job = self._spec(conn, row)
+        if job is None:
+            return
         assert self.executor is not None
         # On this machine the job runs niced; a cluster's workers are there for the work.
         body = run_local_job if isinstance(self.executor, LocalExecutor) else run_job

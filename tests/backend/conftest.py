@@ -1,4 +1,5 @@
-"""A real app per test: a fresh data folder, a real SQLite file, the real job runner."""
+"""A real app per test: a fresh data folder, a real SQLite file, the real job runner (its
+process loop, or its jobs run in the test's own thread where the process is not the point)."""
 
 from __future__ import annotations
 
@@ -15,16 +16,24 @@ from backend.settings import Settings
 from tests.accounts import bearer, seed_user
 
 
-def make_client(data: Path, role: str | None = "admin", **settings: Any) -> TestClient:
-    """A client of a fresh app on ``data``, signed in as ``role`` by API token (None: anonymous)."""
+def make_client(data: Path, role: str | None = "admin", worker: bool = True, **settings: Any) -> TestClient:
+    """A client of a fresh app on ``data``, signed in as ``role`` by API token (None: anonymous);
+    without ``worker``, analyses run when :func:`wait_for` asks, in the test's thread."""
     headers = bearer(seed_user(data, role, role)) if role else {}
-    return TestClient(
-        create_app(Settings(data_dir=data, progress_every_frames=5, **settings)), headers=headers
-    )
+    app = create_app(Settings(data_dir=data, progress_every_frames=5, **settings), start_worker=worker)
+    return TestClient(app, headers=headers)
 
 
 @pytest.fixture
 def client(tmp_path: Path) -> Iterator[TestClient]:
+    """A client whose analyses run synchronously (see :func:`wait_for`)."""
+    with make_client(tmp_path / "data", worker=False) as c:
+        yield c
+
+
+@pytest.fixture
+def live_client(tmp_path: Path) -> Iterator[TestClient]:
+    """A client with the real job loop and its analysis processes."""
     with make_client(tmp_path / "data") as c:
         yield c
 
@@ -35,6 +44,11 @@ def upload(client: TestClient, path: Path, **form: str) -> Any:
 
 
 def wait_for(client: TestClient, analysis_id: int, timeout_s: float = 90.0) -> dict[str, Any]:
+    """The analysis once it has ended: run here when the app has no job loop, else waited for."""
+    runner = client.app.state.runner  # type: ignore[attr-defined]
+    if not runner.started:
+        runner.run_queued()
+        return dict(client.get(f"/api/analyses/{analysis_id}").json())
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         body = client.get(f"/api/analyses/{analysis_id}").json()

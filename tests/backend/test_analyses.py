@@ -9,6 +9,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import pytest
 from fastapi.testclient import TestClient
 
 from backend import store
@@ -16,6 +17,12 @@ from pipeline.evaluation import jaccard
 from pipeline.io.eaf import TRUTH_TIER, read_eaf
 from pipeline.timeline import Segment
 from tests.backend.conftest import make_client, upload, wait_for
+
+
+@pytest.fixture
+def client(live_client: TestClient) -> TestClient:
+    """This module is about the process boundary: the real job loop for every test here."""
+    return live_client
 
 
 def test_an_analysis_runs_and_its_results_are_served(client: TestClient, short_spin) -> None:

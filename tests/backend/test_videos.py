@@ -129,10 +129,11 @@ def test_frames_as_jpeg_are_exact_and_scaled(client: TestClient, short_spin) -> 
 
 
 def test_a_playback_proxy_is_made_and_served_with_ranges(
-    client: TestClient, short_spin, tmp_path: Path
+    live_client: TestClient, short_spin, tmp_path: Path
 ) -> None:
     import time
 
+    client = live_client  # the proxy is made by the background runner
     from pipeline.io.video import probe
 
     video = upload(client, short_spin.video).json()
