@@ -14,10 +14,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from starlette.routing import Match
-from starlette.types import ASGIApp, Message, Receive, Scope, Send
+from starlette.types import ASGIApp, Receive, Scope, Send
 
 from backend.api.auth import BODY_KEY, PERMISSION_KEY
-from backend.limits import BodyTooLargeError, counting, is_length, refuse
+from backend.limits import capped, refuse
 from backend.roles import Perm, allowed, refusal
 
 
@@ -91,19 +91,4 @@ class PermissionGate:
             (v.decode("latin-1") for k, v in scope["headers"] if k.lower() == b"content-length"), None
         )
         too_long = f"this request takes a body of at most {limit} bytes"
-        if declared is not None and is_length(declared) and int(declared) > limit:
-            await refuse(send, 413, too_long)
-            return
-        started = False
-
-        async def watched(message: Message) -> None:
-            nonlocal started
-            started = started or message["type"] == "http.response.start"
-            await send(message)
-
-        try:
-            await self.app(scope, counting(receive, limit, too_long), watched)
-        except BodyTooLargeError as exc:
-            if started:
-                raise
-            await refuse(send, 413, str(exc))
+        await capped(self.app, scope, receive, send, declared, limit, too_long)

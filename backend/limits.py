@@ -81,23 +81,31 @@ class UploadLimit:
         self, scope: Scope, receive: Receive, send: Send, declared: str | None, limit: int
     ) -> None:
         """A request body of at most ``limit`` bytes, declared or not."""
-        if declared is not None and is_length(declared) and int(declared) > limit:
-            await refuse(send, 413, f"the request body is larger than the {limit}-byte limit")
-            return
-        counted = counting(receive, limit, f"the request body is larger than the {limit}-byte limit")
-        started = False
+        too_long = f"the request body is larger than the {limit}-byte limit"
+        await capped(self.app, scope, receive, send, declared, limit, too_long)
 
-        async def watched(message: Message) -> None:
-            nonlocal started
-            started = started or message["type"] == "http.response.start"
-            await send(message)
 
-        try:
-            await self.app(scope, counted, watched)
-        except BodyTooLargeError as exc:
-            if started:
-                raise
-            await refuse(send, 413, str(exc))
+async def capped(
+    app: ASGIApp, scope: Scope, receive: Receive, send: Send, declared: str | None, limit: int, too_long: str
+) -> None:
+    """Run ``app`` on a body of at most ``limit`` bytes: 413 (``too_long``) from the declared
+    length before reading, or as soon as more arrives than that, unless the answer has begun."""
+    if declared is not None and is_length(declared) and int(declared) > limit:
+        await refuse(send, 413, too_long)
+        return
+    started = False
+
+    async def watched(message: Message) -> None:
+        nonlocal started
+        started = started or message["type"] == "http.response.start"
+        await send(message)
+
+    try:
+        await app(scope, counting(receive, limit, too_long), watched)
+    except BodyTooLargeError as exc:
+        if started:
+            raise
+        await refuse(send, 413, str(exc))
 
 
 def counting(receive: Receive, budget: int, too_long: str) -> Receive:

@@ -259,8 +259,8 @@ def analyse_stream(
     on_frame: Callable[[int], None] | None = None,
     on_measure: Callable[[int, PairMeasure], None] | None = None,
 ) -> Timeline:
-    """Analyse frames into records, then decide the final timeline: the one way a file, a
-    server job and the benchmark turn frames into phases.
+    """Analyse frames into records, then decide the final timeline: the one way a file and a
+    server job turn frames into phases.
 
     Parameters
     ----------
