@@ -57,7 +57,8 @@ def test_attachment_names() -> None:
         == "attachment; filename=\"agreement.csv\"; filename*=UTF-8''agreement.csv"
     )
     assert 'filename="a_ b_.eaf"' in attachment('a" b;.eaf')
-    assert attachment("\r\n").encode("latin-1")  # no header injection: control characters replaced
+    plain_part = attachment("a\r\nSet-Cookie: x").split("; filename*=")[0]
+    assert "\r" not in plain_part and "\n" not in plain_part  # no header injection
 
 
 def test_a_token_can_expire(client: TestClient, tmp_path: Path) -> None:
