@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import time
+from pathlib import Path
 
 import pytest
 
@@ -27,10 +28,30 @@ def sleeps(seconds: float) -> float:
     return seconds
 
 
-def pid_and_sleep(seconds: float) -> tuple[int, float]:
-    started = time.monotonic()
-    time.sleep(seconds)
-    return os.getpid(), started
+def pid_and_peers(job: tuple[str, str]) -> tuple[int, int]:
+    """Run beside the others; give the pid and the most tasks seen running at once.
+
+    A task leaves once it has seen a peer running, or once two tasks have finished
+    (the last ones need not overlap), so the test waits on what happens, not on a clock.
+    """
+    folder, key = job
+    running, finished = os.path.join(folder, "running"), os.path.join(folder, "finished")
+    mine = os.path.join(running, key)
+    open(mine, "w").close()
+    most, deadline = 0, time.monotonic() + 60.0
+    while True:
+        most = max(most, len(os.listdir(running)))
+        if most >= 2 or len(os.listdir(finished)) >= 2:
+            break
+        if time.monotonic() > deadline:
+            raise TimeoutError("no second task started within 60 s")
+        time.sleep(0.01)
+    # Keep looking a little: an unbounded pool would show a third task here.
+    for _ in range(20):
+        most = max(most, len(os.listdir(running)))
+        time.sleep(0.01)
+    os.rename(mine, os.path.join(finished, key))
+    return os.getpid(), most
 
 
 def test_map_gives_every_result_once() -> None:
@@ -63,12 +84,14 @@ def test_kill_stops_a_task_at_once() -> None:
     assert task.failure() == "killed"
 
 
-def test_workers_bound_how_many_run_at_once() -> None:
+def test_workers_bound_how_many_run_at_once(tmp_path: Path) -> None:
+    (tmp_path / "running").mkdir()
+    (tmp_path / "finished").mkdir()
     executor = LocalExecutor(workers=2)
-    out = dict(executor.map_unordered(pid_and_sleep, [(str(i), 1.0) for i in range(4)]))
-    starts = sorted(start for _pid, start in out.values())  # type: ignore[misc]
-    # Two start together, two after the first ones end (a second later).
-    assert starts[1] - starts[0] < 0.8 and starts[2] - starts[0] >= 0.9
+    jobs = [(str(i), (str(tmp_path), str(i))) for i in range(4)]
+    out = dict(executor.map_unordered(pid_and_peers, jobs))
+    most_at_once = [most for _pid, most in out.values()]  # type: ignore[misc]
+    assert max(most_at_once) == 2  # two ran together, never three
     assert len({pid for pid, _ in out.values()}) == 4  # type: ignore[misc]
 
 
