@@ -123,10 +123,9 @@ def run_job(job: JobSpec) -> None:
         timeline = analyse_stream(frames, params, job.fps, job.start_frame, times, on_frame, on_measure=pairs)
         wall = time.perf_counter() - started
         records, segments = timeline.records, timeline.segments
-        states = [s.value for s in timeline.states]
         timings = {s: statistics.median(times.ns[s]) / 1e6 for s in STAGES if times.ns[s]}
         timings["wall_s"] = wall
-        summary = spin_summary(records, states, segments, job.fps)
+        summary = spin_summary(records, timeline.states, timeline.episodes, job.fps, job.start_frame)
         shutil.rmtree(job.results_dir, ignore_errors=True)
         write_results(job.results_dir, records, pairs, segments, summary)
         if previews is not None:

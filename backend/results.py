@@ -16,7 +16,17 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from pipeline import COLUMN_NAMES, PHASES, RECORD_COLUMNS, FrameRecord, PairMeasure, Phase, Segment
+from pipeline import (
+    COLUMN_NAMES,
+    PHASES,
+    RECORD_COLUMNS,
+    FrameRecord,
+    PairMeasure,
+    Phase,
+    Segment,
+    episodes_of,
+    segments_to_states,
+)
 
 STATE_CODES = {p: i for i, p in enumerate(PHASES)}
 #: The stored columns by kind, derived from the record's declaration (``pipeline.record``).
@@ -148,3 +158,41 @@ class PairIndex:
             return None
         a, b = int(self.offsets[i]), int(self.offsets[i + 1])
         return np.asarray(self.pairs[a:b], np.float32), np.asarray(self.kept[a:b], np.bool_)
+
+
+def with_episodes(summary: dict[str, Any], segments: list[dict[str, Any]], fps: float) -> dict[str, Any]:
+    """A summary as it is served: one written before spins were told apart (no ``episodes``)
+    gets its episodes from its segments, the old single spin's turns and rate on the one."""
+    if "episodes" in summary:
+        return summary
+    frames = max((s["end_frame"] for s in segments), default=0)
+    labels = segments_to_states(
+        [Segment(s["start_frame"], s["end_frame"], s["phase"]) for s in segments], frames
+    )
+    found = episodes_of(labels)
+    one = len(found) == 1
+    episodes = [
+        {
+            "start_frame": e.start,
+            "end_frame": e.end,
+            "start_s": e.start / fps,
+            "end_s": e.end / fps,
+            "direction": None,
+            "turns": summary.get("turns") if one else None,
+            "rotation_rate_deg_s": summary.get("rotation_rate_deg_s") if one else None,
+            "phase_durations_s": {
+                "rotation": (e.rotation_end - e.start) / fps,
+                "diving": (e.diving_end - e.rotation_end) / fps,
+                "recovery": (e.end - e.diving_end) / fps,
+            },
+        }
+        for e in found
+    ]
+    return {
+        **summary,
+        "spins": len(found),
+        "episodes": episodes,
+        "turns": summary.get("turns") if one else None,
+        "rotation_rate_deg_s": summary.get("rotation_rate_deg_s") if one else None,
+        "direction": None,
+    }

@@ -12,6 +12,7 @@ __version__ = "0.1.0"
 from pipeline.batch import find_videos
 from pipeline.detail import RevotedFrame, revote_frame
 from pipeline.detector import STAGES, PairMeasure, StageTimes, Timeline, analyse_stream
+from pipeline.episodes import Episode, episodes_of, phase_segments
 from pipeline.evaluation import boundary_offsets, score
 from pipeline.executor import Executor, LocalExecutor, Task, make_executor
 from pipeline.io.eaf import (
@@ -37,6 +38,7 @@ from pipeline.timeline import (
     frame_to_ms,
     segments_to_frames,
     segments_to_ms,
+    segments_to_states,
     states_to_segments,
 )
 from pipeline.types import PHASES, Grid, Phase
@@ -53,6 +55,7 @@ __all__ = [
     "TRUTH_TIER",
     "EafDocument",
     "EafError",
+    "Episode",
     "Executor",
     "FrameReader",
     "FrameRecord",
@@ -75,6 +78,7 @@ __all__ = [
     "ar_cells",
     "boundary_offsets",
     "describe",
+    "episodes_of",
     "eps_for",
     "find_videos",
     "frame_to_ms",
@@ -83,6 +87,7 @@ __all__ = [
     "make_executor",
     "new_document",
     "parse_bytes",
+    "phase_segments",
     "preset",
     "probe",
     "read_bytes",
@@ -91,6 +96,7 @@ __all__ = [
     "score",
     "segments_to_frames",
     "segments_to_ms",
+    "segments_to_states",
     "spin_summary",
     "states_to_segments",
     "to_bytes",

@@ -10,21 +10,22 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
 
 from pipeline.camera import rotation_between
+from pipeline.episodes import Episode, final_timeline, phase_segments
 from pipeline.features import FrameFeatures, detect, match
 from pipeline.filtering import reject_faulty
 from pipeline.params import Params
 from pipeline.profile import ProfileTrack
 from pipeline.record import Counts, FrameRecord, Geometry
-from pipeline.rules import Evidence, Flags, decide, no_ground_motion, ordered_states
+from pipeline.rules import Evidence, Flags, decide, no_ground_motion
 from pipeline.spread import spread_direction, spread_rotation
-from pipeline.timeline import Segment, states_to_segments
+from pipeline.timeline import Segment
 from pipeline.types import (
     BoolArray,
     DirectionAccumulator,
@@ -105,6 +106,7 @@ def measure_pair(
         t0 = times.add("spread", t0)
     turn = rotation_between(p0, p1, grid.frame_width, grid.frame_height, params.camera_hfov_deg)
     camera_rate = None if turn is None else turn.angle_deg * fps
+    yaw_rate = None if turn is None else turn.angle_deg * fps * math.hypot(turn.axis[1], turn.axis[2])
     if times:
         times.add("camera", t0)
     evidence = Evidence(
@@ -116,6 +118,7 @@ def measure_pair(
         down_rate_fh_s=down_rate,
         static=no_ground_motion(median_motion, int(kept.sum()), params),
         camera_rate_deg_s=camera_rate,
+        yaw_rate_deg_s=yaw_rate,
     )
     axis = None if turn is None else turn.axis
     return PairMeasure(matches, kept, a_r, a_t, evidence, median_motion, camera_rate, axis)
@@ -235,19 +238,34 @@ def analyze(
         yield _unmeasured(first_frame, first_keypoints, Flags(rotation=False, recovery=False))
 
 
-def final_states(records: Iterable[FrameRecord], params: Params) -> list[Phase]:
-    """The analysed timeline: per-frame states, cleaned by the ordered segmentation if enabled."""
-    states = [r.state for r in records]
-    return ordered_states(states) if params.ordered else states
+def final_states(records: Sequence[FrameRecord], params: Params, fps: float = 30.0) -> list[Phase]:
+    """The analysed timeline's per-frame states (see :func:`decide_timeline`)."""
+    return decide_timeline(records, params, fps)[0]
+
+
+def decide_timeline(
+    records: Sequence[FrameRecord], params: Params, fps: float
+) -> tuple[list[Phase], list[Episode]]:
+    """The final states and spin episodes of analysed records
+    (:func:`pipeline.episodes.final_timeline` on their states and rates)."""
+    return final_timeline(
+        [r.state for r in records],
+        [r.evidence.camera_rate_deg_s for r in records],
+        [r.evidence.yaw_rate_deg_s for r in records],
+        fps,
+        params,
+    )
 
 
 @dataclass(frozen=True, slots=True)
 class Timeline:
-    """A stream analysed: every frame's record, the final states and their segments (frames)."""
+    """A stream analysed: every frame's record, the final states, their segments (frames; no
+    segment where there is no spin) and the spin episodes."""
 
     records: list[FrameRecord]
     states: list[Phase]
     segments: list[Segment]
+    episodes: list[Episode]
 
 
 def analyse_stream(
@@ -275,8 +293,10 @@ def analyse_stream(
         As for :func:`analyze`.
     """
     records = list(analyze(frames, params, fps, times, on_frame, first_frame, on_measure))
-    states = final_states(records, params)
-    return Timeline(records, states, states_to_segments([s.value for s in states], first_frame))
+    states, episodes = decide_timeline(records, params, fps)
+    return Timeline(
+        records, states, phase_segments(states, first_frame), [e.shifted(first_frame) for e in episodes]
+    )
 
 
 @dataclass(frozen=True, slots=True)

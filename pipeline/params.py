@@ -236,6 +236,45 @@ class Params:
         "-",
         "clean the per-frame states by the best ordered segmentation rotation -> diving -> recovery",
     )
+    # Step 7 (SpinPhase): spin episodes in a whole flight (pipeline/episodes.py).
+    episodes: bool = _p(
+        True,
+        "-",
+        "-",
+        "find zero or more spin episodes, each rotation -> diving -> recovery, and read every other "
+        "frame as no spin; off: the whole video is one recovery (the paper's cut clips)",
+    )
+    spin_min_s: float = _p(
+        1.0, "s", "-", "shortest rotation (by the rules) that can start a spin episode", low=0.1, high=30
+    )
+    spin_min_rate_deg_s: float = _p(
+        60.0,
+        "deg/s",
+        "-",
+        "a rotation is a spin when the camera's median rate over it is at least this (steep turns and "
+        "spiral dives turn at 10-45 deg/s, developed spins at 90-300)",
+        low=0,
+        high=2000,
+    )
+    spin_onset_share: float = _p(
+        0.15,
+        "-",
+        "-",
+        "the rotation starts where the image turns at this share of the spin's developed rate",
+        low=0,
+        high=1,
+    )
+    max_dive_s: float = _p(
+        8.0, "s", "-", "longest dive after the rotation stops before a pull-up must begin", low=0, high=120
+    )
+    episode_gap_s: float = _p(
+        0.5,
+        "s",
+        "-",
+        "a pause in the rotation or the pull-up shorter than this is bridged (flicker, not a new state)",
+        low=0,
+        high=10,
+    )
 
     def __post_init__(self) -> None:
         kept: Any = self.min_kept_pairs
@@ -380,6 +419,7 @@ PAPER = Params(
     unmatched_as_static=False,
     min_kept_pairs=0,
     ordered=False,
+    episodes=False,
 )
 
 #: Tuned by ``spinphase tune`` on the train split of the paper-design dataset, confirmed on

@@ -171,7 +171,12 @@ def write_figures(
             label="human expert",
         )
         ax.step(
-            range(n), [code[s] for s in states], where="post", color="#dc2626", lw=1.2, label="our method"
+            range(n),
+            [code.get(s, np.nan) for s in states],  # no spin: a gap, as in the truth
+            where="post",
+            color="#dc2626",
+            lw=1.2,
+            label="our method",
         )
         ax.set_yticks(range(len(code)), list(code))
         ax.set_xlabel(f"frame ({fps:g} fps)")

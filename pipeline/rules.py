@@ -69,6 +69,11 @@ class Evidence:
     camera_rate_deg_s: float | None = measure(
         "deg/s", "the camera's own rotation rate from the kept pairs and the field of view: the spin rate"
     )
+    yaw_rate_deg_s: float | None = measure(
+        "deg/s",
+        "that rate about the axes other than the camera's x axis: the yaw of a nose camera, apart "
+        "from the pitch of the nose dropping in a spin's entry",
+    )
     profile_down_fh_s: float | None = measure(
         "frame heights/s", "row-brightness profile drifting down (running median): the texture-free pull-up"
     )
@@ -182,11 +187,11 @@ def decide(evidence: Evidence, prev: Flags | None, params: Params) -> Flags:
 
 
 def decide_sequence(evidence: Sequence[Evidence], params: Params) -> list[Phase]:
-    """The final timeline of frames 1..n's evidence: frame 0 (no predecessor) first.
+    """The rules' per-frame states of frames 1..n's evidence, frame 0 (no predecessor) first.
 
-    The hysteresis rules decide frame by frame, frame 0 takes frame 1's state, and with
-    ``ordered`` the ordered segmentation cleans the sequence: what ``analyze`` and
-    ``final_states`` decide while streaming, here from evidence alone (the tuner's stage 3).
+    The hysteresis rules decide frame by frame and frame 0 takes frame 1's state: what
+    ``analyze`` decides while streaming, here from evidence alone (the tuner's stage 3).
+    ``pipeline.episodes.final_timeline`` turns them into the final timeline.
     """
     if not evidence:
         return [Phase.DIVING]
@@ -196,7 +201,7 @@ def decide_sequence(evidence: Sequence[Evidence], params: Params) -> list[Phase]
         flags = decide(e, flags, params)
         states.append(flags.state)
     states.insert(0, states[0])
-    return ordered_states(states) if params.ordered else states
+    return states
 
 
 _ORDER = (Phase.ROTATION, Phase.DIVING, Phase.RECOVERY)

@@ -6,13 +6,14 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
 from pipeline import __version__
 from pipeline.detector import FrameDetail, StageTimes, analyse_stream, frame_detail
+from pipeline.episodes import Episode
 from pipeline.evaluation import Score, boundary_offsets, boundary_offsets_ms, jaccard
 from pipeline.io.eaf import (
     METHOD_TIER,
@@ -27,7 +28,7 @@ from pipeline.io.video import VideoError, VideoInfo, iter_grey, probe
 from pipeline.params import Params
 from pipeline.record import FrameRecord
 from pipeline.timeline import FpsLike, Segment, segments_to_frames, segments_to_ms
-from pipeline.types import PHASES
+from pipeline.types import PHASES, Phase
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,7 +39,9 @@ class Analysis:
     info: VideoInfo
     params: Params
     records: list[FrameRecord]
-    segments: list[Segment]  # frames, the final (possibly ordered) timeline
+    segments: list[Segment]  # frames, the final timeline's phases (gaps where there is no spin)
+    states: list[Phase] = field(default_factory=list)  # one final state per record
+    episodes: list[Episode] = field(default_factory=list)  # video frames
 
     def to_json(self) -> dict[str, Any]:
         """Everything needed to reproduce and inspect the run."""
@@ -73,7 +76,9 @@ def analyze_video(
     info = probe(path)
     frames = iter_grey(path, params.process_width, params.process_height, start_frame, end_frame)
     timeline = analyse_stream(frames, params, float(info.fps), start_frame, times, on_frame)
-    return Analysis(path, info, params, timeline.records, timeline.segments)
+    return Analysis(
+        path, info, params, timeline.records, timeline.segments, timeline.states, timeline.episodes
+    )
 
 
 def detail_at(video: str | Path, frame: int, params: Params) -> FrameDetail:

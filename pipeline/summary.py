@@ -1,4 +1,5 @@
-"""What an instructor reads first: phase durations, the spin rate and the number of turns."""
+"""What an instructor reads first: the spins of a flight, each with its direction, turns,
+developed rate and phase durations."""
 
 from __future__ import annotations
 
@@ -8,42 +9,104 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.episodes import Episode
 from pipeline.record import FrameRecord
-from pipeline.timeline import Segment
+from pipeline.types import Phase
+
+
+def spin_direction(image_rotation_deg_s: Sequence[float | None]) -> str | None:
+    """``left`` or ``right`` as a pilot says it, from the image's rotation during the spin.
+
+    A nose camera looking down at the ground sees it turn the other way from the aircraft:
+    the ground turning clockwise on screen (positive rate) is a spin to the left.
+    """
+    known = [v for v in image_rotation_deg_s if v is not None]
+    if not known:
+        return None
+    return "left" if statistics.median(known) > 0 else "right"
+
+
+def turns_of(camera_rate_deg_s: Sequence[float | None], fps: float) -> float | None:
+    """Turns of a rotation: the camera rate integrated after a 5-frame running median (a
+    homography that failed on one frame must not add a turn); a frame without a measure
+    takes the value interpolated from its measured neighbours. None without any measure."""
+    values = np.array([np.nan if v is None else v for v in camera_rate_deg_s], np.float64)
+    known = np.flatnonzero(~np.isnan(values))
+    if len(known) == 0:
+        return None
+    filled = np.interp(np.arange(len(values)), known, values[known])
+    padded = np.pad(filled, 2, mode="edge")
+    smooth = np.median(np.lib.stride_tricks.sliding_window_view(padded, 5), axis=1)
+    return float(smooth.sum()) / fps / 360.0
+
+
+def episode_summary(
+    records: Sequence[FrameRecord], episode: Episode, fps: float, first_frame: int = 0
+) -> dict[str, Any]:
+    """One spin: where it starts and ends (frames, s), direction, turns, developed rate
+    (median camera rate of the rotation, deg/s) and the three phase durations (s).
+
+    ``records[i]`` is frame ``first_frame + i``; the episode is in video frames.
+    """
+    rotation = records[episode.start - first_frame : episode.rotation_end - first_frame]
+    rates = [r.evidence.camera_rate_deg_s for r in rotation]
+    known = [v for v in rates if v is not None]
+    return {
+        "start_frame": episode.start,
+        "end_frame": episode.end,
+        "start_s": episode.start / fps,
+        "end_s": episode.end / fps,
+        "direction": spin_direction([r.evidence.rotation_deg_s for r in rotation]),
+        "turns": turns_of(rates, fps),
+        "rotation_rate_deg_s": statistics.median(known) if known else None,
+        "phase_durations_s": {
+            Phase.ROTATION.value: (episode.rotation_end - episode.start) / fps,
+            Phase.DIVING.value: (episode.diving_end - episode.rotation_end) / fps,
+            Phase.RECOVERY.value: (episode.end - episode.diving_end) / fps,
+        },
+    }
 
 
 def spin_summary(
-    records: Sequence[FrameRecord], states: Sequence[str], segments: Sequence[Segment], fps: float
+    records: Sequence[FrameRecord],
+    states: Sequence[Phase | str],
+    episodes: Sequence[Episode],
+    fps: float,
+    first_frame: int = 0,
 ) -> dict[str, Any]:
-    """Phase durations (s), the median spin rate (deg/s) and the turns of the rotation phase.
-
-    The rate is the camera's own rotation (``camera_rate_deg_s``); turns integrate it over the
-    frames the method labelled ``rotation``, after a 5-frame running median (a homography that
-    failed on one frame must not add a turn); a frame without a measure takes the value
-    interpolated from its measured neighbours.
-    """
+    """A video's summary: its episodes (:func:`episode_summary`), the time in each state (s,
+    ``no spin`` included) and, for a video of exactly one spin, that spin's turns and rate at
+    the top level (None otherwise: several spins are never added into one)."""
     durations: dict[str, float] = {}
-    for seg in segments:
-        durations[seg.label] = durations.get(seg.label, 0.0) + seg.length / fps
-    in_rotation = [r for r, s in zip(records, states, strict=True) if s == "rotation"]
-    rates = [r.evidence.camera_rate_deg_s for r in in_rotation if r.evidence.camera_rate_deg_s is not None]
-    median = statistics.median(rates) if rates else None
-    turns = None
-    if median is not None:
-        values = np.array(
-            [
-                np.nan if r.evidence.camera_rate_deg_s is None else r.evidence.camera_rate_deg_s
-                for r in in_rotation
-            ]
-        )
-        known = np.flatnonzero(~np.isnan(values))
-        filled = np.interp(np.arange(len(values)), known, values[known])
-        padded = np.pad(filled, 2, mode="edge")
-        smooth = np.median(np.lib.stride_tricks.sliding_window_view(padded, 5), axis=1)
-        turns = float(smooth.sum()) / fps / 360.0
+    for state in states:
+        key = str(state)
+        durations[key] = durations.get(key, 0.0) + 1.0 / fps
+    spins = [episode_summary(records, e, fps, first_frame) for e in episodes]
+    only = spins[0] if len(spins) == 1 else None
     return {
         "frames": len(records),
         "phase_durations_s": durations,
-        "rotation_rate_deg_s": median,
-        "turns": turns,
+        "spins": len(spins),
+        "episodes": spins,
+        "rotation_rate_deg_s": None if only is None else only["rotation_rate_deg_s"],
+        "turns": None if only is None else only["turns"],
+        "direction": None if only is None else only["direction"],
     }
+
+
+def describe(summary: dict[str, Any]) -> str:
+    """A line per spin for a terminal or a report, or ``no spin found``."""
+    spins = summary.get("episodes", [])
+    if not spins:
+        return "no spin found"
+    lines = []
+    for k, s in enumerate(spins, 1):
+        turns = "?" if s["turns"] is None else f"{s['turns']:.1f}"
+        rate = "?" if s["rotation_rate_deg_s"] is None else f"{s['rotation_rate_deg_s']:.0f}"
+        d = s["phase_durations_s"]
+        lines.append(
+            f"spin {k}: {s['direction'] or '?'} at {s['start_s']:.1f}-{s['end_s']:.1f} s, {turns} turns at "
+            f"{rate} deg/s; rotation {d['rotation']:.1f} s, diving {d['diving']:.1f} s, "
+            f"recovery {d['recovery']:.1f} s"
+        )
+    return "\n".join(lines)

@@ -33,6 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pipeline.detector import measure_pair
+from pipeline.episodes import final_timeline, phase_segments
 from pipeline.evaluation import jaccard
 from pipeline.executor import Executor, TaskFailedError
 from pipeline.features import detect, match
@@ -40,7 +41,7 @@ from pipeline.io.video import iter_grey, probe
 from pipeline.params import Params
 from pipeline.profile import DRIFT_CUES, ProfileTrack
 from pipeline.rules import Evidence, decide_sequence, no_ground_motion
-from pipeline.timeline import Segment, states_to_segments
+from pipeline.timeline import Segment
 from pipeline.types import Matches, Phase
 from pipeline.voting import grid_for
 
@@ -270,7 +271,10 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
             values[name] = None if values[name] is None else int(values[name])
         static = no_ground_motion(_value(evidence["median_motion_px"], i), kept[i], params)
         items.append(Evidence(**values, static=static))
-    return decide_sequence(items, params)
+    raw = decide_sequence(items, params)
+    camera = [None, *(e.camera_rate_deg_s for e in items)]
+    yaw = [None, *(e.yaw_rate_deg_s for e in items)]
+    return final_timeline(raw, camera, yaw, float(evidence["fps"][0]), params)[0]
 
 
 # --- the search -------------------------------------------------------------------------
@@ -374,8 +378,7 @@ class Tuner:
         evidence = self.evidence(params)
         out = {}
         for v in self.videos:
-            states = [s.value for s in states_from(evidence[v.name], params)]
-            out[v.name] = jaccard(v.truth, states_to_segments(states)) or 0.0
+            out[v.name] = jaccard(v.truth, phase_segments(states_from(evidence[v.name], params))) or 0.0
         return out
 
     def fitness(self, params: Params) -> float:

@@ -30,13 +30,17 @@ DOWNWARD_DEG = 270
 
 
 class Phase(StrEnum):
-    """The three exclusive aircraft states, in the order they occur in a recovery."""
+    """The three exclusive aircraft states of a spin recovery, in the order they occur, and
+    ``no spin``: a frame outside every spin episode (normal flight, the ground, anything else),
+    which a tier leaves unannotated."""
 
     ROTATION = "rotation"
     DIVING = "diving"
     RECOVERY = "recovery"
+    NO_SPIN = "no spin"
 
 
+#: The phase labels a tier carries (``no spin`` is a gap, never a label).
 PHASES: tuple[Phase, ...] = (Phase.ROTATION, Phase.DIVING, Phase.RECOVERY)
 
 

@@ -4,11 +4,15 @@ without it they are deselected (not skipped) and one line says so."""
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import pytest
 
-from pipeline.synth.dataset import Written, write_synthetic
+from pipeline.synth import sortie
+from pipeline.synth.dataset import Written, write_flight, write_synthetic
+from pipeline.synth.flights import FlightSpec, resolve_flight
 from pipeline.synth.scenario import SynthSpec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,3 +60,26 @@ def short_spin(tmp_path_factory: pytest.TempPathFactory) -> Written:
 @pytest.fixture(scope="session")
 def tiny_video(short_spin: Written) -> Path:
     return short_spin.video
+
+
+@pytest.fixture(scope="session")
+def short_sortie(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """A sortie of about 40 s at 320x180: level flight, a spin to the left, a spiral dive, a
+    spin to the right, level flight; its manifest row (truth in frames) and folder."""
+    out = tmp_path_factory.mktemp("sortie")
+    spec = FlightSpec(seed=5, width=320, height=180, fps=25.0, terrain="fields", crf=20)
+    parts = (
+        sortie.level(3.0),
+        sortie.spin(180.0, turns=1.5, nose=60.0, dive_s=1.5, pull_deg_s=28.0),
+        sortie.level(3.0),
+        sortie.spiral_dive(65.0, 25.0, 3.0, right=True),
+        sortie.level(2.0),
+        sortie.spin(-160.0, turns=1.5, nose=65.0, dive_s=1.5, pull_deg_s=25.0),
+        sortie.level(3.0),
+    )
+    drawn = resolve_flight(spec)
+    flight = replace(
+        drawn, sortie=replace(drawn.sortie, manoeuvres=parts), camera=replace(drawn.camera, hfov_deg=70.0)
+    )
+    row = write_flight(out, spec, "sortie", flight)
+    return {**row, "folder": out, "camera_hfov_deg": 70.0}

@@ -151,6 +151,33 @@ else:
     RecordField = StrEnum("RecordField", {name: name for name in COLUMN_NAMES})
 
 
+class EpisodeOut(BaseModel):
+    """One spin of a flight: where it is, which way, how many turns, how fast, how long."""
+
+    start_frame: int
+    end_frame: int = Field(description="the frame after the recovery (half-open)")
+    start_s: float
+    end_s: float
+    direction: Literal["left", "right"] | None = Field(description="as a pilot says it; None: not measured")
+    turns: float | None
+    rotation_rate_deg_s: float | None = Field(
+        description="developed rate: the median camera rate in rotation"
+    )
+    phase_durations_s: dict[str, float] = Field(description="rotation, diving and recovery, seconds")
+
+
+class SummaryOut(BaseModel):
+    """What an analysis found: its spins and the time in each state (``no spin`` included)."""
+
+    frames: int
+    phase_durations_s: dict[str, float]
+    spins: int = Field(description="spin episodes found; 0: no spin found")
+    episodes: list[EpisodeOut]
+    turns: float | None = Field(description="the one spin's turns; None unless exactly one spin")
+    rotation_rate_deg_s: float | None = Field(description="the one spin's developed rate, deg/s")
+    direction: Literal["left", "right"] | None = None
+
+
 class FrameColumns(BaseModel):
     """Per-frame records for a range, one list per field (columnar)."""
 

@@ -66,19 +66,10 @@ def analyze(
         write_analysis(result, eaf_out, json_out, into=into, replace=replace)
     except (VideoError, EafError, ValueError) as exc:
         fail(str(exc))
-    durations = {s.label: 0 for s in result.segments}
-    for s in result.segments:
-        durations[s.label] += s.length
-    fps = float(info.fps)
-    parts = ", ".join(f"{k} {v / fps:.2f} s" for k, v in durations.items())
-    err.print(f"{len(result.records)} frames: {parts} -> {eaf_out}", highlight=False)
-    from pipeline.summary import spin_summary
+    from pipeline.summary import describe, spin_summary
 
-    states = [seg.label for seg in result.segments for _ in range(seg.length)]
-    spin = spin_summary(result.records, states, result.segments, fps)
-    if spin["turns"] is not None:
-        err.print(
-            f"spin: {spin['turns']:.1f} turns at {spin['rotation_rate_deg_s']:.0f} deg/s "
-            f"(camera_hfov_deg {params.camera_hfov_deg:g})",
-            highlight=False,
-        )
+    fps = float(info.fps)
+    spin = spin_summary(result.records, result.states, result.episodes, fps, start_frame)
+    parts = ", ".join(f"{k} {v:.2f} s" for k, v in spin["phase_durations_s"].items())
+    err.print(f"{len(result.records)} frames: {parts} -> {eaf_out}", highlight=False)
+    err.print(f"{describe(spin)} (camera_hfov_deg {params.camera_hfov_deg:g})", highlight=False)

@@ -42,6 +42,19 @@ def synth(
             "group, condition and train/test split in manifest.json.",
         ),
     ] = False,
+    flight: Annotated[
+        bool,
+        typer.Option(
+            "--flight",
+            help="Whole sorties instead of cut spins: level flight, turns, spiral dives, stalls and 0-3 "
+            "spins (truth with gaps where there is no spin). With --dataset: the flight design "
+            "(24 sorties, every third held out).",
+        ),
+    ] = False,
+    spins: Annotated[
+        int | None,
+        typer.Option("--spins", min=0, max=6, help="With --flight: spins per sortie (default 0-3)."),
+    ] = None,
     full: Annotated[
         bool, typer.Option("--full", help="With --dataset: 720p/1080p (default: a third).")
     ] = False,
@@ -52,6 +65,9 @@ def synth(
     """Render synthetic spin videos with exact 'human expert' ground truth."""
     from pipeline.synth.dataset import write_manifest, write_synthetic
 
+    if flight:
+        render_flights(out_dir, count, seed, spins, terrain, width, height, fps, dataset, workers)
+        return
     if dataset:
         render_dataset(out_dir, "full" if full else "reduced", seed or 2020, workers)
         return
@@ -110,5 +126,63 @@ def render_dataset(out_dir: Path, size: str, seed: int, workers: int) -> None:
     manifest = write_dataset_manifest(out_dir, [rows[d.name] for d in designs], size, seed)
     err.print(
         f"{len(designs)} videos in {time.perf_counter() - started:.0f} s -> {out_dir} ({manifest.name})",
+        highlight=False,
+    )
+
+
+def render_flights(
+    out_dir: Path,
+    count: int,
+    seed: int,
+    spins: int | None,
+    terrain: str | None,
+    width: int,
+    height: int,
+    fps: float,
+    dataset: bool,
+    workers: int,
+) -> None:
+    """Whole sorties with their truth and manifest: ``count`` from ``seed``, or the design."""
+    from pipeline.executor import LocalExecutor, TaskFailedError
+    from pipeline.synth.dataset import render_designed_flight, write_dataset_manifest
+    from pipeline.synth.flights import DesignedFlight, FlightSpec, flight_design
+
+    try:
+        if dataset:
+            designs = flight_design(seed=seed or 4040, width=width, height=height)
+        else:
+            designs = [
+                DesignedFlight(
+                    f"flight_{seed + i:04d}",
+                    "test",
+                    FlightSpec(
+                        seed=seed + i,
+                        width=width,
+                        height=height,
+                        fps=fps,
+                        spins=spins,
+                        terrain=terrain or TERRAINS[(seed + i) % len(TERRAINS)],
+                    ),
+                )
+                for i in range(count)
+            ]
+    except ValueError as exc:
+        fail(str(exc))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows: dict[str, dict[str, Any]] = {}
+    started = time.perf_counter()
+    with progress_bar() as progress:
+        task = progress.add_task(f"rendering {len(designs)} sorties", total=len(designs))
+        jobs = [(d.name, (out_dir, d)) for d in designs]
+        for name, outcome in LocalExecutor(workers).map_unordered(render_designed_flight, jobs):
+            if isinstance(outcome, TaskFailedError):
+                fail(f"{name}: {outcome}")
+            rows[name] = outcome
+            progress.advance(task)
+    manifest = write_dataset_manifest(
+        out_dir, [rows[d.name] for d in designs], f"{width}x{height}", seed or 4040, "flight"
+    )
+    err.print(
+        f"{len(designs)} sorties in {time.perf_counter() - started:.0f} s -> {out_dir} ({manifest.name})",
         highlight=False,
     )

@@ -11,8 +11,13 @@ from pipeline.io.eaf import TRUTH_TIER, write_method_eaf
 from pipeline.io.images import read_texture
 from pipeline.io.video import write_video
 from pipeline.synth.design import DesignedVideo
-from pipeline.synth.render import render_video
+from pipeline.synth.flight import mount_rotation
+from pipeline.synth.flights import DesignedFlight, FlightSpec, ResolvedFlight, resolve_flight
+from pipeline.synth.render import render_poses, render_video
 from pipeline.synth.scenario import Scenario, SynthSpec, resolve
+from pipeline.synth.sortie import fly
+from pipeline.synth.sortie import poses as sortie_poses
+from pipeline.synth.sortie import truth as sortie_truth
 from pipeline.synth.textures import procedural_texture
 from pipeline.timeline import segments_to_ms
 
@@ -54,6 +59,42 @@ def write_synthetic(
     return Written(video, eaf, scenario)
 
 
+def write_flight(
+    out_dir: Path, spec: FlightSpec, name: str | None = None, flight: ResolvedFlight | None = None
+) -> dict[str, Any]:
+    """Render a whole sortie to ``OUT_DIR/NAME.mp4`` with ``NAME.eaf`` holding its truth (gaps
+    where there is no spin); its manifest row. ``flight`` flies a given sortie instead of the
+    one drawn for ``spec``."""
+    flight = flight or resolve_flight(spec)
+    texture = procedural_texture(spec.terrain, spec.seed)
+    kin = fly(flight.sortie)
+    positions, rotations = sortie_poses(flight.sortie, kin)
+    rotations = rotations @ mount_rotation(flight.mount_pitch_deg, 0.0)
+    gsd = flight.gsd_m * 2048 / texture.shape[1]
+    name = name or f"flight_{spec.seed:04d}_{spec.terrain}"
+    video, eaf = out_dir / f"{name}.mp4", out_dir / f"{name}.eaf"
+    write_video(
+        video,
+        render_poses(positions, rotations, flight.camera, flight.look, texture, gsd),
+        spec.fps,
+        crf=spec.crf,
+    )
+    truth = sortie_truth(kin, spec.fps)
+    write_method_eaf(eaf, segments_to_ms(truth, spec.fps), video, tier=TRUTH_TIER)
+    rows = [{"start_frame": t.start, "end_frame": t.end, "phase": t.label} for t in truth]
+    return {
+        "video": video.name, "eaf": eaf.name, "name": name, **flight.describe(), "frames": kin.frame_count,
+        "spins": len(kin.spins), "truth": rows,
+    }  # fmt: skip
+
+
+def render_designed_flight(job: tuple[Path, DesignedFlight]) -> dict[str, Any]:
+    """Render one sortie of the flight design; its manifest row (runs on an executor)."""
+    out_dir, designed = job
+    row = write_flight(out_dir, designed.spec, designed.name)
+    return {**row, "group": "flight", "condition": f"{row['spins']} spins", "split": designed.split}
+
+
 def write_manifest(out_dir: Path, written: list[Written]) -> Path:
     """``manifest.json`` listing every video with its scenario and truth."""
     path = out_dir / "manifest.json"
@@ -75,10 +116,12 @@ def render_designed(job: tuple[Path, DesignedVideo]) -> dict[str, Any]:
     }
 
 
-def write_dataset_manifest(out_dir: Path, rows: list[dict[str, Any]], size: str, seed: int) -> Path:
+def write_dataset_manifest(
+    out_dir: Path, rows: list[dict[str, Any]], size: str, seed: int, design: str = "paper"
+) -> Path:
     """``manifest.json`` of a designed dataset, rows in design order."""
     path = out_dir / "manifest.json"
-    body = {"design": "paper", "size": size, "seed": seed, "videos": rows}
+    body = {"design": design, "size": size, "seed": seed, "videos": rows}
     tmp = path.with_name(".manifest.json.tmp")
     tmp.write_text(json.dumps(body, indent=2), encoding="utf-8")
     tmp.replace(path)

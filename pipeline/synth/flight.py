@@ -84,9 +84,9 @@ def attitude(yaw_deg: float, pitch_deg: float, roll_deg: float = 0.0) -> Matrix:
     return np.column_stack([right, down, forward])
 
 
-def _mount(flight: Flight) -> Matrix:
+def mount_rotation(pitch_deg: float, roll_deg: float) -> Matrix:
     """The camera's fixed mounting rotation relative to the nose (pitch, then roll), camera frame."""
-    p, r = math.radians(flight.mount_pitch_deg), math.radians(flight.mount_roll_deg)
+    p, r = math.radians(pitch_deg), math.radians(roll_deg)
     pitch = np.array([[1, 0, 0], [0, math.cos(p), math.sin(p)], [0, -math.sin(p), math.cos(p)]])
     roll = np.array([[math.cos(r), -math.sin(r), 0], [math.sin(r), math.cos(r), 0], [0, 0, 1]])
     return np.asarray(pitch @ roll, np.float64)
@@ -119,7 +119,7 @@ def poses(flight: Flight) -> tuple[Matrix, Matrix]:
             pitch[i] = min(2.0, -flight.pitch_deg + flight.pull_rate_deg_s * t)
             speed_along_nose[i] = flight.dive_speed_m_s + flight.dive_accel_m_s2 * n2 * dt
         yaw[i] = heading
-    mount = _mount(flight)
+    mount = mount_rotation(flight.mount_pitch_deg, flight.mount_roll_deg)
     rotations = np.stack([attitude(yaw[i], pitch[i]) @ mount for i in range(n)])
     position = np.array([0.0, 0.0, flight.altitude_m])
     positions = np.empty((n, 3))

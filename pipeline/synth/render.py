@@ -171,6 +171,13 @@ def render_frame(
 def render_video(flight: Flight, camera: Camera, look: Look, texture: Image, gsd_m: float) -> Iterator[Image]:
     """Every frame of ``flight``, in order (deterministic for the same inputs)."""
     positions, rotations = poses(flight)
+    return render_poses(positions, rotations, camera, look, texture, gsd_m)
+
+
+def render_poses(
+    positions: Matrix, rotations: Matrix, camera: Camera, look: Look, texture: Image, gsd_m: float
+) -> Iterator[Image]:
+    """A frame per camera pose (positions ``(N, 3)`` m, camera-to-world rotations ``(N, 3, 3)``)."""
     pyramid = texture_pyramid(texture)
     rng = np.random.default_rng(look.seed)
     for position, rotation in zip(positions, rotations, strict=True):

@@ -62,7 +62,9 @@ def test_upload_analyse_step_seek_and_read_agreement(
     row.get_by_role("button", name="Analyse").click()
     expect(row.get_by_test_id("analysis-status")).to_have_text("done", timeout=120_000)
     expect(row.get_by_test_id("library-jaccard")).to_have_text(re.compile(r"^[01]\.\d{3}$"), timeout=10_000)
-    expect(row.get_by_test_id("turns")).to_have_text(re.compile(r"^\d+\.\d turns at \d+ °/s$"))
+    expect(row.get_by_test_id("spins")).to_have_text(
+        re.compile(r"^1 spin: \d+\.\d turns (left|right) at \d+ °/s$")
+    )
 
     row.get_by_role("link", name=short_spin.video.stem).click()
     expect(page.get_by_test_id("curves").locator(".uplot")).to_have_count(4, timeout=10_000)

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from pipeline.camera import intrinsics, rotation_between
+from pipeline.episodes import episodes_of
 from pipeline.params import DEFAULT
 from pipeline.run import analyze_video
 from pipeline.summary import spin_summary
@@ -97,9 +98,9 @@ def test_the_spin_rate_and_turns_of_a_synthetic_spin(
     # a few frames off moved this by 19 % in some runs).
     truth = list(flight.truth())
     states = [seg.label for seg in truth for _ in range(seg.length)]
-    turns = spin_summary(analysis.records[: len(states)], states, truth, flight.fps)["turns"]
+    turns = spin_summary(analysis.records[: len(states)], states, episodes_of(states), flight.fps)["turns"]
     true_turns = abs(rate) * (flight.rotation_s - flight.spin_stop_s / 2) / 360
     assert turns == pytest.approx(true_turns, rel=0.04), f"{turns:.2f} turns against {true_turns:.2f}"
-    method_states = [seg.label for seg in analysis.segments for _ in range(seg.length)]
-    method_turns = spin_summary(analysis.records, method_states, analysis.segments, flight.fps)["turns"]
+    assert len(analysis.episodes) == 1
+    method_turns = spin_summary(analysis.records, analysis.states, analysis.episodes, flight.fps)["turns"]
     assert method_turns == pytest.approx(true_turns, rel=0.25), f"{method_turns:.2f} with the method's phases"

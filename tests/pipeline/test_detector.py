@@ -77,4 +77,5 @@ def test_detail_at_matches_the_streamed_record(tiny_video) -> None:
     )
     with pytest.raises(ValueError, match="frame 0 has no predecessor"):
         detail_at(tiny_video, 0, params)
-    assert final_states(analysis.records, params.with_(ordered=False)) == [r.state for r in analysis.records]
+    unordered = params.with_(ordered=False, episodes=False)
+    assert final_states(analysis.records, unordered) == [r.state for r in analysis.records]

@@ -32,11 +32,12 @@ from backend.api.models import (
     FrameColumns,
     FrameDetailOut,
     SegmentOut,
+    SummaryOut,
 )
 from backend.db import connect
 from backend.jobs import results_dir
 from backend.offload import off_loop
-from backend.results import COLUMNS, read_columns, read_json, read_pairs
+from backend.results import COLUMNS, read_columns, read_json, read_pairs, with_episodes
 from backend.roles import Perm
 from backend.settings import Settings
 from backend.streams import Streams
@@ -313,8 +314,12 @@ async def segments(settings: LoopSettings, conn: LoopDb, analysis_id: int) -> li
     responses={404: {"model": ErrorOut}, 409: {"model": ErrorOut}},
     **allow(Perm.READ),
 )
-def summary(settings: AppSettings, conn: Db, analysis_id: int) -> dict[str, object]:
-    """Phase durations, the median rotation rate and the turns of the spin."""
-    done_results(settings, conn, analysis_id)
-    result: dict[str, object] = read_json(results_dir(settings, analysis_id), "summary.json")
-    return result
+def summary(settings: AppSettings, conn: Db, analysis_id: int) -> SummaryOut:
+    """The spins found (each with direction, turns, developed rate and phase durations) and
+    the time in each state; ``spins`` 0 is a video with no spin in it."""
+    _row, video = done_results(settings, conn, analysis_id)
+    folder = results_dir(settings, analysis_id)
+    found = with_episodes(
+        read_json(folder, "summary.json"), read_json(folder, "segments.json"), float(video.fps)
+    )
+    return SummaryOut.model_validate(found)

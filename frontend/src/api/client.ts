@@ -15,6 +15,8 @@ export type Agreement = Schemas["AgreementOut"];
 export type Dataset = Schemas["DatasetOut"];
 export type ParamsInfo = Schemas["ParamsOut"];
 export type Segment = Schemas["SegmentOut"];
+export type Summary = Schemas["SummaryOut"];
+export type Episode = Schemas["EpisodeOut"];
 
 export type Me = Schemas["SessionOut"];
 export type UserAccount = Schemas["UserOut"];

@@ -201,7 +201,8 @@ export interface paths {
         };
         /**
          * Summary
-         * @description Phase durations, the median rotation rate and the turns of the spin.
+         * @description The spins found (each with direction, turns, developed rate and phase durations) and
+         *     the time in each state; ``spins`` 0 is a video with no spin in it.
          */
         get: operations["summary_api_analyses__analysis_id__summary_get"];
         put?: never;
@@ -1092,6 +1093,42 @@ export interface components {
             video_id: number;
         };
         /**
+         * EpisodeOut
+         * @description One spin of a flight: where it is, which way, how many turns, how fast, how long.
+         */
+        EpisodeOut: {
+            /**
+             * Direction
+             * @description as a pilot says it; None: not measured
+             */
+            direction: ("left" | "right") | null;
+            /**
+             * End Frame
+             * @description the frame after the recovery (half-open)
+             */
+            end_frame: number;
+            /** End S */
+            end_s: number;
+            /**
+             * Phase Durations S
+             * @description rotation, diving and recovery, seconds
+             */
+            phase_durations_s: {
+                [key: string]: number;
+            };
+            /**
+             * Rotation Rate Deg S
+             * @description developed rate: the median camera rate in rotation
+             */
+            rotation_rate_deg_s: number | null;
+            /** Start Frame */
+            start_frame: number;
+            /** Start S */
+            start_s: number;
+            /** Turns */
+            turns: number | null;
+        };
+        /**
          * ErrorOut
          * @description Every error: a message a person can act on.
          */
@@ -1315,7 +1352,7 @@ export interface components {
          * RecordField
          * @enum {string}
          */
-        RecordField: "frame" | "keypoints" | "matches" | "kept" | "hs_r" | "hs_t" | "at_peak_bin" | "rotation_deg_s" | "shift_down_px" | "camera_rate_deg_s" | "profile_down_fh_s" | "profile_sway_fh_s" | "flow_turn_deg_s" | "flow_down_fh_s" | "ar_peak_x" | "ar_peak_y" | "median_motion_px" | "camera_axis_x" | "camera_axis_y" | "camera_axis_z" | "rotation" | "recovery" | "state";
+        RecordField: "frame" | "keypoints" | "matches" | "kept" | "hs_r" | "hs_t" | "at_peak_bin" | "rotation_deg_s" | "shift_down_px" | "camera_rate_deg_s" | "yaw_rate_deg_s" | "profile_down_fh_s" | "profile_sway_fh_s" | "flow_turn_deg_s" | "flow_down_fh_s" | "ar_peak_x" | "ar_peak_y" | "median_motion_px" | "camera_axis_x" | "camera_axis_y" | "camera_axis_z" | "rotation" | "recovery" | "state";
         /**
          * RestoreIn
          * @description Make an earlier version the newest.
@@ -1440,6 +1477,37 @@ export interface components {
              * @enum {string}
              */
             via: "session" | "token";
+        };
+        /**
+         * SummaryOut
+         * @description What an analysis found: its spins and the time in each state (``no spin`` included).
+         */
+        SummaryOut: {
+            /** Direction */
+            direction?: ("left" | "right") | null;
+            /** Episodes */
+            episodes: components["schemas"]["EpisodeOut"][];
+            /** Frames */
+            frames: number;
+            /** Phase Durations S */
+            phase_durations_s: {
+                [key: string]: number;
+            };
+            /**
+             * Rotation Rate Deg S
+             * @description the one spin's developed rate, deg/s
+             */
+            rotation_rate_deg_s: number | null;
+            /**
+             * Spins
+             * @description spin episodes found; 0: no spin found
+             */
+            spins: number;
+            /**
+             * Turns
+             * @description the one spin's turns; None unless exactly one spin
+             */
+            turns: number | null;
         };
         /**
          * TierIn
@@ -2413,9 +2481,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["SummaryOut"];
                 };
             };
             /** @description not signed in, or the token or session is no longer valid */

@@ -8,6 +8,8 @@ import { type Lane, TimelineCanvas, timelineHeight } from "./TimelineCanvas";
 
 export function Timeline(props: {
   lanes: readonly Lane[];
+  /** The flight's spins, marked on the overview. */
+  episodes?: readonly { start_frame: number; end_frame: number }[];
   total: number;
   rate: Rate;
   view: View;
@@ -38,9 +40,9 @@ export function Timeline(props: {
   useLayoutEffect(() => {
     const t = timeline.current;
     if (!t) return;
-    t.set({ lanes: props.lanes, total: props.total, rate: props.rate, view: props.view, playhead: props.playhead, selected: props.selected ?? null });
+    t.set({ lanes: props.lanes, episodes: props.episodes ?? [], total: props.total, rate: props.rate, view: props.view, playhead: props.playhead, selected: props.selected ?? null });
     record(metrics.timelineMs, t.lastDrawMs);
-  }, [props.lanes, props.total, props.rate, props.view, props.playhead, props.selected]);
+  }, [props.lanes, props.episodes, props.total, props.rate, props.view, props.playhead, props.selected]);
 
   return (
     <div className="timeline">

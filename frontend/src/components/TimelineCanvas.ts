@@ -20,6 +20,8 @@ export interface Lane {
 
 export interface TimelineState {
   readonly lanes: readonly Lane[];
+  /** Spin episodes (frames half-open), bracketed and numbered on the overview. */
+  readonly episodes?: readonly { readonly start_frame: number; readonly end_frame: number }[];
   readonly total: number;
   readonly rate: Rate;
   readonly view: View;
@@ -171,6 +173,14 @@ export class TimelineCanvas {
       ctx.fillRect(LABEL_W + x0, oy + 4, Math.max(x1 - x0, 1), OVERVIEW_H - 8);
       ctx.globalAlpha = 1;
     }
+    ctx.strokeStyle = "#f8fafc";
+    ctx.fillStyle = "#f8fafc";
+    (state.episodes ?? []).forEach((e, i) => {
+      const x0 = LABEL_W + frameToX(e.start_frame, whole, laneW);
+      const x1 = LABEL_W + frameToX(e.end_frame, whole, laneW);
+      ctx.strokeRect(x0 + 0.5, oy + 1.5, Math.max(x1 - x0 - 1, 1), OVERVIEW_H - 3);
+      if (x1 - x0 > 10) ctx.fillText(String(i + 1), x0 + 2, oy + OVERVIEW_H / 2);
+    });
     const wx0 = frameToX(view.start, whole, laneW);
     const wx1 = frameToX(view.end, whole, laneW);
     ctx.strokeStyle = "#e5e7eb";

@@ -10,6 +10,8 @@ export type Action =
   | { kind: "zoom"; factor: number }
   | { kind: "home" }
   | { kind: "end" }
+  | { kind: "episode"; direction: -1 | 1 }
+  | { kind: "zoomEpisode" }
   | { kind: "help" }
   | { kind: "close" }
   // Annotating the tier being edited:
@@ -45,6 +47,8 @@ export const KEY_HELP: readonly (readonly [string, string])[] = [
   ["[ / ]", "previous / next phase boundary (any lane)"],
   ["+ / −", "zoom the timeline in / out (or the mouse wheel)"],
   ["Home / End", "first / last frame"],
+  [", / .", "previous / next spin of the flight"],
+  ["z", "zoom the timeline to the spin at the playhead (again: the whole flight)"],
   ["v", "open / close the 3D view (synced to the playhead both ways)"],
   ["c", "comment at the playhead (Enter saves, Esc cancels)"],
   ["?", "this help"],
@@ -105,6 +109,8 @@ export function actionFor(press: KeyPress): Action | null {
       return { kind: "view3d" };
     case "c":
       return { kind: "comment" };
+    case "z":
+      return { kind: "zoomEpisode" };
   }
   switch (press.key) {
     case " ":
@@ -113,6 +119,10 @@ export function actionFor(press: KeyPress): Action | null {
       return press.shiftKey ? { kind: "stepSeconds", seconds: -1 } : { kind: "step", frames: -1 };
     case "ArrowRight":
       return press.shiftKey ? { kind: "stepSeconds", seconds: 1 } : { kind: "step", frames: 1 };
+    case ",":
+      return { kind: "episode", direction: -1 };
+    case ".":
+      return { kind: "episode", direction: 1 };
     case "[":
       return { kind: "boundary", direction: -1 };
     case "]":

@@ -5,6 +5,7 @@ import { type Analysis, api, type Dataset, must, type ParamsInfo, urls, uploadVi
 import { useMe } from "../components/account/SessionContext";
 import { ParamsDialog } from "../components/ParamsDialog";
 import { PHASE_COLOURS } from "../lib/colormap";
+import { describeSpins } from "../lib/episodes";
 import { formatBytes, formatDuration, formatScore } from "../lib/format";
 import { can, needs } from "../lib/perms";
 import { reviewHref } from "../lib/route";
@@ -237,19 +238,14 @@ function VideoRow(props: {
   const analysis = video.latest_analysis ?? null;
   const [preset, setPreset] = useState("default");
   const [durations, setDurations] = useState<Record<string, number> | null>(null);
-  const [spin, setSpin] = useState<{ turns: number; rate: number } | null>(null);
+  const [spins, setSpins] = useState<string | null>(null);
   useEffect(() => {
     if (analysis?.status !== "done") return;
     let live = true;
     void api.GET("/api/analyses/{analysis_id}/summary", { params: { path: { analysis_id: analysis.id } } }).then(({ data }) => {
-      const summary = data as
-        | { phase_durations_s?: Record<string, number>; turns?: number | null; rotation_rate_deg_s?: number | null }
-        | undefined;
-      if (!live || !summary) return;
-      if (summary.phase_durations_s) setDurations(summary.phase_durations_s);
-      if (typeof summary.turns === "number" && typeof summary.rotation_rate_deg_s === "number") {
-        setSpin({ turns: summary.turns, rate: summary.rotation_rate_deg_s });
-      }
+      if (!live || !data) return;
+      setDurations(data.phase_durations_s);
+      setSpins(describeSpins(data.episodes));
     });
     return () => {
       live = false;
@@ -305,9 +301,9 @@ function VideoRow(props: {
               </span>
             ))
           : "–"}
-        {spin && (
-          <div className="muted small" data-testid="turns" title="from the camera's rotation (camera_hfov_deg)">
-            {spin.turns.toFixed(1)} turns at {Math.round(spin.rate)} °/s
+        {spins && (
+          <div className="small" data-testid="spins" title="spin episodes found; turns from the camera's rotation (camera_hfov_deg)">
+            {spins}
           </div>
         )}
       </td>

@@ -5,6 +5,7 @@ import { type Analysis, api, type FrameDetail, must, type RecordField, type Tier
 import { Accumulators } from "../components/Accumulators";
 import { AgreementPanel } from "../components/AgreementPanel";
 import { CommentsPanel } from "../components/CommentsPanel";
+import { EpisodesPanel, useSummary } from "../components/EpisodesPanel";
 import { ConflictDialog } from "../components/annotate/ConflictDialog";
 import { EafImportDialog } from "../components/annotate/EafImportDialog";
 import { useMe } from "../components/account/SessionContext";
@@ -26,6 +27,7 @@ import { boundariesOf, moveBoundary } from "../lib/edit";
 import { editCommand, isEditAction, NO_TIER } from "../lib/edit-commands";
 import { can, needs } from "../lib/perms";
 import { frameLabel, framesIn, type Rate } from "../lib/format";
+import { episodeAt, episodeView, stepEpisode } from "../lib/episodes";
 import { actionFor } from "../lib/keys";
 import { reviewHref } from "../lib/route";
 import { boundaryFrames, disagreement, nextBoundary, previousBoundary } from "../lib/segments";
@@ -111,6 +113,8 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   }, [videoId]);
 
   const analysis = analyses.find((a) => a.id === analysisId) ?? null;
+  const summary = useSummary(analysis?.id ?? null, analysis?.status === "done");
+  const episodes = useMemo(() => summary?.episodes ?? [], [summary]);
   const store = useMemo(() => new FrameStore(videoId, analysis?.status === "done" ? analysis.id : null), [videoId, analysis?.id, analysis?.status]);
   useEffect(() => () => store.dispose(), [store]);
 
@@ -182,6 +186,14 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     const handle = window.setTimeout(() => window.history.replaceState(null, "", reviewHref(videoId, frame, analysisId ?? undefined)), 300);
     return () => window.clearTimeout(handle);
   }, [videoId, frame, analysisId]);
+
+  const jumpTo = useCallback(
+    (e: { start_frame: number; end_frame: number }) => {
+      seek(e.start_frame);
+      setView(episodeView(e, total, rate.num / rate.den));
+    },
+    [seek, total, rate],
+  );
 
   const frameRef = useRef(frame);
   frameRef.current = frame;
@@ -269,6 +281,21 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         case "zoom":
           setView((v) => zoom(v, action.factor, f + 0.5, total));
           break;
+        case "episode": {
+          const i = stepEpisode(episodes, f, action.direction);
+          if (i === null) setMessage(episodes.length === 0 ? "No spin in this flight." : `No ${action.direction > 0 ? "later" : "earlier"} spin.`);
+          else jumpTo(episodes[i] as (typeof episodes)[number]);
+          break;
+        }
+        case "zoomEpisode": {
+          const i = episodeAt(episodes, f);
+          if (i === null) setView(fullView(total));
+          else {
+            const spinView = episodeView(episodes[i] as (typeof episodes)[number], total, rate.num / rate.den);
+            setView((v) => (v.start === spinView.start && v.end === spinView.end ? fullView(total) : spinView));
+          }
+          break;
+        }
         case "home":
           seek(0);
           break;
@@ -405,6 +432,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       <div className="review-grid">
         <FrameViewer store={store} frame={frame} total={total} direction={direction} overlays={overlays} play={play} onDetail={setDetail} />
         <div className="side">
+          <EpisodesPanel summary={summary} playhead={frame} onJump={jumpTo} />
           <Accumulators detail={detail} />
           <AgreementPanel videoId={videoId} tiers={tiers} truth={truth} pred={pred} onTruth={setTruth} onPred={setPred} onSeek={seek} />
           <CommentsPanel videoId={videoId} frame={frame} rate={rate} compose={compose} onSeek={seek} />
@@ -435,6 +463,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       />
       <Timeline
         lanes={lanes}
+        episodes={episodes}
         total={total}
         rate={rate}
         view={view}

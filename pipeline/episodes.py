@@ -1,0 +1,259 @@
+"""Step 7 (SpinPhase): the spin episodes of a whole flight, and *no spin* everywhere else.
+
+The paper reads a cut clip as one recovery. A recording of a sortie holds zero or more
+spins among level flight, turns and other manoeuvres, so the ordered segmentation applies
+per episode, and frames outside every episode are :attr:`Phase.NO_SPIN`.
+
+An episode is found from the rules' per-frame states and two measures the records carry:
+
+1. **A spin's core**: a run of ``rotation`` frames (pauses shorter than ``episode_gap_s``
+   bridged) lasting at least ``spin_min_s`` whose median camera rate is at least
+   ``spin_min_rate_deg_s``. Steep turns and spiral dives turn the camera at 10-45 deg/s, a
+   developed spin at 90-300 deg/s. Where the rate is unmeasured on most of the core (fog,
+   sea: the low-texture cues decided), the rules' reading stands.
+2. **Its onset**: back from the core while the camera still yaws at ``spin_onset_share`` of
+   the core's median yaw rate (an expert's 15 % of the developed rate). The yaw rate
+   (``Evidence.yaw_rate_deg_s``), not the whole camera rate, because the nose dropping in
+   the entry turns the camera about its x axis, which is not yet the spin.
+3. **Its end**: the first pull-up (``recovery`` frames) that starts within ``max_dive_s``
+   of the core, until it ends (pauses shorter than ``episode_gap_s`` bridged); without one,
+   the dive as far as it goes within ``max_dive_s``. Never past the next episode's onset.
+4. Inside ``[onset, end)`` the ordered segmentation rotation -> diving -> recovery.
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from pipeline.params import Params
+from pipeline.rules import ordered_states
+from pipeline.timeline import Segment, states_to_segments
+from pipeline.types import Phase
+
+#: Below this share of measured frames, a core's rate is not read (the rules' reading stands).
+MEASURED_SHARE = 0.3
+
+
+@dataclass(frozen=True, slots=True)
+class Episode:
+    """One spin recovery in a flight: frames ``[start, end)``, the phases inside in order.
+
+    Attributes
+    ----------
+    start, end : int
+        First frame of the rotation and the frame after the recovery (indices into the states).
+    rotation_end, diving_end : int
+        Where the diving and the recovery begin (equal to the previous boundary when a phase
+        is absent).
+    """
+
+    start: int
+    rotation_end: int
+    diving_end: int
+    end: int
+
+    @property
+    def length(self) -> int:
+        """Frames in the episode."""
+        return self.end - self.start
+
+    def shifted(self, frames: int) -> Episode:
+        """The same episode ``frames`` later (indices into a stretch -> frames of its video)."""
+        return Episode(
+            self.start + frames, self.rotation_end + frames, self.diving_end + frames, self.end + frames
+        )
+
+
+def _runs(flags: Sequence[bool], bridge: int) -> list[tuple[int, int]]:
+    """Half-open runs of True, joining runs separated by fewer than ``bridge`` False frames."""
+    runs: list[tuple[int, int]] = []
+    i, n = 0, len(flags)
+    while i < n:
+        if not flags[i]:
+            i += 1
+            continue
+        j = i
+        while j < n and flags[j]:
+            j += 1
+        if runs and i - runs[-1][1] < bridge:
+            runs[-1] = (runs[-1][0], j)
+        else:
+            runs.append((i, j))
+        i = j
+    return runs
+
+
+def _median(values: Sequence[float | None]) -> float | None:
+    known = [abs(v) for v in values if v is not None]
+    return statistics.median(known) if known else None
+
+
+def _is_spin(rates: Sequence[float | None], params: Params) -> bool:
+    """A core turns like a spin, or is too little measured for its rate to say otherwise."""
+    known = [v for v in rates if v is not None]
+    if len(known) < MEASURED_SHARE * len(rates):
+        return True
+    return statistics.median(known) >= params.spin_min_rate_deg_s
+
+
+def _onset(
+    core_start: int, yaw_rate: Sequence[float | None], floor: int, share_of: float | None, params: Params
+) -> int:
+    """The first frame of the rotation: back from the core while the image still turns."""
+    if share_of is None:
+        return core_start
+    limit = params.spin_onset_share * share_of
+    i = core_start
+    while i > floor:
+        value = yaw_rate[i - 1]
+        if value is None or abs(value) < limit:
+            break
+        i -= 1
+    return i
+
+
+def find_episodes(
+    states: Sequence[Phase],
+    camera_rate_deg_s: Sequence[float | None],
+    yaw_rate_deg_s: Sequence[float | None],
+    fps: float,
+    params: Params,
+) -> list[Episode]:
+    """The spin episodes of a flight, in time order (see the module for the reading).
+
+    Parameters
+    ----------
+    states : sequence of Phase
+        The rules' per-frame states (rotation, diving or recovery), frame 0 first.
+    camera_rate_deg_s : sequence of float or None
+        The camera's own rotation rate per frame (``Evidence.camera_rate_deg_s``).
+    yaw_rate_deg_s : sequence of float or None
+        The camera's yaw rate per frame (``Evidence.yaw_rate_deg_s``).
+    fps : float
+        Frame rate, for the durations in ``params``.
+    params : Params
+        ``spin_min_s``, ``spin_min_rate_deg_s``, ``spin_onset_share``, ``max_dive_s``,
+        ``episode_gap_s``.
+
+    Returns
+    -------
+    list of Episode
+        Disjoint, in order; the phase boundaries are those of the ordered segmentation.
+    """
+    n = len(states)
+    if len(camera_rate_deg_s) != n or len(yaw_rate_deg_s) != n:
+        raise ValueError(
+            f"states, camera rates and yaw rates differ in length: "
+            f"{n}, {len(camera_rate_deg_s)}, {len(yaw_rate_deg_s)}"
+        )
+    if fps <= 0:
+        raise ValueError(f"fps must be > 0, got {fps}")
+    bridge = max(1, round(params.episode_gap_s * fps))
+    shortest = max(1, round(params.spin_min_s * fps))
+    max_dive = round(params.max_dive_s * fps)
+    cores = [
+        (a, b)
+        for a, b in _runs([s == Phase.ROTATION for s in states], bridge)
+        if b - a >= shortest and _is_spin(camera_rate_deg_s[a:b], params)
+    ]
+    windows: list[tuple[int, int]] = []
+    for k, (a, b) in enumerate(cores):
+        floor = windows[-1][1] if windows else 0
+        if a < floor:  # swallowed by the previous episode's window
+            continue
+        start = _onset(a, yaw_rate_deg_s, floor, _median(yaw_rate_deg_s[a:b]), params)
+        ceiling = cores[k + 1][0] if k + 1 < len(cores) else n
+        windows.append((start, _end(states, b, min(ceiling, n), max_dive, bridge)))
+    return [_phases(states, a, b) for a, b in windows]
+
+
+def _end(states: Sequence[Phase], core_end: int, ceiling: int, max_dive: int, bridge: int) -> int:
+    """The frame after the episode whose rotation core ends at ``core_end``: the end of the
+    first pull-up (a recovery run of at least ``bridge`` frames, pauses shorter than that
+    bridged) starting within ``max_dive``; without one, the end of the dive."""
+    pulls = _runs([s == Phase.RECOVERY for s in states[core_end:ceiling]], bridge)
+    for a, b in pulls:
+        if a >= max_dive:
+            break
+        if b - a >= bridge:
+            return core_end + b
+    i = core_end
+    while i < min(core_end + max_dive, ceiling) and states[i] == Phase.DIVING:
+        i += 1
+    return i
+
+
+def _phases(states: Sequence[Phase], start: int, end: int) -> Episode:
+    ordered = ordered_states(list(states[start:end]))
+    rotation = sum(1 for s in ordered if s == Phase.ROTATION)
+    diving = sum(1 for s in ordered if s == Phase.DIVING)
+    return Episode(start, start + rotation, start + rotation + diving, end)
+
+
+def episode_states(episodes: Sequence[Episode], frame_count: int) -> list[Phase]:
+    """Per-frame final states: each episode's phases, :attr:`Phase.NO_SPIN` elsewhere."""
+    out = [Phase.NO_SPIN] * frame_count
+    for e in episodes:
+        out[e.start : e.rotation_end] = [Phase.ROTATION] * (e.rotation_end - e.start)
+        out[e.rotation_end : e.diving_end] = [Phase.DIVING] * (e.diving_end - e.rotation_end)
+        out[e.diving_end : e.end] = [Phase.RECOVERY] * (e.end - e.diving_end)
+    return out
+
+
+def episodes_of(labels: Sequence[Phase | str | None]) -> list[Episode]:
+    """The episodes of a final timeline (or of a tier's per-frame labels, None for a gap):
+    maximal runs without ``no spin``, split where a phase follows a later one (two spins back
+    to back)."""
+    states = [Phase.NO_SPIN if s is None else Phase(s) for s in labels]
+    out: list[Episode] = []
+    i, n = 0, len(states)
+    rank = {Phase.ROTATION: 0, Phase.DIVING: 1, Phase.RECOVERY: 2}
+    while i < n:
+        if states[i] == Phase.NO_SPIN:
+            i += 1
+            continue
+        start, last = i, rank[states[i]]
+        while i < n and states[i] != Phase.NO_SPIN and rank[states[i]] >= last:
+            last = rank[states[i]]
+            i += 1
+        rot_end = next((j for j in range(start, i) if states[j] != Phase.ROTATION), i)
+        div_end = next((j for j in range(rot_end, i) if states[j] == Phase.RECOVERY), i)
+        out.append(Episode(start, rot_end, div_end, i))
+    return out
+
+
+def final_timeline(
+    states: Sequence[Phase],
+    camera_rate_deg_s: Sequence[float | None],
+    yaw_rate_deg_s: Sequence[float | None],
+    fps: float,
+    params: Params,
+) -> tuple[list[Phase], list[Episode]]:
+    """The decided timeline of a video from the rules' per-frame states: with ``episodes``,
+    its spin episodes and ``no spin`` elsewhere; without, one recovery (ordered if
+    ``ordered``), whose episode is the whole video.
+
+    Parameters
+    ----------
+    states, camera_rate_deg_s, yaw_rate_deg_s, fps, params
+        As for :func:`find_episodes`.
+
+    Returns
+    -------
+    states : list of Phase
+        One per frame.
+    episodes : list of Episode
+    """
+    if params.episodes:
+        found = find_episodes(states, camera_rate_deg_s, yaw_rate_deg_s, fps, params)
+        return episode_states(found, len(states)), found
+    final = ordered_states(list(states)) if params.ordered else list(states)
+    return final, episodes_of(final)
+
+
+def phase_segments(states: Sequence[Phase], first_frame: int = 0) -> list[Segment]:
+    """The tier of a final timeline: its phase runs as segments, gaps where there is no spin."""
+    runs = states_to_segments([p.value for p in states], first_frame)
+    return [s for s in runs if s.label != Phase.NO_SPIN]

@@ -1,0 +1,142 @@
+"""Spin episodes in a whole flight: the segmentation against brute force, and what is not a spin."""
+
+from __future__ import annotations
+
+import itertools
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pipeline.episodes import Episode, episode_states, episodes_of, final_timeline, find_episodes
+from pipeline.params import DEFAULT
+from pipeline.types import Phase
+
+R, D, U = Phase.ROTATION, Phase.DIVING, Phase.RECOVERY
+FPS = 30.0
+
+
+def flight(*parts: tuple[Phase, int, float | None]) -> tuple[list[Phase], list[float | None]]:
+    """States and one rate (camera and yaw alike) from runs of (state, frames, rate)."""
+    states: list[Phase] = []
+    rates: list[float | None] = []
+    for state, frames, rate in parts:
+        states += [state] * frames
+        rates += [rate] * frames
+    return states, rates
+
+
+def episodes(states: list[Phase], rates: list[float | None]) -> list[Episode]:
+    return find_episodes(states, rates, rates, FPS, DEFAULT)
+
+
+def test_one_spin_among_level_flight_is_one_episode_with_its_phases() -> None:
+    states, rates = flight((D, 90, 2.0), (R, 120, 150.0), (D, 45, 5.0), (U, 60, 20.0), (D, 150, 1.0))
+    assert episodes(states, rates) == [Episode(90, 210, 255, 315)]
+    final = episode_states(episodes(states, rates), len(states))
+    assert final[:90] == [Phase.NO_SPIN] * 90 and final[315:] == [Phase.NO_SPIN] * 150
+
+
+def test_the_onset_reaches_back_to_where_the_yaw_is_15_percent_of_the_spin() -> None:
+    # The rules see rotation only from frame 100; the camera already yaws from frame 90.
+    states, rates = flight((D, 80, 2.0), (D, 10, 10.0), (D, 10, 40.0), (R, 90, 150.0), (U, 40, 20.0))
+    assert episodes(states, rates)[0].start == 90  # 40 >= 0.15 * 150 = 22.5 > 10
+
+
+@pytest.mark.parametrize(
+    ("what", "parts"),
+    [
+        ("a steep turn (rotation flagged at 18 deg/s)", [(D, 60, 1.0), (R, 600, 18.0), (D, 60, 1.0)]),
+        ("a spiral dive's roll-in (35 deg/s)", [(D, 60, 1.0), (R, 60, 35.0), (U, 90, 8.0), (D, 60, 1.0)]),
+        ("a flick of rotation shorter than a second", [(D, 60, 1.0), (R, 20, 200.0), (D, 60, 1.0)]),
+        ("a pull-up without a spin", [(D, 60, 1.0), (U, 90, 15.0), (D, 60, 1.0)]),
+    ],
+)
+def test_what_is_not_a_spin_gets_no_episode(what: str, parts: list[tuple[Phase, int, float]]) -> None:
+    assert episodes(*flight(*parts)) == [], what
+
+
+def test_an_unmeasured_core_stands_on_the_rules_reading() -> None:
+    # Fog: the low-texture cues flagged rotation, the rate is unmeasured.
+    states, rates = flight((D, 30, None), (R, 60, None), (D, 30, None), (U, 40, None), (D, 30, None))
+    assert episodes(states, rates) == [Episode(30, 90, 120, 160)]
+
+
+def test_a_short_recovery_flicker_is_not_the_pull_up() -> None:
+    states, rates = flight((R, 60, 150.0), (U, 2, 5.0), (D, 40, 5.0), (U, 45, 20.0), (D, 60, 1.0))
+    (e,) = episodes(states, rates)
+    assert e.end == 147 and e.diving_end == 102
+
+
+def test_two_spins_are_two_episodes_and_the_paper_setting_one_recovery() -> None:
+    one = [(R, 60, 150.0), (D, 30, 5.0), (U, 40, 20.0), (D, 120, 1.0)]
+    states, rates = flight(*one, *one)
+    assert [(e.start, e.end) for e in episodes(states, rates)] == [(0, 130), (250, 380)]
+    whole, found = final_timeline(states, rates, rates, FPS, DEFAULT.with_(episodes=False))
+    assert Phase.NO_SPIN not in whole and len(found) == 1  # ordered: one recovery
+
+
+def test_lengths_must_agree() -> None:
+    with pytest.raises(ValueError, match="differ in length"):
+        find_episodes([R, R], [1.0], [1.0, 1.0], FPS, DEFAULT)
+
+
+def brute_ordered(states: list[Phase]) -> int:
+    """The most frames any rotation^a diving^b recovery^c can agree with."""
+    n = len(states)
+    best = 0
+    for b1, b2 in itertools.combinations_with_replacement(range(n + 1), 2):
+        guess = [R] * b1 + [D] * (b2 - b1) + [U] * (n - b2)
+        best = max(best, sum(g == s for g, s in zip(guess, states, strict=True)))
+    return best
+
+
+run = st.tuples(st.sampled_from([R, D, U]), st.integers(1, 40), st.one_of(st.none(), st.floats(0, 300)))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(run, min_size=1, max_size=12))
+def test_episodes_are_ordered_optimal_and_cover_every_spin_core(
+    parts: list[tuple[Phase, int, float | None]],
+) -> None:
+    states, rates = flight(*parts)
+    found = episodes(states, rates)
+    final = episode_states(found, len(states))
+    previous_end = 0
+    for e in found:
+        assert previous_end <= e.start <= e.rotation_end <= e.diving_end <= e.end <= len(states)
+        previous_end = e.end
+        window = states[e.start : e.end]
+        labelled = final[e.start : e.end]
+        # Inside each episode: the best ordered segmentation, by brute force over all boundaries.
+        assert sum(a == b for a, b in zip(labelled, window, strict=True)) == brute_ordered(window)
+    # Every long, fast rotation run standing alone (no other rotation within the bridging
+    # half second) is a spin's core and lies inside an episode.
+    starts = list(itertools.accumulate([0] + [frames for _s, frames, _r in parts]))
+    for k, (state, frames, rate) in enumerate(parts):
+        near = [j for j in range(len(parts)) if j != k and parts[j][0] == R]
+        alone = all(starts[j] >= starts[k + 1] + 15 or starts[j + 1] <= starts[k] - 15 for j in near)
+        if state == R and frames >= 30 and rate is not None and rate >= 60 and alone:
+            assert any(e.start <= starts[k] and starts[k + 1] <= e.end for e in found)
+    # Outside the episodes nothing is labelled, and the labels give the episodes back.
+    assert episodes_of(final) == [e for e in found if e.length > 0] or _adjacent(found)
+
+
+def _adjacent(found: list[Episode]) -> bool:
+    """Back-to-back episodes whose phases read as one (a spin that re-entered at once)."""
+    return any(a.end == b.start for a, b in itertools.pairwise(found))
+
+
+@given(
+    st.lists(
+        st.tuples(st.integers(0, 20), st.integers(0, 20), st.integers(0, 20), st.integers(1, 20)), max_size=5
+    )
+)
+def test_episode_states_and_episodes_of_are_inverse(spans: list[tuple[int, int, int, int]]) -> None:
+    made, at = [], 0
+    for rot, div, rec, gap in spans:
+        if rot + div + rec == 0:
+            continue
+        made.append(Episode(at, at + rot, at + rot + div, at + rot + div + rec))
+        at += rot + div + rec + gap
+    assert episodes_of(episode_states(made, at)) == made
