@@ -11,6 +11,7 @@ import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from pipeline.episodes import episodes_of
 from pipeline.timeline import FpsLike, Segment, frame_to_ms
 from pipeline.types import PHASES
 
@@ -157,3 +158,91 @@ def summary(scores: Sequence[Score]) -> tuple[float | None, float | None]:
     if not values:
         return None, None
     return statistics.fmean(values), min(values)
+
+
+@dataclass(frozen=True, slots=True)
+class EpisodeAgreement:
+    """How the spins of a prediction match the spins of the truth.
+
+    Attributes
+    ----------
+    truth, predicted : int
+        Episodes in each layer.
+    matched : int
+        One-to-one pairs whose time IoU is at least the threshold.
+    normal_frames : int
+        Frames outside every true episode (normal flight).
+    normal_labelled : int
+        Of those, frames the prediction gives a phase label.
+    """
+
+    truth: int
+    predicted: int
+    matched: int
+    normal_frames: int
+    normal_labelled: int
+
+    @property
+    def recall(self) -> float | None:
+        """Matched over true episodes (None without any)."""
+        return None if self.truth == 0 else self.matched / self.truth
+
+    @property
+    def precision(self) -> float | None:
+        """Matched over predicted episodes (None without any)."""
+        return None if self.predicted == 0 else self.matched / self.predicted
+
+
+def _spans(layer: Sequence[Segment]) -> list[tuple[int, int]]:
+    """Episodes of a layer: runs of touching segments, split where a phase follows a later one."""
+    ordered = _sorted_checked(layer, "layer")
+    if not ordered:
+        return []
+    start = ordered[0].start
+    labels: list[str | None] = [None] * (ordered[-1].end - start)
+    for s in ordered:
+        labels[s.start - start : s.end - start] = [s.label] * s.length
+    return [(e.start + start, e.end + start) for e in episodes_of(labels)]
+
+
+def time_iou(a: tuple[int, int], b: tuple[int, int]) -> float:
+    """Intersection over union of two half-open intervals."""
+    inter = max(0, min(a[1], b[1]) - max(a[0], b[0]))
+    union = max(a[1], b[1]) - min(a[0], b[0])
+    return 0.0 if union <= 0 else inter / union
+
+
+def episode_agreement(
+    truth: Sequence[Segment], pred: Sequence[Segment], frames: int, min_iou: float = 0.5
+) -> EpisodeAgreement:
+    """Match the spins of two layers (frames): a predicted episode matches a true one when
+    their time IoU is at least ``min_iou``, each used once (best pairs first).
+
+    Parameters
+    ----------
+    truth, pred : sequence of Segment
+        Layers with gaps where there is no spin.
+    frames : int
+        The video's length, for the normal-flight time.
+    min_iou : float
+        The match threshold.
+    """
+    t_eps, p_eps = _spans(truth), _spans(pred)
+    pairs = sorted(
+        ((time_iou(a, b), i, j) for i, a in enumerate(t_eps) for j, b in enumerate(p_eps)), reverse=True
+    )
+    used_t: set[int] = set()
+    used_p: set[int] = set()
+    for value, i, j in pairs:
+        if value >= min_iou and i not in used_t and j not in used_p:
+            used_t.add(i)
+            used_p.add(j)
+    inside = [False] * frames
+    for a, b in t_eps:
+        inside[max(a, 0) : min(b, frames)] = [True] * (min(b, frames) - max(a, 0))
+    labelled = [False] * frames
+    for s in pred:
+        labelled[max(s.start, 0) : min(s.end, frames)] = [True] * max(0, min(s.end, frames) - max(s.start, 0))
+    normal = sum(1 for x in inside if not x)
+    normal_labelled = sum(1 for x, y in zip(inside, labelled, strict=True) if y and not x)
+    return EpisodeAgreement(len(t_eps), len(p_eps), len(used_t), normal, normal_labelled)

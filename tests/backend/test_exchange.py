@@ -95,3 +95,46 @@ def test_corpus_round_trip_keeps_the_document(
     assert etree.tostring(back.getroot(), method="c14n") == etree.tostring(original.getroot(), method="c14n")
     if original.getroot().get("VERSION", "").startswith("3") and schema.validate(original):
         assert schema.validate(back)
+
+
+def frame_by_frame_jaccard(a: list[dict], b: list[dict], frames: int) -> float:
+    """Eq. 9 counted frame by frame: gaps are in neither layer."""
+
+    def labels(segments: list[dict]) -> list[str | None]:
+        out: list[str | None] = [None] * frames
+        for s in segments:
+            out[s["start_frame"] : s["end_frame"]] = [s["label"]] * (s["end_frame"] - s["start_frame"])
+        return out
+
+    x, y = labels(a), labels(b)
+    hit = sum(1 for p, q in zip(x, y, strict=True) if p is not None and p == q)
+    return hit / (sum(p is not None for p in x) + sum(q is not None for q in y) - hit)
+
+
+def test_a_flight_with_two_spins_over_http(client: TestClient, short_sortie, tmp_path: Path) -> None:
+    import pympi
+
+    folder = Path(short_sortie["folder"])
+    video = upload(client, folder / short_sortie["video"], tags="flight").json()
+    (truth,) = import_file(client, video["id"], folder / short_sortie["eaf"]).json()["imported"]
+    assert len(truth["segments"]) == 6  # two spins, gaps around them
+    params = {"params": {"camera_hfov_deg": short_sortie["camera_hfov_deg"]}}
+    analysis = client.post(f"/api/videos/{video['id']}/analyses", json=params).json()
+    wait_for(client, analysis["id"])
+    summary = client.get(f"/api/analyses/{analysis['id']}/summary").json()
+    assert summary["spins"] == 2 and [e["direction"] for e in summary["episodes"]] == ["left", "right"]
+    assert summary["turns"] is None and "no spin" in summary["phase_durations_s"]
+    tiers = client.get(f"/api/videos/{video['id']}/tiers").json()
+    method = next(t for t in tiers if t["kind"] == "method")
+    assert method["segments"][0]["start_frame"] > 0  # level flight first: a gap, not a phase
+    body = client.get(
+        f"/api/videos/{video['id']}/agreement", params={"truth": truth["id"], "pred": method["id"]}
+    ).json()
+    expected = frame_by_frame_jaccard(truth["segments"], method["segments"], video["frame_count"])
+    assert body["jaccard"] == pytest.approx(expected, abs=2e-3)  # ms against frames: a rounding apart
+    exported = client.get(f"/api/videos/{video['id']}/eaf", params={"tiers": f"{truth['id']},{method['id']}"})
+    path = tmp_path / "export.eaf"
+    path.write_bytes(exported.content)
+    theirs = pympi.Elan.Eaf(str(path))
+    assert len(theirs.get_annotation_data_for_tier(truth["name"])) == 6
+    assert len(theirs.get_annotation_data_for_tier(method["name"])) == len(method["segments"])

@@ -283,3 +283,40 @@ def test_missing_file_size_limit_and_unknown_tier(tmp_path: Path) -> None:
     with pytest.raises(EafError, match=r"no tier named 'our method' \(tiers: 'human expert'\)"):
         read_tier(path, "our method")
     assert read_tier(path, "human expert") == [Segment(0, 900, "spin")]
+
+
+# A flight's method tier: two spins with normal flight between and around them (gaps).
+FLIGHT = [
+    Segment(4000, 7100, "rotation"), Segment(7100, 8300, "diving"), Segment(8300, 10100, "recovery"),
+    Segment(41000, 43500, "rotation"), Segment(43500, 45000, "diving"), Segment(45000, 47200, "recovery"),
+]  # fmt: skip
+
+
+def test_a_tier_with_gaps_reads_back_in_our_reader_and_in_pympi(tmp_path: Path) -> None:
+    import pympi
+
+    path = tmp_path / "flight.eaf"
+    write_method_eaf(path, FLIGHT, None)
+    assert read_tier(path, METHOD_TIER) == FLIGHT
+    theirs = pympi.Elan.Eaf(str(path))  # an independent reader, the one ELAN users script with
+    got = sorted(theirs.get_annotation_data_for_tier(METHOD_TIER))
+    assert [(s, e, v) for s, e, v, *_ in got] == [(s.start, s.end, s.label) for s in FLIGHT]
+
+
+@pytest.mark.shared_data
+def test_a_tier_with_gaps_validates(tmp_path: Path, schema: etree.XMLSchema) -> None:
+    path = tmp_path / "flight.eaf"
+    write_method_eaf(path, FLIGHT, None)
+    schema.assertValid(etree.parse(str(path)))
+
+
+def test_a_pympi_tier_with_gaps_imports(tmp_path: Path) -> None:
+    import pympi
+
+    theirs = pympi.Elan.Eaf()
+    theirs.add_tier("human expert")
+    for s in FLIGHT:
+        theirs.add_annotation("human expert", s.start, s.end, s.label)
+    path = tmp_path / "from_pympi.eaf"
+    theirs.to_file(str(path))
+    assert read_tier(path, "human expert") == FLIGHT

@@ -6,7 +6,16 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pipeline.evaluation import boundary_offsets, boundary_offsets_ms, jaccard, overlap, score, summary
+from pipeline.episodes import episodes_of
+from pipeline.evaluation import (
+    boundary_offsets,
+    boundary_offsets_ms,
+    episode_agreement,
+    jaccard,
+    overlap,
+    score,
+    summary,
+)
 from pipeline.timeline import Segment, segments_to_states, states_to_segments
 
 labels = st.lists(st.sampled_from(["rotation", "diving", "recovery", None]), min_size=1, max_size=120)
@@ -88,3 +97,26 @@ def test_summary_gives_mean_and_minimum() -> None:
     assert summary(scores) == (pytest.approx(0.75), 0.5)
     assert summary([]) == (None, None)
     assert segments_to_states([], 2) == [None, None]
+
+
+def test_episodes_match_by_time_iou_one_to_one() -> None:
+    truth = [Segment(100, 200, "rotation"), Segment(200, 250, "diving"), Segment(250, 300, "recovery"),
+             Segment(900, 1000, "rotation"), Segment(1000, 1100, "recovery")]  # fmt: skip
+    pred = [Segment(110, 290, "rotation"), Segment(500, 520, "diving"), Segment(960, 1200, "rotation")]
+    found = episode_agreement(truth, pred, 1500)
+    assert (found.truth, found.predicted, found.matched) == (2, 3, 1)  # 960-1200 has IoU 140/300
+    assert found.recall == 0.5 and found.precision == pytest.approx(1 / 3)
+    # Outside the true spins (1500 - 400 frames): 500-520 and 1100-1200 are labelled.
+    assert (found.normal_frames, found.normal_labelled) == (1100, 120)
+    assert episode_agreement([], [], 10).recall is None and episode_agreement([], [], 10).normal_labelled == 0
+
+
+@given(labels, labels)
+def test_the_normal_flight_count_equals_the_frame_by_frame_reference(a, b) -> None:
+    n = max(len(a), len(b))
+    found = episode_agreement(layer(a), layer(b), n)
+    spans = [(e.start, e.end) for e in episodes_of(a + [None] * (n - len(a)))]
+    inside = [any(s <= i < e for s, e in spans) for i in range(n)]
+    b_full = b + [None] * (n - len(b))
+    assert found.normal_frames == inside.count(False)
+    assert found.normal_labelled == sum(1 for i in range(n) if not inside[i] and b_full[i] is not None)

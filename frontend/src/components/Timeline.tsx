@@ -69,7 +69,12 @@ export function Timeline(props: {
           </button>
         </span>
       </div>
-      <canvas ref={canvasRef} className="timeline-canvas" data-testid="timeline" style={{ height: timelineHeight(props.lanes.length) }} />
+      <canvas
+        ref={canvasRef}
+        className="timeline-canvas"
+        data-testid="timeline"
+        data-view={`${Math.round(props.view.start)}-${Math.round(props.view.end)}`}
+        style={{ height: timelineHeight(props.lanes.length) }} />
     </div>
   );
 }

@@ -187,13 +187,8 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     return () => window.clearTimeout(handle);
   }, [videoId, frame, analysisId]);
 
-  const jumpTo = useCallback(
-    (e: { start_frame: number; end_frame: number }) => {
-      seek(e.start_frame);
-      setView(episodeView(e, total, rate.num / rate.den));
-    },
-    [seek, total, rate],
-  );
+  // A jump keeps the zoom (the view follows the playhead); `z` zooms to the spin.
+  const jumpTo = useCallback((e: { start_frame: number }) => seek(e.start_frame), [seek]);
 
   const frameRef = useRef(frame);
   frameRef.current = frame;

@@ -1,0 +1,77 @@
+"""A whole flight in the review app: the library's spin count, the spins panel, and jumping
+between the spins with the keyboard and the mouse, in a real Chromium against a real server."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from playwright.sync_api import Browser, expect
+
+from tests.e2e.conftest import Server, signed_in_page
+from tests.e2e.test_annotation import upload
+from tests.e2e.test_browser import shown_frame, wait_drawn
+
+pytestmark = pytest.mark.e2e
+
+
+def analysed(server: Server, video_id: int, params: dict[str, Any], timeout_s: float = 240) -> dict[str, Any]:
+    """Start an analysis and return its summary once it is done."""
+    made = server.api.post(f"{server}/api/videos/{video_id}/analyses", json={"params": params})
+    assert made.status_code == 202, made.text
+    aid = made.json()["id"]
+    deadline = time.monotonic() + timeout_s
+    while (status := server.api.get(f"{server}/api/analyses/{aid}").json()["status"]) != "done":
+        assert status in ("queued", "running") and time.monotonic() < deadline, status
+        time.sleep(0.2)
+    summary: dict[str, Any] = server.api.get(f"{server}/api/analyses/{aid}/summary").json()
+    return summary
+
+
+def test_two_spins_are_listed_and_jumped_between(
+    server: Server, chromium: Browser, short_sortie: dict[str, Any]
+) -> None:
+    video = upload(server, Path(short_sortie["folder"]) / short_sortie["video"])
+    summary = analysed(server, video["id"], {"camera_hfov_deg": short_sortie["camera_hfov_deg"]})
+    first, second = (e["start_frame"] for e in summary["episodes"])
+
+    page = signed_in_page(chromium, server, viewport={"width": 1440, "height": 900})
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(server + "/")
+    row = page.get_by_test_id("video-row")
+    expect(row.get_by_test_id("spins")).to_have_text("2 spins", timeout=20_000)
+    row.get_by_role("link", name=Path(short_sortie["video"]).stem).click()
+
+    panel = page.get_by_test_id("episodes")
+    expect(panel.get_by_test_id("episode")).to_have_count(2, timeout=20_000)
+    expect(panel.get_by_test_id("episode").first).to_contain_text("left")
+    expect(panel.get_by_test_id("episode").last).to_contain_text("right")
+    wait_drawn(page, 0)
+
+    page.keyboard.press(".")  # the next spin: the first one
+    wait_drawn(page, first)
+    expect(panel.get_by_test_id("episode").first).to_have_attribute("aria-current", "true")
+    page.keyboard.press(".")
+    wait_drawn(page, second)
+    expect(panel.get_by_test_id("episode").last).to_have_attribute("aria-current", "true")
+    page.keyboard.press(",")  # at a spin's start: back to the one before
+    wait_drawn(page, first)
+    page.keyboard.press("ArrowRight")
+    page.keyboard.press(",")  # inside a spin: back to its own start, as a player does
+    wait_drawn(page, first)
+    panel.get_by_test_id("episode").last.click()
+    wait_drawn(page, second)
+    assert shown_frame(page) == second
+    # z zooms the timeline to the spin at the playhead, and again to the whole flight.
+    timeline = page.get_by_test_id("timeline")
+    end = summary["episodes"][1]["end_frame"]
+    page.keyboard.press("z")
+    expect(timeline).not_to_have_attribute("data-view", f"0-{video['frame_count']}")
+    start_shown, end_shown = (int(v) for v in (timeline.get_attribute("data-view") or "").split("-"))
+    assert start_shown <= second < end <= end_shown and end_shown - start_shown < video["frame_count"] / 2
+    page.keyboard.press("z")
+    expect(timeline).to_have_attribute("data-view", f"0-{video['frame_count']}")
+    assert errors == []
