@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 
 from pipeline.camera import rotation_between
-from pipeline.episodes import Episode, final_timeline, phase_segments
+from pipeline.episodes import Episode, final_timeline, phase_segments, spin_rates
 from pipeline.features import FrameFeatures, detect, match
 from pipeline.filtering import reject_faulty
 from pipeline.params import Params
@@ -248,13 +248,8 @@ def decide_timeline(
 ) -> tuple[list[Phase], list[Episode]]:
     """The final states and spin episodes of analysed records
     (:func:`pipeline.episodes.final_timeline` on their states and rates)."""
-    return final_timeline(
-        [r.state for r in records],
-        [r.evidence.camera_rate_deg_s for r in records],
-        [r.evidence.yaw_rate_deg_s for r in records],
-        fps,
-        params,
-    )
+    camera, yaw = spin_rates([r.evidence for r in records])
+    return final_timeline([r.state for r in records], camera, yaw, fps, params)
 
 
 @dataclass(frozen=True, slots=True)

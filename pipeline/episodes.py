@@ -7,7 +7,7 @@ per episode, and frames outside every episode are :attr:`Phase.NO_SPIN`.
 An episode is found from the rules' per-frame states and two measures the records carry:
 
 1. **A spin's core**: a run of ``rotation`` frames (pauses shorter than ``episode_gap_s``
-   bridged) lasting at least ``spin_min_s`` whose median camera rate is at least
+   bridged) holding at least ``spin_min_s`` of them, whose median camera rate is at least
    ``spin_min_rate_deg_s``. Steep turns and spiral dives turn the camera at 10-45 deg/s, a
    developed spin at 90-300 deg/s. Where the rate is unmeasured on most of the core (fog,
    sea: the low-texture cues decided), the rules' reading stands.
@@ -16,8 +16,10 @@ An episode is found from the rules' per-frame states and two measures the record
    (``Evidence.yaw_rate_deg_s``), not the whole camera rate, because the nose dropping in
    the entry turns the camera about its x axis, which is not yet the spin.
 3. **Its end**: the first pull-up (``recovery`` frames) that starts within ``max_dive_s``
-   of the core, until it ends (pauses shorter than ``episode_gap_s`` bridged); without one,
-   the dive as far as it goes within ``max_dive_s``. Never past the next episode's onset.
+   of the core, until level flight follows (``episode_gap_s`` with neither flag); without one,
+   the dive as far as it goes within ``max_dive_s``. A core starting less than
+   ``spin_spacing_s`` after that end is not a new spin (a new entry needs a stall first):
+   rotation read during the pull-up, whose episode then runs on to the pull-up after it.
 4. Inside ``[onset, end)`` the ordered segmentation rotation -> diving -> recovery.
 """
 
@@ -28,7 +30,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from pipeline.params import Params
-from pipeline.rules import ordered_states
+from pipeline.rules import Evidence, ordered_states
 from pipeline.timeline import Segment, states_to_segments
 from pipeline.types import Phase
 
@@ -114,6 +116,22 @@ def _onset(
     return i
 
 
+def spin_rates(evidence: Sequence[Evidence | None]) -> tuple[list[float | None], list[float | None]]:
+    """The camera and yaw rates :func:`find_episodes` reads, per frame (None: no evidence).
+
+    A frame where no ground moves measurably gives none: the rules read it by its low-texture
+    cues, and a rate fitted to a few still pairs in fog or over the sea reads about 0 deg/s
+    in the middle of a spin.
+    """
+    camera: list[float | None] = []
+    yaw: list[float | None] = []
+    for e in evidence:
+        trusted = e is not None and not e.static
+        camera.append(e.camera_rate_deg_s if trusted and e is not None else None)
+        yaw.append(e.yaw_rate_deg_s if trusted and e is not None else None)
+    return camera, yaw
+
+
 def find_episodes(
     states: Sequence[Phase],
     camera_rate_deg_s: Sequence[float | None],
@@ -153,32 +171,44 @@ def find_episodes(
     bridge = max(1, round(params.episode_gap_s * fps))
     shortest = max(1, round(params.spin_min_s * fps))
     max_dive = round(params.max_dive_s * fps)
+    spacing = round(params.spin_spacing_s * fps)
     cores = [
         (a, b)
         for a, b in _runs([s == Phase.ROTATION for s in states], bridge)
-        if b - a >= shortest and _is_spin(camera_rate_deg_s[a:b], params)
+        if sum(1 for s in states[a:b] if s == Phase.ROTATION) >= shortest
+        and _is_spin(camera_rate_deg_s[a:b], params)
     ]
     windows: list[tuple[int, int]] = []
-    for k, (a, b) in enumerate(cores):
-        floor = windows[-1][1] if windows else 0
-        if a < floor:  # swallowed by the previous episode's window
+    for a, b in cores:
+        if windows and a < windows[-1][1] + spacing:
+            # Too soon after the last pull-up for a new entry: rotation read within it.
+            first, last = windows[-1]
+            windows[-1] = (first, max(last, _end(states, b, n, max_dive, bridge)))
             continue
+        floor = windows[-1][1] if windows else 0
         start = _onset(a, yaw_rate_deg_s, floor, _median(yaw_rate_deg_s[a:b]), params)
-        ceiling = cores[k + 1][0] if k + 1 < len(cores) else n
-        windows.append((start, _end(states, b, min(ceiling, n), max_dive, bridge)))
+        if not windows and start < bridge:
+            start = 0  # the recording began in the spin: a pause at its start is bridged too
+        windows.append((start, _end(states, b, n, max_dive, bridge)))
     return [_phases(states, a, b) for a, b in windows]
 
 
 def _end(states: Sequence[Phase], core_end: int, ceiling: int, max_dive: int, bridge: int) -> int:
-    """The frame after the episode whose rotation core ends at ``core_end``: the end of the
-    first pull-up (a recovery run of at least ``bridge`` frames, pauses shorter than that
-    bridged) starting within ``max_dive``; without one, the end of the dive."""
+    """The frame after the episode whose rotation core ends at ``core_end``.
+
+    With a pull-up (a recovery run of at least ``bridge`` frames, pauses shorter than that
+    bridged) starting within ``max_dive``: where level flight follows it, the first run of at
+    least ``bridge`` frames with neither flag (rotation read during the pull-up is part of
+    it), or the end of the video. Without one: the end of the dive.
+    """
     pulls = _runs([s == Phase.RECOVERY for s in states[core_end:ceiling]], bridge)
     for a, b in pulls:
         if a >= max_dive:
             break
         if b - a >= bridge:
-            return core_end + b
+            level = _runs([s == Phase.DIVING for s in states[core_end + b : ceiling]], 1)
+            after = next((c for c, d in level if d - c >= bridge), None)
+            return ceiling if after is None else core_end + b + after
     i = core_end
     while i < min(core_end + max_dive, ceiling) and states[i] == Phase.DIVING:
         i += 1

@@ -267,6 +267,15 @@ class Params:
     max_dive_s: float = _p(
         8.0, "s", "-", "longest dive after the rotation stops before a pull-up must begin", low=0, high=120
     )
+    spin_spacing_s: float = _p(
+        3.0,
+        "s",
+        "-",
+        "two spins are at least this far apart (a new entry needs a stall): rotation read sooner "
+        "after a pull-up is part of that recovery",
+        low=0,
+        high=120,
+    )
     episode_gap_s: float = _p(
         0.5,
         "s",

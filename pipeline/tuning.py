@@ -33,7 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pipeline.detector import measure_pair
-from pipeline.episodes import final_timeline, phase_segments
+from pipeline.episodes import final_timeline, phase_segments, spin_rates
 from pipeline.evaluation import jaccard
 from pipeline.executor import Executor, TaskFailedError
 from pipeline.features import detect, match
@@ -272,8 +272,7 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
         static = no_ground_motion(_value(evidence["median_motion_px"], i), kept[i], params)
         items.append(Evidence(**values, static=static))
     raw = decide_sequence(items, params)
-    camera = [None, *(e.camera_rate_deg_s for e in items)]
-    yaw = [None, *(e.yaw_rate_deg_s for e in items)]
+    camera, yaw = spin_rates([None, *items])
     return final_timeline(raw, camera, yaw, float(evidence["fps"][0]), params)[0]
 
 
