@@ -28,7 +28,10 @@ from pipeline import (
     segments_to_states,
 )
 
-STATE_CODES = {p: i for i, p in enumerate(PHASES)}
+#: A state column's codes: the phases, then no spin (an analysis before episodes has no 3).
+STATE_LABELS = (*PHASES, Phase.NO_SPIN)
+STATE_CODES = {p: i for i, p in enumerate(STATE_LABELS)}
+STATE_COLUMNS = frozenset(c.name for c in RECORD_COLUMNS if c.kind == "state")
 #: The stored columns by kind, derived from the record's declaration (``pipeline.record``).
 FLOAT_COLUMNS = tuple(c.name for c in RECORD_COLUMNS if c.kind == "float")
 INT_COLUMNS = tuple(c.name for c in RECORD_COLUMNS if c.kind == "int")
@@ -75,8 +78,8 @@ def write_results(
             column = np.array([np.nan if v is None else v for v in values], np.float64)
         elif name in NULLABLE_INTS:
             column = np.array([-1 if v is None else v for v in values], np.int32)
-        elif name == "state":
-            column = np.array([STATE_CODES[Phase(v)] for v in values], np.int8)  # value() gives its name
+        elif name in STATE_COLUMNS:  # value() gives its name; -1: not decided
+            column = np.array([-1 if v is None else STATE_CODES[Phase(v)] for v in values], np.int8)
         elif name in BOOL_COLUMNS:
             column = np.array(values, np.bool_)
         else:
@@ -102,7 +105,7 @@ def read_columns(
     frame = np.load(folder / "columns" / "frame.npy", mmap_mode="r")
     lo, hi = int(np.searchsorted(frame, start)), int(np.searchsorted(frame, end))
     out: dict[str, list[Any]] = {}
-    labels = [p.value for p in PHASES]
+    labels = [p.value for p in STATE_LABELS]
     for name in names:
         path = folder / "columns" / f"{name}.npy"
         if not path.is_file():  # a measure added after this analysis was made: none for its frames
@@ -113,8 +116,8 @@ def read_columns(
             out[name] = [None if v != v else v for v in values]  # NaN is the only value unequal to itself
         elif name in NULLABLE_INTS:
             out[name] = [None if v < 0 else v for v in values]
-        elif name == "state":
-            out[name] = [labels[v] for v in values]
+        elif name in STATE_COLUMNS:
+            out[name] = [None if v < 0 else labels[v] for v in values]
         else:
             out[name] = values
     return out

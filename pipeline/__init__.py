@@ -13,7 +13,7 @@ from pipeline.batch import find_videos
 from pipeline.detail import RevotedFrame, revote_frame
 from pipeline.detector import STAGES, PairMeasure, StageTimes, Timeline, analyse_stream
 from pipeline.episodes import Episode, episodes_of, phase_segments
-from pipeline.evaluation import boundary_offsets, score
+from pipeline.evaluation import boundary_offsets, episode_agreement, score
 from pipeline.executor import Executor, LocalExecutor, Task, make_executor
 from pipeline.io.eaf import (
     MAX_EAF_BYTES,
@@ -78,6 +78,7 @@ __all__ = [
     "ar_cells",
     "boundary_offsets",
     "describe",
+    "episode_agreement",
     "episodes_of",
     "eps_for",
     "find_videos",

@@ -289,6 +289,7 @@ def analyse_stream(
     """
     records = list(analyze(frames, params, fps, times, on_frame, first_frame, on_measure))
     states, episodes = decide_timeline(records, params, fps)
+    records = [replace(r, outcome=s) for r, s in zip(records, states, strict=True)]
     return Timeline(
         records, states, phase_segments(states, first_frame), [e.shifted(first_frame) for e in episodes]
     )

@@ -50,6 +50,9 @@ class FrameRecord:
     evidence: Evidence
     geometry: Geometry
     flags: Flags
+    #: The decided state after the episodes: a phase inside a spin, ``no spin`` outside
+    #: (None until the whole stream is decided).
+    outcome: Phase | None = None
 
     @property
     def frame(self) -> int:
@@ -65,6 +68,8 @@ class FrameRecord:
         """The column ``name`` of this record (``state`` as its string value)."""
         if name == "state":
             return self.state.value
+        if name == "outcome":
+            return None if self.outcome is None else self.outcome.value
         part, attr = _WHERE[name]
         return getattr(getattr(self, part), attr)
 
@@ -112,7 +117,14 @@ def _declared() -> tuple[tuple[RecordColumn, ...], dict[str, tuple[str, str]]]:
                 )
             )
             where[f.name] = (part, f.name)
-    columns.append(RecordColumn("state", "state", "-", "rotation, diving or recovery (Eq. 8)"))
+    columns.append(
+        RecordColumn("state", "state", "-", "the rules' state: rotation, diving or recovery (Eq. 8)")
+    )
+    columns.append(
+        RecordColumn(
+            "outcome", "state", "-", "the decided state: a phase inside a spin episode, else no spin", True
+        )
+    )
     return tuple(columns), where
 
 

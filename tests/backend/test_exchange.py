@@ -124,6 +124,10 @@ def test_a_flight_with_two_spins_over_http(client: TestClient, short_sortie, tmp
     summary = client.get(f"/api/analyses/{analysis['id']}/summary").json()
     assert summary["spins"] == 2 and [e["direction"] for e in summary["episodes"]] == ["left", "right"]
     assert summary["turns"] is None and "no spin" in summary["phase_durations_s"]
+    columns = client.get(f"/api/analyses/{analysis['id']}/frames", params={"fields": "state,outcome"}).json()
+    outcome = columns["columns"]["outcome"]
+    assert outcome[0] == "no spin" and columns["columns"]["state"][0] == "diving"  # level flight
+    assert outcome.count("no spin") == round(summary["phase_durations_s"]["no spin"] * video["fps"])
     tiers = client.get(f"/api/videos/{video['id']}/tiers").json()
     method = next(t for t in tiers if t["kind"] == "method")
     assert method["segments"][0]["start_frame"] > 0  # level flight first: a gap, not a phase

@@ -72,6 +72,9 @@ def test_a_sortie_gives_its_two_spins_and_nothing_in_between(short_sortie: dict[
     normal = [i for i in range(n) if not any(a <= i < b for a, b in expected)]
     assert sum(labelled[i] is not None for i in normal) <= 0.01 * len(normal)
     assert (jaccard(truth, analysis.segments) or 0) >= 0.85
+    # Each record carries the decided state beside the rules' own.
+    assert [r.outcome for r in analysis.records] == analysis.states
+    assert analysis.records[0].to_dict()["outcome"] == "no spin" and analysis.records[0].state == "diving"
     summary = spin_summary(analysis.records, analysis.states, analysis.episodes, float(analysis.info.fps))
     assert summary["spins"] == 2 and summary["turns"] is None  # two spins are never added into one
     assert [s["direction"] for s in summary["episodes"]] == ["left", "right"]

@@ -15,7 +15,7 @@ from backend.api.deps import Db, video_or_404
 from backend.api.models import ErrorOut
 from backend.downloads import attachment, csv_cell
 from backend.roles import Perm
-from pipeline import METHOD_TIER, boundary_offsets, score
+from pipeline import METHOD_TIER, boundary_offsets, episode_agreement, score
 
 router = APIRouter(tags=["agreement"])
 
@@ -31,6 +31,14 @@ class OffsetOut(BaseModel):
     text: str
 
 
+class SpinsOut(BaseModel):
+    """The spins of the two tiers, matched one to one by time IoU >= 0.5."""
+
+    truth: int
+    predicted: int
+    matched: int
+
+
 class AgreementOut(BaseModel):
     """The paper's Jaccard index (Eq. 9), overall and per phase, and onset offsets."""
 
@@ -40,6 +48,13 @@ class AgreementOut(BaseModel):
     jaccard: float | None
     per_phase: dict[str, float | None]
     offsets: list[OffsetOut]
+    spins: SpinsOut
+
+
+def spins_of(video: store.VideoRow, truth: tiers.TierRow, pred: tiers.TierRow) -> SpinsOut:
+    """How many spins each tier marks, and how many of them match."""
+    found = episode_agreement(list(truth.segments), list(pred.segments), video.frame_count)
+    return SpinsOut(truth=found.truth, predicted=found.predicted, matched=found.matched)
 
 
 def agreement(video: store.VideoRow, truth: tiers.TierRow, pred: tiers.TierRow) -> AgreementOut:
@@ -63,6 +78,7 @@ def agreement(video: store.VideoRow, truth: tiers.TierRow, pred: tiers.TierRow) 
         jaccard=s.jaccard,
         per_phase=s.per_phase,
         offsets=offsets,
+        spins=spins_of(video, truth, pred),
     )
 
 
@@ -89,6 +105,7 @@ class DatasetRow(BaseModel):
     tags: list[str]
     jaccard: float | None
     per_phase: dict[str, float | None]
+    spins: SpinsOut | None = None
     missing: str | None = None
 
 
@@ -150,6 +167,7 @@ def dataset_agreement(
                 tags=list(video.tags),
                 jaccard=a.jaccard,
                 per_phase=a.per_phase,
+                spins=a.spins,
             )
         )
     scored = [r.jaccard for r in rows if r.jaccard is not None]

@@ -898,6 +898,7 @@ export interface components {
             };
             /** Pred Tier */
             pred_tier: number;
+            spins: components["schemas"]["SpinsOut"];
             /** Truth Tier */
             truth_tier: number;
             /** Video Id */
@@ -1085,6 +1086,7 @@ export interface components {
             per_phase: {
                 [key: string]: number | null;
             };
+            spins?: components["schemas"]["SpinsOut"] | null;
             /** Tags */
             tags: string[];
             /** Title */
@@ -1352,7 +1354,7 @@ export interface components {
          * RecordField
          * @enum {string}
          */
-        RecordField: "frame" | "keypoints" | "matches" | "kept" | "hs_r" | "hs_t" | "at_peak_bin" | "rotation_deg_s" | "shift_down_px" | "camera_rate_deg_s" | "yaw_rate_deg_s" | "profile_down_fh_s" | "profile_sway_fh_s" | "flow_turn_deg_s" | "flow_down_fh_s" | "ar_peak_x" | "ar_peak_y" | "median_motion_px" | "camera_axis_x" | "camera_axis_y" | "camera_axis_z" | "rotation" | "recovery" | "state";
+        RecordField: "frame" | "keypoints" | "matches" | "kept" | "hs_r" | "hs_t" | "at_peak_bin" | "rotation_deg_s" | "shift_down_px" | "camera_rate_deg_s" | "yaw_rate_deg_s" | "profile_down_fh_s" | "profile_sway_fh_s" | "flow_turn_deg_s" | "flow_down_fh_s" | "ar_peak_x" | "ar_peak_y" | "median_motion_px" | "camera_axis_x" | "camera_axis_y" | "camera_axis_z" | "rotation" | "recovery" | "state" | "outcome";
         /**
          * RestoreIn
          * @description Make an earlier version the newest.
@@ -1477,6 +1479,18 @@ export interface components {
              * @enum {string}
              */
             via: "session" | "token";
+        };
+        /**
+         * SpinsOut
+         * @description The spins of the two tiers, matched one to one by time IoU >= 0.5.
+         */
+        SpinsOut: {
+            /** Matched */
+            matched: number;
+            /** Predicted */
+            predicted: number;
+            /** Truth */
+            truth: number;
         };
         /**
          * SummaryOut

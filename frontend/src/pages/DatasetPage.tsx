@@ -107,6 +107,7 @@ export function DatasetPage(props: { truth: string | null; tag: string | null })
               {header("rotation", "rotation")}
               {header("diving", "diving")}
               {header("recovery", "recovery")}
+              <th title="spins the method found that match the truth's (time IoU ≥ 0.5): matched / truth, and how many it found">spins</th>
             </tr>
           </thead>
           <tbody>
@@ -126,6 +127,7 @@ export function DatasetPage(props: { truth: string | null; tag: string | null })
                 <td>{formatScore(r.per_phase.rotation)}</td>
                 <td>{formatScore(r.per_phase.diving)}</td>
                 <td>{formatScore(r.per_phase.recovery)}</td>
+                <td data-testid="dataset-spins">{r.spins ? `${r.spins.matched}/${r.spins.truth} (found ${r.spins.predicted})` : "–"}</td>
               </tr>
             ))}
           </tbody>
