@@ -276,6 +276,16 @@ class Params:
         low=0,
         high=120,
     )
+    scan_step_s: float = _p(
+        1.0,
+        "s",
+        "-",
+        "videos over a minute: a coarse pass reads a frame pair at most this far apart (at the "
+        "keyframes when they are this close) and only the stretches around possible spins are "
+        "analysed at full rate; 0: every frame (pipeline/coarse.py)",
+        low=0,
+        high=10,
+    )
     episode_gap_s: float = _p(
         0.5,
         "s",
@@ -429,6 +439,7 @@ PAPER = Params(
     min_kept_pairs=0,
     ordered=False,
     episodes=False,
+    scan_step_s=0.0,
 )
 
 #: Tuned by ``spinphase tune`` on the train split of the paper-design dataset, confirmed on

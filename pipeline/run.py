@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from pipeline import __version__
+from pipeline.coarse import worth_scanning
 from pipeline.detector import FrameDetail, StageTimes, analyse_stream, frame_detail
 from pipeline.episodes import Episode
 from pipeline.evaluation import Score, boundary_offsets, boundary_offsets_ms, jaccard
@@ -24,9 +25,11 @@ from pipeline.io.eaf import (
     read_eaf,
     write_method_eaf,
 )
+from pipeline.io.stretches import index_video
 from pipeline.io.video import VideoError, VideoInfo, iter_grey, probe
 from pipeline.params import Params
 from pipeline.record import FrameRecord
+from pipeline.scanning import Scan, analyse_scanned
 from pipeline.timeline import FpsLike, Segment, segments_to_frames, segments_to_ms
 from pipeline.types import PHASES, Phase
 
@@ -42,6 +45,7 @@ class Analysis:
     segments: list[Segment]  # frames, the final timeline's phases (gaps where there is no spin)
     states: list[Phase] = field(default_factory=list)  # one final state per record
     episodes: list[Episode] = field(default_factory=list)  # video frames
+    scan: Scan | None = None  # the coarse pass, when the video was long enough for one
 
     def to_json(self) -> dict[str, Any]:
         """Everything needed to reproduce and inspect the run."""
@@ -74,11 +78,13 @@ def analyze_video(
     """
     path = Path(video)
     info = probe(path)
+    fps = float(info.fps)
+    if start_frame == 0 and end_frame is None and worth_scanning(info.frame_count, fps, params):
+        t, scan = analyse_scanned(path, index_video(path), params, fps, times, on_frame)
+        return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes, scan)
     frames = iter_grey(path, params.process_width, params.process_height, start_frame, end_frame)
-    timeline = analyse_stream(frames, params, float(info.fps), start_frame, times, on_frame)
-    return Analysis(
-        path, info, params, timeline.records, timeline.segments, timeline.states, timeline.episodes
-    )
+    t = analyse_stream(frames, params, fps, start_frame, times, on_frame)
+    return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes)
 
 
 def detail_at(video: str | Path, frame: int, params: Params) -> FrameDetail:

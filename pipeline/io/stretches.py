@@ -1,0 +1,140 @@
+"""Decoding parts of a long video: stretches of frames and sampled frame pairs, by seeking.
+
+A whole flight is mostly not a spin, so its coarse pass decodes a pair of frames at each
+keyframe and its fine pass decodes only the stretches around candidates. Both seek to the
+keyframe at or before what they need and decode forward, frame-exact by presentation
+timestamp (frame n is the n-th smallest), as :class:`pipeline.io.video.FrameReader` does.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import av
+import numpy as np
+import numpy.typing as npt
+
+from pipeline.io.video import VideoError, _luma, _open
+from pipeline.types import GreyImage
+
+
+@dataclass(frozen=True, slots=True)
+class FrameIndex:
+    """Every frame's presentation timestamp, sorted (frame n is ``pts[n]``), and the frame
+    numbers of the keyframes."""
+
+    pts: npt.NDArray[np.int64]
+    keyframes: npt.NDArray[np.int64]
+
+    @property
+    def frame_count(self) -> int:
+        """Frames in presentation order."""
+        return len(self.pts)
+
+    def keyframe_at_or_before(self, frame: int) -> int:
+        """The last keyframe at or before ``frame`` (frame 0 when there is none)."""
+        k = int(np.searchsorted(self.keyframes, frame, side="right")) - 1
+        return int(self.keyframes[k]) if k >= 0 else 0
+
+
+def index_video(path: str | Path) -> FrameIndex:
+    """One demux pass (no decoding): every frame's timestamp and which frames are keyframes.
+
+    Raises
+    ------
+    VideoError
+        As :func:`pipeline.io.video.probe`.
+    """
+    path = Path(path)
+    pts: list[int] = []
+    keys: list[int] = []
+    with _open(path) as container:
+        if not container.streams.video:
+            raise VideoError(f"{path}: contains no video stream")
+        stream = container.streams.video[0]
+        try:
+            for packet in container.demux(stream):
+                if packet.pts is None or packet.size == 0:
+                    continue
+                pts.append(packet.pts)
+                if packet.is_keyframe:
+                    keys.append(packet.pts)
+        except av.FFmpegError as exc:
+            raise VideoError(f"{path}: damaged video data ({exc})") from None
+    if not pts:
+        raise VideoError(f"{path}: the video has no frames")
+    ordered = np.array(sorted(pts), np.int64)
+    frames = np.searchsorted(ordered, np.array(sorted(keys), np.int64))
+    return FrameIndex(ordered, np.unique(np.concatenate([[0], frames])).astype(np.int64))
+
+
+class _Cursor:
+    """An open decoder that reads frames forward and seeks when a frame is behind it or far
+    ahead (more than a GOP of decoding)."""
+
+    def __init__(self, path: Path, index: FrameIndex, width: int, height: int) -> None:
+        self.index, self.width, self.height = index, width, height
+        self.container = _open(path)
+        self.stream = self.container.streams.video[0]
+        self.stream.thread_type = "AUTO"
+        self.stream.codec_context.thread_count = 1
+        self.frames: Iterator[Any] | None = None
+        self.next_frame = -1  # the frame the decoder yields next, once known
+
+    def _seek(self, frame: int) -> None:
+        key = self.index.keyframe_at_or_before(frame)
+        self.container.seek(int(self.index.pts[key]), stream=self.stream, backward=True, any_frame=False)
+        self.frames = iter(self.container.decode(self.stream))
+        self.next_frame = -1
+
+    def read(self, frame: int) -> GreyImage:
+        """Frame ``frame`` at the processing size."""
+        key = self.index.keyframe_at_or_before(frame)
+        # Forward while no keyframe lies between here and the frame; else seeking is cheaper.
+        if self.frames is None or not 0 <= self.next_frame <= frame or key > self.next_frame:
+            self._seek(frame)
+        target = int(self.index.pts[frame])
+        for _attempt in range(2):
+            assert self.frames is not None
+            for decoded in self.frames:
+                if decoded.pts is None or decoded.pts < target:
+                    continue
+                if decoded.pts == target:
+                    self.next_frame = frame + 1
+                    return _luma(decoded, self.width, self.height)
+                break  # past it: an open GOP put it before the keyframe sought
+            self._seek(max(self.index.keyframe_at_or_before(frame) - 1, 0))
+        raise VideoError(f"frame {frame} could not be decoded")
+
+    def close(self) -> None:
+        self.container.close()
+
+
+def iter_stretch(
+    path: str | Path, index: FrameIndex, width: int, height: int, start: int, end: int
+) -> Iterator[GreyImage]:
+    """Frames ``[start, end)`` as grey images, decoded from the keyframe before ``start``."""
+    if not 0 <= start <= end <= index.frame_count:
+        raise ValueError(f"stretch [{start}, {end}) is outside 0..{index.frame_count}")
+    cursor = _Cursor(Path(path), index, width, height)
+    try:
+        for frame in range(start, end):
+            yield cursor.read(frame)
+    finally:
+        cursor.close()
+
+
+def iter_pairs(
+    path: str | Path, index: FrameIndex, width: int, height: int, starts: Sequence[int]
+) -> Iterator[tuple[int, GreyImage, GreyImage]]:
+    """Frames ``s`` and ``s + 1`` for each ``s`` of ``starts`` (ascending), one decoder for all."""
+    cursor = _Cursor(Path(path), index, width, height)
+    try:
+        for s in starts:
+            if 0 <= s < index.frame_count - 1:
+                yield s, cursor.read(s), cursor.read(s + 1)
+    finally:
+        cursor.close()

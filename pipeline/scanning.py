@@ -1,0 +1,145 @@
+"""A whole flight analysed coarse to fine (:mod:`pipeline.coarse` decides, this decodes).
+
+The coarse pass measures the sampled frame pairs; the fine pass analyses each stretch
+around the candidates with :func:`pipeline.detector.analyse_stream`, exactly as a video of
+its own. Frames outside every stretch get a record with no measures and *no spin*.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.coarse import might_be_spin, plan_samples, stretches, tail_frames
+from pipeline.detector import PairMeasure, StageTimes, Timeline, analyse_stream, measure_pair
+from pipeline.episodes import Episode, phase_segments
+from pipeline.features import detect, match
+from pipeline.io.stretches import FrameIndex, iter_pairs, iter_stretch
+from pipeline.params import Params
+from pipeline.profile import ProfileTrack
+from pipeline.record import Counts, FrameRecord, Geometry
+from pipeline.rules import Evidence, Flags
+from pipeline.types import Phase
+from pipeline.voting import grid_for
+
+
+@dataclass(frozen=True, slots=True)
+class Scan:
+    """What the coarse pass found: the pairs sampled, those that might be a spin, and the
+    stretches analysed at full rate (frames, half-open)."""
+
+    samples: list[int]
+    candidates: list[int]
+    stretches: list[tuple[int, int]]
+
+    @property
+    def analysed_frames(self) -> int:
+        """Frames the fine pass analyses."""
+        return sum(b - a for a, b in self.stretches)
+
+
+def coarse_pass(path: str | Path, index: FrameIndex, params: Params, fps: float) -> Scan:
+    """Measure a frame pair at each sample and choose the stretches to analyse."""
+    plan = plan_samples(index.keyframes.tolist(), index.frame_count, fps, params)
+    w, h = params.process_width, params.process_height
+    grid = grid_for(params, w, h)
+    candidates = []
+    for s, first, second in iter_pairs(path, index, w, h, plan.samples):
+        pairs = match(detect(first, params), detect(second, params), params)
+        evidence = measure_pair(pairs, params, grid, fps).evidence
+        track = ProfileTrack(fps, params.profile_window_s)  # the brightness cues of this pair alone
+        track.step(first)
+        drift = track.step(second)
+        if might_be_spin(evidence if drift is None else drift.onto(evidence), params):
+            candidates.append(s)
+    return Scan(plan.samples, candidates, stretches(candidates, plan.spacing, index.frame_count, fps, params))
+
+
+def _quiet(frame: int) -> FrameRecord:
+    """A frame the coarse pass ruled out: no measures, no spin."""
+    return FrameRecord(
+        counts=Counts(frame=frame),
+        evidence=Evidence(),
+        geometry=Geometry(),
+        flags=Flags(rotation=False, recovery=False),
+        outcome=Phase.NO_SPIN,
+    )
+
+
+def analyse_scanned(
+    path: str | Path,
+    index: FrameIndex,
+    params: Params,
+    fps: float,
+    times: StageTimes | None = None,
+    on_frame: Callable[[int], None] | None = None,
+    on_measure: Callable[[int, PairMeasure], None] | None = None,
+) -> tuple[Timeline, Scan]:
+    """The timeline of a whole video, analysed coarse to fine.
+
+    Parameters
+    ----------
+    path : path
+        The video.
+    index : FrameIndex
+        Its frames and keyframes (:func:`pipeline.io.stretches.index_video`).
+    params : Params
+    fps : float
+    times, on_frame, on_measure
+        As for :func:`pipeline.detector.analyse_stream`; ``on_frame`` is also called for every
+        frame the coarse pass rules out, so progress counts the whole video.
+    """
+    scan = coarse_pass(path, index, params, fps)
+    n = index.frame_count
+    tail = tail_frames(fps, params)
+    records: list[FrameRecord] = []
+    episodes: list[Episode] = []
+    analysed: list[tuple[int, int]] = []
+    pending = list(scan.stretches)
+    while pending:
+        a, b = pending.pop(0)
+        part, measured = _analyse(path, index, params, fps, a, b, times)
+        # A spin in the stretch: on until its episode has ended in a recovery with level
+        # flight after it, taking in the stretches that start before that.
+        while part.episodes and not _settled(part.episodes[-1], b, fps) and b < n:
+            b = min(n, b + tail)
+            while pending and pending[0][0] < b:
+                b = max(b, pending.pop(0)[1])
+            part, measured = _analyse(path, index, params, fps, a, b, times)
+        for frame in range(len(records), a):  # ruled out by the coarse pass
+            records.append(_quiet(frame))
+            if on_frame:
+                on_frame(frame)
+        for frame, measure in measured:
+            if on_measure:
+                on_measure(frame, measure)
+            if on_frame:
+                on_frame(frame)
+        records += part.records
+        episodes += part.episodes
+        analysed.append((a, b))
+    rest = range(len(records), n)
+    records += [_quiet(frame) for frame in rest]
+    for frame in rest if on_frame else ():
+        on_frame(frame)  # type: ignore[misc]
+    states = [r.outcome or Phase.NO_SPIN for r in records]
+    return Timeline(records, states, phase_segments(states), episodes), Scan(
+        scan.samples, scan.candidates, analysed
+    )
+
+
+def _settled(episode: Episode, stretch_end: int, fps: float) -> bool:
+    """Whether an episode has ended inside its stretch: a recovery, then a second of flight."""
+    return episode.end > episode.diving_end and episode.end <= stretch_end - round(fps)
+
+
+def _analyse(
+    path: str | Path, index: FrameIndex, params: Params, fps: float, a: int, b: int, times: StageTimes | None
+) -> tuple[Timeline, list[tuple[int, PairMeasure]]]:
+    """One stretch analysed as a video of its own, with every frame's pairs kept aside (a
+    stretch extended is analysed again, and only its last analysis is told)."""
+    measured: list[tuple[int, PairMeasure]] = []
+    frames = iter_stretch(path, index, params.process_width, params.process_height, a, b)
+    part = analyse_stream(frames, params, fps, a, times, on_measure=lambda f, m: measured.append((f, m)))
+    return part, measured

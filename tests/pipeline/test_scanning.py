@@ -1,0 +1,62 @@
+"""The coarse-to-fine pass: where it samples, what it analyses, and that it finds what a
+full-rate run finds."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pipeline.coarse import plan_samples, stretches, worth_scanning
+from pipeline.evaluation import jaccard
+from pipeline.io.stretches import index_video, iter_pairs, iter_stretch
+from pipeline.io.video import iter_grey
+from pipeline.params import DEFAULT
+from pipeline.run import analyze_video
+from pipeline.scanning import analyse_scanned
+
+
+def test_samples_sit_at_keyframes_when_they_are_close_and_step_evenly_when_not() -> None:
+    close = plan_samples([0, 15, 30, 45, 60, 75, 90], 100, 30.0, DEFAULT)
+    assert close.samples == [0, 15, 30, 45, 60, 75, 90] and close.spacing == 30
+    far = plan_samples([0, 250], 300, 30.0, DEFAULT)
+    assert far.samples == list(range(0, 299, 30))
+    dense = plan_samples(list(range(0, 120, 5)), 120, 30.0, DEFAULT)
+    assert dense.samples == [0, 15, 30, 45, 60, 75, 90, 105]  # at least half a step apart
+
+
+def test_stretches_reach_back_for_the_entry_and_merge() -> None:
+    out = stretches([300, 330, 2000], 30, 3000, 30.0, DEFAULT)
+    assert out == [(300 - 30 - 120, 330 + 30 + 45), (2000 - 150, 2000 + 75)]
+    assert stretches([10], 30, 50, 30.0, DEFAULT) == [(0, 50)]
+    assert worth_scanning(1800, 30.0, DEFAULT) and not worth_scanning(1799, 30.0, DEFAULT)
+    assert not worth_scanning(10**6, 30.0, DEFAULT.with_(scan_step_s=0))
+
+
+def test_seeking_decodes_the_same_frames_as_reading_through(short_sortie: dict[str, Any]) -> None:
+    video = Path(short_sortie["folder"]) / short_sortie["video"]
+    index = index_video(video)
+    through = list(iter_grey(video, 160, 90, 0, 200))
+    assert index.frame_count == short_sortie["frames"] and index.keyframes[0] == 0
+    assert all(
+        np.array_equal(a, b)
+        for a, b in zip(iter_stretch(video, index, 160, 90, 130, 200), through[130:], strict=True)
+    )
+    for s, first, second in iter_pairs(video, index, 160, 90, [0, 61, 62, 150]):
+        assert np.array_equal(first, through[s]) and np.array_equal(second, through[s + 1])
+
+
+def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any]) -> None:
+    video = Path(short_sortie["folder"]) / short_sortie["video"]
+    params = DEFAULT.with_(camera_hfov_deg=short_sortie["camera_hfov_deg"])
+    full = analyze_video(video, params)  # under a minute: every frame
+    assert full.scan is None
+    timeline, scan = analyse_scanned(video, index_video(video), params, float(full.info.fps))
+    assert [(e.start, e.end) for e in timeline.episodes] == [(e.start, e.end) for e in full.episodes]
+    for e in full.episodes:  # inside each episode, the labels of a full-rate run
+        inside = [s for s in timeline.segments if e.start <= s.start < e.end]
+        expected = [s for s in full.segments if e.start <= s.start < e.end]
+        assert (jaccard(expected, inside) or 0) >= 0.99
+    assert scan.analysed_frames < len(full.records)  # level flight and the spiral were skipped
+    assert len(timeline.records) == len(full.records) and timeline.records[0].outcome == "no spin"
