@@ -67,10 +67,13 @@ run: setup demo frontend
 	$(BIN)/spinphase import $(DATA)/demo --data $(DATA) --tag demo --analyse default
 	$(BIN)/spinphase serve --host $(HOST) --port $(PORT) --data $(DATA)
 
-# Render three demo spins with their expert .eaf (once), analyse them, print the Jaccard table.
+# Render three demo spins and a short sortie with two spins, each with its expert .eaf
+# (once), analyse the spins, print the Jaccard table.
 demo: setup
 	@if [ ! -f $(DATA)/demo/manifest.json ]; then \
 		$(BIN)/spinphase synth $(DATA)/demo --count 3 --seed 1; fi
+	@if [ ! -f $(DATA)/demo/flight/manifest.json ]; then \
+		$(BIN)/spinphase synth $(DATA)/demo/flight --flight --seed 68 --spins 2 --width 428 --height 240 --fps 25; fi
 	@for v in $(DATA)/demo/*.mp4; do $(BIN)/spinphase analyze "$$v" --json "$${v%.mp4}.spinphase.json"; done
 	$(BIN)/spinphase evaluate $(DATA)/demo $(DATA)/demo
 

@@ -37,10 +37,13 @@ from pipeline import (
     Params,
     StageTimes,
     Task,
+    analyse_scanned,
     analyse_stream,
+    index_video,
     iter_grey,
     make_executor,
     spin_summary,
+    worth_scanning,
 )
 
 log = logging.getLogger("spinphase.jobs")
@@ -116,11 +119,26 @@ def run_job(job: JobSpec) -> None:
                 if store.set_progress(conn, job.analysis_id, done, rate):
                     raise CancelledError
 
-        frames = iter_grey(
-            job.video_path, params.process_width, params.process_height, job.start_frame, job.end_frame,
-            on_preview=previews, preview_width=PREVIEW_WIDTH,
-        )  # fmt: skip
-        timeline = analyse_stream(frames, params, job.fps, job.start_frame, times, on_frame, on_measure=pairs)
+        index = index_video(job.video_path) if job.start_frame == 0 else None
+        if (
+            index is not None
+            and job.end_frame >= index.frame_count
+            and worth_scanning(index.frame_count, job.fps, params)
+        ):
+            # A whole flight: coarse to fine. Frames come from stretches, so no previews are
+            # written (the review app decodes the frames it shows instead).
+            if previews is not None:
+                previews.abandon()
+                previews = None
+            timeline, _scan = analyse_scanned(job.video_path, index, params, job.fps, times, on_frame, pairs)
+        else:
+            frames = iter_grey(
+                job.video_path, params.process_width, params.process_height, job.start_frame, job.end_frame,
+                on_preview=previews, preview_width=PREVIEW_WIDTH,
+            )  # fmt: skip
+            timeline = analyse_stream(
+                frames, params, job.fps, job.start_frame, times, on_frame, on_measure=pairs
+            )
         wall = time.perf_counter() - started
         records, segments = timeline.records, timeline.segments
         timings = {s: statistics.median(times.ns[s]) / 1e6 for s in STAGES if times.ns[s]}

@@ -10,6 +10,7 @@ __version__ = "0.1.0"
 
 # The version first: modules below read it while this package is still importing.
 from pipeline.batch import find_videos
+from pipeline.coarse import worth_scanning
 from pipeline.detail import RevotedFrame, revote_frame
 from pipeline.detector import STAGES, PairMeasure, StageTimes, Timeline, analyse_stream
 from pipeline.episodes import Episode, episodes_of, phase_segments
@@ -29,9 +30,11 @@ from pipeline.io.eaf import (
     read_document,
     to_bytes,
 )
+from pipeline.io.stretches import index_video
 from pipeline.io.video import FrameReader, VideoError, VideoInfo, iter_grey, probe, write_proxy
 from pipeline.params import PRESETS, Params, ar_cells, describe, preset
 from pipeline.record import COLUMN_NAMES, RECORD_COLUMNS, FrameRecord
+from pipeline.scanning import analyse_scanned
 from pipeline.summary import spin_summary
 from pipeline.timeline import (
     Segment,
@@ -74,6 +77,7 @@ __all__ = [
     "VideoInfo",
     "__version__",
     "add_tier",
+    "analyse_scanned",
     "analyse_stream",
     "ar_cells",
     "boundary_offsets",
@@ -84,6 +88,7 @@ __all__ = [
     "find_videos",
     "frame_to_ms",
     "grid_for",
+    "index_video",
     "iter_grey",
     "make_executor",
     "new_document",
@@ -102,5 +107,6 @@ __all__ = [
     "states_to_segments",
     "to_bytes",
     "vote_rotation",
+    "worth_scanning",
     "write_proxy",
 ]

@@ -27,9 +27,6 @@ MIN_SCAN_S = 60.0
 LEAD_S = 4.0
 #: After the last candidate of a run: enough for the fine pass to see whether it is a spin (s).
 AFTER_S = 1.5
-#: Beyond ``max_dive_s``, what a stretch holding a spin is extended by, as often as its
-#: episode still runs to the stretch's end: the pull-up and the level flight that ends it (s).
-TAIL_S = 12.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,8 +78,8 @@ def stretches(
 
     Each reaches a sample spacing and ``LEAD_S`` before its candidate (the rotation may have
     begun just after the last quiet sample, and the entry before it) and a spacing and
-    ``AFTER_S`` after it: enough to tell a spin's core. A stretch that holds one is extended
-    by :func:`tail_frames` until its episode has ended (``pipeline.scanning``).
+    ``AFTER_S`` after it: enough to tell a spin's core. A stretch that holds one is analysed
+    on until its episode has ended (``pipeline.scanning``).
     """
     lead = spacing + round(LEAD_S * fps)
     tail = spacing + round(AFTER_S * fps)
@@ -94,12 +91,6 @@ def stretches(
         else:
             out.append((a, b))
     return out
-
-
-def tail_frames(fps: float, params: Params) -> int:
-    """Frames a stretch holding a spin is extended by: the longest dive, the pull-up and
-    the level flight after it."""
-    return round((params.max_dive_s + TAIL_S) * fps)
 
 
 def worth_scanning(frame_count: int, fps: float, params: Params) -> bool:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Generator, Iterable, Sequence
 from dataclasses import dataclass, field, replace
 
 import cv2
@@ -170,7 +170,7 @@ def analyze(
     on_frame: Callable[[int], None] | None = None,
     first_frame: int = 0,
     on_measure: Callable[[int, PairMeasure], None] | None = None,
-) -> Iterator[FrameRecord]:
+) -> Generator[FrameRecord, None, None]:
     """Stream one record per frame of ``frames``.
 
     Parameters

@@ -8,11 +8,11 @@ its own. Frames outside every stretch get a record with no measures and *no spin
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-from pipeline.coarse import might_be_spin, plan_samples, stretches, tail_frames
-from pipeline.detector import PairMeasure, StageTimes, Timeline, analyse_stream, measure_pair
+from pipeline.coarse import might_be_spin, plan_samples, stretches
+from pipeline.detector import PairMeasure, StageTimes, Timeline, analyze, decide_timeline, measure_pair
 from pipeline.episodes import Episode, phase_segments
 from pipeline.features import detect, match
 from pipeline.io.stretches import FrameIndex, iter_pairs, iter_stretch
@@ -92,21 +92,13 @@ def analyse_scanned(
     """
     scan = coarse_pass(path, index, params, fps)
     n = index.frame_count
-    tail = tail_frames(fps, params)
     records: list[FrameRecord] = []
     episodes: list[Episode] = []
     analysed: list[tuple[int, int]] = []
     pending = list(scan.stretches)
     while pending:
         a, b = pending.pop(0)
-        part, measured = _analyse(path, index, params, fps, a, b, times)
-        # A spin in the stretch: on until its episode has ended in a recovery with level
-        # flight after it, taking in the stretches that start before that.
-        while part.episodes and not _settled(part.episodes[-1], b, fps) and b < n:
-            b = min(n, b + tail)
-            while pending and pending[0][0] < b:
-                b = max(b, pending.pop(0)[1])
-            part, measured = _analyse(path, index, params, fps, a, b, times)
+        part, measured = _until_settled(path, index, params, fps, a, b, pending, times)
         for frame in range(len(records), a):  # ruled out by the coarse pass
             records.append(_quiet(frame))
             if on_frame:
@@ -114,11 +106,12 @@ def analyse_scanned(
         for frame, measure in measured:
             if on_measure:
                 on_measure(frame, measure)
+        for record in part.records:
             if on_frame:
-                on_frame(frame)
+                on_frame(record.frame)
         records += part.records
         episodes += part.episodes
-        analysed.append((a, b))
+        analysed.append((a, a + len(part.records)))
     rest = range(len(records), n)
     records += [_quiet(frame) for frame in rest]
     for frame in rest if on_frame else ():
@@ -129,17 +122,43 @@ def analyse_scanned(
     )
 
 
-def _settled(episode: Episode, stretch_end: int, fps: float) -> bool:
-    """Whether an episode has ended inside its stretch: a recovery, then a second of flight."""
-    return episode.end > episode.diving_end and episode.end <= stretch_end - round(fps)
+def _settled(episode: Episode, frames: int, fps: float) -> bool:
+    """Whether an episode has ended among ``frames`` analysed: a recovery, then a second."""
+    return episode.end > episode.diving_end and episode.end <= frames - round(fps)
 
 
-def _analyse(
-    path: str | Path, index: FrameIndex, params: Params, fps: float, a: int, b: int, times: StageTimes | None
+def _until_settled(
+    path: str | Path,
+    index: FrameIndex,
+    params: Params,
+    fps: float,
+    start: int,
+    end: int,
+    pending: list[tuple[int, int]],
+    times: StageTimes | None,
 ) -> tuple[Timeline, list[tuple[int, PairMeasure]]]:
-    """One stretch analysed as a video of its own, with every frame's pairs kept aside (a
-    stretch extended is analysed again, and only its last analysis is told)."""
+    """Analyse from ``start`` at full rate, as a video of its own, at least to ``end`` and on
+    while a spin in it has not yet ended in level flight (checked each second). Stretches of
+    ``pending`` reached on the way are taken in (removed, their ends honoured)."""
     measured: list[tuple[int, PairMeasure]] = []
-    frames = iter_stretch(path, index, params.process_width, params.process_height, a, b)
-    part = analyse_stream(frames, params, fps, a, times, on_measure=lambda f, m: measured.append((f, m)))
-    return part, measured
+    frames = iter_stretch(path, index, params.process_width, params.process_height, start, index.frame_count)
+    stream = analyze(frames, params, fps, times, None, start, lambda f, m: measured.append((f, m)))
+    records: list[FrameRecord] = []
+    every = max(1, round(fps))
+    try:
+        for record in stream:
+            records.append(record)
+            reached = record.frame + 1
+            while pending and pending[0][0] < reached:
+                end = max(end, pending.pop(0)[1])
+            if reached >= end and (reached - start) % every == 0:
+                found = decide_timeline(records, params, fps)[1]
+                if not found or _settled(found[-1], len(records), fps):
+                    break
+    finally:
+        stream.close()
+        frames.close()
+    states, found = decide_timeline(records, params, fps)
+    records = [replace(r, outcome=s) for r, s in zip(records, states, strict=True)]
+    timeline = Timeline(records, states, phase_segments(states, start), [e.shifted(start) for e in found])
+    return timeline, [(f, m) for f, m in measured if f < start + len(records)]

@@ -64,8 +64,9 @@ def tiny_video(short_spin: Written) -> Path:
 
 @pytest.fixture(scope="session")
 def short_sortie(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    """A sortie of about 40 s at 320x180: level flight, a spin to the left, a spiral dive, a
-    spin to the right, level flight; its manifest row (truth in frames) and folder."""
+    """A sortie of about 70 s at 320x180: level flight, a spin to the left, a spiral dive, a
+    spin to the right, a steep turn, level flight; its manifest row (truth in frames) and
+    folder. Over a minute, so analyses read it coarse to fine."""
     out = tmp_path_factory.mktemp("sortie")
     spec = FlightSpec(seed=5, width=320, height=180, fps=25.0, terrain="fields", crf=20)
     parts = (
@@ -75,6 +76,8 @@ def short_sortie(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
         sortie.spiral_dive(65.0, 25.0, 3.0, right=True),
         sortie.level(2.0),
         sortie.spin(-160.0, turns=1.5, nose=65.0, dive_s=1.5, pull_deg_s=25.0),
+        sortie.level(3.0),
+        sortie.steep_turn(60.0, right=False),
         sortie.level(3.0),
     )
     drawn = resolve_flight(spec)

@@ -8,7 +8,7 @@ timestamp (frame n is the n-th smallest), as :class:`pipeline.io.video.FrameRead
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Generator, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -115,7 +115,7 @@ class _Cursor:
 
 def iter_stretch(
     path: str | Path, index: FrameIndex, width: int, height: int, start: int, end: int
-) -> Iterator[GreyImage]:
+) -> Generator[GreyImage, None, None]:
     """Frames ``[start, end)`` as grey images, decoded from the keyframe before ``start``."""
     if not 0 <= start <= end <= index.frame_count:
         raise ValueError(f"stretch [{start}, {end}) is outside 0..{index.frame_count}")

@@ -50,7 +50,7 @@ def test_seeking_decodes_the_same_frames_as_reading_through(short_sortie: dict[s
 def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any]) -> None:
     video = Path(short_sortie["folder"]) / short_sortie["video"]
     params = DEFAULT.with_(camera_hfov_deg=short_sortie["camera_hfov_deg"])
-    full = analyze_video(video, params)  # under a minute: every frame
+    full = analyze_video(video, params.with_(scan_step_s=0))  # every frame
     assert full.scan is None
     timeline, scan = analyse_scanned(video, index_video(video), params, float(full.info.fps))
     assert [(e.start, e.end) for e in timeline.episodes] == [(e.start, e.end) for e in full.episodes]
@@ -58,5 +58,7 @@ def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any
         inside = [s for s in timeline.segments if e.start <= s.start < e.end]
         expected = [s for s in full.segments if e.start <= s.start < e.end]
         assert (jaccard(expected, inside) or 0) >= 0.99
-    assert scan.analysed_frames < len(full.records)  # level flight and the spiral were skipped
+    assert scan.analysed_frames < 0.75 * len(full.records)  # level flight, the spiral, the turn skipped
+    scanned = analyze_video(video, params)  # over a minute: coarse to fine
+    assert scanned.scan is not None and scanned.segments == timeline.segments
     assert len(timeline.records) == len(full.records) and timeline.records[0].outcome == "no spin"

@@ -67,7 +67,8 @@ def test_a_sortie_gives_its_two_spins_and_nothing_in_between(short_sortie: dict[
     found = [(e.start, e.end) for e in analysis.episodes]
     assert len(expected) == 2 and len(found) == 2, f"{found} against {expected}"
     assert all(iou(a, b) >= 0.5 for a, b in zip(found, expected, strict=True))
-    # Phase labels outside the spins (level flight, the spiral dive) on at most 1 % of that time.
+    # Phase labels outside the spins (level flight, the spiral dive, the steep turn) on at most
+    # 1 % of that time.
     labelled = segments_to_states(analysis.segments, n)
     normal = [i for i in range(n) if not any(a <= i < b for a, b in expected)]
     assert sum(labelled[i] is not None for i in normal) <= 0.01 * len(normal)
