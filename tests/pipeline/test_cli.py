@@ -195,3 +195,18 @@ def test_folders_pair_by_name(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     with pytest.raises(ValueError, match="no files pair by name"):
         pair_files(tmp_path / "empty", pred)
+
+
+def test_a_sortie_without_spins_renders_and_reads_as_no_spin(tmp_path: Path) -> None:
+    code, _, err = run(
+        "synth", tmp_path / "f", "--flight", "--spins", "0", "--seed", "3", "--width", "160", "--height", "90"
+    )
+    assert code == 0, err
+    (entry,) = json.loads((tmp_path / "f" / "manifest.json").read_text())["videos"]
+    assert entry["spins"] == 0 and entry["truth"] == [] and entry["split"] == "test"
+    assert list(read_eaf(tmp_path / "f" / entry["eaf"]).tier(TRUTH_TIER).segments) == []  # a tier, empty
+    code, _, err = run("analyze", tmp_path / "f" / entry["video"], "-o", tmp_path / "out.eaf")
+    assert code == 0, err
+    assert "no spin found" in err and list(read_eaf(tmp_path / "out.eaf").tier("our method").segments) == []
+    code, _, err = run("synth", tmp_path / "g", "--flight", "--spins", "9")
+    assert code == 2 and "spins" in err and not (tmp_path / "g").exists()
