@@ -7,9 +7,12 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from pipeline.coarse import worth_scanning
 from pipeline.detector import STAGES, StageTimes, analyze
+from pipeline.io.stretches import index_video
 from pipeline.io.video import iter_grey, probe
 from pipeline.params import Params
+from pipeline.scanning import analyse_scanned
 
 
 @dataclass(frozen=True, slots=True)
@@ -21,6 +24,8 @@ class BenchResult:
     analysis_wall_s: float
     stage_median_ms: dict[str, float]
     decode_median_ms: float
+    scan_wall_s: float | None = None  # coarse to fine, for a video long enough for it
+    scan_share: float | None = None  # of the frames, those the fine pass analysed
 
     @property
     def fps(self) -> float:
@@ -32,6 +37,11 @@ class BenchResult:
         """Analysis wall time over decode-only wall time."""
         return self.analysis_wall_s / self.decode_wall_s
 
+    @property
+    def scan_ratio(self) -> float | None:
+        """Coarse-to-fine wall time over decode-only wall time."""
+        return None if self.scan_wall_s is None else self.scan_wall_s / self.decode_wall_s
+
 
 def bench_video(video: Path, params: Params, repeats: int = 3, codec_threads: int = 1) -> BenchResult:
     """Alternate decode-only and full-analysis passes ``repeats`` times; report medians.
@@ -39,9 +49,12 @@ def bench_video(video: Path, params: Params, repeats: int = 3, codec_threads: in
     Decode-only decodes and scales every frame to the processing size, in the decoder
     thread, exactly as the analysis does; the analysis pass then overlaps it with the method.
     """
-    probe(video)
+    info = probe(video)
+    fps = float(info.fps)
+    scanned = worth_scanning(info.frame_count, fps, params)
     size = (params.process_width, params.process_height)
-    decode_walls, analysis_walls, decode_frame_ms = [], [], []
+    decode_walls, analysis_walls, decode_frame_ms, scan_walls = [], [], [], []
+    share = None
     times = StageTimes()
     frames = 0
     for _ in range(repeats):
@@ -60,6 +73,11 @@ def bench_video(video: Path, params: Params, repeats: int = 3, codec_threads: in
         analysis_walls.append(time.perf_counter() - t0)
         if frames != count:
             raise RuntimeError(f"decoded {count} frames but analysed {frames}")
+        if scanned:  # the whole pass as a flight is read: the index, the samples, the stretches
+            t0 = time.perf_counter()
+            _timeline, scan = analyse_scanned(video, index_video(video), params, fps)
+            scan_walls.append(time.perf_counter() - t0)
+            share = scan.analysed_frames / count
     stage = {s: statistics.median(times.ns[s]) / 1e6 if times.ns[s] else 0.0 for s in STAGES}
     return BenchResult(
         frames=frames,
@@ -67,4 +85,6 @@ def bench_video(video: Path, params: Params, repeats: int = 3, codec_threads: in
         analysis_wall_s=statistics.median(analysis_walls),
         stage_median_ms=stage,
         decode_median_ms=statistics.median(decode_frame_ms),
+        scan_wall_s=statistics.median(scan_walls) if scan_walls else None,
+        scan_share=share,
     )

@@ -14,6 +14,7 @@ left and right, and stops swaying when the rotation stops. Pure: arrays in, numb
 
 from __future__ import annotations
 
+import math
 import statistics
 from collections import deque
 from dataclasses import dataclass, fields, replace
@@ -23,7 +24,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.flow import dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
+from pipeline.flow import dense_motion, down_fh_s, make_flow, small_frame
 from pipeline.rules import Evidence
 from pipeline.types import GreyImage
 
@@ -142,10 +143,13 @@ class ProfileTrack:
         now = (
             profile_shift_px(prev[0], rows) * per_s,
             abs(profile_shift_px(prev[1], cols, len(rows))) * per_s,
-            turn_deg_s(motion, self.fps),
+            # Signed: a spin turns the image one way for seconds, while the flow of a uniform
+            # sky (level flight) turns it by noise either way, whose median is about 0.
+            math.degrees(motion.turn_rad) * self.fps,
             down_fh_s(motion, self.fps),
         )
         for cue, value in zip(self._cues, now, strict=True):
             cue.append(value)
         # statistics.median: a window of a few floats costs 1 us there against 30 us in numpy
-        return Drift(*(statistics.median(cue) for cue in self._cues))
+        down, sway, turn, slide = (statistics.median(cue) for cue in self._cues)
+        return Drift(down, sway, abs(turn), slide)

@@ -53,6 +53,11 @@ def bench(
     table.add_row("analysis wall (decode overlapped)", f"{result.analysis_wall_s:.2f} s")
     table.add_row("end-to-end", f"{result.fps:.0f} frames/s")
     table.add_row("analysis / decode-only", f"{result.ratio:.2f}x")
+    if result.scan_wall_s is not None and result.scan_ratio is not None:
+        table.add_section()
+        table.add_row("coarse to fine wall (a flight)", f"{result.scan_wall_s:.2f} s")
+        table.add_row("frames analysed at full rate", f"{result.scan_share or 0:.0%}")
+        table.add_row("coarse to fine / decode-only", f"{result.scan_ratio:.2f}x")
     out.print(table)
 
 
