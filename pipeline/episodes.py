@@ -34,8 +34,9 @@ from pipeline.rules import Evidence, ordered_states
 from pipeline.timeline import Segment, states_to_segments
 from pipeline.types import Phase
 
-#: Below this share of measured frames, a core's rate is not read (the rules' reading stands).
-MEASURED_SHARE = 0.3
+#: Below this share of frames with a known rate, a core's rate is not read (the rules' reading
+#: stands): fog and sea leave the rate unknown on most frames of a spin.
+MEASURED_SHARE = 0.1
 
 
 @dataclass(frozen=True, slots=True)
@@ -116,19 +117,29 @@ def _onset(
     return i
 
 
-def spin_rates(evidence: Sequence[Evidence | None]) -> tuple[list[float | None], list[float | None]]:
-    """The camera and yaw rates :func:`find_episodes` reads, per frame (None: no evidence).
+#: Below this, the rate fitted on a frame where no ground moves measurably says nothing: the
+#: pairs may sit on what is fixed in the frame (the codec's block edges in fog or over the sea).
+STILL_FIT_DEG_S = 12.0
 
-    A frame where no ground moves measurably gives none: the rules read it by its low-texture
-    cues, and a rate fitted to a few still pairs in fog or over the sea reads about 0 deg/s
-    in the middle of a spin.
+
+def spin_rates(evidence: Sequence[Evidence | None]) -> tuple[list[float | None], list[float | None]]:
+    """The camera and yaw rates :func:`find_episodes` reads, per frame (None: not known).
+
+    Where no ground moves measurably the rules read the low-texture cues, and a rate fitted
+    to still pairs reads about 0 deg/s even in the middle of a spin in fog or over the sea:
+    such a rate is not known. One that turns (spiral dives and stalls far above the ground
+    turn the camera by a few degrees a second) is.
     """
     camera: list[float | None] = []
     yaw: list[float | None] = []
     for e in evidence:
-        trusted = e is not None and not e.static
-        camera.append(e.camera_rate_deg_s if trusted and e is not None else None)
-        yaw.append(e.yaw_rate_deg_s if trusted and e is not None else None)
+        rate = None if e is None else e.camera_rate_deg_s
+        if e is None or rate is None or (e.static and rate < STILL_FIT_DEG_S):
+            camera.append(None)
+            yaw.append(None)
+        else:
+            camera.append(rate)
+            yaw.append(e.yaw_rate_deg_s)
     return camera, yaw
 
 
