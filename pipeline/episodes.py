@@ -9,8 +9,8 @@ An episode is found from the rules' per-frame states and two measures the record
 1. **A spin's core**: a run of ``rotation`` frames (pauses shorter than ``episode_gap_s``
    bridged) holding at least ``spin_min_s`` of them, whose median camera rate is at least
    ``spin_min_rate_deg_s``. Steep turns and spiral dives turn the camera at 10-45 deg/s, a
-   developed spin at 90-300 deg/s. Where the rate is unmeasured on most of the core (fog,
-   sea: the low-texture cues decided), the rules' reading stands.
+   developed spin at 90-300 deg/s. Where the rate is known on under a tenth of the core
+   (fog, sea: the low-texture cues decided), the rules' reading stands.
 2. **Its onset**: back from the core while the camera still yaws at ``spin_onset_share`` of
    the core's median yaw rate (an expert's 15 % of the developed rate). The yaw rate
    (``Evidence.yaw_rate_deg_s``), not the whole camera rate, because the nose dropping in
@@ -37,6 +37,10 @@ from pipeline.types import Phase
 #: Below this share of frames with a known rate, a core's rate is not read (the rules' reading
 #: stands): fog and sea leave the rate unknown on most frames of a spin.
 MEASURED_SHARE = 0.1
+
+#: Below this, the rate fitted on a frame where no ground moves measurably says nothing: the
+#: pairs may sit on what is fixed in the frame (the codec's block edges in fog or over the sea).
+STILL_FIT_DEG_S = 12.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,18 +121,13 @@ def _onset(
     return i
 
 
-#: Below this, the rate fitted on a frame where no ground moves measurably says nothing: the
-#: pairs may sit on what is fixed in the frame (the codec's block edges in fog or over the sea).
-STILL_FIT_DEG_S = 12.0
-
-
 def spin_rates(evidence: Sequence[Evidence | None]) -> tuple[list[float | None], list[float | None]]:
     """The camera and yaw rates :func:`find_episodes` reads, per frame (None: not known).
 
     Where no ground moves measurably the rules read the low-texture cues, and a rate fitted
-    to still pairs reads about 0 deg/s even in the middle of a spin in fog or over the sea:
-    such a rate is not known. One that turns (spiral dives and stalls far above the ground
-    turn the camera by a few degrees a second) is.
+    to still pairs reads 0-10 deg/s even in the middle of a spin in fog or over the sea:
+    under ``STILL_FIT_DEG_S`` such a rate is not known. Any rate fitted where the ground
+    moves is.
     """
     camera: list[float | None] = []
     yaw: list[float | None] = []

@@ -140,3 +140,17 @@ def test_episode_states_and_episodes_of_are_inverse(spans: list[tuple[int, int, 
         made.append(Episode(at, at + rot, at + rot + div, at + rot + div + rec))
         at += rot + div + rec + gap
     assert episodes_of(episode_states(made, at)) == made
+
+
+def test_a_rate_fitted_to_still_pairs_is_known_only_when_it_turns() -> None:
+    from pipeline.episodes import spin_rates
+    from pipeline.rules import Evidence
+
+    frames = [
+        None,  # frame 0: no predecessor
+        Evidence(camera_rate_deg_s=4.0, yaw_rate_deg_s=3.0, static=True),  # pairs on block edges
+        Evidence(camera_rate_deg_s=30.0, yaw_rate_deg_s=20.0, static=True),  # a slow turn, still
+        Evidence(camera_rate_deg_s=4.0, yaw_rate_deg_s=3.0),  # the ground moves: known
+        Evidence(static=False),  # no rotation fitted
+    ]
+    assert spin_rates(frames) == ([None, None, 30.0, 4.0, None], [None, None, 20.0, 3.0, None])
