@@ -55,6 +55,21 @@ def synth(
         int | None,
         typer.Option("--spins", min=0, max=6, help="With --flight: spins per sortie (default 0-3)."),
     ] = None,
+    minutes: Annotated[
+        float | None,
+        typer.Option(
+            "--minutes", min=0.1, max=240, help="With --flight: a sortie this long (cruise between)."
+        ),
+    ] = None,
+    keyframe_s: Annotated[
+        float | None,
+        typer.Option(
+            "--keyframe-s",
+            min=0.05,
+            max=60,
+            help="With --flight: seconds between keyframes (default 60 frames).",
+        ),
+    ] = None,
     full: Annotated[
         bool, typer.Option("--full", help="With --dataset: 720p/1080p (default: a third).")
     ] = False,
@@ -66,7 +81,8 @@ def synth(
     from pipeline.synth.dataset import write_manifest, write_synthetic
 
     if flight:
-        render_flights(out_dir, count, seed, spins, terrain, width, height, fps, dataset, workers)
+        extra = {"minutes": minutes, "keyframe_s": keyframe_s}
+        render_flights(out_dir, count, seed, spins, terrain, width, height, fps, dataset, workers, extra)
         return
     if dataset:
         render_dataset(out_dir, "full" if full else "reduced", seed or 2020, workers)
@@ -141,6 +157,7 @@ def render_flights(
     fps: float,
     dataset: bool,
     workers: int,
+    extra: dict[str, Any] | None = None,
 ) -> None:
     """Whole sorties with their truth and manifest: ``count`` from ``seed``, or the design."""
     from pipeline.executor import LocalExecutor, TaskFailedError
@@ -162,6 +179,7 @@ def render_flights(
                         fps=fps,
                         spins=spins,
                         terrain=terrain or TERRAINS[(seed + i) % len(TERRAINS)],
+                        **(extra or {}),
                     ),
                 )
                 for i in range(count)

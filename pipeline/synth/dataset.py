@@ -73,12 +73,9 @@ def write_flight(
     gsd = flight.gsd_m * 2048 / texture.shape[1]
     name = name or f"flight_{spec.seed:04d}_{spec.terrain}"
     video, eaf = out_dir / f"{name}.mp4", out_dir / f"{name}.eaf"
-    write_video(
-        video,
-        render_poses(positions, rotations, flight.camera, flight.look, texture, gsd),
-        spec.fps,
-        crf=spec.crf,
-    )
+    frames = render_poses(positions, rotations, flight.camera, flight.look, texture, gsd)
+    gop = 60 if spec.keyframe_s is None else max(1, round(spec.keyframe_s * spec.fps))
+    write_video(video, frames, spec.fps, crf=spec.crf, gop=gop)
     truth = sortie_truth(kin, spec.fps)
     write_method_eaf(eaf, segments_to_ms(truth, spec.fps), video, tier=TRUTH_TIER)
     rows = [{"start_frame": t.start, "end_frame": t.end, "phase": t.label} for t in truth]

@@ -33,6 +33,8 @@ class FlightSpec:
     terrain: str = "fields"
     spins: int | None = None  # None: 0-3, drawn
     crf: int = 23
+    minutes: float | None = None  # a sortie this long: more manoeuvres and cruise between them
+    keyframe_s: float | None = None  # seconds between keyframes (None: every 60 frames)
 
     def __post_init__(self) -> None:
         if self.terrain not in TERRAINS:
@@ -43,6 +45,10 @@ class FlightSpec:
             raise ValueError(f"spins must be 0..6, got {self.spins}")
         if self.fps <= 0:
             raise ValueError(f"fps must be > 0, got {self.fps}")
+        if self.minutes is not None and not 0 < self.minutes <= 240:
+            raise ValueError(f"minutes must be in (0, 240], got {self.minutes}")
+        if self.keyframe_s is not None and not 0 < self.keyframe_s <= 60:
+            raise ValueError(f"keyframe_s must be in (0, 60], got {self.keyframe_s}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,6 +111,15 @@ def resolve_flight(spec: FlightSpec, kinds: tuple[str, ...] | None = None) -> Re
         picked = rng.choice(len(OTHER_KINDS), size=int(rng.integers(1, 4)), replace=False)
         kinds = tuple(OTHER_KINDS[int(i)] for i in picked)
     items: list[s.Manoeuvre | None] = [None] * spins + [_other(k, rng) for k in kinds]  # None: a spin
+    if spec.minutes is not None:  # cruise and more manoeuvres until the sortie is that long
+        seconds = 30.0 * spins + sum(sum(st.seconds for st in m.steps) for m in items if m is not None)
+        while seconds < spec.minutes * 60:
+            extra = [
+                s.level(float(rng.uniform(30, 90))),
+                _other(OTHER_KINDS[int(rng.integers(len(OTHER_KINDS)))], rng),
+            ]
+            items += extra
+            seconds += sum(st.seconds for m in extra for st in m.steps)
     order = rng.permutation(len(items))
     parts: list[s.Manoeuvre] = [s.level(float(rng.uniform(4, 8)))]
     for i in order:

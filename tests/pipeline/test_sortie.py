@@ -90,3 +90,19 @@ def test_the_drone_clip_has_no_spin(shared_data: Path) -> None:
     summary = spin_summary(analysis.records, analysis.states, analysis.episodes, float(analysis.info.fps))
     assert summary["spins"] == 0 and summary["turns"] is None and describe(summary) == "no spin found"
     assert set(summary["phase_durations_s"]) == {"no spin"}
+
+
+def test_a_sortie_of_given_length_and_bad_specs() -> None:
+    from pipeline.synth.flights import FlightSpec, resolve_flight
+
+    flight = resolve_flight(FlightSpec(seed=2, spins=3, minutes=4.0))
+    kin = sortie.fly(flight.sortie)
+    assert kin.frame_count / 30.0 >= 4 * 60 and len(kin.spins) == 3
+    assert len(sortie.truth(kin, 30.0)) == 9  # three spins, three phases each
+    for bad, message in (
+        ({"minutes": 0.0}, "minutes"),
+        ({"keyframe_s": 0.0}, "keyframe_s"),
+        ({"spins": 7}, "spins"),
+    ):
+        with pytest.raises(ValueError, match=message):
+            FlightSpec(**bad)  # type: ignore[arg-type]
