@@ -248,7 +248,7 @@ def decide_timeline(
 ) -> tuple[list[Phase], list[Episode]]:
     """The final states and spin episodes of analysed records
     (:func:`pipeline.episodes.final_timeline` on their states and rates)."""
-    camera, yaw = spin_rates([r.evidence for r in records])
+    camera, yaw = spin_rates([r.evidence for r in records], params)
     return final_timeline([r.state for r in records], camera, yaw, fps, params)
 
 

@@ -42,6 +42,13 @@ MEASURED_SHARE = 0.1
 #: pairs may sit on what is fixed in the frame (the codec's block edges in fog or over the sea).
 STILL_FIT_DEG_S = 12.0
 
+#: Level flight after a pull-up, as the rules read it (neither flag) for this long, ends the
+#: recovery; shorter gaps are the recovery flag dropping out (dusk, haze), not level flight.
+LEVEL_S = 1.0
+
+#: A core this close to the recording's start, with no rate known before it, began with it.
+ONSET_UNKNOWN_S = 3.0
+
 
 @dataclass(frozen=True, slots=True)
 class Episode:
@@ -106,34 +113,53 @@ def _is_spin(rates: Sequence[float | None], params: Params) -> bool:
 
 
 def _onset(
-    core_start: int, yaw_rate: Sequence[float | None], floor: int, share_of: float | None, params: Params
+    core_start: int,
+    yaw_rate: Sequence[float | None],
+    floor: int,
+    share_of: float | None,
+    params: Params,
+    most_unknown: int,
 ) -> int:
-    """The first frame of the rotation: back from the core while the image still turns."""
-    if share_of is None:
-        return core_start
-    limit = params.spin_onset_share * share_of
+    """The first frame of the rotation: back from the core while the camera still yaws.
+
+    A recording that begins in the spin (its core within ``most_unknown`` frames of the
+    start, and no frame before it known to turn slowly: fog and sea leave the rate unknown)
+    has it from its first frame.
+    """
+    limit = None if share_of is None else params.spin_onset_share * share_of
+    if floor == 0 and core_start <= most_unknown:
+        before = yaw_rate[:core_start]
+        if all(v is None or (limit is not None and abs(v) >= limit) for v in before):
+            return 0
     i = core_start
     while i > floor:
         value = yaw_rate[i - 1]
-        if value is None or abs(value) < limit:
+        if value is None or limit is None or abs(value) < limit:
             break
         i -= 1
     return i
 
 
-def spin_rates(evidence: Sequence[Evidence | None]) -> tuple[list[float | None], list[float | None]]:
+def spin_rates(
+    evidence: Sequence[Evidence | None], params: Params
+) -> tuple[list[float | None], list[float | None]]:
     """The camera and yaw rates :func:`find_episodes` reads, per frame (None: not known).
 
-    Where no ground moves measurably the rules read the low-texture cues, and a rate fitted
-    to still pairs reads 0-10 deg/s even in the middle of a spin in fog or over the sea:
-    under ``STILL_FIT_DEG_S`` such a rate is not known. Any rate fitted where the ground
-    moves is.
+    Where the ground is faint (fog, sea, dusk, a smooth desert) the keypoints settle on what
+    is fixed in the frame, the codec's block edges, and their fitted rate reads 0-10 deg/s
+    in the middle of a spin. So a rate fitted to still pairs under ``STILL_FIT_DEG_S`` is not
+    known, and where the dense flow's turn (read signed, so the noise of a uniform sky does
+    not add up) is at least a spin's rate, it stands for both rates.
     """
     camera: list[float | None] = []
     yaw: list[float | None] = []
     for e in evidence:
         rate = None if e is None else e.camera_rate_deg_s
-        if e is None or rate is None or (e.static and rate < STILL_FIT_DEG_S):
+        turn = None if e is None else e.flow_turn_deg_s
+        if turn is not None and turn >= params.spin_min_rate_deg_s:
+            camera.append(turn)
+            yaw.append(turn)
+        elif e is None or rate is None or (e.static and rate < STILL_FIT_DEG_S):
             camera.append(None)
             yaw.append(None)
         else:
@@ -182,6 +208,8 @@ def find_episodes(
     shortest = max(1, round(params.spin_min_s * fps))
     max_dive = round(params.max_dive_s * fps)
     spacing = round(params.spin_spacing_s * fps)
+    level_run = max(1, round(LEVEL_S * fps))
+    most_unknown = round(ONSET_UNKNOWN_S * fps)
     cores = [
         (a, b)
         for a, b in _runs([s == Phase.ROTATION for s in states], bridge)
@@ -193,17 +221,19 @@ def find_episodes(
         if windows and a < windows[-1][1] + spacing:
             # Too soon after the last pull-up for a new entry: rotation read within it.
             first, last = windows[-1]
-            windows[-1] = (first, max(last, _end(states, b, n, max_dive, bridge)))
+            windows[-1] = (first, max(last, _end(states, b, n, max_dive, bridge, level_run)))
             continue
         floor = windows[-1][1] if windows else 0
-        start = _onset(a, yaw_rate_deg_s, floor, _median(yaw_rate_deg_s[a:b]), params)
+        start = _onset(a, yaw_rate_deg_s, floor, _median(yaw_rate_deg_s[a:b]), params, most_unknown)
         if not windows and start < bridge:
             start = 0  # the recording began in the spin: a pause at its start is bridged too
-        windows.append((start, _end(states, b, n, max_dive, bridge)))
+        windows.append((start, _end(states, b, n, max_dive, bridge, level_run)))
     return [_phases(states, a, b) for a, b in windows]
 
 
-def _end(states: Sequence[Phase], core_end: int, ceiling: int, max_dive: int, bridge: int) -> int:
+def _end(
+    states: Sequence[Phase], core_end: int, ceiling: int, max_dive: int, bridge: int, level_run: int
+) -> int:
     """The frame after the episode whose rotation core ends at ``core_end``.
 
     With a pull-up (a recovery run of at least ``bridge`` frames, pauses shorter than that
@@ -217,7 +247,7 @@ def _end(states: Sequence[Phase], core_end: int, ceiling: int, max_dive: int, br
             break
         if b - a >= bridge:
             level = _runs([s == Phase.DIVING for s in states[core_end + b : ceiling]], 1)
-            after = next((c for c, d in level if d - c >= bridge), None)
+            after = next((c for c, d in level if d - c >= level_run), None)
             return ceiling if after is None else core_end + b + after
     i = core_end
     while i < min(core_end + max_dive, ceiling) and states[i] == Phase.DIVING:

@@ -272,7 +272,7 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
         static = no_ground_motion(_value(evidence["median_motion_px"], i), kept[i], params)
         items.append(Evidence(**values, static=static))
     raw = decide_sequence(items, params)
-    camera, yaw = spin_rates([None, *items])
+    camera, yaw = spin_rates([None, *items], params)
     return final_timeline(raw, camera, yaw, float(evidence["fps"][0]), params)[0]
 
 

@@ -58,8 +58,17 @@ def test_what_is_not_a_spin_gets_no_episode(what: str, parts: list[tuple[Phase, 
 
 def test_an_unmeasured_core_stands_on_the_rules_reading() -> None:
     # Fog: the low-texture cues flagged rotation, the rate is unmeasured.
+    states, rates = flight((D, 120, None), (R, 60, None), (D, 30, None), (U, 40, None), (D, 30, None))
+    assert episodes(states, rates) == [Episode(120, 180, 210, 250)]
+
+
+def test_a_recording_that_begins_in_a_foggy_spin_has_it_from_its_first_frame() -> None:
+    # The rules read rotation only from frame 30; nothing before is known to turn slowly.
     states, rates = flight((D, 30, None), (R, 60, None), (D, 30, None), (U, 40, None), (D, 30, None))
-    assert episodes(states, rates) == [Episode(30, 90, 120, 160)]
+    assert episodes(states, rates) == [Episode(0, 90, 120, 160)]
+    # A rate known to be slow before it: the spin starts where the rules say.
+    states, rates = flight((D, 30, 1.0), (R, 60, None), (D, 30, None), (U, 40, None), (D, 30, None))
+    assert episodes(states, rates)[0].start == 30
 
 
 def test_a_short_recovery_flicker_is_not_the_pull_up() -> None:
@@ -152,5 +161,9 @@ def test_a_rate_fitted_to_still_pairs_is_known_only_when_it_turns() -> None:
         Evidence(camera_rate_deg_s=30.0, yaw_rate_deg_s=20.0, static=True),  # a slow turn, still
         Evidence(camera_rate_deg_s=4.0, yaw_rate_deg_s=3.0),  # the ground moves: known
         Evidence(static=False),  # no rotation fitted
+        Evidence(camera_rate_deg_s=1.0, flow_turn_deg_s=90.0),  # keypoints on block edges, the flow turns
     ]
-    assert spin_rates(frames) == ([None, None, 30.0, 4.0, None], [None, None, 20.0, 3.0, None])
+    assert spin_rates(frames, DEFAULT) == (
+        [None, None, 30.0, 4.0, None, 90.0],
+        [None, None, 20.0, 3.0, None, 90.0],
+    )
