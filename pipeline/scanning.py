@@ -98,14 +98,11 @@ def analyse_scanned(
     pending = list(scan.stretches)
     while pending:
         a, b = pending.pop(0)
-        part, measured = _until_settled(path, index, params, fps, a, b, pending, times)
         for frame in range(len(records), a):  # ruled out by the coarse pass
             records.append(_quiet(frame))
             if on_frame:
                 on_frame(frame)
-        for frame, measure in measured:
-            if on_measure:
-                on_measure(frame, measure)
+        part = _until_settled(path, index, params, fps, a, b, pending, times, on_measure)
         for record in part.records:
             if on_frame:
                 on_frame(record.frame)
@@ -136,13 +133,14 @@ def _until_settled(
     end: int,
     pending: list[tuple[int, int]],
     times: StageTimes | None,
-) -> tuple[Timeline, list[tuple[int, PairMeasure]]]:
+    on_measure: Callable[[int, PairMeasure], None] | None,
+) -> Timeline:
     """Analyse from ``start`` at full rate, as a video of its own, at least to ``end`` and on
     while a spin in it has not yet ended in level flight (checked each second). Stretches of
     ``pending`` reached on the way are taken in (removed, their ends honoured)."""
-    measured: list[tuple[int, PairMeasure]] = []
     frames = iter_stretch(path, index, params.process_width, params.process_height, start, index.frame_count)
-    stream = analyze(frames, params, fps, times, None, start, lambda f, m: measured.append((f, m)))
+    # A frame's measure is told just before its record: a stop after a record leaves none over.
+    stream = analyze(frames, params, fps, times, None, start, on_measure)
     records: list[FrameRecord] = []
     every = max(1, round(fps))
     try:
@@ -160,5 +158,4 @@ def _until_settled(
         frames.close()
     states, found = decide_timeline(records, params, fps)
     records = [replace(r, outcome=s) for r, s in zip(records, states, strict=True)]
-    timeline = Timeline(records, states, phase_segments(states, start), [e.shifted(start) for e in found])
-    return timeline, [(f, m) for f, m in measured if f < start + len(records)]
+    return Timeline(records, states, phase_segments(states, start), [e.shifted(start) for e in found])

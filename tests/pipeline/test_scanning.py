@@ -52,7 +52,12 @@ def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any
     params = DEFAULT.with_(camera_hfov_deg=short_sortie["camera_hfov_deg"])
     full = analyze_video(video, params.with_(scan_step_s=0))  # every frame
     assert full.scan is None
-    timeline, scan = analyse_scanned(video, index_video(video), params, float(full.info.fps))
+    measured: list[int] = []
+    timeline, scan = analyse_scanned(
+        video, index_video(video), params, float(full.info.fps), on_measure=lambda f, _m: measured.append(f)
+    )
+    # Every analysed frame but each stretch's first (no predecessor) is measured, once, in order.
+    assert measured == [f for a, b in scan.stretches for f in range(a + 1, b)]
     assert [(e.start, e.end) for e in timeline.episodes] == [(e.start, e.end) for e in full.episodes]
     for e in full.episodes:  # inside each episode, the labels of a full-rate run
         inside = [s for s in timeline.segments if e.start <= s.start < e.end]
