@@ -30,6 +30,7 @@ from pipeline.io.video import VideoError, VideoInfo, iter_grey, probe
 from pipeline.params import Params
 from pipeline.record import FrameRecord
 from pipeline.scanning import Scan, analyse_scanned
+from pipeline.summary import spin_summary
 from pipeline.timeline import FpsLike, Segment, segments_to_frames, segments_to_ms
 from pipeline.types import PHASES, Phase
 
@@ -57,6 +58,13 @@ class Analysis:
             "segments": [
                 {"start_frame": s.start, "end_frame": s.end, "phase": s.label} for s in self.segments
             ],
+            "summary": spin_summary(
+                self.records,
+                self.states,
+                self.episodes,
+                float(self.info.fps),
+                self.records[0].frame if self.records else 0,
+            ),
             "frames": [r.to_dict() for r in self.records],
         }
 

@@ -48,6 +48,7 @@ def test_analyze_then_evaluate_agrees_with_the_truth(workdir: Path, short_spin) 
                 "rotation", "recovery", "state"):  # fmt: skip
         assert key in first
     assert data["params"]["detector"] == "orb"
+    assert data["summary"]["spins"] == 1 and data["summary"]["episodes"][0]["turns"] > 0.5
 
     code, table, err = run("evaluate", workdir / short_spin.eaf.name, out, "--json")
     assert code == 0, err
@@ -97,6 +98,8 @@ def test_analyze_part_of_a_video(workdir: Path, short_spin) -> None:
     assert len(data["frames"]) == 60 and data["segments"][0]["start_frame"] == 30
     assert [f["frame"] for f in data["frames"]] == list(range(30, 90))  # the video's own frame numbers
     assert data["segments"][-1]["end_frame"] == 90
+    (spin,) = data["summary"]["episodes"]  # in the video's frames, turns from the part's records
+    assert spin["start_frame"] == 30 and spin["turns"] is not None
 
 
 def bad_cases(workdir: Path, short_spin) -> dict[str, tuple[list[str | Path], str]]:
