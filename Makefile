@@ -73,7 +73,7 @@ demo: setup
 	@if [ ! -f $(DATA)/demo/manifest.json ]; then \
 		$(BIN)/spinphase synth $(DATA)/demo --count 3 --seed 1; fi
 	@if [ ! -f $(DATA)/demo/flight/manifest.json ]; then \
-		$(BIN)/spinphase synth $(DATA)/demo/flight --flight --seed 68 --spins 2 --width 428 --height 240 --fps 25; fi
+		$(BIN)/spinphase synth $(DATA)/demo/flight --flight --seed 37 --spins 2 --width 428 --height 240 --fps 25; fi
 	@for v in $(DATA)/demo/*.mp4; do $(BIN)/spinphase analyze "$$v" --json "$${v%.mp4}.spinphase.json"; done
 	$(BIN)/spinphase evaluate $(DATA)/demo $(DATA)/demo
 
