@@ -130,7 +130,21 @@ def run_job(job: JobSpec) -> None:
             if previews is not None:
                 previews.abandon()
                 previews = None
-            timeline, _scan = analyse_scanned(job.video_path, index, params, job.fps, times, on_frame, pairs)
+
+            sampled = 0
+
+            def on_sample(frame: int) -> None:
+                # The coarse pass shows its position through the file (the fine pass then
+                # counts frames from 0), and a cancel is heard within ten samples.
+                nonlocal sampled
+                sampled += 1
+                rate = frame / max(time.perf_counter() - started, 1e-6)
+                if sampled % 10 == 0 and store.set_progress(conn, job.analysis_id, frame, rate):
+                    raise CancelledError
+
+            timeline, _scan = analyse_scanned(
+                job.video_path, index, params, job.fps, times, on_frame, pairs, on_sample
+            )
         else:
             frames = iter_grey(
                 job.video_path, params.process_width, params.process_height, job.start_frame, job.end_frame,

@@ -39,8 +39,15 @@ class Scan:
         return sum(b - a for a, b in self.stretches)
 
 
-def coarse_pass(path: str | Path, index: FrameIndex, params: Params, fps: float) -> Scan:
-    """Measure a frame pair at each sample and choose the stretches to analyse."""
+def coarse_pass(
+    path: str | Path,
+    index: FrameIndex,
+    params: Params,
+    fps: float,
+    on_sample: Callable[[int], None] | None = None,
+) -> Scan:
+    """Measure a frame pair at each sample and choose the stretches to analyse; ``on_sample``
+    is told each sample's frame once measured (progress, and a place to cancel by raising)."""
     plan = plan_samples(index.keyframes.tolist(), index.frame_count, fps, params)
     w, h = params.process_width, params.process_height
     grid = grid_for(params, w, h)
@@ -53,6 +60,8 @@ def coarse_pass(path: str | Path, index: FrameIndex, params: Params, fps: float)
         drift = track.step(second)
         if might_be_spin(evidence if drift is None else drift.onto(evidence), params):
             candidates.append(s)
+        if on_sample:
+            on_sample(s)
     return Scan(plan.samples, candidates, stretches(candidates, plan.spacing, index.frame_count, fps, params))
 
 
@@ -75,6 +84,7 @@ def analyse_scanned(
     times: StageTimes | None = None,
     on_frame: Callable[[int], None] | None = None,
     on_measure: Callable[[int, PairMeasure], None] | None = None,
+    on_sample: Callable[[int], None] | None = None,
 ) -> tuple[Timeline, Scan]:
     """The timeline of a whole video, analysed coarse to fine.
 
@@ -89,8 +99,10 @@ def analyse_scanned(
     times, on_frame, on_measure
         As for :func:`pipeline.detector.analyse_stream`; ``on_frame`` is also called for every
         frame the coarse pass rules out, so progress counts the whole video.
+    on_sample : callable, optional
+        As for :func:`coarse_pass`.
     """
-    scan = coarse_pass(path, index, params, fps)
+    scan = coarse_pass(path, index, params, fps, on_sample)
     n = index.frame_count
     records: list[FrameRecord] = []
     episodes: list[Episode] = []

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 
 from pipeline.coarse import plan_samples, stretches, worth_scanning
 from pipeline.evaluation import jaccard
@@ -53,9 +54,16 @@ def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any
     full = analyze_video(video, params.with_(scan_step_s=0))  # every frame
     assert full.scan is None
     measured: list[int] = []
+    sampled: list[int] = []
     timeline, scan = analyse_scanned(
-        video, index_video(video), params, float(full.info.fps), on_measure=lambda f, _m: measured.append(f)
+        video,
+        index_video(video),
+        params,
+        float(full.info.fps),
+        on_measure=lambda f, _m: measured.append(f),
+        on_sample=sampled.append,
     )
+    assert sampled == scan.samples  # each told once, in order
     # Every analysed frame but each stretch's first (no predecessor) is measured, once, in order.
     assert measured == [f for a, b in scan.stretches for f in range(a + 1, b)]
     assert [(e.start, e.end) for e in timeline.episodes] == [(e.start, e.end) for e in full.episodes]
@@ -67,3 +75,24 @@ def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any
     scanned = analyze_video(video, params)  # over a minute: coarse to fine
     assert scanned.scan is not None and scanned.segments == timeline.segments
     assert len(timeline.records) == len(full.records) and timeline.records[0].outcome == "no spin"
+
+
+class CancelledError(Exception):
+    pass
+
+
+def test_the_coarse_pass_stops_where_its_caller_raises(short_sortie: dict[str, Any]) -> None:
+    video = Path(short_sortie["folder"]) / short_sortie["video"]
+    told: list[int] = []
+
+    def cancel_at_the_third(frame: int) -> None:
+        told.append(frame)
+        if len(told) == 3:
+            raise CancelledError
+
+    analysed: list[int] = []
+    with pytest.raises(CancelledError):
+        analyse_scanned(
+            video, index_video(video), DEFAULT, 25.0, on_frame=analysed.append, on_sample=cancel_at_the_third
+        )
+    assert len(told) == 3 and analysed == []  # nothing analysed after the cancel
