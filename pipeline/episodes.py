@@ -238,8 +238,8 @@ def _end(
 
     With a pull-up (a recovery run of at least ``bridge`` frames, pauses shorter than that
     bridged) starting within ``max_dive``: where level flight follows it, the first run of at
-    least ``bridge`` frames with neither flag (rotation read during the pull-up is part of
-    it), or the end of the video. Without one: the end of the dive.
+    least ``level_run`` frames with neither flag (rotation read during the pull-up is part
+    of it), or the end of the video. Without one: the end of the dive.
     """
     pulls = _runs([s == Phase.RECOVERY for s in states[core_end:ceiling]], bridge)
     for a, b in pulls:

@@ -131,9 +131,13 @@ def analyse_scanned(
     )
 
 
-def _settled(episode: Episode, frames: int, fps: float) -> bool:
-    """Whether an episode has ended among ``frames`` analysed: a recovery, then a second."""
-    return episode.end > episode.diving_end and episode.end <= frames - round(fps)
+def _settled(episode: Episode, frames: int, fps: float, params: Params) -> bool:
+    """Whether an episode has ended among ``frames`` analysed: a recovery, then a second; or
+    no pull-up by ``max_dive_s`` after the rotation, when none can come any more."""
+    second = round(fps)
+    if episode.end > episode.diving_end:
+        return episode.end <= frames - second
+    return frames - episode.rotation_end > round(params.max_dive_s * fps) + second
 
 
 def _until_settled(
@@ -163,7 +167,7 @@ def _until_settled(
                 end = max(end, pending.pop(0)[1])
             if reached >= end and (reached - start) % every == 0:
                 found = decide_timeline(records, params, fps)[1]
-                if not found or _settled(found[-1], len(records), fps):
+                if not found or _settled(found[-1], len(records), fps, params):
                     break
     finally:
         stream.close()

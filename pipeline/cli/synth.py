@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
 from pipeline.cli.common import err, fail, progress_bar
+from pipeline.synth.flights import FlightSpec
 from pipeline.synth.scenario import SynthSpec
 from pipeline.synth.textures import TERRAINS
 
@@ -81,8 +84,14 @@ def synth(
     from pipeline.synth.dataset import write_manifest, write_synthetic
 
     if flight:
-        extra = {"minutes": minutes, "keyframe_s": keyframe_s}
-        render_flights(out_dir, count, seed, spins, terrain, width, height, fps, dataset, workers, extra)
+        try:
+            first = FlightSpec(
+                seed=seed, width=width, height=height, fps=fps, spins=spins, minutes=minutes,
+                keyframe_s=keyframe_s, terrain=terrain or TERRAINS[seed % len(TERRAINS)],
+            )  # fmt: skip
+        except ValueError as exc:
+            fail(str(exc))
+        render_flights(out_dir, first, count, terrain is None, dataset, workers)
         return
     if dataset:
         render_dataset(out_dir, "full" if full else "reduced", seed or 2020, workers)
@@ -121,86 +130,61 @@ def synth(
     err.print(f"{count} video(s) with ground truth in {out_dir} ({manifest.name})", highlight=False)
 
 
+def _render_in_parallel(
+    out_dir: Path,
+    designs: Sequence[Any],
+    body: Callable[[tuple[Path, Any]], dict[str, Any]],
+    what: str,
+    workers: int,
+) -> tuple[list[dict[str, Any]], float]:
+    """Render every design (``body`` on the executor) into ``out_dir``; the manifest rows in
+    design order and the seconds it took. The first failure ends the command with its reason."""
+    from pipeline.executor import LocalExecutor, TaskFailedError
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows: dict[str, dict[str, Any]] = {}
+    started = time.perf_counter()
+    with progress_bar() as progress:
+        task = progress.add_task(f"rendering {len(designs)} {what}", total=len(designs))
+        jobs = [(d.name, (out_dir, d)) for d in designs]
+        for name, outcome in LocalExecutor(workers).map_unordered(body, jobs):
+            if isinstance(outcome, TaskFailedError):
+                fail(f"{name}: {outcome}")
+            rows[name] = outcome
+            progress.advance(task)
+    return [rows[d.name] for d in designs], time.perf_counter() - started
+
+
 def render_dataset(out_dir: Path, size: str, seed: int, workers: int) -> None:
     """The paper's design rendered in parallel, with its manifest."""
-    from pipeline.executor import LocalExecutor, TaskFailedError
     from pipeline.synth.dataset import render_designed, write_dataset_manifest
     from pipeline.synth.design import paper_design
 
     designs = paper_design("full" if size == "full" else "reduced", seed)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    rows: dict[str, dict[str, Any]] = {}
-    started = time.perf_counter()
-    with progress_bar() as progress:
-        task = progress.add_task(f"rendering {len(designs)} videos ({size})", total=len(designs))
-        jobs = [(d.name, (out_dir, d)) for d in designs]
-        for name, outcome in LocalExecutor(workers).map_unordered(render_designed, jobs):
-            if isinstance(outcome, TaskFailedError):
-                fail(f"{name}: {outcome}")
-            rows[name] = outcome
-            progress.advance(task)
-    manifest = write_dataset_manifest(out_dir, [rows[d.name] for d in designs], size, seed)
-    err.print(
-        f"{len(designs)} videos in {time.perf_counter() - started:.0f} s -> {out_dir} ({manifest.name})",
-        highlight=False,
-    )
+    rows, seconds = _render_in_parallel(out_dir, designs, render_designed, f"videos ({size})", workers)
+    manifest = write_dataset_manifest(out_dir, rows, size, seed)
+    err.print(f"{len(designs)} videos in {seconds:.0f} s -> {out_dir} ({manifest.name})", highlight=False)
 
 
 def render_flights(
-    out_dir: Path,
-    count: int,
-    seed: int,
-    spins: int | None,
-    terrain: str | None,
-    width: int,
-    height: int,
-    fps: float,
-    dataset: bool,
-    workers: int,
-    extra: dict[str, Any] | None = None,
+    out_dir: Path, first: FlightSpec, count: int, cycle_terrain: bool, dataset: bool, workers: int
 ) -> None:
-    """Whole sorties with their truth and manifest: ``count`` from ``seed``, or the design."""
-    from pipeline.executor import LocalExecutor, TaskFailedError
+    """Whole sorties with their truth and manifest: ``count`` from ``first`` (the seeds after
+    it, and with ``cycle_terrain`` the terrains), or the flight design at its size."""
     from pipeline.synth.dataset import render_designed_flight, write_dataset_manifest
-    from pipeline.synth.flights import DesignedFlight, FlightSpec, flight_design
+    from pipeline.synth.flights import DesignedFlight, flight_design
 
-    try:
-        if dataset:
-            designs = flight_design(seed=seed or 4040, width=width, height=height)
-        else:
-            designs = [
-                DesignedFlight(
-                    f"flight_{seed + i:04d}",
-                    "test",
-                    FlightSpec(
-                        seed=seed + i,
-                        width=width,
-                        height=height,
-                        fps=fps,
-                        spins=spins,
-                        terrain=terrain or TERRAINS[(seed + i) % len(TERRAINS)],
-                        **(extra or {}),
-                    ),
-                )
-                for i in range(count)
-            ]
-    except ValueError as exc:
-        fail(str(exc))
-    out_dir.mkdir(parents=True, exist_ok=True)
-    rows: dict[str, dict[str, Any]] = {}
-    started = time.perf_counter()
-    with progress_bar() as progress:
-        task = progress.add_task(f"rendering {len(designs)} sorties", total=len(designs))
-        jobs = [(d.name, (out_dir, d)) for d in designs]
-        for name, outcome in LocalExecutor(workers).map_unordered(render_designed_flight, jobs):
-            if isinstance(outcome, TaskFailedError):
-                fail(f"{name}: {outcome}")
-            rows[name] = outcome
-            progress.advance(task)
-    manifest = write_dataset_manifest(
-        out_dir, [rows[d.name] for d in designs], f"{width}x{height}", seed or 4040, "flight"
-    )
-    err.print(
-        f"{len(designs)} sorties in {time.perf_counter() - started:.0f} s -> {out_dir} ({manifest.name})",
-        highlight=False,
-    )
+    if dataset:
+        designs = flight_design(seed=first.seed or 4040, width=first.width, height=first.height)
+    else:
+        designs = []
+        for i in range(count):
+            seed = first.seed + i
+            terrain = TERRAINS[seed % len(TERRAINS)] if cycle_terrain else first.terrain
+            designs.append(
+                DesignedFlight(f"flight_{seed:04d}", "test", replace(first, seed=seed, terrain=terrain))
+            )
+    rows, seconds = _render_in_parallel(out_dir, designs, render_designed_flight, "sorties", workers)
+    size = f"{first.width}x{first.height}"
+    manifest = write_dataset_manifest(out_dir, rows, size, first.seed or 4040, "flight")
+    err.print(f"{len(designs)} sorties in {seconds:.0f} s -> {out_dir} ({manifest.name})", highlight=False)

@@ -96,3 +96,14 @@ def test_the_coarse_pass_stops_where_its_caller_raises(short_sortie: dict[str, A
             video, index_video(video), DEFAULT, 25.0, on_frame=analysed.append, on_sample=cancel_at_the_third
         )
     assert len(told) == 3 and analysed == []  # nothing analysed after the cancel
+
+
+def test_a_stretch_ends_once_no_pull_up_can_come() -> None:
+    from pipeline.episodes import Episode
+    from pipeline.scanning import _settled
+
+    pulled_out = Episode(0, 100, 150, 200)
+    assert not _settled(pulled_out, 210, 25.0, DEFAULT) and _settled(pulled_out, 225, 25.0, DEFAULT)
+    # No pull-up: settled once max_dive_s (8 s) and a second have passed since the rotation.
+    dived = Episode(0, 100, 130, 130)
+    assert not _settled(dived, 100 + 225, 25.0, DEFAULT) and _settled(dived, 100 + 226, 25.0, DEFAULT)
