@@ -20,29 +20,35 @@ import shutil
 import sqlite3
 import statistics
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from backend import store, tiers
 from backend.background import BackgroundLoop
 from backend.db import connect
 from backend.previews import PREVIEW_WIDTH, PreviewWriter, preview_dir
-from backend.results import PairStore, write_results
+from backend.results import CHECKPOINT, ResultsWriter
 from backend.settings import Settings
 from pipeline import (
     METHOD_TIER,
     STAGES,
     Executor,
+    FrameIndex,
     LocalExecutor,
     Params,
+    ScanProgress,
     StageTimes,
     Task,
-    analyse_scanned,
+    analyse_flight,
     analyse_stream,
     index_video,
     iter_grey,
     make_executor,
+    phase_segments,
     spin_summary,
+    summary_of,
     worth_scanning,
 )
 
@@ -106,9 +112,10 @@ def run_job(job: JobSpec) -> None:
     """Body of an analysis task: analyse, write results, mark the row."""
     conn = connect(job.db_path)
     previews = None if job.previews_dir is None else PreviewWriter(job.previews_dir, f"a{job.analysis_id}")
+    writer: ResultsWriter | None = None
     try:
         params = Params.from_dict(dict(job.params))
-        times, pairs, done = StageTimes(), PairStore.empty(), 0
+        times, done, resumed_at = StageTimes(), 0, None
         started = time.perf_counter()
 
         def on_frame(_index: int) -> None:
@@ -125,45 +132,39 @@ def run_job(job: JobSpec) -> None:
             and job.end_frame >= index.frame_count
             and worth_scanning(index.frame_count, job.fps, params)
         ):
-            # A whole flight: coarse to fine. Frames come from stretches, so no previews are
-            # written (the review app decodes the frames it shows instead).
+            # A whole flight: coarse to fine, written as it goes. Frames come from stretches,
+            # so no previews are written (the review app decodes the frames it shows instead).
             if previews is not None:
                 previews.abandon()
                 previews = None
-
-            sampled = 0
-
-            def on_sample(frame: int) -> None:
-                # The coarse pass shows its position through the file (the fine pass then
-                # counts frames from 0), and a cancel is heard within ten samples.
-                nonlocal sampled
-                sampled += 1
-                rate = frame / max(time.perf_counter() - started, 1e-6)
-                if sampled % 10 == 0 and store.set_progress(conn, job.analysis_id, frame, rate):
-                    raise CancelledError
-
-            timeline, _scan = analyse_scanned(
-                job.video_path, index, params, job.fps, times, on_frame, pairs, on_sample
-            )
+            writer, summary, resumed_at = _run_flight(job, conn, index, params, times, on_frame, started)
         else:
             frames = iter_grey(
                 job.video_path, params.process_width, params.process_height, job.start_frame, job.end_frame,
                 on_preview=previews, preview_width=PREVIEW_WIDTH,
             )  # fmt: skip
+            writer = ResultsWriter(job.results_dir)
             timeline = analyse_stream(
-                frames, params, job.fps, job.start_frame, times, on_frame, on_measure=pairs
+                frames, params, job.fps, job.start_frame, times, on_frame, on_measure=writer.pairs
+            )
+            writer.records(timeline.records)
+            summary = spin_summary(
+                timeline.records, timeline.states, timeline.episodes, job.fps, job.start_frame
             )
         wall = time.perf_counter() - started
-        records, segments = timeline.records, timeline.segments
+        states = writer.outcomes()
+        segments = phase_segments(states, job.start_frame)
         timings = {s: statistics.median(times.ns[s]) / 1e6 for s in STAGES if times.ns[s]}
         timings["wall_s"] = wall
-        summary = spin_summary(records, timeline.states, timeline.episodes, job.fps, job.start_frame)
+        if resumed_at is not None:  # this run's wall time covers only what came after it
+            timings["resumed_at_frame"] = resumed_at
         shutil.rmtree(job.results_dir, ignore_errors=True)
-        write_results(job.results_dir, records, pairs, segments, summary)
+        writer.finish(segments, summary)
+        writer = None
         if previews is not None:
             previews.finish()
             previews = None
-        store.set_progress(conn, job.analysis_id, len(records), len(records) / max(wall, 1e-6))
+        store.set_progress(conn, job.analysis_id, len(states), len(states) / max(wall, 1e-6))
         row = store.get_analysis(conn, job.analysis_id)
         if row is not None:  # None: the video was deleted meanwhile
             tiers.create_tier(
@@ -175,29 +176,81 @@ def run_job(job: JobSpec) -> None:
                 "spinphase",
                 analysis_id=job.analysis_id,
             )
-        store.finish(conn, job.analysis_id, "done", timings=timings, frames_done=len(records))
+        store.finish(conn, job.analysis_id, "done", timings=timings, frames_done=len(states))
     except CancelledError:
         store.finish(conn, job.analysis_id, "cancelled")
     except Exception as exc:  # the job fails with a message; the server is not affected
         store.finish(conn, job.analysis_id, "failed", error=failure_message(exc))
-        partial = job.results_dir.with_name(job.results_dir.name + ".partial")
-        shutil.rmtree(partial, ignore_errors=True)  # never shown; and it may be what filled the disk
     finally:
+        if writer is not None:  # never shown; and it may be what filled the disk
+            writer.abandon()
         if previews is not None:
             previews.abandon()
         conn.close()
+
+
+def _run_flight(
+    job: JobSpec,
+    conn: sqlite3.Connection,
+    index: FrameIndex,
+    params: Params,
+    times: StageTimes,
+    on_frame: Callable[[int], None],
+    started: float,
+) -> tuple[ResultsWriter, dict[str, Any], int | None]:
+    """A whole flight analysed into its results folder, stretch by stretch; resumed from the
+    last stretch a cut-off run of the same job finished (same video, same parameters). The
+    writer, the summary, and the frame it resumed at (None: from the start)."""
+    key = {"params": job.params, "frames": index.frame_count, "video": job.video_path.name}
+    resumed = ResultsWriter.resume(job.results_dir)
+    progress = None
+    if resumed is not None and resumed[1].get("identity") == key and "progress" in resumed[1]:
+        writer, state = resumed
+        progress = ScanProgress.from_dict(state["progress"])
+        log.info("analysis %d resumes at frame %d", job.analysis_id, progress.frames_done)
+        for frame in range(progress.frames_done):  # progress counts from where it was
+            on_frame(frame)
+    else:
+        if resumed is not None:
+            resumed[0].abandon()
+        writer = ResultsWriter(job.results_dir)
+    sampled = 0
+
+    def on_sample(frame: int) -> None:
+        # The coarse pass shows its position through the file (the fine pass then counts
+        # frames from 0), and a cancel is heard within ten samples.
+        nonlocal sampled
+        sampled += 1
+        rate = frame / max(time.perf_counter() - started, 1e-6)
+        if sampled % 10 == 0 and store.set_progress(conn, job.analysis_id, frame, rate):
+            raise CancelledError
+
+    writer.identity = key  # saved with every checkpoint: a resume must be of this job
+    final = analyse_flight(
+        job.video_path, index, params, job.fps, writer, progress, times, on_frame, on_sample
+    )
+    counts: dict[str, int] = {}
+    for phase in writer.outcomes():
+        counts[phase.value] = counts.get(phase.value, 0) + 1
+    resumed_at = None if progress is None else progress.frames_done
+    return writer, summary_of(index.frame_count, counts, final.spins, job.fps), resumed_at
 
 
 def remove_leftovers(settings: Settings, conn: sqlite3.Connection) -> list[str]:
     """At startup, before any upload or analysis runs: remove what an ended process half wrote.
 
     Unfinished results and previews (``*.partial`` folders) and media files no video row names
-    (an upload cut off by a restart) are never shown and never complete, so they go. Returns
-    their names, relative to the data folder.
+    (an upload cut off by a restart) are never shown and never complete, so they go; but the
+    results of a queued analysis with a checkpoint stay, for it to resume. Returns the names
+    removed, relative to the data folder.
     """
     removed: list[str] = []
+    queued = {str(r["id"]) for r in conn.execute("SELECT id FROM analyses WHERE status='queued'")}
     for root in (settings.analyses_dir, settings.previews_dir):
         for leftover in sorted(root.glob("*.partial")) if root.is_dir() else []:
+            resumable = root == settings.analyses_dir and (leftover / CHECKPOINT).is_file()
+            if resumable and leftover.name.removesuffix(".partial") in queued:
+                continue  # a whole flight cut off after a stretch: its job resumes there
             shutil.rmtree(leftover, ignore_errors=True)
             removed.append(str(leftover.relative_to(settings.data_dir)))
     known = {r["stored_name"] for r in conn.execute("SELECT stored_name FROM videos")}

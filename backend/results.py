@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 import shutil
-from dataclasses import dataclass
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,8 +23,10 @@ from pipeline import (
     FrameRecord,
     PairMeasure,
     Phase,
+    ScanProgress,
     Segment,
     episodes_of,
+    quiet_record,
     segments_to_states,
 )
 
@@ -41,61 +43,200 @@ NULLABLE_INTS = frozenset(c.name for c in RECORD_COLUMNS if c.kind == "int" and 
 COLUMNS = COLUMN_NAMES
 
 
-@dataclass
-class PairStore:
-    """Collects every frame's matched pairs during an analysis (``on_measure`` hook)."""
+#: Every file of a results folder that grows as an analysis goes, with its dtype and row shape.
+_PAIR_FILES: dict[str, tuple[str, tuple[int, ...]]] = {
+    "pair_frames": ("<i8", ()),
+    "pair_offsets": ("<i8", ()),
+    "pairs": ("<f4", (4,)),
+    "kept": ("|b1", ()),
+}
+CHECKPOINT = "checkpoint.json"
 
-    frames: list[int]
-    pairs: list[npt.NDArray[np.float32]]
-    kept: list[npt.NDArray[np.bool_]]
+
+def _column_dtype(name: str) -> str:
+    if name in FLOAT_COLUMNS:
+        return "<f8"
+    if name in NULLABLE_INTS:
+        return "<i4"
+    if name in STATE_COLUMNS:
+        return "|i1"
+    if name in BOOL_COLUMNS:
+        return "|b1"
+    return "<i8"
+
+
+def _column(name: str, values: list[Any]) -> npt.NDArray[Any]:
+    """One column of records as stored: NaN, -1 or a state's code where a value is missing."""
+    if name in FLOAT_COLUMNS:
+        return np.array([np.nan if v is None else v for v in values], np.float64)
+    if name in NULLABLE_INTS:
+        return np.array([-1 if v is None else v for v in values], np.int32)
+    if name in STATE_COLUMNS:  # value() gives its name; -1: not decided
+        return np.array([-1 if v is None else STATE_CODES[Phase(v)] for v in values], np.int8)
+    return np.array(values, np.dtype(_column_dtype(name)))
+
+
+def _grown_names() -> list[str]:
+    """The files a results folder grows, by their paths in it."""
+    return [f"columns/{name}.npy" for name in COLUMNS] + [f"{name}.npy" for name in _PAIR_FILES]
+
+
+class _GrowingNpy:
+    """One ``.npy`` file written row by row: its header is rewritten with the final shape.
+
+    numpy pads a header so that its first axis can grow in place (``GROWTH_AXIS_MAX_DIGITS``),
+    so the data never moves; the header is checked to keep its length.
+    """
+
+    def __init__(self, path: Path, dtype: str, row_shape: tuple[int, ...], rows: int | None = None) -> None:
+        self.path, self.dtype, self.row_shape = path, np.dtype(dtype), row_shape
+        self.row_bytes = self.dtype.itemsize * int(np.prod(row_shape, dtype=np.int64))
+        if rows is None:  # a new file
+            self.file = open(path, "w+b")  # noqa: SIM115 (closed in close())
+            self.rows = 0
+            self._header()
+            self.data_at = self.file.tell()
+        else:  # reopened where a checkpoint left it: what came after is dropped
+            self.file = open(path, "r+b")  # noqa: SIM115
+            np.lib.format.read_magic(self.file)
+            np.lib.format.read_array_header_1_0(self.file)
+            self.data_at = self.file.tell()
+            self.rows = rows
+            self.file.truncate(self.data_at + rows * self.row_bytes)
+            self.file.seek(0, 2)
+
+    def _header(self) -> None:
+        self.file.seek(0)
+        np.lib.format.write_array_header_1_0(
+            self.file,
+            {"descr": np.lib.format.dtype_to_descr(self.dtype), "fortran_order": False,
+             "shape": (self.rows, *self.row_shape)},
+        )  # fmt: skip
+
+    def append(self, values: npt.ArrayLike) -> None:
+        array = np.ascontiguousarray(values, self.dtype).reshape(-1, *self.row_shape)
+        self.file.write(array.tobytes())
+        self.rows += len(array)
+
+    def flush(self) -> None:
+        self.file.flush()
+
+    def close(self) -> None:
+        """Write the final shape into the header and close."""
+        self._header()
+        if self.file.tell() != self.data_at:
+            raise RuntimeError(f"{self.path.name}: the header changed length")
+        self.file.close()
+
+
+class ResultsWriter:
+    """An analysis's results written as it goes, into ``FOLDER.partial``, renamed into place
+    by :meth:`finish`: the per-frame columns and every frame's pairs grow on disk, so a long
+    file needs no more memory than one stretch. It is also the job's
+    ``pipeline.RecordSink``: :meth:`checkpoint` saves where a cut-off job resumes
+    (:meth:`resume`).
+    """
+
+    def __init__(self, folder: Path, rows: dict[str, int] | None = None) -> None:
+        self.folder = folder
+        self.tmp = folder.with_name(folder.name + ".partial")
+        if rows is None:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            (self.tmp / "columns").mkdir(parents=True)
+
+        def grow(relative: str, dtype: str, shape: tuple[int, ...]) -> _GrowingNpy:
+            return _GrowingNpy(
+                self.tmp / relative, dtype, shape, None if rows is None else rows.get(relative, 0)
+            )
+
+        # Keyed by their paths in the folder (a column and a pair file may share a name).
+        self.columns = {name: grow(f"columns/{name}.npy", _column_dtype(name), ()) for name in COLUMNS}
+        self.files = {name: grow(f"{name}.npy", dtype, shape) for name, (dtype, shape) in _PAIR_FILES.items()}
+        if rows is None:
+            self.files["pair_offsets"].append([0])
+        self._quiet_row = quiet_record(0)
+        #: What is being analysed (video, parameters), saved with each checkpoint, so a resume
+        #: can tell a cut-off run of the same job from anything else.
+        self.identity: Any = None
 
     @classmethod
-    def empty(cls) -> PairStore:
-        """A store with nothing yet."""
-        return cls([], [], [])
+    def resume(cls, folder: Path) -> tuple[ResultsWriter, dict[str, Any]] | None:
+        """The writer of a job cut off after a checkpoint, and the state it saved; None when
+        there is none to resume (no checkpoint, or one from another format)."""
+        path = folder.with_name(folder.name + ".partial") / CHECKPOINT
+        try:
+            saved = json.loads(path.read_text())
+            rows = {str(k): int(v) for k, v in saved["rows"].items()}
+            if set(rows) != set(_grown_names()):
+                return None
+            return cls(folder, rows), dict(saved["state"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
 
-    def __call__(self, frame: int, measure: PairMeasure) -> None:
+    # -- pipeline.RecordSink ---------------------------------------------------------------
+    def pairs(self, frame: int, measure: PairMeasure) -> None:
+        """One frame's matched pairs, as ``x0, y0, x1, y1`` with their kept flags."""
         m = measure.matches
-        self.frames.append(frame)
-        self.pairs.append(np.hstack([m.prev_pts, m.cur_pts]).astype(np.float32).reshape(-1, 4))
-        self.kept.append(measure.kept)
+        pairs = np.hstack([m.prev_pts, m.cur_pts]).astype(np.float32).reshape(-1, 4)
+        self.files["pair_frames"].append([frame])
+        self.files["pairs"].append(pairs)
+        self.files["kept"].append(measure.kept)
+        self.files["pair_offsets"].append([self.files["pairs"].rows])
 
+    def records(self, records: Sequence[FrameRecord]) -> None:
+        """Records appended to every column."""
+        for name, column in self.columns.items():
+            column.append(_column(name, [r.value(name) for r in records]))
 
-def write_results(
-    folder: Path,
-    records: list[FrameRecord],
-    pairs: PairStore,
-    segments: list[Segment],
-    summary: dict[str, Any],
-) -> None:
-    """Write everything into ``folder`` (which must not exist yet) through a temporary folder."""
-    tmp = folder.with_name(folder.name + ".partial")
-    shutil.rmtree(tmp, ignore_errors=True)
-    (tmp / "columns").mkdir(parents=True)
-    for name in COLUMNS:
-        values = [r.value(name) for r in records]
-        if name in FLOAT_COLUMNS:
-            column = np.array([np.nan if v is None else v for v in values], np.float64)
-        elif name in NULLABLE_INTS:
-            column = np.array([-1 if v is None else v for v in values], np.int32)
-        elif name in STATE_COLUMNS:  # value() gives its name; -1: not decided
-            column = np.array([-1 if v is None else STATE_CODES[Phase(v)] for v in values], np.int8)
-        elif name in BOOL_COLUMNS:
-            column = np.array(values, np.bool_)
-        else:
-            column = np.array(values, np.int64)
-        np.save(tmp / "columns" / f"{name}.npy", column)
-    offsets = np.zeros(len(pairs.pairs) + 1, np.int64)
-    offsets[1:] = np.cumsum([len(p) for p in pairs.pairs])
-    np.save(tmp / "pair_frames.npy", np.array(pairs.frames, np.int64))
-    np.save(tmp / "pair_offsets.npy", offsets)
-    np.save(tmp / "pairs.npy", np.concatenate(pairs.pairs) if pairs.pairs else np.empty((0, 4), np.float32))
-    np.save(tmp / "kept.npy", np.concatenate(pairs.kept) if pairs.kept else np.empty(0, np.bool_))
-    (tmp / "segments.json").write_text(
-        json.dumps([{"start_frame": s.start, "end_frame": s.end, "phase": s.label} for s in segments])
-    )
-    (tmp / "summary.json").write_text(json.dumps(summary))
-    tmp.rename(folder)
+    def quiet(self, start: int, end: int) -> None:
+        """Frames ``[start, end)`` ruled out: each column filled with a quiet record's value."""
+        for name, column in self.columns.items():
+            if name == "frame":
+                column.append(np.arange(start, end, dtype=np.int64))
+            else:
+                one = _column(name, [self._quiet_row.value(name)])
+                column.append(np.repeat(one, end - start))
+
+    def checkpoint(self, progress: ScanProgress) -> None:
+        """Everything told so far is on disk, with ``progress`` to resume from and the
+        :attr:`identity` of what is being analysed."""
+        self.save_state({"identity": self.identity, "progress": progress.to_dict()})
+
+    def save_state(self, state: dict[str, Any]) -> None:
+        """Flush every file and save their lengths with ``state`` (atomically)."""
+        grown = [*self.columns.values(), *self.files.values()]
+        for file in grown:
+            file.flush()
+        rows = {str(f.path.relative_to(self.tmp)): f.rows for f in grown}
+        tmp = self.tmp / f".{CHECKPOINT}"
+        tmp.write_text(json.dumps({"rows": rows, "state": state}))
+        tmp.replace(self.tmp / CHECKPOINT)
+
+    # -- the end -------------------------------------------------------------------------------
+    def outcomes(self) -> list[Phase]:
+        """Every frame's final state so far, read back from its column (unknown: no spin)."""
+        self.columns["outcome"].flush()
+        column = self.columns["outcome"]
+        codes = np.fromfile(column.path, np.int8, offset=column.data_at)
+        return [STATE_LABELS[c] if c >= 0 else Phase.NO_SPIN for c in codes.tolist()]
+
+    def finish(self, segments: list[Segment], summary: dict[str, Any]) -> None:
+        """Close every file, add the segments and the summary, and rename into place."""
+        for file in [*self.columns.values(), *self.files.values()]:
+            file.close()
+        (self.tmp / CHECKPOINT).unlink(missing_ok=True)
+        (self.tmp / "segments.json").write_text(
+            json.dumps([{"start_frame": s.start, "end_frame": s.end, "phase": s.label} for s in segments])
+        )
+        (self.tmp / "summary.json").write_text(json.dumps(summary))
+        self.tmp.rename(self.folder)
+
+    def abandon(self) -> None:
+        """Close every file and remove what was written."""
+        for file in [*self.columns.values(), *self.files.values()]:
+            if not file.file.closed:
+                file.file.close()
+        shutil.rmtree(self.tmp, ignore_errors=True)
 
 
 def read_columns(

@@ -30,12 +30,12 @@ from pipeline.io.eaf import (
     read_document,
     to_bytes,
 )
-from pipeline.io.stretches import index_video
+from pipeline.io.stretches import FrameIndex, index_video
 from pipeline.io.video import FrameReader, VideoError, VideoInfo, iter_grey, probe, write_proxy
 from pipeline.params import PRESETS, Params, ar_cells, describe, preset
 from pipeline.record import COLUMN_NAMES, RECORD_COLUMNS, FrameRecord
-from pipeline.scanning import analyse_scanned
-from pipeline.summary import spin_summary
+from pipeline.scanning import RecordSink, ScanProgress, analyse_flight, analyse_scanned, quiet_record
+from pipeline.summary import spin_summary, summary_of
 from pipeline.timeline import (
     Segment,
     frame_to_ms,
@@ -60,6 +60,7 @@ __all__ = [
     "EafError",
     "Episode",
     "Executor",
+    "FrameIndex",
     "FrameReader",
     "FrameRecord",
     "Grid",
@@ -67,7 +68,9 @@ __all__ = [
     "PairMeasure",
     "Params",
     "Phase",
+    "RecordSink",
     "RevotedFrame",
+    "ScanProgress",
     "Segment",
     "StageTimes",
     "Task",
@@ -77,6 +80,7 @@ __all__ = [
     "VideoInfo",
     "__version__",
     "add_tier",
+    "analyse_flight",
     "analyse_scanned",
     "analyse_stream",
     "ar_cells",
@@ -96,6 +100,7 @@ __all__ = [
     "phase_segments",
     "preset",
     "probe",
+    "quiet_record",
     "read_bytes",
     "read_document",
     "revote_frame",
@@ -105,6 +110,7 @@ __all__ = [
     "segments_to_states",
     "spin_summary",
     "states_to_segments",
+    "summary_of",
     "to_bytes",
     "vote_rotation",
     "worth_scanning",

@@ -7,9 +7,10 @@ its own. Frames outside every stretch get a record with no measures and *no spin
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any, Protocol
 
 from pipeline.coarse import might_be_spin, plan_samples, stretches
 from pipeline.detector import PairMeasure, StageTimes, Timeline, analyze, decide_timeline, measure_pair
@@ -20,6 +21,7 @@ from pipeline.params import Params
 from pipeline.profile import ProfileTrack
 from pipeline.record import Counts, FrameRecord, Geometry
 from pipeline.rules import Evidence, Flags
+from pipeline.summary import episode_summary
 from pipeline.types import Phase
 from pipeline.voting import grid_for
 
@@ -65,7 +67,7 @@ def coarse_pass(
     return Scan(plan.samples, candidates, stretches(candidates, plan.spacing, index.frame_count, fps, params))
 
 
-def _quiet(frame: int) -> FrameRecord:
+def quiet_record(frame: int) -> FrameRecord:
     """A frame the coarse pass ruled out: no measures, no spin."""
     return FrameRecord(
         counts=Counts(frame=frame),
@@ -74,6 +76,155 @@ def _quiet(frame: int) -> FrameRecord:
         flags=Flags(rotation=False, recovery=False),
         outcome=Phase.NO_SPIN,
     )
+
+
+@dataclass(frozen=True, slots=True)
+class ScanProgress:
+    """How far a whole-flight analysis has come: its coarse pass, the frames whose records
+    are written (all before ``frames_done``), and the spins found in them with their
+    summaries. JSON-able, so an analysis cut off can resume from its last stretch."""
+
+    scan: Scan  # the plan: its stretches as the coarse pass chose them
+    frames_done: int = 0
+    analysed: tuple[tuple[int, int], ...] = ()  # the stretches as analysed (on to each spin's end)
+    episodes: tuple[Episode, ...] = ()
+    spins: tuple[dict[str, Any], ...] = ()  # :func:`pipeline.summary.episode_summary` of each
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-able dict (:meth:`from_dict` reads it back)."""
+        return {
+            "scan": {
+                "samples": self.scan.samples,
+                "candidates": self.scan.candidates,
+                "stretches": [list(s) for s in self.scan.stretches],
+            },
+            "frames_done": self.frames_done,
+            "analysed": [list(s) for s in self.analysed],
+            "episodes": [[e.start, e.rotation_end, e.diving_end, e.end] for e in self.episodes],
+            "spins": list(self.spins),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> ScanProgress:
+        """The progress :meth:`to_dict` wrote."""
+        scan = data["scan"]
+        return cls(
+            Scan(
+                [int(v) for v in scan["samples"]],
+                [int(v) for v in scan["candidates"]],
+                [(int(a), int(b)) for a, b in scan["stretches"]],
+            ),
+            int(data["frames_done"]),
+            tuple((int(a), int(b)) for a, b in data["analysed"]),
+            tuple(Episode(*(int(v) for v in e)) for e in data["episodes"]),
+            tuple(data["spins"]),
+        )
+
+
+class RecordSink(Protocol):
+    """Where a whole-flight analysis puts what it measures, in frame order: memory for a
+    command's result, column files for a server job (bounded memory on a long file)."""
+
+    def pairs(self, frame: int, measure: PairMeasure) -> None:
+        """One analysed frame's matched pairs (told before its record)."""
+
+    def records(self, records: Sequence[FrameRecord]) -> None:
+        """A stretch's records, decided (``outcome`` set)."""
+
+    def quiet(self, start: int, end: int) -> None:
+        """Frames ``[start, end)`` ruled out by the coarse pass (:func:`quiet_record` each)."""
+
+    def checkpoint(self, progress: ScanProgress) -> None:
+        """Everything before ``progress.frames_done`` is told: a place to resume from."""
+
+
+def analyse_flight(
+    path: str | Path,
+    index: FrameIndex,
+    params: Params,
+    fps: float,
+    sink: RecordSink,
+    resume: ScanProgress | None = None,
+    times: StageTimes | None = None,
+    on_frame: Callable[[int], None] | None = None,
+    on_sample: Callable[[int], None] | None = None,
+) -> ScanProgress:
+    """Analyse a whole video coarse to fine into ``sink``; the final progress (every frame
+    told, the spins found with their summaries, the stretches as analysed).
+
+    Parameters
+    ----------
+    path : path
+        The video.
+    index : FrameIndex
+        Its frames and keyframes (:func:`pipeline.io.stretches.index_video`).
+    params : Params
+    fps : float
+    sink : RecordSink
+        Receives the pairs, the records and the quiet runs in frame order, and a checkpoint
+        after the coarse pass and after every stretch.
+    resume : ScanProgress, optional
+        Where an analysis of the same video with the same ``params`` was cut off: its coarse
+        pass is not run again, nor any stretch before ``frames_done``.
+    times : StageTimes, optional
+    on_frame : callable, optional
+        Called with every frame once told (quiet frames included), for progress.
+    on_sample : callable, optional
+        As for :func:`coarse_pass`.
+    """
+    if resume is None:
+        resume = ScanProgress(coarse_pass(path, index, params, fps, on_sample))
+        sink.checkpoint(resume)
+    done, n = resume.frames_done, index.frame_count
+    episodes, spins = list(resume.episodes), list(resume.spins)
+    # Stretches before ``done`` were analysed, or taken into one that was.
+    pending = [s for s in resume.scan.stretches if s[0] >= done]
+    analysed = list(resume.analysed)
+
+    def tell_quiet(end: int) -> None:
+        if end > done:
+            sink.quiet(done, end)
+            for frame in range(done, end) if on_frame else ():
+                on_frame(frame)  # type: ignore[misc]
+
+    while pending:
+        a, b = pending.pop(0)
+        tell_quiet(a)
+        part = _until_settled(path, index, params, fps, a, b, pending, times, sink.pairs)
+        sink.records(part.records)
+        for record in part.records if on_frame else ():
+            on_frame(record.frame)  # type: ignore[misc]
+        episodes += part.episodes
+        spins += [episode_summary(part.records, e, fps, a) for e in part.episodes]
+        done = a + len(part.records)
+        analysed.append((a, done))
+        sink.checkpoint(ScanProgress(resume.scan, done, tuple(analysed), tuple(episodes), tuple(spins)))
+    tell_quiet(n)
+    return ScanProgress(resume.scan, n, tuple(analysed), tuple(episodes), tuple(spins))
+
+
+@dataclass
+class MemorySink:
+    """A :class:`RecordSink` that keeps every record (a command's result)."""
+
+    kept: list[FrameRecord] = field(default_factory=list)
+    on_measure: Callable[[int, PairMeasure], None] | None = None
+
+    def pairs(self, frame: int, measure: PairMeasure) -> None:
+        """Passed on to ``on_measure``."""
+        if self.on_measure:
+            self.on_measure(frame, measure)
+
+    def records(self, records: Sequence[FrameRecord]) -> None:
+        """Kept."""
+        self.kept += records
+
+    def quiet(self, start: int, end: int) -> None:
+        """Kept as :func:`quiet_record` each."""
+        self.kept += [quiet_record(frame) for frame in range(start, end)]
+
+    def checkpoint(self, progress: ScanProgress) -> None:
+        """Nothing to keep: a command that stops starts again."""
 
 
 def analyse_scanned(
@@ -86,49 +237,22 @@ def analyse_scanned(
     on_measure: Callable[[int, PairMeasure], None] | None = None,
     on_sample: Callable[[int], None] | None = None,
 ) -> tuple[Timeline, Scan]:
-    """The timeline of a whole video, analysed coarse to fine.
+    """The timeline of a whole video, analysed coarse to fine, in memory
+    (:func:`analyse_flight` into a :class:`MemorySink`).
 
     Parameters
     ----------
-    path : path
-        The video.
-    index : FrameIndex
-        Its frames and keyframes (:func:`pipeline.io.stretches.index_video`).
-    params : Params
-    fps : float
+    path, index, params, fps, on_sample
+        As for :func:`analyse_flight`.
     times, on_frame, on_measure
         As for :func:`pipeline.detector.analyse_stream`; ``on_frame`` is also called for every
         frame the coarse pass rules out, so progress counts the whole video.
-    on_sample : callable, optional
-        As for :func:`coarse_pass`.
     """
-    scan = coarse_pass(path, index, params, fps, on_sample)
-    n = index.frame_count
-    records: list[FrameRecord] = []
-    episodes: list[Episode] = []
-    analysed: list[tuple[int, int]] = []
-    pending = list(scan.stretches)
-    while pending:
-        a, b = pending.pop(0)
-        for frame in range(len(records), a):  # ruled out by the coarse pass
-            records.append(_quiet(frame))
-            if on_frame:
-                on_frame(frame)
-        part = _until_settled(path, index, params, fps, a, b, pending, times, on_measure)
-        for record in part.records:
-            if on_frame:
-                on_frame(record.frame)
-        records += part.records
-        episodes += part.episodes
-        analysed.append((a, a + len(part.records)))
-    rest = range(len(records), n)
-    records += [_quiet(frame) for frame in rest]
-    for frame in rest if on_frame else ():
-        on_frame(frame)  # type: ignore[misc]
-    states = [r.outcome or Phase.NO_SPIN for r in records]
-    return Timeline(records, states, phase_segments(states), episodes), Scan(
-        scan.samples, scan.candidates, analysed
-    )
+    sink = MemorySink(on_measure=on_measure)
+    done = analyse_flight(path, index, params, fps, sink, None, times, on_frame, on_sample)
+    states = [r.outcome or Phase.NO_SPIN for r in sink.kept]
+    scan = Scan(done.scan.samples, done.scan.candidates, list(done.analysed))
+    return Timeline(sink.kept, states, phase_segments(states), list(done.episodes)), scan
 
 
 def _settled(episode: Episode, frames: int, fps: float, params: Params) -> bool:

@@ -4,7 +4,7 @@ developed rate and phase durations."""
 from __future__ import annotations
 
 import statistics
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -77,17 +77,25 @@ def spin_summary(
     """A video's summary: its episodes (:func:`episode_summary`), the time in each state (s,
     ``no spin`` included) and, for a video of exactly one spin, that spin's turns and rate at
     the top level (None otherwise: several spins are never added into one)."""
-    durations: dict[str, float] = {}
+    counts: dict[str, int] = {}
     for state in states:
-        key = str(state)
-        durations[key] = durations.get(key, 0.0) + 1.0 / fps
+        counts[str(state)] = counts.get(str(state), 0) + 1
     spins = [episode_summary(records, e, fps, first_frame) for e in episodes]
+    return summary_of(len(records), counts, spins, fps)
+
+
+def summary_of(
+    frames: int, state_frames: Mapping[str, int], spins: Sequence[dict[str, Any]], fps: float
+) -> dict[str, Any]:
+    """:func:`spin_summary` from what it is made of: the frame count, the frames in each
+    state, and each spin's :func:`episode_summary` (for an analysis told stretch by stretch,
+    whose records are not all in memory at once)."""
     only = spins[0] if len(spins) == 1 else None
     return {
-        "frames": len(records),
-        "phase_durations_s": durations,
+        "frames": frames,
+        "phase_durations_s": {state: n / fps for state, n in state_frames.items()},
         "spins": len(spins),
-        "episodes": spins,
+        "episodes": list(spins),
         "rotation_rate_deg_s": None if only is None else only["rotation_rate_deg_s"],
         "turns": None if only is None else only["turns"],
         "direction": None if only is None else only["direction"],

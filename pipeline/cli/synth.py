@@ -73,6 +73,16 @@ def synth(
             help="With --flight: seconds between keyframes (default 60 frames).",
         ),
     ] = None,
+    render_scale: Annotated[
+        float,
+        typer.Option(
+            "--render-scale",
+            min=0.1,
+            max=1.0,
+            help="With --flight: render at this fraction of the size and scale up as it is encoded "
+            "(long high-resolution files for timing, at a fraction of the rendering).",
+        ),
+    ] = 1.0,
     full: Annotated[
         bool, typer.Option("--full", help="With --dataset: 720p/1080p (default: a third).")
     ] = False,
@@ -87,7 +97,8 @@ def synth(
         try:
             first = FlightSpec(
                 seed=seed, width=width, height=height, fps=fps, spins=spins, minutes=minutes,
-                keyframe_s=keyframe_s, terrain=terrain or TERRAINS[seed % len(TERRAINS)],
+                keyframe_s=keyframe_s, render_scale=render_scale,
+                terrain=terrain or TERRAINS[seed % len(TERRAINS)],
             )  # fmt: skip
         except ValueError as exc:
             fail(str(exc))

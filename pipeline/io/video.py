@@ -343,10 +343,13 @@ def write_video(
     crf: int = 20,
     preset: str = "veryfast",
     gop: int = 60,
+    size: tuple[int, int] | None = None,
 ) -> int:
     """Encode BGR frames as H.264 (yuv420p) in an MP4; returns the number of frames written.
 
-    Written to a temporary name and renamed, so a failed encode leaves no partial file.
+    ``size`` (width, height) scales every frame to that size as it is encoded (bicubic, by the
+    encoder's scaler); None keeps the frames' own size. Written to a temporary name and
+    renamed, so a failed encode leaves no partial file.
     """
     path = Path(path)
     tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
@@ -361,8 +364,11 @@ def write_video(
             def encoded() -> Iterator[Any]:
                 for i, image in enumerate(frames):
                     if i == 0:  # the size is known from the first frame
-                        stream.height, stream.width = image.shape[:2]
-                    yield av.VideoFrame.from_ndarray(np.ascontiguousarray(image), format="bgr24")
+                        stream.width, stream.height = size or (image.shape[1], image.shape[0])
+                    frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(image), format="bgr24")
+                    if size is not None:
+                        frame = frame.reformat(size[0], size[1], interpolation="BICUBIC")
+                    yield frame
 
             with _filled_heap():  # the same frames, the same bytes
                 count = _encode_all(container, stream, encoded())

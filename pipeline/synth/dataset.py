@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -73,9 +73,17 @@ def write_flight(
     gsd = flight.gsd_m * 2048 / texture.shape[1]
     name = name or f"flight_{spec.seed:04d}_{spec.terrain}"
     video, eaf = out_dir / f"{name}.mp4", out_dir / f"{name}.eaf"
-    frames = render_poses(positions, rotations, flight.camera, flight.look, texture, gsd)
+    camera, size = flight.camera, None
+    if spec.render_scale < 1:  # rendered small, scaled up to the file's size as it is encoded
+        camera = replace(
+            camera,
+            width=_even(camera.width * spec.render_scale),
+            height=_even(camera.height * spec.render_scale),
+        )
+        size = (flight.camera.width, flight.camera.height)
+    frames = render_poses(positions, rotations, camera, flight.look, texture, gsd)
     gop = 60 if spec.keyframe_s is None else max(1, round(spec.keyframe_s * spec.fps))
-    write_video(video, frames, spec.fps, crf=spec.crf, gop=gop)
+    write_video(video, frames, spec.fps, crf=spec.crf, gop=gop, size=size)
     truth = sortie_truth(kin, spec.fps)
     write_method_eaf(eaf, segments_to_ms(truth, spec.fps), video, tier=TRUTH_TIER)
     rows = [{"start_frame": t.start, "end_frame": t.end, "phase": t.label} for t in truth]
@@ -83,6 +91,11 @@ def write_flight(
         "video": video.name, "eaf": eaf.name, "name": name, **flight.describe(), "frames": kin.frame_count,
         "spins": len(kin.spins), "truth": rows,
     }  # fmt: skip
+
+
+def _even(size: float) -> int:
+    """The even pixel count nearest ``size`` (H.264's 4:2:0 needs even sizes)."""
+    return max(2, 2 * round(size / 2))
 
 
 def render_designed_flight(job: tuple[Path, DesignedFlight]) -> dict[str, Any]:

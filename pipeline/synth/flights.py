@@ -35,6 +35,9 @@ class FlightSpec:
     crf: int = 23
     minutes: float | None = None  # a sortie this long: more manoeuvres and cruise between them
     keyframe_s: float | None = None  # seconds between keyframes (None: every 60 frames)
+    #: Rendered at this fraction of ``width`` x ``height`` and scaled up as it is encoded: a
+    #: long high-resolution file for timing decoders, at a fraction of the rendering.
+    render_scale: float = 1.0
 
     def __post_init__(self) -> None:
         if self.terrain not in TERRAINS:
@@ -49,6 +52,8 @@ class FlightSpec:
             raise ValueError(f"minutes must be in (0, 240], got {self.minutes}")
         if self.keyframe_s is not None and not 0 < self.keyframe_s <= 60:
             raise ValueError(f"keyframe_s must be in (0, 60], got {self.keyframe_s}")
+        if not 0.1 <= self.render_scale <= 1:
+            raise ValueError(f"render_scale must be in [0.1, 1], got {self.render_scale}")
 
 
 @dataclass(frozen=True, slots=True)
