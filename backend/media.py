@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Protocol
 
 from backend.store import now
-from pipeline import VideoError, VideoInfo, probe
+from pipeline import VideoError, VideoInfo, join_chapters, probe
 
 CHUNK = 1024 * 1024
 
@@ -66,6 +66,26 @@ def store_file(source: Path, media_dir: Path, max_bytes: int) -> StoredUpload:
                     raise UploadTooLargeError(f"{source.name} is larger than the {max_bytes}-byte limit")
                 digest.update(chunk)
                 out.write(chunk)
+        info = analysable(probe(path))
+    except BaseException:
+        path.unlink(missing_ok=True)
+        raise
+    return StoredUpload(path=path, size_bytes=size, sha256=digest.hexdigest(), info=info)
+
+
+def store_joined(chapters: list[Path], media_dir: Path, max_bytes: int) -> StoredUpload:
+    """Join chapters of one recording into ``media_dir`` under a generated name and probe the
+    result, as an upload (:func:`pipeline.io.chapters.join_chapters`; the chapters stay)."""
+    path = media_dir / stored_name("joined.mp4")
+    try:
+        join_chapters(chapters, path)
+        size = path.stat().st_size
+        if size > max_bytes:
+            raise UploadTooLargeError(f"the joined video is larger than the {max_bytes}-byte limit")
+        digest = hashlib.sha256()
+        with path.open("rb") as f:
+            while chunk := f.read(CHUNK):
+                digest.update(chunk)
         info = analysable(probe(path))
     except BaseException:
         path.unlink(missing_ok=True)

@@ -16,6 +16,7 @@ from pipeline.detector import STAGES, PairMeasure, StageTimes, Timeline, analyse
 from pipeline.episodes import Episode, episodes_of, phase_segments
 from pipeline.evaluation import boundary_offsets, episode_agreement, score
 from pipeline.executor import Executor, LocalExecutor, Task, make_executor
+from pipeline.io.chapters import Chapter, join_chapters
 from pipeline.io.eaf import (
     MAX_EAF_BYTES,
     METHOD_TIER,
@@ -56,6 +57,7 @@ __all__ = [
     "RECORD_COLUMNS",
     "STAGES",
     "TRUTH_TIER",
+    "Chapter",
     "EafDocument",
     "EafError",
     "Episode",
@@ -94,6 +96,7 @@ __all__ = [
     "grid_for",
     "index_video",
     "iter_grey",
+    "join_chapters",
     "make_executor",
     "new_document",
     "parse_bytes",

@@ -57,6 +57,13 @@ class VideoPatch(BaseModel):
     end_frame: int | None = Field(default=None, ge=1)
 
 
+class JoinIn(BaseModel):
+    """Chapters of one recording (videos already uploaded), in recording order."""
+
+    video_ids: list[int] = Field(min_length=2, max_length=64)
+    title: str | None = Field(default=None, min_length=1, max_length=300)
+
+
 class AnalysisIn(BaseModel):
     """A preset name, or params over the default preset (empty: the default preset)."""
 

@@ -154,3 +154,41 @@ def test_a_playback_proxy_is_made_and_served_with_ranges(
     assert part.content == response.content[100:200]
     client.delete(f"/api/videos/{video['id']}")
     assert client.get(url).status_code == 404
+
+
+def test_chapters_uploaded_apart_are_joined_into_one_flight(client: TestClient, tmp_path: Path) -> None:
+    import numpy as np
+
+    from pipeline import probe
+    from pipeline.io.video import write_video
+
+    def frames(first: int, last: int, size: tuple[int, int] = (72, 128)) -> list[np.ndarray]:
+        return [np.full((*size, 3), (i * 9) % 256, np.uint8) for i in range(first, last)]
+
+    one, two, odd = tmp_path / "GH010042.MP4", tmp_path / "GH020042.MP4", tmp_path / "odd.mp4"
+    write_video(one, frames(0, 30), 30, gop=10)
+    write_video(two, frames(30, 45), 30, gop=10)
+    write_video(odd, frames(0, 5, (144, 256)), 30)
+    ids = [upload(client, p).json()["id"] for p in (one, two, odd)]
+    media = sorted(p.name for p in (tmp_path / "data" / "media").iterdir())
+
+    joined = client.post("/api/videos/join", json={"video_ids": ids[:2]})
+    assert joined.status_code == 201, joined.text
+    video = joined.json()
+    assert video["frame_count"] == 45 and video["title"] == "GH010042 (joined)"
+    assert video["original_name"] == "GH010042.MP4 + 1 chapter"
+    stored = client.app.state.settings.media_dir  # type: ignore[attr-defined]
+    files = sorted(p.name for p in stored.iterdir())
+    assert len(files) == len(media) + 1
+    new = next(stored / f for f in files if f not in media)
+    assert probe(new).frame_count == 45
+    assert client.get(f"/api/videos/{video['id']}/frames/44.jpg").status_code == 200
+
+    refused = client.post("/api/videos/join", json={"video_ids": [ids[0], ids[2]]})
+    assert refused.status_code == 422
+    assert "odd.mp4 was not recorded like GH010042.MP4" in refused.json()["detail"]
+    assert client.post("/api/videos/join", json={"video_ids": [ids[0], ids[0]]}).status_code == 422
+    assert client.post("/api/videos/join", json={"video_ids": [ids[0], 987654]}).status_code == 404
+    assert client.post("/api/videos/join", json={"video_ids": [ids[0]]}).status_code == 422
+    assert sorted(p.name for p in stored.iterdir()) == files  # nothing left by the refusals
+    assert client.get("/api/videos").json()["total"] == 4

@@ -75,3 +75,32 @@ def test_two_spins_are_listed_and_jumped_between(
     page.keyboard.press("z")
     expect(timeline).to_have_attribute("data-view", f"0-{video['frame_count']}")
     assert errors == []
+
+
+def test_chapters_are_picked_in_the_library_and_joined_into_one_flight(
+    server: Server, chromium: Browser, tmp_path: Path
+) -> None:
+    import numpy as np
+
+    from pipeline.io.video import write_video
+
+    for name, (a, b) in (("GH020042", (30, 50)), ("GH010042", (0, 30))):  # uploaded out of order
+        frames = [np.full((72, 128, 3), (i * 9) % 256, np.uint8) for i in range(a, b)]
+        write_video(tmp_path / f"{name}.MP4", frames, 30, gop=10)
+        upload(server, tmp_path / f"{name}.MP4")
+
+    page = signed_in_page(chromium, server, viewport={"width": 1440, "height": 900})
+    page.goto(server + "/")
+    expect(page.get_by_test_id("video-row")).to_have_count(2, timeout=20_000)
+    page.get_by_label("pick GH010042 as a chapter").check()
+    bar = page.get_by_test_id("join-bar")
+    expect(bar.get_by_role("button", name="Join as one flight")).to_be_disabled()  # one is not a join
+    page.get_by_label("pick GH020042 as a chapter").check()
+    expect(bar).to_contain_text("GH010042 → GH020042")
+    bar.get_by_role("button", name="Join as one flight").click()
+    joined = page.get_by_test_id("video-row").filter(has_text="GH010042 (joined)")
+    expect(joined).to_have_count(1, timeout=30_000)
+    expect(joined).to_contain_text("1.7 s")  # 50 frames at 30 fps
+    expect(page.get_by_test_id("join-bar")).to_have_count(0)
+    videos = server.api.get(f"{server}/api/videos").json()["items"]
+    assert sorted(v["frame_count"] for v in videos) == [20, 30, 50]

@@ -10,9 +10,17 @@ from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, Up
 from backend import store
 from backend.api.auth import User, allow
 from backend.api.deps import AppSettings, Db, video_or_404
-from backend.api.models import AnalysisOut, ErrorOut, VideoListItem, VideoOut, VideoPage, VideoPatch
+from backend.api.models import (
+    AnalysisOut,
+    ErrorOut,
+    JoinIn,
+    VideoListItem,
+    VideoOut,
+    VideoPage,
+    VideoPatch,
+)
 from backend.jobs import results_dir
-from backend.media import UploadTooLargeError, store_upload, video_values
+from backend.media import UploadTooLargeError, store_joined, store_upload, video_values
 from backend.offload import off_loop
 from backend.previews import preview_dir
 from backend.proxies import proxy_path
@@ -67,6 +75,55 @@ async def upload_video(
         row = store.insert_video(conn, video_values(stored, name, title, user.name), parse_tags(tags))
     except BaseException:
         stored.path.unlink(missing_ok=True)  # not registered: keep no orphan file
+        raise
+    request.app.state.proxies.notify()
+    return VideoOut.of(row)
+
+
+#: Joining copies every packet: about a minute for an hour of 4K on a slow disk.
+JOIN_LIMIT_S = 900.0
+
+
+@router.post(
+    "/api/videos/join",
+    status_code=201,
+    responses={
+        404: {"model": ErrorOut},
+        413: {"model": ErrorOut},
+        422: {"model": ErrorOut},
+        503: {"model": ErrorOut},
+    },
+    **allow(Perm.UPLOAD),
+)
+async def join_videos(
+    request: Request, settings: AppSettings, conn: Db, join: JoinIn, user: User
+) -> VideoOut:
+    """A new video from chapters of one recording (an action camera's parts), joined in the
+    order given, frame-exact and without re-encoding; the chapters stay as they are. 422 with
+    the reason when they are not chapters of one recording."""
+    if len(set(join.video_ids)) != len(join.video_ids):
+        raise HTTPException(422, "a chapter is named twice")
+    chapters = [video_or_404(conn, video_id) for video_id in join.video_ids]
+    paths = [settings.media_dir / c.stored_name for c in chapters]
+    try:
+        stored = await off_loop(
+            "joining the chapters", JOIN_LIMIT_S, store_joined, paths, settings.media_dir,
+            settings.max_upload_bytes,
+        )  # fmt: skip
+    except UploadTooLargeError as exc:
+        raise HTTPException(413, str(exc)) from None
+    except VideoError as exc:
+        reason = str(exc)
+        for c, path in zip(chapters, paths, strict=True):  # the user's names, not the stored ones
+            reason = reason.replace(str(path), c.original_name).replace(path.name, c.original_name)
+        raise HTTPException(422, reason) from None
+    first = chapters[0]
+    name = f"{first.original_name} + {len(chapters) - 1} chapter{'s' if len(chapters) > 2 else ''}"
+    values = video_values(stored, name, join.title or f"{first.title} (joined)", user.name)
+    try:
+        row = store.insert_video(conn, values, sorted(set().union(*(c.tags for c in chapters))))
+    except BaseException:
+        stored.path.unlink(missing_ok=True)
         raise
     request.app.state.proxies.notify()
     return VideoOut.of(row)

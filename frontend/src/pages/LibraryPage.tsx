@@ -28,6 +28,9 @@ export function LibraryPage(): React.JSX.Element {
   const [dragging, setDragging] = useState(false);
   const [paramsInfo, setParamsInfo] = useState<ParamsInfo | null>(null);
   const [editing, setEditing] = useState<Video | null>(null);
+  // Chapters of one recording picked for joining, in the order they were ticked.
+  const [chapters, setChapters] = useState<number[]>([]);
+  const [joining, setJoining] = useState(false);
   const fileInput = useRef<HTMLInputElement>(null);
 
   const reload = useCallback(async (): Promise<void> => {
@@ -111,6 +114,20 @@ export function LibraryPage(): React.JSX.Element {
   };
 
   const mayUpload = can(me, "upload");
+
+  const pick = (id: number, on: boolean): void => setChapters((list) => (on ? [...list.filter((x) => x !== id), id] : list.filter((x) => x !== id)));
+  const join = async (): Promise<void> => {
+    setJoining(true);
+    try {
+      await must(api.POST("/api/videos/join", { body: { video_ids: chapters } }));
+      setChapters([]);
+      await reload();
+    } catch (e) {
+      setError(`joining failed: ${(e as Error).message}`);
+    } finally {
+      setJoining(false);
+    }
+  };
   return (
     <section
       className={`library ${dragging ? "dragging" : ""}`}
@@ -178,6 +195,20 @@ export function LibraryPage(): React.JSX.Element {
           )}
         </div>
       ))}
+      {mayUpload && chapters.length > 0 && (
+        <div className="join-bar" data-testid="join-bar">
+          <span>
+            {chapters.length} chapter{chapters.length === 1 ? "" : "s"} picked, in this order:{" "}
+            {chapters.map((id) => videos?.find((v) => v.id === id)?.title ?? id).join(" → ")}
+          </span>
+          <button type="button" disabled={chapters.length < 2 || joining} onClick={() => void join()}>
+            {joining ? "Joining…" : "Join as one flight"}
+          </button>
+          <button type="button" onClick={() => setChapters([])}>
+            Clear
+          </button>
+        </div>
+      )}
       {videos === null ? (
         <p className="muted">Loading…</p>
       ) : videos.length === 0 ? (
@@ -206,6 +237,8 @@ export function LibraryPage(): React.JSX.Element {
                 onAnalyse={(preset) => void analyse(video, preset)}
                 onEdit={() => setEditing(video)}
                 onCancel={(a) => void cancel(a)}
+                chapter={mayUpload ? chapters.indexOf(video.id) : null}
+                onPick={(on) => pick(video.id, on)}
               />
             ))}
           </tbody>
@@ -233,6 +266,9 @@ function VideoRow(props: {
   onAnalyse: (preset: string) => void;
   onEdit: () => void;
   onCancel: (analysis: Analysis) => void;
+  /** Its place among the chapters picked for joining (-1: not picked; null: joining not allowed). */
+  chapter: number | null;
+  onPick: (picked: boolean) => void;
 }): React.JSX.Element {
   const { video, score } = props;
   const analysis = video.latest_analysis ?? null;
@@ -255,6 +291,17 @@ function VideoRow(props: {
   return (
     <tr data-testid="video-row" data-video-id={video.id}>
       <td>
+        {props.chapter !== null && (
+          <label className="chapter-pick" title="Pick as a chapter of one recording, to join with others into one flight">
+            <input
+              type="checkbox"
+              checked={props.chapter >= 0}
+              onChange={(e) => props.onPick(e.target.checked)}
+              aria-label={`pick ${video.title} as a chapter`}
+            />
+            {props.chapter >= 0 && <span className="small">{props.chapter + 1}</span>}
+          </label>
+        )}
         <a href={reviewHref(video.id)}>
           <img className="thumb" src={urls.frame(video.id, thumbFrame, 160)} alt="" loading="lazy" width={120} height={68} />
         </a>
