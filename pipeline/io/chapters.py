@@ -42,7 +42,8 @@ def _frame_ticks(stream: Any) -> int:
     rate = stream.average_rate or stream.guessed_rate
     if not rate:
         raise VideoError(f"{stream.container.name}: the video has no frame rate, so chapters cannot be timed")
-    return max(1, int(round(1 / (Fraction(rate) * stream.time_base))))
+    ticks: int = round(1 / (Fraction(rate) * stream.time_base))
+    return max(1, ticks)
 
 
 def join_chapters(chapters: Sequence[str | Path], out: str | Path) -> list[Chapter]:

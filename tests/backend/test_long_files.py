@@ -116,7 +116,8 @@ def _checkpoint(partial: Path) -> dict[str, Any] | None:
 
 def _wait_done(base: Server, analysis_id: int, timeout_s: float = 300) -> dict[str, Any]:
     deadline = time.monotonic() + timeout_s
-    while (row := base.api.get(f"{base}/api/analyses/{analysis_id}").json())["status"] in ("queued", "running"):
+    url = f"{base}/api/analyses/{analysis_id}"
+    while (row := base.api.get(url).json())["status"] in ("queued", "running"):
         assert time.monotonic() < deadline, row
         time.sleep(0.2)
     return dict(row)

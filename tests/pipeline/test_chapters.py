@@ -56,11 +56,13 @@ def test_joined_chapters_are_every_frame_in_order_and_frame_exact_in_time(
     assert times[0] == 0.0
 
 
-def test_files_not_recorded_alike_are_refused_and_nothing_is_written(chapters: list[Path], tmp_path: Path) -> None:
+def test_files_not_recorded_alike_are_refused_and_nothing_is_written(
+    chapters: list[Path], tmp_path: Path
+) -> None:
     other = tmp_path / "other.mp4"
     write_video(other, (np.zeros((H * 2, W * 2, 3), np.uint8) for _ in range(5)), 30)
     joined = tmp_path / "flight.mp4"
-    with pytest.raises(VideoError, match="not recorded like .*not chapters of one recording"):
+    with pytest.raises(VideoError, match=r"not recorded like .*not chapters of one recording"):
         join_chapters([chapters[0], other], joined)
     assert not joined.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["other.mp4"]
     with pytest.raises(VideoError, match="at least two"):
