@@ -17,7 +17,7 @@ import av
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.io.video import VideoError, _luma, _open
+from pipeline.io.video import VideoError, _luma, _open, read_ahead
 from pipeline.types import GreyImage
 
 
@@ -114,12 +114,28 @@ class _Cursor:
 
 
 def iter_stretch(
-    path: str | Path, index: FrameIndex, width: int, height: int, start: int, end: int
+    path: str | Path,
+    index: FrameIndex,
+    width: int,
+    height: int,
+    start: int,
+    end: int,
+    threaded: bool = True,
 ) -> Generator[GreyImage, None, None]:
-    """Frames ``[start, end)`` as grey images, decoded from the keyframe before ``start``."""
+    """Frames ``[start, end)`` as grey images, decoded from the keyframe before ``start``;
+    with ``threaded``, in a thread of their own a few frames ahead (as
+    :func:`pipeline.io.video.iter_grey`), so decoding overlaps the analysis."""
     if not 0 <= start <= end <= index.frame_count:
         raise ValueError(f"stretch [{start}, {end}) is outside 0..{index.frame_count}")
-    cursor = _Cursor(Path(path), index, width, height)
+    if threaded:
+        return read_ahead(lambda: _stretch(Path(path), index, width, height, start, end))
+    return _stretch(Path(path), index, width, height, start, end)
+
+
+def _stretch(
+    path: Path, index: FrameIndex, width: int, height: int, start: int, end: int
+) -> Generator[GreyImage, None, None]:
+    cursor = _Cursor(path, index, width, height)
     try:
         for frame in range(start, end):
             yield cursor.read(frame)

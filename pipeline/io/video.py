@@ -12,11 +12,11 @@ import ctypes
 import functools
 import queue
 import threading
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Generator, Iterable, Iterator
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import av
 import cv2
@@ -24,6 +24,8 @@ import numpy as np
 import numpy.typing as npt
 
 from pipeline.types import GreyImage
+
+T = TypeVar("T")
 
 
 class VideoError(ValueError):
@@ -218,15 +220,24 @@ def iter_grey(
     if not threaded:
         yield from _decode(path, width, height, start_frame, end_frame, codec_threads, previews)
         return
-    ready: queue.Queue[GreyImage | BaseException | None] = queue.Queue(maxsize=8)
+    yield from read_ahead(
+        lambda: _decode(path, width, height, start_frame, end_frame, codec_threads, previews)
+    )
+
+
+def read_ahead(source: Callable[[], Iterator[T]], depth: int = 8) -> Generator[T, None, None]:
+    """The items of ``source()``, made in a thread of their own up to ``depth`` ahead, so
+    decoding overlaps the analysis (on two cores, one each). Closing the generator stops the
+    thread; an error in it is raised here."""
+    ready: queue.Queue[T | BaseException | None] = queue.Queue(maxsize=depth)
     stop = threading.Event()
 
     def produce() -> None:
         try:
-            for image in _decode(path, width, height, start_frame, end_frame, codec_threads, previews):
+            for item in source():
                 while not stop.is_set():
                     try:
-                        ready.put(image, timeout=0.1)
+                        ready.put(item, timeout=0.1)
                         break
                     except queue.Full:
                         continue
