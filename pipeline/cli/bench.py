@@ -26,6 +26,12 @@ def bench(
     codec_threads: Annotated[
         int, typer.Option("--codec-threads", min=0, help="FFmpeg decoding threads (0: auto).")
     ] = 1,
+    full_repeats: Annotated[
+        int | None,
+        typer.Option(
+            "--full-repeats", min=1, help="Full-rate passes, at most (default: --repeats; slow on a flight)."
+        ),
+    ] = None,
 ) -> None:
     """Per-stage median ms, end-to-end fps, and analysis wall time over decode-only wall time."""
     from pipeline.bench import bench_video
@@ -34,7 +40,7 @@ def bench(
     if video is None:
         video = _bench_video(cache)
     try:
-        result = bench_video(video, params, repeats, codec_threads)
+        result = bench_video(video, params, repeats, codec_threads, full_repeats)
     except (VideoError, ValueError) as exc:
         fail(str(exc))
     table = Table(
@@ -58,6 +64,10 @@ def bench(
         table.add_row("coarse to fine wall (a flight)", f"{result.scan_wall_s:.2f} s")
         table.add_row("frames analysed at full rate", f"{result.scan_share or 0:.0%}")
         table.add_row("coarse to fine / decode-only", f"{result.scan_ratio:.2f}x")
+        if result.scan_jaccard is not None or result.full_spins is not None:
+            j = "-" if result.scan_jaccard is None else f"{result.scan_jaccard:.3f}"
+            table.add_row("labels against full rate (Jaccard)", j)
+            table.add_row("spins of the full run missed", f"{result.scan_missed} of {result.full_spins}")
     out.print(table)
 
 
