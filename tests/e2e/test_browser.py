@@ -164,3 +164,52 @@ def test_a_refused_upload_shows_the_server_reason(server: Server, chromium: Brow
     status = page.get_by_test_id("upload-status")
     expect(status).to_contain_text("refused: notes.mp4:", timeout=10_000)
     assert server.api.get(f"{server}/api/videos").json()["total"] == 0
+
+
+def test_the_agreement_scores_against_the_human_expert_whatever_other_tiers_are_added(
+    server: Server, chromium: Browser, short_spin: Written
+) -> None:
+    from tests.e2e.test_annotation import upload
+    from tests.e2e.test_flight_review import analysed
+
+    video = upload(server, short_spin.video)
+    vid = video["id"]
+    with short_spin.eaf.open("rb") as f:
+        made = server.api.post(f"{server}/api/videos/{vid}/eaf", files={"file": (short_spin.eaf.name, f)})
+    assert made.status_code == 201, made.text
+    analysed(server, vid, {})
+    tiers = server.api.get(f"{server}/api/videos/{vid}/tiers").json()
+    human = next(t for t in tiers if t["name"] == "human expert")
+    method = next(t for t in tiers if t["kind"] == "method")
+    total = video["frame_count"]
+    # Tiers whose names sort before 'human expert': an unrelated ELAN file's transcription (no
+    # phase labels), and a second expert who read the whole clip as diving.
+    from pipeline import Segment
+    from pipeline.io.eaf import write_method_eaf
+
+    other = short_spin.eaf.with_name("notes.eaf")
+    write_method_eaf(other, [Segment(0, 3000, "hello")], short_spin.video, tier="Transcription")
+    with other.open("rb") as f:
+        made = server.api.post(f"{server}/api/videos/{vid}/eaf", files={"file": ("notes.eaf", f)})
+    assert made.status_code == 201, made.text
+    body = {"name": "UX expert", "segments": [{"start_frame": 0, "end_frame": total, "label": "diving"}]}
+    assert server.api.post(f"{server}/api/videos/{vid}/tiers", json=body).status_code == 201
+    score = server.api.get(
+        f"{server}/api/videos/{vid}/agreement", params={"truth": human["id"], "pred": method["id"]}
+    ).json()["jaccard"]
+    ux_id = next(
+        t["id"] for t in server.api.get(f"{server}/api/videos/{vid}/tiers").json() if t["name"] == "UX expert"
+    )
+
+    page = signed_in_page(chromium, server, viewport={"width": 1440, "height": 900})
+    page.goto(f"{server}/#/videos/{vid}")
+    picker = page.get_by_label("truth tier")
+    expect(picker).to_have_value(str(human["id"]), timeout=20_000)
+    expect(page.get_by_test_id("jaccard")).to_have_text(f"{score:.3f}")
+    options = picker.locator("option").all_inner_texts()
+    assert "Transcription" not in options and "UX expert" in options, options  # only phase tiers
+    # A choice is the user's, and it stays with the video across loads.
+    picker.select_option(str(ux_id))
+    expect(page.get_by_test_id("jaccard")).not_to_have_text(f"{score:.3f}")
+    page.reload()
+    expect(page.get_by_label("truth tier")).to_have_value(str(ux_id), timeout=20_000)

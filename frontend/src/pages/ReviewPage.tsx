@@ -23,6 +23,7 @@ import { Timeline } from "../components/Timeline";
 import type { Lane } from "../components/TimelineCanvas";
 import { useTierEditor } from "../components/useTierEditor";
 import { View3DPanel } from "../components/View3DPanel";
+import { defaultTruth, parseRemembered, phaseTiers, truthKey } from "../lib/agreement";
 import { boundariesOf, moveBoundary } from "../lib/edit";
 import { editCommand, isEditAction, NO_TIER } from "../lib/edit-commands";
 import { can, needs } from "../lib/perms";
@@ -131,13 +132,22 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     };
   }, [analysis?.id, analysis?.status]);
 
-  // Default agreement pair: the first expert tier against this analysis's method tier.
+  // Default agreement pair: the 'human expert' tier (or the one chosen for this video before)
+  // against this analysis's method tier; only tiers with phase labels are ever compared.
   useEffect(() => {
-    const expert = tiers.find((t) => t.kind === "expert");
-    const method = tiers.find((t) => t.kind === "method" && t.analysis_id === analysisId) ?? tiers.find((t) => t.kind === "method");
-    setTruth((id) => (id !== null && tiers.some((t) => t.id === id) ? id : expert?.id ?? null));
-    setPred((id) => (id !== null && tiers.some((t) => t.id === id) ? id : method?.id ?? null));
-  }, [tiers, analysisId]);
+    const offered = phaseTiers(tiers);
+    const method = offered.find((t) => t.kind === "method" && t.analysis_id === analysisId) ?? offered.find((t) => t.kind === "method");
+    setTruth((id) => (id !== null && offered.some((t) => t.id === id) ? id : defaultTruth(tiers, parseRemembered(localStorage.getItem(truthKey(videoId))))));
+    setPred((id) => (id !== null && offered.some((t) => t.id === id) ? id : method?.id ?? null));
+  }, [tiers, analysisId, videoId]);
+  const comparable = useMemo(() => phaseTiers(tiers), [tiers]);
+  const chooseTruth = useCallback(
+    (id: number) => {
+      setTruth(id);
+      localStorage.setItem(truthKey(videoId), String(id));
+    },
+    [videoId],
+  );
 
   const editTier = tiers.find((t) => t.id === editId && t.kind === "expert") ?? null;
   const replaceTier = useCallback((saved: Tier) => setTiers((ts) => ts.map((t) => (t.id === saved.id ? saved : t))), []);
@@ -429,7 +439,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         <div className="side">
           <EpisodesPanel summary={summary} playhead={frame} onJump={jumpTo} />
           <Accumulators detail={detail} />
-          <AgreementPanel videoId={videoId} tiers={tiers} truth={truth} pred={pred} onTruth={setTruth} onPred={setPred} onSeek={seek} />
+          <AgreementPanel videoId={videoId} tiers={comparable} truth={truth} pred={pred} onTruth={chooseTruth} onPred={setPred} onSeek={seek} />
           <CommentsPanel videoId={videoId} frame={frame} rate={rate} compose={compose} onSeek={seek} />
         </div>
       </div>

@@ -1,0 +1,48 @@
+// Which tiers the agreement panel compares, chosen so that its number cannot mislead: only
+// tiers that hold phase labels are offered, the truth defaults to the 'human expert' tier (the
+// one the library and the dataset page score against), and a choice is remembered per video.
+
+/** The labels a phase tier holds (anything else is a transcription, a comment tier...). */
+export const PHASE_LABELS: ReadonlySet<string> = new Set(["rotation", "diving", "recovery"]);
+/** The expert tier the library and the dataset table score against. */
+export const TRUTH_TIER = "human expert";
+
+interface TierLike {
+  id: number;
+  name: string;
+  kind: string;
+  segments: readonly { label: string }[];
+}
+
+/** Whether a tier has at least one phase label (an empty tier is not a truth to score). */
+export function holdsPhases(tier: TierLike): boolean {
+  return tier.segments.some((s) => PHASE_LABELS.has(s.label));
+}
+
+/** The tiers worth comparing: those with phase labels, in their given order. */
+export function phaseTiers<T extends TierLike>(tiers: readonly T[]): T[] {
+  return tiers.filter(holdsPhases);
+}
+
+/**
+ * The truth tier: the one remembered for this video while it still holds phases, else the
+ * expert tier named 'human expert', else the first expert tier with phases; null when none.
+ * Never chosen by name order, so adding a tier does not change the score shown.
+ */
+export function defaultTruth(tiers: readonly TierLike[], remembered: number | null): number | null {
+  const offered = phaseTiers(tiers);
+  if (remembered !== null && offered.some((t) => t.id === remembered)) return remembered;
+  const experts = offered.filter((t) => t.kind === "expert");
+  return (experts.find((t) => t.name === TRUTH_TIER) ?? experts[0] ?? null)?.id ?? null;
+}
+
+/** Where a video's truth choice is kept in the browser. */
+export function truthKey(videoId: number): string {
+  return `spinphase.truth.${videoId}`;
+}
+
+/** A remembered id as stored (null when absent or not a number). */
+export function parseRemembered(text: string | null): number | null {
+  if (text === null || !/^\d+$/.test(text)) return null;
+  return Number(text);
+}
