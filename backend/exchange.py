@@ -65,6 +65,8 @@ class TierPreview:
     vocabulary: tuple[str, ...] | None
     suggested: dict[str, str]
     problem: str | None  # why it cannot be imported as it stands, or None
+    outside: int = 0  # annotations wholly outside the video: left out
+    cut: int = 0  # annotations running past its ends: cut there
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,6 +75,7 @@ class ImportResult:
 
     imported: list[tiers.TierRow]
     skipped: dict[str, str]
+    notes: dict[str, str]  # imported tiers, what was left out or cut of them (at the video's ends)
 
 
 def _free_name(conn: sqlite3.Connection, video_id: int, name: str) -> str:
@@ -129,6 +132,42 @@ def tier_frames(
     return tiers.validate_segments(segments, video.frame_count, vocabulary), vocabulary
 
 
+def outside_video(tier: Tier, video: VideoRow) -> tuple[int, int]:
+    """How many of a tier's annotations lie wholly outside the video (left out on import) and
+    how many run past one of its ends (cut there)."""
+    outside = cut = 0
+    for s in segments_to_frames(tier.segments, video.fps):
+        if not s.label.strip():
+            continue
+        if s.end <= 0 or s.start >= video.frame_count:
+            outside += 1
+        elif s.start < 0 or s.end > video.frame_count:
+            cut += 1
+    return outside, cut
+
+
+def outside_note(tier: Tier, video: VideoRow) -> str | None:
+    """A sentence for the importer: what of a tier falls outside the video (None: nothing)."""
+    outside, cut = outside_video(tier, video)
+    if not outside and not cut:
+        return None
+    total = sum(1 for s in tier.segments if s.label.strip())
+    end_s = video.frame_count / float(video.fps)
+    parts = []
+    if outside:
+        verb = "lies" if outside == 1 else "lie"
+        parts.append(
+            f"{outside} of its {total} annotations {verb} outside the video (0-{end_s:.1f} s) and "
+            f"{'is' if outside == 1 else 'are'} left out"
+        )
+    if cut:
+        parts.append(
+            f"{cut} {'runs' if cut == 1 else 'run'} past the video's ends and "
+            f"{'is' if cut == 1 else 'are'} cut there"
+        )
+    return "; ".join(parts)
+
+
 def preview_eaf(data: bytes, filename: str, video: VideoRow) -> tuple[EafDocument, list[TierPreview]]:
     """What an ``.eaf`` holds and how each tier would import, without storing anything."""
     doc = read_bytes(data, filename)
@@ -141,12 +180,13 @@ def preview_eaf(data: bytes, filename: str, video: VideoRow) -> tuple[EafDocumen
             problem = None
         except ValueError as exc:
             problem = str(exc)
+        outside, cut = outside_video(tier, video)
         out.append(
             TierPreview(
                 name=tier.name, linguistic_type=tier.linguistic_type, parent=tier.parent,
                 annotator=tier.annotator, participant=tier.participant, annotations=len(tier.segments),
                 values=dict(values.most_common()), vocabulary=tier.vocabulary, suggested=suggested,
-                problem=problem,
+                problem=problem, outside=outside, cut=cut,
             )
         )  # fmt: skip
     return doc, out
@@ -158,6 +198,7 @@ class PreparedImport:
 
     ready: list[tuple[str, list[Segment], tuple[str, ...], dict[str, str], str | None]]
     skipped: dict[str, str]
+    notes: dict[str, str]  # what of a ready tier falls outside the video
 
 
 def prepare_import(
@@ -174,18 +215,21 @@ def prepare_import(
         raise EafError(f"{filename}: no tier named {', '.join(map(repr, missing))} (tiers: {known})")
     ready: list[tuple[str, list[Segment], tuple[str, ...], dict[str, str], str | None]] = []
     skipped: dict[str, str] = {}
+    notes: dict[str, str] = {}
     for name in names:  # check every tier before anything is stored
         tier = doc.tiers[name]
         used = {k: v for k, v in values.items() if any(s.label == k for s in tier.segments)}
         try:
             checked, vocabulary = tier_frames(tier, video, used)
             ready.append((name, checked, vocabulary, used, tier.annotator))
+            if (note := outside_note(tier, video)) is not None:
+                notes[name] = note
         except ValueError as exc:
             skipped[name] = str(exc)
     if not ready and skipped:
         reasons = "; ".join(f"{n!r}: {why}" for n, why in skipped.items())
         raise EafError(f"{filename}: no tier could be imported ({reasons})")
-    return PreparedImport(ready, skipped)
+    return PreparedImport(ready, skipped, notes)
 
 
 def store_import(
@@ -199,6 +243,7 @@ def store_import(
     """Keep the document and make an expert tier of each prepared one."""
     imported = []
     skipped = dict(prepared.skipped)
+    notes: dict[str, str] = {}
     with transaction(conn):
         cur = conn.execute(
             "INSERT INTO eaf_documents (video_id, original_name, content, imported_at, imported_by)"
@@ -208,15 +253,16 @@ def store_import(
         document_id = int(cur.lastrowid or 0)
     for name, checked, vocabulary, used, annotator in prepared.ready:
         try:
-            imported.append(
-                tiers.create_tier(
-                    conn, video.id, _free_name(conn, video.id, name), "expert", checked, author,
-                    annotator=annotator, vocabulary=vocabulary, origin=tiers.Origin(document_id, name, used),
-                )
+            made = tiers.create_tier(
+                conn, video.id, _free_name(conn, video.id, name), "expert", checked, author,
+                annotator=annotator, vocabulary=vocabulary, origin=tiers.Origin(document_id, name, used),
             )  # fmt: skip
+            imported.append(made)
+            if name in prepared.notes:
+                notes[made.name] = prepared.notes[name]
         except ValueError as exc:
             skipped[name] = str(exc)
-    return ImportResult(imported, skipped)
+    return ImportResult(imported, skipped, notes)
 
 
 def import_eaf(

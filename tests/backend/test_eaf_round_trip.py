@@ -291,3 +291,28 @@ def test_an_oversized_eaf_is_refused_before_it_is_read(client: TestClient, short
         assert response.status_code == 413, response.text
         assert response.json()["detail"] == f"the upload is larger than the {MAX_EAF_BYTES}-byte limit"
     assert client.get(f"/api/videos/{video['id']}/tiers").json() == []
+
+
+def test_annotations_outside_the_video_are_counted_in_the_preview_and_named_after_import(
+    client: TestClient, short_spin
+) -> None:
+    from pipeline import Segment
+    from pipeline.io.eaf import add_tier, new_document, to_bytes
+
+    video = upload(client, short_spin.video).json()
+    end_ms = frame_to_ms(video["frame_count"], 30)
+    tree = new_document(None, media_name="clip.mp4")
+    spans = [(0, 1000, "rotation"), (1000, 2000, "diving"), (end_ms - 100, end_ms + 900, "recovery")]
+    spans += [(end_ms + 1000, end_ms + 2000, "recovery"), (end_ms + 3000, end_ms + 4000, "rotation")]
+    add_tier(tree, "long", [Segment(a, b, label) for a, b, label in spans])
+    data = to_bytes(tree)
+    preview = client.post(f"/api/videos/{video['id']}/eaf/preview", files={"file": ("long.eaf", data)})
+    assert preview.status_code == 200, preview.text
+    (tier,) = preview.json()["tiers"]
+    assert (tier["annotations"], tier["outside"], tier["cut"]) == (5, 2, 1)
+    made = client.post(f"/api/videos/{video['id']}/eaf", files={"file": ("long.eaf", data)})
+    assert made.status_code == 201, made.text
+    body = made.json()
+    assert [s["label"] for s in body["imported"][0]["segments"]] == ["rotation", "diving", "recovery"]
+    note = body["notes"]["long"]
+    assert note.startswith("2 of its 5 annotations lie outside the video") and "1 runs past" in note

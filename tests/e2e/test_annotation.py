@@ -197,7 +197,8 @@ def test_segment_drag_nudge_undo_reload_export_reimport(
     expect(page.get_by_test_id("editor-message")).to_contain_text("Imported 1 tier")
     again = tier_named(server, vid, "expert A (2)")
     assert spans(again) == moved and again["vocabulary"] == ["rotation", "diving", "recovery"]
-    expect(page.get_by_label("tier to edit")).to_have_value(str(again["id"]))
+    # An import never moves editing: the keys still write into the tier being edited.
+    expect(page.get_by_label("tier to edit")).to_have_value(str(tier["id"]))
     assert errors == [] and violations == []
 
 
@@ -278,3 +279,46 @@ def test_an_edit_the_network_dropped_is_kept_and_saved_when_it_is_back(
     page.unroute("**/api/tiers/*")  # the network is back (and the test's own waits need no router)
     stored(server, vid, "solo", [(30, video["frame_count"], "diving")], timeout_s=15)  # the retry
     expect(page.get_by_test_id("save-state")).to_contain_text("saved", timeout=10_000)
+
+
+def test_an_import_ticks_phase_tiers_only_and_says_what_falls_outside_the_video(
+    server: Server, chromium: Browser, short_spin: Written, tmp_path: Path
+) -> None:
+    from pipeline import Segment
+    from pipeline.io.eaf import add_tier, new_document, to_bytes
+
+    video = upload(server, short_spin.video)
+    end_ms = frame_to_ms(video["frame_count"], 30)
+    tree = new_document(None, media_name=short_spin.video.name)
+    # The expert's phases, one of them past the video's end (a file cut from a longer one) ...
+    add_tier(
+        tree,
+        "phases",
+        [
+            Segment(0, 2000, "spin"),
+            Segment(2000, 4000, "dive"),
+            Segment(end_ms + 1000, end_ms + 3000, "pull-out"),
+        ],
+    )
+    add_tier(tree, "notes", [Segment(500, 1500, "hello")])  # ... and words that are no phases
+    corpus = tmp_path / "corpus.eaf"
+    corpus.write_bytes(to_bytes(tree))
+
+    page = signed_in_page(chromium, server, viewport={"width": 1440, "height": 900})
+    page.goto(f"{server}/#/videos/{video['id']}")
+    expect(page.get_by_test_id("editor-bar")).to_be_visible(timeout=20_000)
+    before = page.get_by_label("tier to edit").input_value()
+    page.get_by_test_id("eaf-picker").set_input_files(str(corpus))
+    dialog = page.get_by_role("dialog", name="import ELAN file")
+    expect(dialog.get_by_label("import tier phases")).to_be_checked(timeout=10_000)
+    expect(dialog.get_by_label("import tier notes")).not_to_be_checked()
+    expect(dialog.get_by_test_id("outside")).to_have_text("(1 outside the video: left out)")
+    dialog.get_by_role("button", name="Import 1 tier").click()
+    message = page.get_by_test_id("editor-message")
+    expect(message).to_contain_text("Imported 1 tier (phases: 1 of its 3 annotations lies outside the video")
+    imported = tier_named(server, video["id"], "phases")
+    assert [s["label"] for s in imported["segments"]] == ["rotation", "diving"]
+    assert [t["name"] for t in server.api.get(f"{server}/api/videos/{video['id']}/tiers").json()].count(
+        "notes"
+    ) == 0
+    expect(page.get_by_label("tier to edit")).to_have_value(before)

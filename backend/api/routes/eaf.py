@@ -7,7 +7,7 @@ from dataclasses import asdict
 from typing import Annotated
 
 from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, UploadFile
-from pydantic import BaseModel
+from pydantic import BaseModel, Field
 
 from backend import tiers
 from backend.api.auth import User, allow
@@ -37,6 +37,8 @@ class TierPreviewOut(BaseModel):
     vocabulary: list[str] | None
     suggested: dict[str, str]
     problem: str | None
+    outside: int = Field(0, description="annotations wholly outside the video: left out on import")
+    cut: int = Field(0, description="annotations running past the video's ends: cut there")
 
 
 class PreviewOut(BaseModel):
@@ -121,6 +123,9 @@ class ImportOut(BaseModel):
 
     imported: list[TierOut]
     skipped: dict[str, str]
+    notes: dict[str, str] = Field(
+        default_factory=dict, description="imported tier -> what of it fell outside the video"
+    )
 
 
 @router.post(
@@ -158,7 +163,9 @@ async def import_tiers(
     result = await off_loop(
         "storing the tiers", EAF_LIMIT_S, store_import, conn, video, data, name, prepared, user.name
     )
-    return ImportOut(imported=[tier_out(conn, t) for t in result.imported], skipped=result.skipped)
+    return ImportOut(
+        imported=[tier_out(conn, t) for t in result.imported], skipped=result.skipped, notes=result.notes
+    )
 
 
 @router.get(

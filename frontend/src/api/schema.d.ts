@@ -1272,6 +1272,13 @@ export interface components {
         ImportOut: {
             /** Imported */
             imported: components["schemas"]["TierOut"][];
+            /**
+             * Notes
+             * @description imported tier -> what of it fell outside the video
+             */
+            notes?: {
+                [key: string]: string;
+            };
             /** Skipped */
             skipped: {
                 [key: string]: string;
@@ -1612,10 +1619,22 @@ export interface components {
             annotations: number;
             /** Annotator */
             annotator: string | null;
+            /**
+             * Cut
+             * @description annotations running past the video's ends: cut there
+             * @default 0
+             */
+            cut: number;
             /** Linguistic Type */
             linguistic_type: string;
             /** Name */
             name: string;
+            /**
+             * Outside
+             * @description annotations wholly outside the video: left out on import
+             * @default 0
+             */
+            outside: number;
             /** Parent */
             parent: string | null;
             /** Participant */

@@ -513,13 +513,16 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           videoId={videoId}
           file={importFile}
           onClose={() => setDialog(null)}
-          onImported={(imported, skipped) => {
+          onImported={(imported, skipped, notes) => {
+            // Editing stays where it was: an import never makes a tier the one keys write into.
             setDialog(null);
             void reloadTiers();
-            const first = imported[0];
-            if (first) setEditId(first.id);
             const left = Object.entries(skipped).map(([n, why]) => `${n} (${why})`);
-            setMessage(`Imported ${imported.length} tier${imported.length === 1 ? "" : "s"}${left.length ? `; left out: ${left.join("; ")}` : ""}.`);
+            const cut = Object.entries(notes).map(([n, note]) => `${n}: ${note}`);
+            setMessage(
+              `Imported ${imported.length} tier${imported.length === 1 ? "" : "s"}${cut.length ? ` (${cut.join("; ")})` : ""}` +
+                `${left.length ? `; left out: ${left.join("; ")}` : ""}.`,
+            );
           }}
         />
       )}

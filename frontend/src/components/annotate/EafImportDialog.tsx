@@ -22,7 +22,7 @@ async function post<T>(url: string, form: FormData): Promise<T> {
 export function EafImportDialog(props: {
   videoId: number;
   file: File;
-  onImported: (tiers: Tier[], skipped: Record<string, string>) => void;
+  onImported: (tiers: Tier[], skipped: Record<string, string>, notes: Record<string, string>) => void;
   onClose: () => void;
 }): React.JSX.Element {
   const { videoId, file } = props;
@@ -41,8 +41,10 @@ export function EafImportDialog(props: {
         if (!live) return;
         setPreview(p);
         const usable = p.tiers.filter((t) => t.problem === null && Object.keys(t.values).length > 0);
+        // Only tiers whose every value is, or means, a phase: a transcription is never imported
+        // by default (the expert may still tick it).
         const phaseLike = usable.filter((t) => Object.keys(t.values).every((v) => PHASES.includes(v) || v in t.suggested));
-        setChosen(new Set((phaseLike.length > 0 ? phaseLike : usable).map((t) => t.name)));
+        setChosen(new Set(phaseLike.map((t) => t.name)));
         const suggested: Record<string, string> = {};
         for (const t of p.tiers) for (const [value, phase] of Object.entries(t.suggested)) suggested[value] = phase;
         setMapping(suggested);
@@ -79,8 +81,8 @@ export function EafImportDialog(props: {
     }
     form.append("mapping", JSON.stringify(used));
     setBusy(true);
-    post<{ imported: Tier[]; skipped: Record<string, string> }>(`/api/videos/${videoId}/eaf`, form).then(
-      (r) => props.onImported(r.imported, r.skipped),
+    post<{ imported: Tier[]; skipped: Record<string, string>; notes?: Record<string, string> }>(`/api/videos/${videoId}/eaf`, form).then(
+      (r) => props.onImported(r.imported, r.skipped, r.notes ?? {}),
       (err: Error) => {
         setError(err.message);
         setBusy(false);
@@ -130,7 +132,16 @@ export function EafImportDialog(props: {
                       {t.name}
                       {t.parent && <span className="muted small"> (under {t.parent})</span>}
                     </td>
-                    <td>{t.annotations}</td>
+                    <td>
+                      {t.annotations}
+                      {(t.outside ?? 0) > 0 && (
+                        <span className="warning small" data-testid="outside">
+                          {" "}
+                          ({t.outside} outside the video: left out)
+                        </span>
+                      )}
+                      {(t.cut ?? 0) > 0 && <span className="muted small"> ({t.cut} cut at the video's ends)</span>}
+                    </td>
                     <td className="small">
                       {t.problem ?? Object.keys(t.values).slice(0, 6).join(", ")}
                       {!t.problem && Object.keys(t.values).length > 6 && " …"}
