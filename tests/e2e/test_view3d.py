@@ -93,6 +93,14 @@ def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
     other_state = scene_state(server, other, lambda s: s["clients"] == 1 and set(s["nodes"]) >= NODES)
     assert other_state["id"] != state["id"] and other_state["video_id"] == second["id"]
     assert other_state["frame"] == 0 and scene_state(server, page)["frame"] == diving
+    # CVAT's d and f step there too; Esc closes the 3D view when nothing else is open.
+    other.keyboard.press("f")
+    other.keyboard.press("f")
+    wait_drawn(other, 2)
+    other.keyboard.press("d")
+    wait_drawn(other, 1)
+    other.keyboard.press("Escape")
+    expect(other.get_by_test_id("view3d-frame")).to_have_count(0)
 
     # Enlarge, then close: the scene is let go.
     panel = page.get_by_role("region", name="3D view")

@@ -19,6 +19,11 @@ describe("keyboard", () => {
     expect(actionFor(press("ArrowRight"))).toEqual({ kind: "step", frames: 1 });
     expect(actionFor(press("ArrowLeft"))).toEqual({ kind: "step", frames: -1 });
     expect(actionFor(press("ArrowRight", { shiftKey: true }))).toEqual({ kind: "stepSeconds", seconds: 1 });
+    // CVAT's keys for a frame back and forward, and with Shift a second.
+    expect(actionFor(press("d"))).toEqual({ kind: "step", frames: -1 });
+    expect(actionFor(press("f"))).toEqual({ kind: "step", frames: 1 });
+    expect(actionFor(press("F", { shiftKey: true }))).toEqual({ kind: "stepSeconds", seconds: 1 });
+    expect(actionFor(press("D", { shiftKey: true }))).toEqual({ kind: "stepSeconds", seconds: -1 });
     expect(actionFor(press("[", {}))).toEqual({ kind: "boundary", direction: -1 });
     expect(actionFor(press("]"))).toEqual({ kind: "boundary", direction: 1 });
     expect(actionFor(press("+"))?.kind).toBe("zoom");

@@ -42,8 +42,8 @@ export interface KeyPress {
 /** The help overlay's rows: keys as shown, and what they do. */
 export const KEY_HELP: readonly (readonly [string, string])[] = [
   ["Space", "play / pause"],
-  ["← / →", "one frame back / forward"],
-  ["Shift + ← / →", "one second back / forward"],
+  ["← / → (or D / F)", "one frame back / forward"],
+  ["Shift + ← / → (or D / F)", "one second back / forward"],
   ["[ / ]", "previous / next phase boundary (any lane)"],
   ["+ / −", "zoom the timeline in / out (or the mouse wheel)"],
   ["Home / End", "first / last frame"],
@@ -52,7 +52,7 @@ export const KEY_HELP: readonly (readonly [string, string])[] = [
   ["v", "open / close the 3D view (synced to the playhead both ways)"],
   ["c", "comment at the playhead (Enter saves, Esc cancels)"],
   ["?", "this help"],
-  ["Esc", "close help or panels"],
+  ["Esc", "close help and dialogs, else the 3D view"],
 ];
 
 /** The help overlay's rows for annotating (they act on the tier being edited). */
@@ -111,6 +111,11 @@ export function actionFor(press: KeyPress): Action | null {
       return { kind: "comment" };
     case "z":
       return { kind: "zoomEpisode" };
+    // As in CVAT: d and f step back and forward (with Shift, a second).
+    case "d":
+      return press.shiftKey ? { kind: "stepSeconds", seconds: -1 } : { kind: "step", frames: -1 };
+    case "f":
+      return press.shiftKey ? { kind: "stepSeconds", seconds: 1 } : { kind: "step", frames: 1 };
   }
   switch (press.key) {
     case " ":

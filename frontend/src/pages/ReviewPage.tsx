@@ -311,6 +311,8 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           setHelp((h) => !h);
           break;
         case "close":
+          // Esc closes what is open, the innermost first: help and dialogs, else the 3D view.
+          if (!help && dialog === null) setShow3d(false);
           setHelp(false);
           setDialog(null);
           setMessage(null);
