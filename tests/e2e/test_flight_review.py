@@ -3,6 +3,7 @@ between the spins with the keyboard and the mouse, in a real Chromium against a 
 
 from __future__ import annotations
 
+import re
 import time
 from pathlib import Path
 from typing import Any
@@ -74,6 +75,12 @@ def test_two_spins_are_listed_and_jumped_between(
     assert start_shown <= second < end <= end_shown and end_shown - start_shown < video["frame_count"] / 2
     page.keyboard.press("z")
     expect(timeline).to_have_attribute("data-view", f"0-{video['frame_count']}")
+    # The address follows the playhead, and the playhead the address: typed, then gone back.
+    expect(page).to_have_url(re.compile(rf"frame={second}\b"))
+    page.evaluate(f"() => {{ location.hash = '#/videos/{video['id']}?frame={first + 7}'; }}")
+    wait_drawn(page, first + 7)
+    page.go_back()
+    wait_drawn(page, second)
     assert errors == []
 
 

@@ -30,7 +30,7 @@ import { can, needs } from "../lib/perms";
 import { frameLabel, framesIn, type Rate } from "../lib/format";
 import { episodeAt, episodeView, stepEpisode } from "../lib/episodes";
 import { actionFor } from "../lib/keys";
-import { reviewHref } from "../lib/route";
+import { parseRoute, reviewHref } from "../lib/route";
 import { boundaryFrames, disagreement, nextBoundary, previousBoundary } from "../lib/segments";
 import { follow, fullView, type View, zoom } from "../lib/timeline-math";
 
@@ -196,6 +196,16 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     const handle = window.setTimeout(() => window.history.replaceState(null, "", reviewHref(videoId, frame, analysisId ?? undefined)), 300);
     return () => window.clearTimeout(handle);
   }, [videoId, frame, analysisId]);
+  // And the other way: an address typed or gone back to (a hash change; replaceState makes
+  // none) moves the playhead there.
+  useEffect(() => {
+    const moved = (): void => {
+      const route = parseRoute(window.location.hash);
+      if (route.page === "review" && route.videoId === videoId && route.frame !== null) seek(route.frame);
+    };
+    window.addEventListener("hashchange", moved);
+    return () => window.removeEventListener("hashchange", moved);
+  }, [videoId, seek]);
 
   // A jump keeps the zoom (the view follows the playhead); `z` zooms to the spin.
   const jumpTo = useCallback((e: { start_frame: number }) => seek(e.start_frame), [seek]);
