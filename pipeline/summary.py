@@ -9,9 +9,13 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.episodes import Episode
+from pipeline.episodes import MEASURED_SHARE, Episode
 from pipeline.record import FrameRecord
 from pipeline.types import Phase
+
+#: Faster than any aircraft spins (light aircraft: 150-400 deg/s): a reading above it is a
+#: failed fit, kept out of the turns and the rate rather than summed into them.
+MAX_SPIN_RATE_DEG_S = 720.0
 
 
 def spin_direction(image_rotation_deg_s: Sequence[float | None]) -> str | None:
@@ -46,19 +50,29 @@ def episode_summary(
     """One spin: where it starts and ends (frames, s), direction, turns, developed rate
     (median camera rate of the rotation, deg/s) and the three phase durations (s).
 
+    Turns and rate are None (unknown) unless the camera rate was measured in at least
+    ``MEASURED_SHARE`` of the rotation's frames (``rate_frames`` of ``rotation_frames``);
+    readings over ``MAX_SPIN_RATE_DEG_S`` are not counted.
+
     ``records[i]`` is frame ``first_frame + i``; the episode is in video frames.
     """
     rotation = records[episode.start - first_frame : episode.rotation_end - first_frame]
     rates = [r.evidence.camera_rate_deg_s for r in rotation]
+    # Impossible readings are not measures: they count as frames without one.
+    rates = [None if v is None or abs(v) > MAX_SPIN_RATE_DEG_S else v for v in rates]
     known = [v for v in rates if v is not None]
+    # A rate seen in a few frames of the rotation says nothing of its turns: unknown, with why.
+    measured = bool(known) and len(known) >= MEASURED_SHARE * len(rates)
     return {
         "start_frame": episode.start,
         "end_frame": episode.end,
         "start_s": episode.start / fps,
         "end_s": episode.end / fps,
         "direction": spin_direction([r.evidence.rotation_deg_s for r in rotation]),
-        "turns": turns_of(rates, fps),
-        "rotation_rate_deg_s": statistics.median(known) if known else None,
+        "turns": turns_of(rates, fps) if measured else None,
+        "rotation_rate_deg_s": statistics.median(known) if measured else None,
+        "rate_frames": len(known),
+        "rotation_frames": len(rates),
         "phase_durations_s": {
             Phase.ROTATION.value: (episode.rotation_end - episode.start) / fps,
             Phase.DIVING.value: (episode.diving_end - episode.rotation_end) / fps,
@@ -109,12 +123,14 @@ def describe(summary: dict[str, Any]) -> str:
         return "no spin found"
     lines = []
     for k, s in enumerate(spins, 1):
-        turns = "?" if s["turns"] is None else f"{s['turns']:.1f}"
-        rate = "?" if s["rotation_rate_deg_s"] is None else f"{s['rotation_rate_deg_s']:.0f}"
         d = s["phase_durations_s"]
+        if s["turns"] is None or s["rotation_rate_deg_s"] is None:
+            known, of = s.get("rate_frames"), s.get("rotation_frames")
+            how = "rate unknown" + (f" (measured in {known} of {of} frames)" if of is not None else "")
+        else:
+            how = f"{s['turns']:.1f} turns at {s['rotation_rate_deg_s']:.0f} deg/s"
         lines.append(
-            f"spin {k}: {s['direction'] or '?'} at {s['start_s']:.1f}-{s['end_s']:.1f} s, {turns} turns at "
-            f"{rate} deg/s; rotation {d['rotation']:.1f} s, diving {d['diving']:.1f} s, "
-            f"recovery {d['recovery']:.1f} s"
+            f"spin {k}: {s['direction'] or '?'} at {s['start_s']:.1f}-{s['end_s']:.1f} s, {how}; "
+            f"rotation {d['rotation']:.1f} s, diving {d['diving']:.1f} s, recovery {d['recovery']:.1f} s"
         )
     return "\n".join(lines)

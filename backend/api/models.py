@@ -168,8 +168,10 @@ class EpisodeOut(BaseModel):
     direction: Literal["left", "right"] | None = Field(description="as a pilot says it; None: not measured")
     turns: float | None
     rotation_rate_deg_s: float | None = Field(
-        description="developed rate: the median camera rate in rotation"
+        description="developed rate: the median camera rate in rotation; None: not measured in enough frames"
     )
+    rate_frames: int | None = Field(None, description="rotation frames with a camera rate measured")
+    rotation_frames: int | None = Field(None, description="frames of the rotation")
     phase_durations_s: dict[str, float] = Field(description="rotation, diving and recovery, seconds")
 
 

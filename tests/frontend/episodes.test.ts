@@ -37,3 +37,14 @@ describe("episodes", () => {
     expect(describeSpin({ turns: null })).toBe("? turns");
   });
 });
+
+describe("honest spin numbers", () => {
+  it("says the rate is unknown, and why, rather than a number from a few frames", () => {
+    expect(describeSpin({ direction: "left", turns: null, rotation_rate_deg_s: null, rate_frames: 1, rotation_frames: 135 })).toBe(
+      "left, rate unknown (measured in 1 of 135 frames)",
+    );
+    expect(describeSpin({ direction: "right", turns: 2.04, rotation_rate_deg_s: 181.4, rate_frames: 120, rotation_frames: 135 })).toBe(
+      "2.0 turns right at 181 °/s",
+    );
+  });
+});

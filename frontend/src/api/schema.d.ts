@@ -1141,8 +1141,18 @@ export interface components {
                 [key: string]: number;
             };
             /**
+             * Rate Frames
+             * @description rotation frames with a camera rate measured
+             */
+            rate_frames?: number | null;
+            /**
+             * Rotation Frames
+             * @description frames of the rotation
+             */
+            rotation_frames?: number | null;
+            /**
              * Rotation Rate Deg S
-             * @description developed rate: the median camera rate in rotation
+             * @description developed rate: the median camera rate in rotation; None: not measured in enough frames
              */
             rotation_rate_deg_s: number | null;
             /** Start Frame */

@@ -34,8 +34,18 @@ export function episodeView(episode: Span, total: number, framesPerSecond: numbe
   return { start, end: Math.max(end, start + 1) };
 }
 
-/** "2.3 turns left at 180 °/s" (or what is known of it). */
-export function describeSpin(e: { direction?: string | null; turns?: number | null; rotation_rate_deg_s?: number | null }): string {
+/** "2.3 turns left at 180 °/s", or what is known of it: "left, rate unknown (measured in 1 of 135 frames)". */
+export function describeSpin(e: {
+  direction?: string | null;
+  turns?: number | null;
+  rotation_rate_deg_s?: number | null;
+  rate_frames?: number | null;
+  rotation_frames?: number | null;
+}): string {
+  if ((e.turns === null || e.turns === undefined) && e.rotation_frames !== null && e.rotation_frames !== undefined) {
+    const way = e.direction ? `${e.direction}, ` : "";
+    return `${way}rate unknown (measured in ${e.rate_frames ?? 0} of ${e.rotation_frames} frames)`;
+  }
   const turns = e.turns === null || e.turns === undefined ? "? turns" : `${e.turns.toFixed(1)} turns`;
   const way = e.direction ? ` ${e.direction}` : "";
   const rate = e.rotation_rate_deg_s === null || e.rotation_rate_deg_s === undefined ? "" : ` at ${Math.round(e.rotation_rate_deg_s)} °/s`;
