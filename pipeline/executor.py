@@ -130,10 +130,12 @@ class LocalTask(Task[R]):
                 self._outcome = ("error", f"the task process died (exit code {self._process.exitcode})")
 
     def done(self) -> bool:
+        """As :meth:`Task.done`."""
         self._collect()
         return self._outcome is not None
 
     def result(self) -> R:
+        """As :meth:`Task.result`."""
         while not self.done():
             time.sleep(0.02)
         assert self._outcome is not None
@@ -144,6 +146,7 @@ class LocalTask(Task[R]):
         return result
 
     def kill(self) -> None:
+        """As :meth:`Task.kill`."""
         if self._process.is_alive():
             self._process.terminate()
             self._process.join(timeout=5)
@@ -162,6 +165,7 @@ class LocalExecutor(Executor):
         self._context = mp.get_context("spawn")
 
     def submit(self, fn: Callable[[T], R], arg: T, name: str) -> Task[R]:
+        """As :meth:`Executor.submit`."""
         parent, child = self._context.Pipe(duplex=False)
         process = self._context.Process(target=_child, args=(fn, arg, child), name=name, daemon=True)
         process.start()
@@ -176,9 +180,11 @@ class DaskTask(Task[R]):
         self._future = future
 
     def done(self) -> bool:
+        """As :meth:`Task.done`."""
         return bool(self._future.done())
 
     def result(self) -> R:
+        """As :meth:`Task.result`."""
         try:
             value: R = self._future.result()
         except Exception as exc:  # the task's own exception, or KilledWorker, CancelledError
@@ -186,6 +192,7 @@ class DaskTask(Task[R]):
         return value
 
     def kill(self) -> None:
+        """As :meth:`Task.kill`."""
         # A running Dask task cannot be interrupted; cancelling drops it and its result.
         self._future.cancel()
 
@@ -206,12 +213,14 @@ class DaskExecutor(Executor):
         self.workers = max(1, sum(self._client.nthreads().values()))  # type: ignore[no-untyped-call]
 
     def submit(self, fn: Callable[[T], R], arg: T, name: str) -> Task[R]:
+        """As :meth:`Executor.submit`."""
         future = self._client.submit(
             fn, arg, key=f"{name}-{time.monotonic_ns()}", pure=False, retries=self._retries
         )
         return DaskTask(future)
 
     def close(self) -> None:
+        """As :meth:`Executor.close`."""
         self._client.close()
 
 

@@ -70,7 +70,7 @@ def static_mask_image(
 
 
 def _detector(params: Params) -> Any:
-    """This thread's OpenCV detector for ``params`` (made once per thread and params).
+    """The calling thread's OpenCV detector for ``params`` (made once per thread and params).
 
     Per thread, like the equaliser: OpenCV makes no promise that one detector object may be
     used by several threads at once.

@@ -1,0 +1,1 @@
+"""Synthetic spins and whole sorties rendered with exact ground truth."""
