@@ -53,7 +53,7 @@ api-types: setup
 	cd $(FRONTEND) && $(NPM) run api-types
 
 frontend-test: frontend-deps
-	cd $(FRONTEND) && $(NPM) run api-types && $(NPM) run typecheck && $(NPM) test
+	cd $(FRONTEND) && $(NPM) run api-types && $(NPM) run typecheck && $(NPM) run lint && $(NPM) test
 
 # Debian's Chromium for the browser tests (never a browser download).
 chromium:

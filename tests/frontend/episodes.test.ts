@@ -26,7 +26,7 @@ describe("episodes", () => {
   });
 
   it("frames an episode with a margin, inside the video", () => {
-    expect(episodeView(spins[0]!, 5000, 30)).toEqual({ start: 70, end: 430 });
+    expect(episodeView(spins[0] as (typeof spins)[number], 5000, 30)).toEqual({ start: 70, end: 430 });
     expect(episodeView({ start_frame: 0, end_frame: 3000 }, 3100, 30)).toEqual({ start: 0, end: 3100 });
   });
 

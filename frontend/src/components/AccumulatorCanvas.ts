@@ -11,7 +11,10 @@ export function drawRotationAccumulator(canvas: HTMLCanvasElement, detail: Frame
   const { ctx, width, height } = prepare(canvas);
   ctx.fillStyle = "#0b0f14";
   ctx.fillRect(0, 0, width, height);
-  if (!detail) return emptyText(ctx, width, height, "no accumulator for this frame");
+  if (!detail) {
+    emptyText(ctx, width, height, "no accumulator for this frame");
+    return;
+  }
   const axes = detail.a_r_axes;
   const values = detail.a_r_values;
   const pixels = heatmapPixels(values, axes.cols);
@@ -65,7 +68,10 @@ export function drawDirectionAccumulator(canvas: HTMLCanvasElement, detail: Fram
   const { ctx, width, height } = prepare(canvas);
   ctx.fillStyle = "#0b0f14";
   ctx.fillRect(0, 0, width, height);
-  if (!detail) return emptyText(ctx, width, height, "no accumulator for this frame");
+  if (!detail) {
+    emptyText(ctx, width, height, "no accumulator for this frame");
+    return;
+  }
   const eps = detail.thresholds.eps_f_deg ?? 40;
   const left = 28;
   const bottom = height - 16;

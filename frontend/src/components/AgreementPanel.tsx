@@ -16,12 +16,17 @@ export function AgreementPanel(props: {
   const { videoId, truth, pred } = props;
   const [agreement, setAgreement] = useState<Agreement | null>(null);
   const [error, setError] = useState<string | null>(null);
+  // biome-ignore lint/correctness/useExhaustiveDependencies: the tiers are a trigger: a saved edit changes the score
   useEffect(() => {
     setAgreement(null);
     if (truth === null || pred === null) return;
     let live = true;
     must(api.GET("/api/videos/{video_id}/agreement", { params: { path: { video_id: videoId }, query: { truth, pred } } })).then(
-      (a) => live && (setAgreement(a), setError(null)),
+      (a) => {
+        if (!live) return;
+        setAgreement(a);
+        setError(null);
+      },
       (e: Error) => live && setError(e.message),
     );
     return () => {
@@ -44,7 +49,9 @@ export function AgreementPanel(props: {
     <div className="agreement panel" data-testid="agreement">
       <h3>Agreement</h3>
       <div className="pickers">
+        {/* biome-ignore lint/a11y/noLabelWithoutControl: the control is the select that select() renders */}
         <label>truth {select(truth, props.onTruth, "truth tier")}</label>
+        {/* biome-ignore lint/a11y/noLabelWithoutControl: as above */}
         <label>prediction {select(pred, props.onPred, "prediction tier")}</label>
       </div>
       {error && <p className="error">{error}</p>}

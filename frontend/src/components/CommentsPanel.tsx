@@ -38,6 +38,7 @@ export function CommentsPanel(props: {
     }
     setDraft({ frame: frameRef.current, text: "", id: null });
   }, [props.compose, mayComment]);
+  // biome-ignore lint/correctness/useExhaustiveDependencies: focus when a draft opens or moves, not on every keystroke in it
   useEffect(() => {
     if (draft) input.current?.focus();
   }, [draft === null, draft?.id, draft?.frame]);

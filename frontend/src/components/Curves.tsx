@@ -114,10 +114,12 @@ export function Curves(props: {
     };
   }, [columns, params, fps]);
 
+  // biome-ignore lint/correctness/useExhaustiveDependencies: new charts (new columns) take the view too
   useEffect(() => {
     for (const chart of charts.current) chart.setView(props.view);
   }, [props.view, columns]);
 
+  // biome-ignore lint/correctness/useExhaustiveDependencies: new charts (new columns) take the playhead too
   useEffect(() => {
     for (const chart of charts.current) chart.setPlayhead(props.frame);
   }, [props.frame, columns]);

@@ -69,6 +69,7 @@ export function FrameViewer(props: {
   }, [store, frame, overlays, play.playing, play.proxyReady, props.direction, props.total]);
 
   // Playback through the proxy: the playhead follows the presented video frame.
+  // biome-ignore lint/correctness/useExhaustiveDependencies: started once per play (see the comment at its end)
   useEffect(() => {
     const video = videoRef.current;
     if (!video || !play.playing || !play.proxyReady) return;

@@ -44,6 +44,7 @@ export function ParamsDialog(props: {
               const value = values[f.name];
               const changed = f.name in edits;
               return (
+                // biome-ignore lint/a11y/noLabelWithoutControl: its control is one of the three below
                 <label key={f.name} className={changed ? "changed" : ""} title={f.doc}>
                   <span className="name">{f.name}</span>
                   {f.choices ? (

@@ -69,7 +69,7 @@ export function View3DPanel(props: { analysisId: number; frame: number; onSeek: 
   }, [scene, props.frame]);
 
   return (
-    <div className={`panel view3d${large ? " large" : ""}`} role="region" aria-label="3D view">
+    <section className={`panel view3d${large ? " large" : ""}`} aria-label="3D view">
       <div className="view3d-bar">
         <strong>3D</strong>
         <span className="muted small">A_R over space-time, the rotation-axis track, the camera's attitude</span>
@@ -89,6 +89,6 @@ export function View3DPanel(props: { analysisId: number; frame: number; onSeek: 
       ) : (
         <p className="muted">Starting the 3D view…</p>
       )}
-    </div>
+    </section>
   );
 }

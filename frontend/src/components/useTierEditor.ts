@@ -56,6 +56,7 @@ export function useTierEditor(tier: Tier | null, onSaved: (tier: Tier) => void):
 
   // A different tier to edit: start over from its stored state.
   const tierId = tier?.id ?? null;
+  // biome-ignore lint/correctness/useExhaustiveDependencies: only a change of tier starts over, not a newer copy of the same one
   useEffect(() => {
     setBase(tier);
     setStack(start(plain(tier?.segments ?? [])));

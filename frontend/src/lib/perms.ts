@@ -8,7 +8,7 @@ export interface HasPermissions {
 }
 
 export function can(me: HasPermissions | null, perm: Perm): boolean {
-  return me !== null && me.permissions.includes(perm);
+  return me?.permissions.includes(perm) ?? false;
 }
 
 /** Why an action is not offered, in the words the button's title shows. */

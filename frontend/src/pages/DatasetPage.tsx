@@ -18,7 +18,11 @@ export function DatasetPage(props: { truth: string | null; tag: string | null })
     let live = true;
     const query = { truth, ...(pred ? { pred } : {}), ...(props.tag ? { tag: props.tag } : {}) };
     must(api.GET("/api/agreement", { params: { query } })).then(
-      (d) => live && (setData(d as Dataset), setError(null)),
+      (d) => {
+        if (!live) return;
+        setData(d as Dataset);
+        setError(null);
+      },
       (e: Error) => live && setError(e.message),
     );
     return () => {

@@ -72,7 +72,9 @@ export function LibraryPage(): React.JSX.Element {
       });
       return source;
     });
-    return () => sources.forEach((s) => s.close());
+    return () => {
+      for (const s of sources) s.close();
+    };
   }, [activeIds, reload]);
 
   const upload = useCallback(

@@ -216,120 +216,118 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   // The handler is rebuilt every render and read through a ref, so a key pressed right after
   // the page loads already sees the loaded tiers (no stale closure between render and effect).
   const onKeyRef = useRef<(e: KeyboardEvent) => void>(() => undefined);
-  {
-    onKeyRef.current = (e: KeyboardEvent): void => {
-      if (typesText(e.target)) return; // typing in a field is not a command
-      const action = actionFor(e);
-      if (!action) return;
-      if (modal && action.kind !== "close" && action.kind !== "help") return; // a dialog has the keys
-      if ((action.kind === "split" || action.kind === "merge") && e.target instanceof HTMLButtonElement) return; // Enter presses the button
-      e.preventDefault();
-      const f = frameRef.current;
-      const present = editor.present;
-      if (isEditAction(action) && !can(me, "annotate")) {
-        setMessage(`Editing tiers: ${needs("annotate")} (you are ${me?.user.role ?? "not signed in"}).`);
-        return;
-      }
-      if (isEditAction(action)) {
-        const out = editCommand(action, { present, frame: f, total, vocabulary: editor.tier?.vocabulary ?? null, selected });
-        if (out.message !== undefined) setMessage(out.message);
-        if (out.segments !== undefined) editor.edit(out.segments);
-        if (out.selected !== undefined) setSelected(out.selected);
-        if (out.seek !== undefined) seek(out.seek);
-        return;
-      }
-      switch (action.kind) {
-        case "undo":
-          editor.undo();
-          break;
-        case "redo":
-          editor.redo();
-          break;
-        case "cycleTier": {
-          const experts = tiers.filter((t) => t.kind === "expert");
-          if (experts.length === 0) {
-            setDialog("new");
-            break;
-          }
-          const i = experts.findIndex((t) => t.id === editId);
-          setEditId((experts[(i + 1) % experts.length] as Tier).id);
-          setSelected(null);
-          break;
-        }
-        case "newTier":
+  onKeyRef.current = (e: KeyboardEvent): void => {
+    if (typesText(e.target)) return; // typing in a field is not a command
+    const action = actionFor(e);
+    if (!action) return;
+    if (modal && action.kind !== "close" && action.kind !== "help") return; // a dialog has the keys
+    if ((action.kind === "split" || action.kind === "merge") && e.target instanceof HTMLButtonElement) return; // Enter presses the button
+    e.preventDefault();
+    const f = frameRef.current;
+    const present = editor.present;
+    if (isEditAction(action) && !can(me, "annotate")) {
+      setMessage(`Editing tiers: ${needs("annotate")} (you are ${me?.user.role ?? "not signed in"}).`);
+      return;
+    }
+    if (isEditAction(action)) {
+      const out = editCommand(action, { present, frame: f, total, vocabulary: editor.tier?.vocabulary ?? null, selected });
+      if (out.message !== undefined) setMessage(out.message);
+      if (out.segments !== undefined) editor.edit(out.segments);
+      if (out.selected !== undefined) setSelected(out.selected);
+      if (out.seek !== undefined) seek(out.seek);
+      return;
+    }
+    switch (action.kind) {
+      case "undo":
+        editor.undo();
+        break;
+      case "redo":
+        editor.redo();
+        break;
+      case "cycleTier": {
+        const experts = tiers.filter((t) => t.kind === "expert");
+        if (experts.length === 0) {
           setDialog("new");
           break;
-        case "history":
-          if (editor.tier) setDialog("history");
-          else setMessage(NO_TIER);
-          break;
-        case "importEaf":
-          filePicker.current?.click();
-          break;
-        case "exportTiers":
-          setDialog("export");
-          break;
-        case "view3d":
-          if (analysis?.status === "done") setShow3d((v) => !v);
-          else setMessage("The 3D view shows an analysis: choose a finished one first.");
-          break;
-        case "comment":
-          setCompose((n) => n + 1);
-          break;
-        case "togglePlay":
-          setPlaying((p) => !p);
-          break;
-        case "step":
-          seek(f + action.frames);
-          break;
-        case "stepSeconds":
-          seek(f + action.seconds * framesIn(1, rate));
-          break;
-        case "boundary": {
-          const b = action.direction < 0 ? previousBoundary(boundaries, f) : nextBoundary(boundaries, f);
-          if (b !== null) {
-            seek(Math.min(b, total - 1));
-            setSelected(boundariesOf(present).includes(b) ? b : null);
-          }
-          break;
         }
-        case "zoom":
-          setView((v) => zoom(v, action.factor, f + 0.5, total));
-          break;
-        case "episode": {
-          const i = stepEpisode(episodes, f, action.direction);
-          if (i === null) setMessage(episodes.length === 0 ? "No spin in this flight." : `No ${action.direction > 0 ? "later" : "earlier"} spin.`);
-          else jumpTo(episodes[i] as (typeof episodes)[number]);
-          break;
-        }
-        case "zoomEpisode": {
-          const i = episodeAt(episodes, f);
-          if (i === null) setView(fullView(total));
-          else {
-            const spinView = episodeView(episodes[i] as (typeof episodes)[number], total, rate.num / rate.den);
-            setView((v) => (v.start === spinView.start && v.end === spinView.end ? fullView(total) : spinView));
-          }
-          break;
-        }
-        case "home":
-          seek(0);
-          break;
-        case "end":
-          seek(total - 1);
-          break;
-        case "help":
-          setHelp((h) => !h);
-          break;
-        case "close":
-          // Esc closes what is open, the innermost first: help and dialogs, else the 3D view.
-          if (!help && dialog === null) setShow3d(false);
-          setHelp(false);
-          setDialog(null);
-          setMessage(null);
-          break;
+        const i = experts.findIndex((t) => t.id === editId);
+        setEditId((experts[(i + 1) % experts.length] as Tier).id);
+        setSelected(null);
+        break;
       }
-    };
-  }
+      case "newTier":
+        setDialog("new");
+        break;
+      case "history":
+        if (editor.tier) setDialog("history");
+        else setMessage(NO_TIER);
+        break;
+      case "importEaf":
+        filePicker.current?.click();
+        break;
+      case "exportTiers":
+        setDialog("export");
+        break;
+      case "view3d":
+        if (analysis?.status === "done") setShow3d((v) => !v);
+        else setMessage("The 3D view shows an analysis: choose a finished one first.");
+        break;
+      case "comment":
+        setCompose((n) => n + 1);
+        break;
+      case "togglePlay":
+        setPlaying((p) => !p);
+        break;
+      case "step":
+        seek(f + action.frames);
+        break;
+      case "stepSeconds":
+        seek(f + action.seconds * framesIn(1, rate));
+        break;
+      case "boundary": {
+        const b = action.direction < 0 ? previousBoundary(boundaries, f) : nextBoundary(boundaries, f);
+        if (b !== null) {
+          seek(Math.min(b, total - 1));
+          setSelected(boundariesOf(present).includes(b) ? b : null);
+        }
+        break;
+      }
+      case "zoom":
+        setView((v) => zoom(v, action.factor, f + 0.5, total));
+        break;
+      case "episode": {
+        const i = stepEpisode(episodes, f, action.direction);
+        if (i === null) setMessage(episodes.length === 0 ? "No spin in this flight." : `No ${action.direction > 0 ? "later" : "earlier"} spin.`);
+        else jumpTo(episodes[i] as (typeof episodes)[number]);
+        break;
+      }
+      case "zoomEpisode": {
+        const i = episodeAt(episodes, f);
+        if (i === null) setView(fullView(total));
+        else {
+          const spinView = episodeView(episodes[i] as (typeof episodes)[number], total, rate.num / rate.den);
+          setView((v) => (v.start === spinView.start && v.end === spinView.end ? fullView(total) : spinView));
+        }
+        break;
+      }
+      case "home":
+        seek(0);
+        break;
+      case "end":
+        seek(total - 1);
+        break;
+      case "help":
+        setHelp((h) => !h);
+        break;
+      case "close":
+        // Esc closes what is open, the innermost first: help and dialogs, else the 3D view.
+        if (!help && dialog === null) setShow3d(false);
+        setHelp(false);
+        setDialog(null);
+        setMessage(null);
+        break;
+    }
+  };
   useEffect(() => {
     const onKey = (e: KeyboardEvent): void => onKeyRef.current(e);
     window.addEventListener("keydown", onKey);

@@ -16,6 +16,7 @@ export function HistoryPanel(props: { tier: Tier; total: number; onRestored: (ti
   const { tier } = props;
   const [versions, setVersions] = useState<Version[] | null>(null);
   const [error, setError] = useState<string | null>(null);
+  // biome-ignore lint/correctness/useExhaustiveDependencies: a new version of the tier is a new history to fetch
   useEffect(() => {
     let live = true;
     must(api.GET("/api/tiers/{tier_id}/history", { params: { path: { tier_id: tier.id } } })).then(
