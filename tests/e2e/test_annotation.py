@@ -99,12 +99,14 @@ def test_segment_drag_nudge_undo_reload_export_reimport(
     page.on("pageerror", lambda e: errors.append(str(e)))
     violations = csp_violations(page)
 
-    # A new tier, from the keyboard.
+    # A new tier, from the keyboard: empty unless a copy is chosen (no anchoring to the method).
     page.keyboard.press("n")
+    expect(page.get_by_label("start from")).to_have_value("")
     page.get_by_label("tier name").fill("expert A")
     page.get_by_label("annotator").fill("A. Instructor")
     page.get_by_label("tier name").press("Enter")
     expect(page.get_by_label("tier to edit")).to_have_value(str(tier_named(server, vid, "expert A")["id"]))
+    assert tier_named(server, vid, "expert A")["segments"] == []
 
     # Segment with the keyboard: 1 at the start, 2 at frame 90, 3 at 150, and the spin ends 10 before the end.
     go_to(page, 0)

@@ -213,3 +213,8 @@ def test_the_agreement_scores_against_the_human_expert_whatever_other_tiers_are_
     expect(page.get_by_test_id("jaccard")).not_to_have_text(f"{score:.3f}")
     page.reload()
     expect(page.get_by_label("truth tier")).to_have_value(str(ux_id), timeout=20_000)
+    # A new tier starts empty even where the method has a tier to copy (a copy is a choice).
+    page.keyboard.press("n")
+    start = page.get_by_label("start from")
+    expect(start).to_have_value("")
+    expect(start.locator("option", has_text=method["name"])).to_have_count(1)

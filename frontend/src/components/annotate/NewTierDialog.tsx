@@ -3,7 +3,6 @@ import { useState } from "react";
 import { api, must, type Tier } from "../../api/client";
 
 export function NewTierDialog(props: { videoId: number; tiers: readonly Tier[]; onCreated: (tier: Tier) => void; onClose: () => void }): React.JSX.Element {
-  const method = props.tiers.find((t) => t.kind === "method");
   const [name, setName] = useState(() => {
     const taken = new Set(props.tiers.map((t) => t.name));
     let n = 1;
@@ -11,7 +10,9 @@ export function NewTierDialog(props: { videoId: number; tiers: readonly Tier[]; 
     return n === 1 ? "expert" : `expert ${n}`;
   });
   const [annotator, setAnnotator] = useState("");
-  const [copy, setCopy] = useState<string>(method ? String(method.id) : "");
+  // Empty by default: an expert who starts from the method's answer is anchored to it; a
+  // copy is there to choose.
+  const [copy, setCopy] = useState<string>("");
   const [error, setError] = useState<string | null>(null);
   const create = (e: React.FormEvent): void => {
     e.preventDefault();
