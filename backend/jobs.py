@@ -126,6 +126,10 @@ def run_job(job: JobSpec) -> None:
                 if store.set_progress(conn, job.analysis_id, done, rate):
                     raise CancelledError
 
+        def skip_to(frames: int) -> None:  # a resumed job counts from where it was cut off
+            nonlocal done
+            done = frames
+
         index = index_video(job.video_path) if job.start_frame == 0 else None
         if (
             index is not None
@@ -137,7 +141,9 @@ def run_job(job: JobSpec) -> None:
             if previews is not None:
                 previews.abandon()
                 previews = None
-            writer, summary, resumed_at = _run_flight(job, conn, index, params, times, on_frame, started)
+            writer, summary, resumed_at = _run_flight(
+                job, conn, index, params, times, on_frame, skip_to, started
+            )
         else:
             frames = iter_grey(
                 job.video_path, params.process_width, params.process_height, job.start_frame, job.end_frame,
@@ -196,6 +202,7 @@ def _run_flight(
     params: Params,
     times: StageTimes,
     on_frame: Callable[[int], None],
+    skip_to: Callable[[int], None],
     started: float,
 ) -> tuple[ResultsWriter, dict[str, Any], int | None]:
     """A whole flight analysed into its results folder, stretch by stretch; resumed from the
@@ -208,8 +215,7 @@ def _run_flight(
         writer, state = resumed
         progress = ScanProgress.from_dict(state["progress"])
         log.info("analysis %d resumes at frame %d", job.analysis_id, progress.frames_done)
-        for frame in range(progress.frames_done):  # progress counts from where it was
-            on_frame(frame)
+        skip_to(progress.frames_done)
     else:
         if resumed is not None:
             resumed[0].abandon()
