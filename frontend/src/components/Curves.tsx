@@ -4,6 +4,7 @@
 // the brightness drift and sway with theirs; matched and kept keypoints (Figure 15).
 import { useEffect, useRef } from "react";
 import type { RecordField } from "../api/client";
+import { clipAt, MAX_RATE_DEG_S } from "../lib/clip";
 import type { View } from "../lib/timeline-math";
 import { CurvesChart, type CurvesSpec } from "./CurvesChart";
 import { metrics, record } from "./metrics";
@@ -18,7 +19,9 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
   const p = (name: string): number => Number(params[name] ?? Number.NaN);
   const height = p("process_height");
   const downRate = num(columns.shift_down_px).map((v) => (v === null ? null : (v * fps) / height));
-  const rate = num(columns.rotation_deg_s).map((v) => (v === null ? null : Math.abs(v)));
+  const rate = clipAt(num(columns.rotation_deg_s).map((v) => (v === null ? null : Math.abs(v))), MAX_RATE_DEG_S);
+  const camera = clipAt(num(columns.camera_rate_deg_s), MAX_RATE_DEG_S);
+  const clipped = rate.clipped.map((v, i) => v ?? camera.clipped[i] ?? null);
   return [
     {
       axes: [{ scale: "hs", label: "histogram spread", side: "left" }],
@@ -39,8 +42,9 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
         { scale: "down", label: "down frame-h/s", side: "right" },
       ],
       series: [
-        { label: "|image rotation| °/s", values: rate, colour: "#e4572e", scale: "rate" },
-        { label: "spin rate (camera) °/s", values: num(columns.camera_rate_deg_s), colour: "#fbbf24", scale: "rate" },
+        { label: "|image rotation| °/s", values: rate.values, colour: "#e4572e", scale: "rate" },
+        { label: "spin rate (camera) °/s", values: camera.values, colour: "#fbbf24", scale: "rate" },
+        { label: `clipped: over ${MAX_RATE_DEG_S} °/s (a failed fit)`, values: clipped, colour: "#ef4444", scale: "rate" },
         { label: "downward rate fh/s", values: downRate, colour: "#35b779", scale: "down" },
       ],
       thresholds: [
