@@ -81,6 +81,18 @@ def test_two_spins_are_listed_and_jumped_between(
     wait_drawn(page, first + 7)
     page.go_back()
     wait_drawn(page, second)
+    # The go-to box: a frame, or a time; what is not in the video is refused in place.
+    goto = page.get_by_label("go to frame or time")
+    goto.fill(str(first + 3))
+    goto.press("Enter")
+    wait_drawn(page, first + 3)
+    goto.fill("10 s")
+    goto.press("Enter")
+    wait_drawn(page, round(10 * video["fps"]))
+    goto.fill("99:00")
+    goto.press("Enter")
+    expect(goto).to_have_attribute("aria-invalid", "true")
+    assert shown_frame(page) == round(10 * video["fps"])
     assert errors == []
 
 

@@ -1,5 +1,5 @@
 import { describe, expect, test } from "vitest";
-import { formatBytes, formatClock, formatDuration, formatOffset, formatScore, frameLabel, framesIn, frameToMs, msToFrame } from "../../frontend/src/lib/format";
+import { formatBytes, formatClock, formatDuration, formatOffset, formatScore, frameLabel, framesIn, frameToMs, msToFrame, parsePosition } from "../../frontend/src/lib/format";
 
 const ntsc = { num: 30000, den: 1001 };
 
@@ -55,5 +55,20 @@ describe("text", () => {
     expect(formatDuration(undefined)).toBe("–");
     expect(formatBytes(999)).toBe("999 B");
     expect(formatBytes(12_400_000)).toBe("12.4 MB");
+  });
+});
+
+describe("the go-to box", () => {
+  const ntsc = { num: 30000, den: 1001 };
+  test("reads a frame, seconds or a clock time, and refuses what is not in the video", () => {
+    expect(parsePosition("1234", ntsc, 5000)).toBe(1234);
+    expect(parsePosition(" f 12 ", ntsc, 5000)).toBe(12);
+    expect(parsePosition("41.1 s", ntsc, 5000)).toBe(msToFrame(41100, ntsc));
+    expect(parsePosition("41.13", ntsc, 5000)).toBe(msToFrame(41130, ntsc));
+    expect(parsePosition("1:02.5", ntsc, 5000)).toBe(msToFrame(62500, ntsc));
+    expect(parsePosition("0:01:02.5", ntsc, 5000)).toBe(msToFrame(62500, ntsc));
+    expect(parsePosition("5000", ntsc, 5000)).toBeNull(); // past the last frame
+    expect(parsePosition("spin", ntsc, 5000)).toBeNull();
+    expect(parsePosition("", ntsc, 5000)).toBeNull();
   });
 });

@@ -41,6 +41,28 @@ export function frameLabel(frame: number, rate: Rate): string {
   return `f ${frame} · ${formatClock(frameToMs(frame, rate))}`;
 }
 
+/**
+ * A position typed into the go-to box, as a frame inside the video: a frame number (`1234`,
+ * `f 1234`), a clock time (`41.13`, `0:41.13`, `1:02:03.5`) or seconds (`41.1 s`). Null when
+ * the text is none of these or lies outside the video.
+ */
+export function parsePosition(text: string, rate: Rate, total: number): number | null {
+  const t = text.trim().toLowerCase();
+  let frame: number | null = null;
+  const asFrame = /^f?\s*(\d+)$/.exec(t);
+  const asSeconds = /^(\d+(?:\.\d+)?)\s*s$/.exec(t);
+  const asClock = /^(?:(\d+):)?(?:(\d+):)?(\d+(?:\.\d+)?)$/.exec(t);
+  if (asFrame && !t.includes(".")) frame = Number(asFrame[1]);
+  else if (asSeconds) frame = msToFrame(Math.round(Number(asSeconds[1]) * 1000), rate);
+  else if (asClock && t.includes(":")) {
+    const parts = t.split(":").map(Number);
+    const seconds = parts.reduce((acc, v) => acc * 60 + v, 0);
+    frame = msToFrame(Math.round(seconds * 1000), rate);
+  } else if (asClock) frame = msToFrame(Math.round(Number(t) * 1000), rate); // 41.13: seconds
+  if (frame === null || !Number.isFinite(frame) || frame < 0 || frame >= total) return null;
+  return frame;
+}
+
 /** A duration in seconds for tables: `12.3 s`, `4 min 05 s`. */
 export function formatDuration(seconds: number | null | undefined): string {
   if (seconds === null || seconds === undefined || !Number.isFinite(seconds)) return "–";

@@ -27,7 +27,7 @@ import { defaultTruth, parseRemembered, phaseTiers, truthKey } from "../lib/agre
 import { boundariesOf, moveBoundary } from "../lib/edit";
 import { editCommand, isEditAction, NO_TIER } from "../lib/edit-commands";
 import { can, needs } from "../lib/perms";
-import { frameLabel, framesIn, type Rate } from "../lib/format";
+import { frameLabel, framesIn, parsePosition, type Rate } from "../lib/format";
 import { episodeAt, episodeView, stepEpisode } from "../lib/episodes";
 import { actionFor } from "../lib/keys";
 import { parseRoute, reviewHref } from "../lib/route";
@@ -416,6 +416,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           {frameLabel(frame, rate)}
         </span>
         <span className="muted small">of {total} frames</span>
+        <GoTo rate={rate} total={total} onGo={seek} />
         <button type="button" onClick={() => setPlaying((p) => !p)} data-testid="play" title="Space">
           {playing ? "❚❚ Pause" : "▶ Play"}
         </button>
@@ -547,5 +548,39 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         />
       )}
     </section>
+  );
+}
+
+/** A frame number or a time typed in, and Enter goes there (a wrong one says why). */
+function GoTo(props: { rate: Rate; total: number; onGo: (frame: number) => void }): React.JSX.Element {
+  const [text, setText] = useState("");
+  const [wrong, setWrong] = useState(false);
+  return (
+    <form
+      className="goto"
+      onSubmit={(e) => {
+        e.preventDefault();
+        const frame = parsePosition(text, props.rate, props.total);
+        setWrong(frame === null);
+        if (frame !== null) {
+          props.onGo(frame);
+          setText("");
+          (document.activeElement as HTMLElement | null)?.blur(); // the keys are the page's again
+        }
+      }}
+    >
+      <input
+        value={text}
+        onChange={(e) => {
+          setText(e.target.value);
+          setWrong(false);
+        }}
+        placeholder="go to frame or time"
+        aria-label="go to frame or time"
+        aria-invalid={wrong}
+        title={`a frame (0-${props.total - 1}), seconds (41.1 s) or a time (0:41.13)`}
+        size={14}
+      />
+    </form>
   );
 }
