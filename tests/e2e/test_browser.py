@@ -44,11 +44,12 @@ def test_upload_analyse_step_seek_and_read_agreement(
     page.goto(server + "/")
     expect(page.get_by_text("No videos yet")).to_be_visible()
 
-    # Upload through the page's file input, as the button does.
+    # Upload through the page's file input, as the button does: the default analysis starts
+    # at once (a setting, on by default).
+    expect(page.get_by_label("analyse on upload")).to_be_checked()
     page.get_by_test_id("upload-input").set_input_files(str(short_spin.video))
     row = page.get_by_test_id("video-row")
     expect(row).to_have_count(1, timeout=20_000)
-    expect(row.get_by_test_id("analysis-status")).to_have_text("not analysed")
     video_id = int(row.get_attribute("data-video-id") or 0)
     # The expert tier (importing .eaf in the page belongs to the annotation editor).
     with short_spin.eaf.open("rb") as f:
@@ -59,8 +60,8 @@ def test_upload_analyse_step_seek_and_read_agreement(
             == 201
         )
 
-    row.get_by_role("button", name="Analyse").click()
     expect(row.get_by_test_id("analysis-status")).to_have_text("done", timeout=120_000)
+    assert len(server.api.get(f"{server}/api/videos/{video_id}/analyses").json()) == 1
     expect(row.get_by_test_id("library-jaccard")).to_have_text(re.compile(r"^[01]\.\d{3}$"), timeout=10_000)
     expect(row.get_by_test_id("spins")).to_have_text(
         re.compile(r"^1 spin: \d+\.\d turns (left|right) at \d+ °/s$")
@@ -164,6 +165,22 @@ def test_a_refused_upload_shows_the_server_reason(server: Server, chromium: Brow
     status = page.get_by_test_id("upload-status")
     expect(status).to_contain_text("refused: notes.mp4:", timeout=10_000)
     assert server.api.get(f"{server}/api/videos").json()["total"] == 0
+
+
+def test_analysing_on_upload_is_a_setting_kept_in_the_browser(
+    server: Server, chromium: Browser, short_spin: Written
+) -> None:
+    page = signed_in_page(chromium, server)
+    page.goto(server + "/")
+    page.get_by_label("analyse on upload").uncheck()
+    page.reload()
+    expect(page.get_by_label("analyse on upload")).not_to_be_checked()
+    page.get_by_test_id("upload-input").set_input_files(str(short_spin.video))
+    row = page.get_by_test_id("video-row")
+    expect(row).to_have_count(1, timeout=20_000)
+    expect(row.get_by_test_id("analysis-status")).to_have_text("not analysed")
+    video_id = int(row.get_attribute("data-video-id") or 0)
+    assert server.api.get(f"{server}/api/videos/{video_id}/analyses").json() == []
 
 
 def test_the_agreement_scores_against_the_human_expert_whatever_other_tiers_are_added(

@@ -1,7 +1,7 @@
 // The library: every video with its thumbnail, tags, duration, latest analysis (live progress),
 // phase durations and Jaccard; upload by button or drop; start or cancel analyses.
 import { useCallback, useEffect, useRef, useState } from "react";
-import { type Analysis, api, type Dataset, must, type ParamsInfo, urls, uploadVideo, type Video } from "../api/client";
+import { type Analysis, api, type Dataset, errorText, must, type ParamsInfo, urls, uploadVideo, type Video } from "../api/client";
 import { useMe } from "../components/account/SessionContext";
 import { ParamsDialog } from "../components/ParamsDialog";
 import { PHASE_COLOURS } from "../lib/colormap";
@@ -19,6 +19,8 @@ interface UploadState {
   readonly abort: (() => void) | null;
 }
 
+const ANALYSE_ON_UPLOAD = "spinphase.analyseOnUpload";
+
 export function LibraryPage(): React.JSX.Element {
   const me = useMe();
   const [videos, setVideos] = useState<Video[] | null>(null);
@@ -31,6 +33,8 @@ export function LibraryPage(): React.JSX.Element {
   // Chapters of one recording picked for joining, in the order they were ticked.
   const [chapters, setChapters] = useState<number[]>([]);
   const [joining, setJoining] = useState(false);
+  // A new upload starts the default analysis at once, unless switched off (kept in the browser).
+  const [analyseOnUpload, setAnalyseOnUpload] = useState(() => localStorage.getItem(ANALYSE_ON_UPLOAD) !== "false");
   const fileInput = useRef<HTMLInputElement>(null);
 
   const reload = useCallback(async (): Promise<void> => {
@@ -85,8 +89,15 @@ export function LibraryPage(): React.JSX.Element {
         );
         setUploads((list) => [...list.filter((u) => u.name !== file.name), { name: file.name, fraction: 0, error: null, abort }]);
         done.then(
-          () => {
+          async (video) => {
             setUploads((list) => list.filter((u) => u.name !== file.name));
+            if (analyseOnUpload && can(me, "analyse")) {
+              const { error: refused } = await api.POST("/api/videos/{video_id}/analyses", {
+                params: { path: { video_id: video.id } },
+                body: { preset: "default", params: null },
+              });
+              if (refused) setError(`${video.title}: the analysis did not start (${errorText(refused, "refused")})`);
+            }
             void reload();
           },
           (e: Error) =>
@@ -94,7 +105,7 @@ export function LibraryPage(): React.JSX.Element {
         );
       }
     },
-    [reload],
+    [reload, analyseOnUpload, me],
   );
 
   const analyse = async (video: Video, preset: string, params?: Record<string, unknown>): Promise<void> => {
@@ -168,6 +179,19 @@ export function LibraryPage(): React.JSX.Element {
           }}
         />
         <span className="hint">{mayUpload ? "or drop video files anywhere on this page" : needs("upload")}</span>
+        {mayUpload && can(me, "analyse") && (
+          <label className="small">
+            <input
+              type="checkbox"
+              checked={analyseOnUpload}
+              onChange={(e) => {
+                setAnalyseOnUpload(e.target.checked);
+                localStorage.setItem(ANALYSE_ON_UPLOAD, String(e.target.checked));
+              }}
+            />{" "}
+            analyse on upload
+          </label>
+        )}
       </div>
       {error && (
         <p className="error" role="alert">
