@@ -324,3 +324,46 @@ def test_an_import_ticks_phase_tiers_only_and_says_what_falls_outside_the_video(
         "notes"
     ) == 0
     expect(page.get_by_label("tier to edit")).to_have_value(before)
+
+
+def test_tiers_are_hidden_renamed_and_deleted_with_an_undo(
+    server: Server, chromium: Browser, short_spin: Written
+) -> None:
+    video = upload(server, short_spin.video)
+    vid = video["id"]
+    for name in ("wrong import", "expert B"):
+        body = {"name": name, "segments": [{"start_frame": 0, "end_frame": 30, "label": "rotation"}]}
+        assert server.api.post(f"{server}/api/videos/{vid}/tiers", json=body).status_code == 201
+    page = open_review(chromium, server, vid)
+    timeline = page.get_by_test_id("timeline")
+    rows = page.get_by_test_id("tier-row")
+    expect(rows).to_have_count(2)
+    # Hide a lane: the timeline draws one lane fewer, and it stays hidden after a reload.
+    lanes_before = int(timeline.get_attribute("data-lanes") or 0)
+    page.get_by_label("show expert B").uncheck()
+    expect(timeline).to_have_attribute("data-lanes", str(lanes_before - 1))
+    page.reload()
+    expect(page.get_by_label("show expert B")).not_to_be_checked(timeout=10_000)
+    page.get_by_label("show expert B").check()
+    # Rename.
+    page.get_by_label("rename expert B").click()
+    field = page.get_by_label("new name for expert B")
+    field.fill("expert Bea")
+    field.press("Enter")
+    expect(rows.filter(has_text="expert Bea")).to_have_count(1)
+    assert tier_named(server, vid, "expert Bea")["segments"][0]["end_frame"] == 30
+    # Delete after a confirmation, then undo: the tier is back with its segments.
+    page.get_by_label("delete wrong import").click()
+    page.get_by_role("button", name="Keep").click()
+    expect(rows).to_have_count(2)
+    page.get_by_label("delete wrong import").click()
+    page.get_by_role("button", name="Delete", exact=True).click()
+    expect(rows).to_have_count(1)
+    names = [t["name"] for t in server.api.get(f"{server}/api/videos/{vid}/tiers").json()]
+    assert names == ["expert Bea"]
+    notice = page.get_by_test_id("tiers-notice")
+    expect(notice).to_contain_text("Deleted wrong import.")
+    notice.get_by_role("button", name="Undo").click()
+    expect(rows).to_have_count(2)
+    expect(notice).to_contain_text("Restored wrong import.")
+    assert spans(tier_named(server, vid, "wrong import")) == [(0, 30, "rotation")]

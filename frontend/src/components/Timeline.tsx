@@ -74,6 +74,7 @@ export function Timeline(props: {
         className="timeline-canvas"
         data-testid="timeline"
         data-view={`${Math.round(props.view.start)}-${Math.round(props.view.end)}`}
+        data-lanes={props.lanes.length}
         style={{ height: timelineHeight(props.lanes.length) }} />
     </div>
   );

@@ -19,6 +19,7 @@ import { FrameViewer } from "../components/FrameViewer";
 import { FrameStore } from "../components/frameStore";
 import { HelpOverlay } from "../components/HelpOverlay";
 import { metrics } from "../components/metrics";
+import { TiersPanel } from "../components/TiersPanel";
 import { Timeline } from "../components/Timeline";
 import type { Lane } from "../components/TimelineCanvas";
 import { useTierEditor } from "../components/useTierEditor";
@@ -79,6 +80,8 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [dialog, setDialog] = useState<"new" | "history" | "import" | "export" | null>(null);
   const [importFile, setImportFile] = useState<File | null>(null);
   const [message, setMessage] = useState<string | null>(null);
+  // Lanes hidden by the user, per video (kept in the browser).
+  const [hiddenTiers, setHiddenTiers] = useState<ReadonlySet<number>>(() => readHidden(props.videoId));
   const me = useMe();
   const [compose, setCompose] = useState(0);
   const [dropping, setDropping] = useState(false);
@@ -157,8 +160,20 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     [videoId],
   );
 
+  const hideTier = useCallback(
+    (id: number, hide: boolean) =>
+      setHiddenTiers((set) => {
+        const next = new Set(set);
+        if (hide) next.add(id);
+        else next.delete(id);
+        localStorage.setItem(hiddenKey(videoId), JSON.stringify([...next]));
+        return next;
+      }),
+    [videoId],
+  );
+
   const lanes: Lane[] = useMemo(() => {
-    const out: Lane[] = tiers.map((t) =>
+    const out: Lane[] = tiers.filter((t) => !hiddenTiers.has(t.id) || t.id === editId).map((t) =>
       t.id === editId && t.kind === "expert"
         ? { id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: editor.segments, editing: true }
         : { id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: t.segments },
@@ -171,7 +186,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       out.push({ id: "disagreement", name: `${a.name} ≠ ${b.name}`, kind: "disagreement", segments: runs });
     }
     return out;
-  }, [tiers, truth, pred, total, editId, editor.segments]);
+  }, [tiers, truth, pred, total, editId, editor.segments, hiddenTiers]);
   const boundaries = useMemo(() => boundaryFrames(lanes.filter((l) => l.kind !== "disagreement").map((l) => l.segments)), [lanes]);
 
   const seek = useCallback(
@@ -452,6 +467,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           <Accumulators detail={detail} />
           <AgreementPanel videoId={videoId} tiers={comparable} truth={truth} pred={pred} onTruth={chooseTruth} onPred={setPred} onSeek={seek} />
           <CommentsPanel videoId={videoId} frame={frame} rate={rate} compose={compose} onSeek={seek} />
+          <TiersPanel tiers={tiers} hidden={hiddenTiers} mayEdit={can(me, "annotate")} onHide={hideTier} onChanged={() => void reloadTiers()} />
         </div>
       </div>
       {show3d && analysis?.status === "done" && (
@@ -583,4 +599,16 @@ function GoTo(props: { rate: Rate; total: number; onGo: (frame: number) => void 
       />
     </form>
   );
+}
+
+/** Where a video's hidden lanes are kept in the browser. */
+const hiddenKey = (videoId: number): string => `spinphase.hiddenTiers.${videoId}`;
+
+function readHidden(videoId: number): ReadonlySet<number> {
+  try {
+    const ids: unknown = JSON.parse(localStorage.getItem(hiddenKey(videoId)) ?? "[]");
+    return new Set(Array.isArray(ids) ? ids.filter((v): v is number => typeof v === "number") : []);
+  } catch {
+    return new Set();
+  }
 }
