@@ -159,7 +159,7 @@ class Params:
         25.0, "deg/s", "-", "rotation if |fitted rotation rate| >= this", low=0, high=2000
     )
     dead_rot_deg_s: float = _p(22.5, "deg/s", "-", "dead band below rot_rate_deg_s", low=0, high=2000)
-    down_rate_fh_s: float = _p(
+    min_down_rate_fh_s: float = _p(
         0.10,
         "frame heights/s",
         "-",
@@ -167,9 +167,11 @@ class Params:
         low=0,
         high=10,
     )
-    dead_down_fh_s: float = _p(0.04, "frame heights/s", "-", "dead band below down_rate_fh_s", low=0, high=10)
+    dead_down_fh_s: float = _p(
+        0.04, "frame heights/s", "-", "dead band below min_down_rate_fh_s", low=0, high=10
+    )
     # Texture-free pull-up cue (pipeline/profile.py): the row brightness sliding down the frame.
-    profile_down_fh_s: float = _p(
+    min_profile_down_fh_s: float = _p(
         0.08,
         "frame heights/s",
         "-",
@@ -179,7 +181,7 @@ class Params:
         high=10,
     )
     dead_profile_fh_s: float = _p(
-        0.06, "frame heights/s", "-", "dead band below profile_down_fh_s", low=0, high=10
+        0.06, "frame heights/s", "-", "dead band below min_profile_down_fh_s", low=0, high=10
     )
     sway_rot_fh_s: float = _p(
         0.25,
@@ -191,7 +193,7 @@ class Params:
         high=10,
     )
     dead_sway_fh_s: float = _p(0.10, "frame heights/s", "-", "dead band below sway_rot_fh_s", low=0, high=10)
-    flow_turn_deg_s: float = _p(
+    min_flow_turn_deg_s: float = _p(
         16.0,
         "deg/s",
         "-",
@@ -200,8 +202,10 @@ class Params:
         low=0,
         high=2000,
     )
-    dead_flow_turn_deg_s: float = _p(4.0, "deg/s", "-", "dead band below flow_turn_deg_s", low=0, high=2000)
-    flow_down_fh_s: float = _p(
+    dead_flow_turn_deg_s: float = _p(
+        4.0, "deg/s", "-", "dead band below min_flow_turn_deg_s", low=0, high=2000
+    )
+    min_flow_down_fh_s: float = _p(
         0.05,
         "frame heights/s",
         "-",
@@ -211,7 +215,7 @@ class Params:
         high=10,
     )
     dead_flow_down_fh_s: float = _p(
-        0.02, "frame heights/s", "-", "dead band below flow_down_fh_s", low=0, high=10
+        0.02, "frame heights/s", "-", "dead band below min_flow_down_fh_s", low=0, high=10
     )
     profile_window_s: float = _p(0.25, "s", "-", "running median of the profile drift", low=0.01, high=10)
     unmatched_as_static: bool = _p(
@@ -319,16 +323,33 @@ class Params:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Params:
-        """Build from a dict, rejecting unknown keys by name; missing keys take defaults."""
+        """Build from a dict, rejecting unknown keys by name; missing keys take defaults.
+
+        A threshold's former name (``RENAMED``: it was the name of the measure it tests) is
+        read as its new one, so stored analyses and params files keep working.
+        """
+        values = dict(data)
+        for old, new in RENAMED.items():
+            if old in values:
+                if new in values:
+                    raise ValueError(f"{old!r} is the former name of {new!r}: give one of them")
+                values[new] = values.pop(old)
         known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
+        unknown = sorted(set(values) - known)
         if unknown:
             raise ValueError(f"unknown parameter(s): {', '.join(unknown)}")
-        values = dict(data)
         if "static_mask" in values:
             values["static_mask"] = tuple(tuple(float(v) for v in r) for r in values["static_mask"])
         return cls(**values)
 
+
+#: Thresholds that shared their names with the measures they test, by their former names.
+RENAMED: dict[str, str] = {
+    "down_rate_fh_s": "min_down_rate_fh_s",
+    "profile_down_fh_s": "min_profile_down_fh_s",
+    "flow_turn_deg_s": "min_flow_turn_deg_s",
+    "flow_down_fh_s": "min_flow_down_fh_s",
+}
 
 _CHOICES: dict[str, tuple[str, ...]] = {
     "detector": ("klt", "orb", "sift", "akaze"),
@@ -431,10 +452,10 @@ PAPER = Params(
     dead_t=0.03,
     eps_f_deg=40,
     min_motion_px=0.0,
-    profile_down_fh_s=0.0,
+    min_profile_down_fh_s=0.0,
     sway_rot_fh_s=0.0,
-    flow_turn_deg_s=0.0,
-    flow_down_fh_s=0.0,
+    min_flow_turn_deg_s=0.0,
+    min_flow_down_fh_s=0.0,
     unmatched_as_static=False,
     min_kept_pairs=0,
     ordered=False,

@@ -136,8 +136,8 @@ def write_figures(
         ax.set_ylabel("deg/s")
         twin = ax.twinx()
         twin.plot(frames, e["down_rate_fh_s"], color="#35b779", lw=1, label="downward frame-h/s")
-        twin.axhline(params.down_rate_fh_s, color="#35b779", lw=0.8)
-        twin.axhline(params.down_rate_fh_s - params.dead_down_fh_s, color="#35b779", ls="--", lw=0.8)
+        twin.axhline(params.min_down_rate_fh_s, color="#35b779", lw=0.8)
+        twin.axhline(params.min_down_rate_fh_s - params.dead_down_fh_s, color="#35b779", ls="--", lw=0.8)
         twin.set_ylabel("frame heights/s")
         ax.legend(loc="upper left", fontsize=8)
         twin.legend(loc="upper right", fontsize=8)
@@ -146,9 +146,9 @@ def write_figures(
         ax.plot(frames, e["profile_sway_fh_s"], color="#db2777", lw=1, label="columns swaying frame-h/s")
         ax.plot(frames, e["flow_down_fh_s"], color="#0284c7", lw=1, label="flow sliding down frame-h/s")
         thresholds = (
-            (params.profile_down_fh_s, "#0d9488"),
+            (params.min_profile_down_fh_s, "#0d9488"),
             (params.sway_rot_fh_s, "#db2777"),
-            (params.flow_down_fh_s, "#0284c7"),
+            (params.min_flow_down_fh_s, "#0284c7"),
         )
         for value, colour in thresholds:
             if value > 0:
@@ -157,8 +157,8 @@ def write_figures(
         ax.legend(loc="upper left", fontsize=8)
         twin = ax.twinx()
         twin.plot(frames, e["flow_turn_deg_s"], color="#ea580c", lw=1, label="flow turn deg/s")
-        if params.flow_turn_deg_s > 0:
-            twin.axhline(params.flow_turn_deg_s, color="#ea580c", lw=0.8)
+        if params.min_flow_turn_deg_s > 0:
+            twin.axhline(params.min_flow_turn_deg_s, color="#ea580c", lw=0.8)
         twin.set_ylabel("deg/s")
         twin.legend(loc="upper right", fontsize=8)
         ax = axes[3]

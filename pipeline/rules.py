@@ -148,16 +148,16 @@ def decide(evidence: Evidence, prev: Flags | None, params: Params) -> Flags:
     """
     prev_rot = None if prev is None else prev.rotation
     prev_rec = None if prev is None else prev.recovery
-    drift = evidence.profile_down_fh_s if params.profile_down_fh_s > 0 else None
+    drift = evidence.profile_down_fh_s if params.min_profile_down_fh_s > 0 else None
     if evidence.static:
         # No ground moves measurably; the brightness profiles and the dense flow of the faint
         # shading still show a turn (swaying sideways, turning) and a pull-up (sliding down).
         p, e = params, evidence
         rotation = _cue(e.profile_sway_fh_s, p.sway_rot_fh_s, p.dead_sway_fh_s, prev_rot) or _cue(
-            e.flow_turn_deg_s, p.flow_turn_deg_s, p.dead_flow_turn_deg_s, prev_rot
+            e.flow_turn_deg_s, p.min_flow_turn_deg_s, p.dead_flow_turn_deg_s, prev_rot
         )
-        recovery = _cue(e.profile_down_fh_s, p.profile_down_fh_s, p.dead_profile_fh_s, prev_rec) or _cue(
-            e.flow_down_fh_s, p.flow_down_fh_s, p.dead_flow_down_fh_s, prev_rec
+        recovery = _cue(e.profile_down_fh_s, p.min_profile_down_fh_s, p.dead_profile_fh_s, prev_rec) or _cue(
+            e.flow_down_fh_s, p.min_flow_down_fh_s, p.dead_flow_down_fh_s, prev_rec
         )
         return Flags(rotation=rotation, recovery=recovery)
     if params.rules == "motion":
@@ -170,7 +170,7 @@ def decide(evidence: Evidence, prev: Flags | None, params: Params) -> Flags:
         if drift is not None:
             down = drift if down is None else max(down, drift)
         recovery = hysteresis_high(
-            down, params.down_rate_fh_s, params.down_rate_fh_s - params.dead_down_fh_s, prev_rec
+            down, params.min_down_rate_fh_s, params.min_down_rate_fh_s - params.dead_down_fh_s, prev_rec
         )
         return Flags(rotation, recovery)
 

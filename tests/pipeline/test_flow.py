@@ -79,7 +79,7 @@ def test_the_rules_read_the_flow_only_where_nothing_moves() -> None:
         shift_down_px=0.0,
         down_rate_fh_s=0.0,
         static=True,
-        flow_turn_deg_s=p.flow_turn_deg_s + 1,
+        flow_turn_deg_s=p.min_flow_turn_deg_s + 1,
     )
     assert decide(turning, None, p).state is Phase.ROTATION
     sliding = Evidence(
@@ -87,7 +87,7 @@ def test_the_rules_read_the_flow_only_where_nothing_moves() -> None:
         shift_down_px=0.0,
         down_rate_fh_s=0.0,
         static=True,
-        flow_down_fh_s=p.flow_down_fh_s + 0.01,
+        flow_down_fh_s=p.min_flow_down_fh_s + 0.01,
     )
     assert decide(sliding, None, p).state is Phase.RECOVERY
     calm = Evidence(
@@ -95,7 +95,7 @@ def test_the_rules_read_the_flow_only_where_nothing_moves() -> None:
         shift_down_px=0.0,
         down_rate_fh_s=0.0,
         static=True,
-        flow_turn_deg_s=p.flow_turn_deg_s / 3,
+        flow_turn_deg_s=p.min_flow_turn_deg_s / 3,
     )
     assert decide(calm, None, p).state is Phase.DIVING
     # Where the ground moves, the keypoints decide.
@@ -110,11 +110,11 @@ def test_the_rules_read_the_flow_only_where_nothing_moves() -> None:
         shift_down_px=0.0,
         down_rate_fh_s=0.0,
         static=True,
-        flow_turn_deg_s=p.flow_turn_deg_s - 1,
+        flow_turn_deg_s=p.min_flow_turn_deg_s - 1,
     )
     held = decide(slower, decide(turning, None, p), p)
     assert held.rotation is (p.dead_flow_turn_deg_s > 1)
-    assert decide(turning, None, p.with_(flow_turn_deg_s=0.0)).state is Phase.DIVING
+    assert decide(turning, None, p.with_(min_flow_turn_deg_s=0.0)).state is Phase.DIVING
 
 
 def test_a_frame_without_kept_pairs_is_read_by_the_low_texture_cues() -> None:

@@ -97,3 +97,19 @@ def test_unknown_keys_and_presets_are_named() -> None:
         Params.from_dict({"size": 1, "colour": 2})
     with pytest.raises(ValueError, match="unknown preset 'fast'; known: default, paper"):
         preset("fast")
+
+
+def test_a_thresholds_former_name_is_read_as_its_new_one() -> None:
+    from pipeline.params import RENAMED, Params
+
+    assert Params.from_dict({"down_rate_fh_s": 0.2}).min_down_rate_fh_s == 0.2
+    assert Params.from_dict({"flow_turn_deg_s": 0.0}).min_flow_turn_deg_s == 0.0
+    with pytest.raises(ValueError, match="former name of 'min_down_rate_fh_s'"):
+        Params.from_dict({"down_rate_fh_s": 0.2, "min_down_rate_fh_s": 0.3})
+    # No threshold shares a name with a measure any more.
+    from dataclasses import fields
+
+    from pipeline.rules import Evidence
+
+    assert {f.name for f in fields(Params)} & {f.name for f in fields(Evidence)} == set()
+    assert set(RENAMED) <= {f.name for f in fields(Evidence)}

@@ -101,14 +101,18 @@ def evidence(drift: float | None, static: bool, down: float | None = None) -> Ev
 
 def test_the_rules_read_the_drift_as_a_pull_up_also_where_nothing_moves() -> None:
     p = DEFAULT
-    assert decide(evidence(p.profile_down_fh_s + 0.01, static=True), None, p).state is Phase.RECOVERY
+    assert decide(evidence(p.min_profile_down_fh_s + 0.01, static=True), None, p).state is Phase.RECOVERY
     assert decide(evidence(0.0, static=True), None, p).state is Phase.DIVING
     assert decide(evidence(None, static=True), None, p).state is Phase.DIVING
-    off = p.with_(profile_down_fh_s=0.0)
+    off = p.with_(min_profile_down_fh_s=0.0)
     assert decide(evidence(1.0, static=True), None, off).state is Phase.DIVING  # the cue switched off
     # Where the ground moves, the faster of the two downward cues counts.
-    assert decide(evidence(p.down_rate_fh_s + 0.01, static=False, down=0.0), None, p).state is Phase.RECOVERY
-    assert decide(evidence(0.0, static=False, down=p.down_rate_fh_s + 0.01), None, p).state is Phase.RECOVERY
+    assert (
+        decide(evidence(p.min_down_rate_fh_s + 0.01, static=False, down=0.0), None, p).state is Phase.RECOVERY
+    )
+    assert (
+        decide(evidence(0.0, static=False, down=p.min_down_rate_fh_s + 0.01), None, p).state is Phase.RECOVERY
+    )
     assert decide(evidence(0.0, static=False, down=0.0), None, p).state is Phase.DIVING
 
 

@@ -59,7 +59,9 @@ def test_a_static_frame_is_diving() -> None:
 
 
 def test_motion_rules_read_rate_and_downward_shift() -> None:
-    p = Params(rules="motion", rot_rate_deg_s=30, dead_rot_deg_s=10, down_rate_fh_s=0.12, dead_down_fh_s=0.05)
+    p = Params(
+        rules="motion", rot_rate_deg_s=30, dead_rot_deg_s=10, min_down_rate_fh_s=0.12, dead_down_fh_s=0.05
+    )
     seq = [ev(rate=-150, down=0.0), ev(rate=25, down=0.0), ev(rate=15, down=0.0), ev(rate=1, down=0.3),
            ev(rate=1, down=0.08), ev(rate=1, down=0.06)]  # fmt: skip
     assert run(seq, p) == [

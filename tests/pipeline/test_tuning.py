@@ -135,17 +135,17 @@ class Bowl:
 
 
 def test_fssrs_climbs_on_the_grid_within_the_ranges() -> None:
-    axes = (Axis("rot_rate_deg_s", 10, 80, 5), Axis("down_rate_fh_s", 0.02, 0.40, 0.02))
-    bowl = Bowl({"rot_rate_deg_s": 60.0, "down_rate_fh_s": 0.30})
+    axes = (Axis("rot_rate_deg_s", 10, 80, 5), Axis("min_down_rate_fh_s", 0.02, 0.40, 0.02))
+    bowl = Bowl({"rot_rate_deg_s": 60.0, "min_down_rate_fh_s": 0.30})
     best, log = fssrs(bowl, DEFAULT, axes, 200, seed=3)  # type: ignore[arg-type]
-    assert best.rot_rate_deg_s == 60.0 and best.down_rate_fh_s == pytest.approx(0.30)
+    assert best.rot_rate_deg_s == 60.0 and best.min_down_rate_fh_s == pytest.approx(0.30)
     assert [s.best for s in log] == sorted(s.best for s in log)  # never gets worse
     for s in log:
         for name, value in s.tried.items():  # numeric axes only here
             axis = next(a for a in axes if a.name == name)
             assert axis.low <= value <= axis.high
             assert abs((value - axis.low) / axis.step - round((value - axis.low) / axis.step)) < 1e-6
-    again, _ = fssrs(Bowl({"rot_rate_deg_s": 60.0, "down_rate_fh_s": 0.30}), DEFAULT, axes, 200, seed=3)  # type: ignore[arg-type]
+    again, _ = fssrs(Bowl({"rot_rate_deg_s": 60.0, "min_down_rate_fh_s": 0.30}), DEFAULT, axes, 200, seed=3)  # type: ignore[arg-type]
     assert again == best  # one seed, one search
 
 

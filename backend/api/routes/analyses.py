@@ -264,7 +264,7 @@ def detail_out(
         thresholds={
             name: getattr(params, name)
             for name in ("t_r", "dead_r", "t_t", "dead_t", "eps_f_deg", "rot_rate_deg_s", "dead_rot_deg_s",
-                         "down_rate_fh_s", "dead_down_fh_s")
+                         "min_down_rate_fh_s", "dead_down_fh_s")
         },
     )  # fmt: skip
 

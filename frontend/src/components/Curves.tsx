@@ -50,8 +50,8 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
       thresholds: [
         { value: p("rot_rate_deg_s"), label: "rotation ≥", colour: "#e4572e", dashed: false, scale: "rate" },
         { value: p("rot_rate_deg_s") - p("dead_rot_deg_s"), label: "dead band", colour: "#e4572e", dashed: true, scale: "rate" },
-        { value: p("down_rate_fh_s"), label: "recovery ≥", colour: "#35b779", dashed: false, scale: "down" },
-        { value: p("down_rate_fh_s") - p("dead_down_fh_s"), label: "dead band", colour: "#35b779", dashed: true, scale: "down" },
+        { value: p("min_down_rate_fh_s"), label: "recovery ≥", colour: "#35b779", dashed: false, scale: "down" },
+        { value: p("min_down_rate_fh_s") - p("dead_down_fh_s"), label: "dead band", colour: "#35b779", dashed: true, scale: "down" },
       ],
     },
     {
@@ -67,10 +67,10 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
         { label: "flow turn °/s", values: num(columns.flow_turn_deg_s), colour: "#fb923c", scale: "turn" },
       ],
       thresholds: [
-        { value: p("profile_down_fh_s"), label: "recovery ≥", colour: "#2dd4bf", dashed: false, scale: "drift" },
+        { value: p("min_profile_down_fh_s"), label: "recovery ≥", colour: "#2dd4bf", dashed: false, scale: "drift" },
         { value: p("sway_rot_fh_s"), label: "rotation ≥", colour: "#f472b6", dashed: false, scale: "drift" },
-        { value: p("flow_down_fh_s"), label: "recovery ≥", colour: "#38bdf8", dashed: false, scale: "drift" },
-        { value: p("flow_turn_deg_s"), label: "rotation ≥", colour: "#fb923c", dashed: false, scale: "turn" },
+        { value: p("min_flow_down_fh_s"), label: "recovery ≥", colour: "#38bdf8", dashed: false, scale: "drift" },
+        { value: p("min_flow_turn_deg_s"), label: "rotation ≥", colour: "#fb923c", dashed: false, scale: "turn" },
       ].filter((t) => t.value > 0),
     },
     {
