@@ -33,7 +33,7 @@ from pipeline.io.eaf import (
 )
 from pipeline.io.stretches import FrameIndex, index_video
 from pipeline.io.video import FrameReader, VideoError, VideoInfo, iter_grey, probe, write_proxy
-from pipeline.params import PRESETS, Params, ar_cells, describe, preset
+from pipeline.params import PRESETS, Params, ar_cells, current_names, describe, preset
 from pipeline.record import COLUMN_NAMES, RECORD_COLUMNS, FrameRecord
 from pipeline.scanning import RecordSink, ScanProgress, analyse_flight, analyse_scanned, quiet_record
 from pipeline.summary import spin_summary, summary_of
@@ -87,6 +87,7 @@ __all__ = [
     "analyse_stream",
     "ar_cells",
     "boundary_offsets",
+    "current_names",
     "describe",
     "episode_agreement",
     "episodes_of",

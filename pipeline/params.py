@@ -328,12 +328,7 @@ class Params:
         A threshold's former name (``RENAMED``: it was the name of the measure it tests) is
         read as its new one, so stored analyses and params files keep working.
         """
-        values = dict(data)
-        for old, new in RENAMED.items():
-            if old in values:
-                if new in values:
-                    raise ValueError(f"{old!r} is the former name of {new!r}: give one of them")
-                values[new] = values.pop(old)
+        values = current_names(data)
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(values) - known)
         if unknown:
@@ -350,6 +345,24 @@ RENAMED: dict[str, str] = {
     "flow_turn_deg_s": "min_flow_turn_deg_s",
     "flow_down_fh_s": "min_flow_down_fh_s",
 }
+
+
+def current_names(data: dict[str, Any]) -> dict[str, Any]:
+    """A params dict with every former name (``RENAMED``) replaced by the current one.
+
+    Raises
+    ------
+    ValueError
+        When a dict gives both names of one parameter.
+    """
+    values = dict(data)
+    for old, new in RENAMED.items():
+        if old in values:
+            if new in values:
+                raise ValueError(f"{old!r} is the former name of {new!r}: give one of them")
+            values[new] = values.pop(old)
+    return values
+
 
 _CHOICES: dict[str, tuple[str, ...]] = {
     "detector": ("klt", "orb", "sift", "akaze"),

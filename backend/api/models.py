@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any, Literal
 from pydantic import BaseModel, Field, model_validator
 
 from backend.store import AnalysisRow, VideoRow
-from pipeline import COLUMN_NAMES
+from pipeline import COLUMN_NAMES, current_names
 
 
 class ErrorOut(BaseModel):
@@ -99,7 +99,8 @@ class AnalysisOut(BaseModel):
         if row.status == "running" and row.frames_per_s:
             eta = max(0.0, (row.frames_total - row.frames_done) / row.frames_per_s)
         return cls(
-            id=row.id, video_id=row.video_id, status=row.status, preset=row.preset, params=row.params,
+            id=row.id, video_id=row.video_id, status=row.status, preset=row.preset,
+            params=current_names(row.params),
             code_version=row.code_version, frames_done=row.frames_done, frames_total=row.frames_total,
             frames_per_s=row.frames_per_s, eta_s=eta, error=row.error, cancel_requested=row.cancel_requested,
             timings_ms=row.timings, created_at=row.created_at, created_by=row.created_by,
