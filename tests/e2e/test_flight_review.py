@@ -75,6 +75,25 @@ def test_two_spins_are_listed_and_jumped_between(
     assert start_shown <= second < end <= end_shown and end_shown - start_shown < video["frame_count"] / 2
     page.keyboard.press("z")
     expect(timeline).to_have_attribute("data-view", f"0-{video['frame_count']}")
+    # After a wheel zoom the curves' playhead stands at the playhead's frame in the new view.
+    timeline.scroll_into_view_if_needed()
+    box = timeline.bounding_box()
+    assert box is not None
+    page.mouse.move(box["x"] + box["width"] * 0.7, box["y"] + box["height"] / 2)
+    page.mouse.wheel(0, -400)
+    expect(timeline).not_to_have_attribute("data-view", f"0-{video['frame_count']}")
+    start_v, end_v = (int(v) for v in (timeline.get_attribute("data-view") or "").split("-"))
+    at = page.evaluate(
+        """() => [...document.querySelectorAll('[data-testid=curves] .u-over')].map((over) => {
+            const line = over.querySelector('.curve-playhead');
+            return [over.clientWidth, new DOMMatrix(getComputedStyle(line).transform).m41];
+        })"""
+    )
+    assert at, "no curves drawn"
+    for width, x in at:
+        assert abs(x - (second - start_v) / (end_v - start_v) * width) < 2.0, (x, width, start_v, end_v)
+    page.keyboard.press("z")  # back to the whole flight via the spin view
+    page.keyboard.press("z")
     # The address follows the playhead, and the playhead the address: typed, then gone back.
     expect(page).to_have_url(re.compile(rf"frame={second}\b"))
     page.evaluate(f"() => {{ location.hash = '#/videos/{video['id']}?frame={first + 7}'; }}")

@@ -75,6 +75,13 @@ export class CurvesChart {
         })),
       ],
       hooks: {
+        // uPlot applies a new scale after the call that set it (in a microtask): the playhead is
+        // placed once it has, or a zoom would leave it at the old frame's x.
+        setScale: [
+          (_u, key) => {
+            if (key === "x" && this.playhead !== undefined) this.placePlayhead();
+          },
+        ],
         draw: [
           (u) => {
             const ctx = u.ctx;
