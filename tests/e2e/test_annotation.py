@@ -336,6 +336,7 @@ def test_tiers_are_hidden_renamed_and_deleted_with_an_undo(
         assert server.api.post(f"{server}/api/videos/{vid}/tiers", json=body).status_code == 201
     page = open_review(chromium, server, vid)
     timeline = page.get_by_test_id("timeline")
+    page.get_by_text("Tiers (2)").click()  # the panel opens in place
     rows = page.get_by_test_id("tier-row")
     expect(rows).to_have_count(2)
     # Hide a lane: the timeline draws one lane fewer, and it stays hidden after a reload.
@@ -343,6 +344,7 @@ def test_tiers_are_hidden_renamed_and_deleted_with_an_undo(
     page.get_by_label("show expert B").uncheck()
     expect(timeline).to_have_attribute("data-lanes", str(lanes_before - 1))
     page.reload()
+    page.get_by_text("Tiers (2)").click()
     expect(page.get_by_label("show expert B")).not_to_be_checked(timeout=10_000)
     page.get_by_label("show expert B").check()
     # Rename.

@@ -48,8 +48,9 @@ export function TiersPanel(props: {
   };
 
   return (
-    <div className="tiers panel" data-testid="tiers">
-      <h3>Tiers</h3>
+    // Folded by default: open, it would push the timeline below the frame.
+    <details className="tiers panel" data-testid="tiers">
+      <summary>Tiers ({props.tiers.length})</summary>
       <ul>
         {props.tiers.map((t) => (
           <li key={t.id} data-testid="tier-row">
@@ -120,6 +121,6 @@ export function TiersPanel(props: {
           )}
         </p>
       )}
-    </div>
+    </details>
   );
 }
