@@ -131,8 +131,7 @@ export class CurvesChart {
   }
 
   setView(view: View): void {
-    this.plot.setScale("x", { min: view.start, max: view.end });
-    this.placePlayhead();
+    this.plot.setScale("x", { min: view.start, max: view.end }); // the setScale hook places the playhead
   }
 
   private placePlayhead(): void {
