@@ -82,10 +82,8 @@ def store_joined(chapters: list[Path], media_dir: Path, max_bytes: int) -> Store
         size = path.stat().st_size
         if size > max_bytes:
             raise UploadTooLargeError(f"the joined video is larger than the {max_bytes}-byte limit")
-        digest = hashlib.sha256()
         with path.open("rb") as f:
-            while chunk := f.read(CHUNK):
-                digest.update(chunk)
+            digest = hashlib.file_digest(f, "sha256")
         info = analysable(probe(path))
     except BaseException:
         path.unlink(missing_ok=True)
