@@ -20,7 +20,7 @@ from argon2 import PasswordHasher
 from argon2.exceptions import InvalidHashError, VerificationError
 
 from backend.db import transaction
-from backend.roles import ROLES, Role
+from backend.roles import ROLES, AnyRole, Role
 from backend.store import now
 
 MIN_PASSWORD = 10
@@ -65,9 +65,10 @@ class Identity:
 
     user_id: int
     name: str
-    role: Role
-    via: Literal["session", "token"]
+    role: AnyRole
+    via: Literal["session", "token", "share"]
     csrf: str | None = None  # the session's CSRF token; tokens need none
+    video_id: int | None = None  # a share link's guest: the one flight it opens
 
 
 @dataclass(frozen=True, slots=True)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from backend.store import now
 
 MAX_TEXT = 4000
+MAX_MARK = 80
 
 
 class CommentError(ValueError):
@@ -30,6 +31,7 @@ class CommentRow:
     author: str
     created_at: str
     edited_at: str | None
+    mark: str | None = None  # a named moment ("late opposite rudder"), shown on the timeline
 
 
 def _row(row: sqlite3.Row) -> CommentRow:
@@ -42,6 +44,7 @@ def _row(row: sqlite3.Row) -> CommentRow:
         author=row["author"],
         created_at=row["created_at"],
         edited_at=row["edited_at"],
+        mark=row["mark"],
     )
 
 
@@ -62,14 +65,30 @@ def check_frame(frame: int, frame_count: int) -> int:
     return frame
 
 
+def check_mark(mark: str | None) -> str | None:
+    """A mark's name trimmed (None: a plain comment), or a refusal saying what is wrong."""
+    if mark is None:
+        return None
+    clean = " ".join(mark.split())
+    if not clean or len(clean) > MAX_MARK:
+        raise CommentError(f"a mark's name needs 1 to {MAX_MARK} characters")
+    return clean
+
+
 def add_comment(
-    conn: sqlite3.Connection, video_id: int, frame: int, text: str, author_id: int, author: str
+    conn: sqlite3.Connection,
+    video_id: int,
+    frame: int,
+    text: str,
+    author_id: int,
+    author: str,
+    mark: str | None = None,
 ) -> CommentRow:
-    """Store a comment (frame and text already checked by the caller against the video)."""
+    """Store a comment or a mark (frame already checked by the caller against the video)."""
     cursor = conn.execute(
-        "INSERT INTO comments (video_id, frame, text, author_id, author, created_at)"
-        " VALUES (?, ?, ?, ?, ?, ?)",
-        (video_id, frame, check_text(text), author_id, author, now()),
+        "INSERT INTO comments (video_id, frame, text, author_id, author, created_at, mark)"
+        " VALUES (?, ?, ?, ?, ?, ?, ?)",
+        (video_id, frame, check_text(text), author_id, author, now(), check_mark(mark)),
     )
     found = get_comment(conn, int(cursor.lastrowid or 0))
     assert found is not None

@@ -158,7 +158,72 @@ MIGRATIONS: tuple[str, ...] = (
     """
     ALTER TABLE api_tokens ADD COLUMN expires_at TEXT;
     """,
+    # 8: students and their instructors; flights (a video flown by a student, with its brief),
+    # signed debriefs, read-only share links, and marks (named moments) beside comments.
+    # SQLite cannot widen a CHECK in place, so users is rebuilt (foreign keys off: REBUILDS).
+    """
+    -- REBUILDS
+    CREATE TABLE users_next (
+        id INTEGER PRIMARY KEY,
+        name TEXT NOT NULL UNIQUE COLLATE NOCASE,
+        role TEXT NOT NULL CHECK (role IN ('admin', 'expert', 'instructor', 'student', 'viewer')),
+        password_hash TEXT NOT NULL,
+        disabled INTEGER NOT NULL DEFAULT 0,
+        created_at TEXT NOT NULL,
+        password_set_at TEXT NOT NULL
+    );
+    INSERT INTO users_next
+        SELECT id, name, role, password_hash, disabled, created_at, password_set_at FROM users;
+    DROP TABLE users;
+    ALTER TABLE users_next RENAME TO users;
+    CREATE TABLE student_instructors (
+        student_id INTEGER NOT NULL REFERENCES users(id) ON DELETE CASCADE,
+        instructor_id INTEGER NOT NULL REFERENCES users(id) ON DELETE CASCADE,
+        assigned_at TEXT NOT NULL,
+        PRIMARY KEY (student_id, instructor_id)
+    );
+    CREATE INDEX student_instructors_by_instructor ON student_instructors(instructor_id);
+    CREATE TABLE flights (
+        video_id INTEGER PRIMARY KEY REFERENCES videos(id) ON DELETE CASCADE,
+        student_id INTEGER NOT NULL REFERENCES users(id),
+        instructor_id INTEGER REFERENCES users(id),
+        flown_on TEXT NOT NULL,
+        aircraft TEXT NOT NULL,
+        exercise TEXT NOT NULL,
+        briefs_json TEXT NOT NULL,
+        updated_at TEXT NOT NULL,
+        updated_by TEXT NOT NULL
+    );
+    CREATE INDEX flights_by_student ON flights(student_id, flown_on);
+    CREATE INDEX flights_by_instructor ON flights(instructor_id);
+    CREATE TABLE signoffs (
+        id INTEGER PRIMARY KEY,
+        video_id INTEGER NOT NULL REFERENCES videos(id) ON DELETE CASCADE,
+        signed_by_id INTEGER NOT NULL REFERENCES users(id),
+        signed_by TEXT NOT NULL,
+        signed_at TEXT NOT NULL,
+        record_json TEXT NOT NULL,
+        basis_sha256 TEXT NOT NULL
+    );
+    CREATE INDEX signoffs_by_video ON signoffs(video_id, id);
+    CREATE TABLE share_links (
+        id INTEGER PRIMARY KEY,
+        video_id INTEGER NOT NULL REFERENCES videos(id) ON DELETE CASCADE,
+        token_hash TEXT NOT NULL UNIQUE,
+        prefix TEXT NOT NULL,
+        created_by_id INTEGER NOT NULL REFERENCES users(id),
+        created_by TEXT NOT NULL,
+        created_at TEXT NOT NULL,
+        expires_at TEXT NOT NULL,
+        revoked_at TEXT,
+        last_used_at TEXT,
+        uses INTEGER NOT NULL DEFAULT 0
+    );
+    CREATE INDEX share_links_by_video ON share_links(video_id);
+    ALTER TABLE comments ADD COLUMN mark TEXT;
+    """,
 )
+REBUILDS = "-- REBUILDS"  # a migration that rebuilds a table runs with foreign keys off, then checks them
 
 
 def connect(path: Path) -> sqlite3.Connection:
@@ -180,16 +245,26 @@ def migrate(conn: sqlite3.Connection) -> int:
             f"the database is at version {version}, newer than this SpinPhase ({len(MIGRATIONS)}): upgrade"
         )
     for number, script in enumerate(MIGRATIONS[version:], start=version + 1):
+        rebuilds = script.lstrip().startswith(REBUILDS)
+        if rebuilds:  # SQLite's table-rebuild procedure: a dropped parent must not cascade
+            conn.execute("PRAGMA foreign_keys=OFF")
         conn.execute("BEGIN IMMEDIATE")
         try:
             for statement in script.split(";"):
                 if statement.strip():
                     conn.execute(statement)
+            broken = conn.execute("PRAGMA foreign_key_check").fetchall() if rebuilds else []
+            if broken:
+                first = list(broken[0])
+                raise RuntimeError(f"migration {number} would break {len(broken)} references, first {first}")
             conn.execute(f"PRAGMA user_version={number}")
             conn.execute("COMMIT")
         except BaseException:
             conn.execute("ROLLBACK")
             raise
+        finally:
+            if rebuilds:
+                conn.execute("PRAGMA foreign_keys=ON")
     return len(MIGRATIONS)
 
 

@@ -21,6 +21,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 from backend.accounts import Identity, session_identity, token_identity
 from backend.db import ConnectionPool
 from backend.limits import refuse
+from backend.shares import SHARE_COOKIE, share_identity
 
 SESSION_COOKIE = "spinphase_session"
 CSRF_HEADER = "x-csrf-token"
@@ -33,8 +34,8 @@ def request_headers(scope: Scope) -> dict[str, str]:
     return {k.decode("latin-1").lower(): v.decode("latin-1") for k, v in scope.get("headers", [])}
 
 
-def session_secret(headers: dict[str, str]) -> str | None:
-    """The session cookie's value, if the request carries one."""
+def session_secret(headers: dict[str, str], name: str = SESSION_COOKIE) -> str | None:
+    """The session cookie's value (or cookie ``name``'s), if the request carries one."""
     raw = headers.get("cookie")
     if not raw:
         return None
@@ -43,7 +44,7 @@ def session_secret(headers: dict[str, str]) -> str | None:
         jar.load(raw)
     except Exception:  # a malformed cookie header is no session, not an error page
         return None
-    morsel = jar.get(SESSION_COOKIE)
+    morsel = jar.get(name)
     return morsel.value if morsel else None
 
 
@@ -60,7 +61,9 @@ def resolve(conn: sqlite3.Connection, headers: dict[str, str]) -> Identity | Non
         scheme, _, secret = authorization.partition(" ")
         return token_identity(conn, secret.strip()) if scheme.lower() == "bearer" and secret.strip() else None
     cookie = session_secret(headers)
-    return session_identity(conn, cookie) if cookie else None
+    found = session_identity(conn, cookie) if cookie else None
+    shared = session_secret(headers, SHARE_COOKIE) if found is None else None
+    return share_identity(conn, shared) if shared else found
 
 
 class Authenticate:
@@ -88,8 +91,7 @@ class Authenticate:
                 await _refuse(scope, send, 401, "the API token is unknown, revoked, or its user is disabled")
                 return
         else:
-            cookie = session_secret(headers)
-            identity = session_identity(conn, cookie) if cookie else None
+            identity = resolve(conn, headers)  # a session, or a share link's guest (read only)
             if identity is not None and not self._origin_proven(scope, headers, identity):
                 await _refuse(scope, send, 403, "missing or wrong X-CSRF-Token for this session")
                 return

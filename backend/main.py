@@ -15,9 +15,11 @@ from backend.api.routes import (
     analyses,
     comments,
     eaf,
+    flights,
     frames,
     health,
     params,
+    reports,
     session,
     tiers,
     users,
@@ -119,6 +121,8 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         agreement,
         frames,
         view3d,
+        flights,
+        reports,
     ):
         app.include_router(module.router)
     mount_docs(app)

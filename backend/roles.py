@@ -1,12 +1,18 @@
-"""Who may do what: four roles, each a fixed set of permissions. Pure: no I/O."""
+"""Who may do what: five roles, each a fixed set of permissions, and the guest of a share link.
+
+Permissions say what kind of thing a role may do; which videos it may do it to is
+``backend.access``'s business (a student sees only their own flights). Pure: no I/O.
+"""
 
 from __future__ import annotations
 
 from enum import StrEnum
 from typing import Literal, get_args
 
-Role = Literal["admin", "expert", "instructor", "viewer"]
+Role = Literal["admin", "expert", "instructor", "student", "viewer"]
 ROLES: tuple[Role, ...] = get_args(Role)
+GUEST: Literal["guest"] = "guest"  # whoever opens a share link: no account, one flight, read only
+AnyRole = Role | Literal["guest"]
 
 
 class Perm(StrEnum):
@@ -20,25 +26,33 @@ class Perm(StrEnum):
     EXPORT = "export"  # .eaf, CSV and JSON downloads of tiers
     COMMENT = "comment"  # comments on a video at a frame (one's own: edited and deleted by their author)
     DELETE = "delete"  # delete videos with everything attached
+    TEACH = "teach"  # students, flights and their briefs, debrief sign-off, share links
     ADMIN = "admin"  # users, roles and everyone's tokens
 
 
 ROLE_PERMS: dict[Role, frozenset[Perm]] = {
     "viewer": frozenset({Perm.READ}),
-    "instructor": frozenset({Perm.READ, Perm.UPLOAD, Perm.ANALYSE, Perm.EXPORT, Perm.COMMENT}),
+    "student": frozenset({Perm.READ, Perm.COMMENT}),
+    "instructor": frozenset({Perm.READ, Perm.UPLOAD, Perm.ANALYSE, Perm.EXPORT, Perm.COMMENT, Perm.TEACH}),
     "expert": frozenset({Perm.READ, Perm.ANALYSE, Perm.ANNOTATE, Perm.EXPORT, Perm.COMMENT}),
     "admin": frozenset(Perm) - {Perm.PUBLIC},
 }
 
 
+# A guest reads one flight and nothing else: the GET routes needing READ, scoped to that flight.
+GUEST_PERMS: frozenset[Perm] = frozenset({Perm.READ})
+
+
 def allowed(role: str, perm: Perm) -> bool:
     """Whether a user of ``role`` may do what needs ``perm`` (an unknown role may do nothing)."""
+    if role == GUEST:
+        return perm is Perm.PUBLIC or perm in GUEST_PERMS
     return perm is Perm.PUBLIC or perm in ROLE_PERMS.get(role, frozenset())  # type: ignore[call-overload]
 
 
-def permissions(role: Role) -> list[str]:
+def permissions(role: AnyRole) -> list[str]:
     """The role's permissions, sorted, as the browser app receives them."""
-    return sorted(p.value for p in ROLE_PERMS[role])
+    return sorted(p.value for p in (GUEST_PERMS if role == GUEST else ROLE_PERMS[role]))
 
 
 def refusal(role: str, perm: Perm) -> str:

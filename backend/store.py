@@ -112,12 +112,22 @@ def get_video(conn: sqlite3.Connection, video_id: int) -> VideoRow | None:
 
 
 def list_videos(
-    conn: sqlite3.Connection, tag: str | None, sort: SortKey, descending: bool, limit: int, offset: int
+    conn: sqlite3.Connection,
+    tag: str | None,
+    sort: SortKey,
+    descending: bool,
+    limit: int,
+    offset: int,
+    visible: tuple[str, list[Any]] = ("1 = 1", []),
 ) -> tuple[list[VideoRow], int]:
-    """A page of videos (optionally with a tag) and the total count."""
+    """A page of videos (optionally with a tag) and the total count, of those ``visible``
+    selects (an SQL condition on ``id`` with its arguments, from ``backend.access``)."""
     if sort not in _SORT_KEYS:  # a column name cannot be a bound parameter: only known ones
         raise ValueError(f"cannot sort by {sort!r}; known: {', '.join(_SORT_KEYS)}")
-    where, args = ("WHERE id IN (SELECT video_id FROM video_tags WHERE tag=?)", [tag]) if tag else ("", [])
+    condition, visible_args = visible
+    where, args = (f"WHERE ({condition})", list(visible_args))
+    if tag:
+        where, args = f"{where} AND id IN (SELECT video_id FROM video_tags WHERE tag=?)", [*args, tag]
     total = int(conn.execute(f"SELECT COUNT(*) FROM videos {where}", args).fetchone()[0])
     order = f"{sort} {'DESC' if descending else 'ASC'}, id {'DESC' if descending else 'ASC'}"
     rows = conn.execute(

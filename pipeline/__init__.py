@@ -11,6 +11,7 @@ __version__ = "0.1.0"
 # The version first: modules below read it while this package is still importing.
 from pipeline.batch import find_videos
 from pipeline.coarse import worth_scanning
+from pipeline.debrief import Check, KeyMoment, SpinBrief, SpinDebrief, debrief, key_moments, rotation_stop_s
 from pipeline.detail import RevotedFrame, revote_frame
 from pipeline.detector import STAGES, PairMeasure, StageTimes, Timeline, analyse_stream
 from pipeline.episodes import Episode, episodes_of, phase_segments
@@ -58,6 +59,7 @@ __all__ = [
     "STAGES",
     "TRUTH_TIER",
     "Chapter",
+    "Check",
     "EafDocument",
     "EafError",
     "Episode",
@@ -66,6 +68,7 @@ __all__ = [
     "FrameReader",
     "FrameRecord",
     "Grid",
+    "KeyMoment",
     "LocalExecutor",
     "PairMeasure",
     "Params",
@@ -74,6 +77,8 @@ __all__ = [
     "RevotedFrame",
     "ScanProgress",
     "Segment",
+    "SpinBrief",
+    "SpinDebrief",
     "StageTimes",
     "Task",
     "Tier",
@@ -88,6 +93,7 @@ __all__ = [
     "ar_cells",
     "boundary_offsets",
     "current_names",
+    "debrief",
     "describe",
     "episode_agreement",
     "episodes_of",
@@ -98,6 +104,7 @@ __all__ = [
     "index_video",
     "iter_grey",
     "join_chapters",
+    "key_moments",
     "make_executor",
     "new_document",
     "parse_bytes",
@@ -108,6 +115,7 @@ __all__ = [
     "read_bytes",
     "read_document",
     "revote_frame",
+    "rotation_stop_s",
     "score",
     "segments_to_frames",
     "segments_to_ms",

@@ -13,8 +13,9 @@ from typing import Annotated, Any
 
 from fastapi import Depends, HTTPException, Request
 
+from backend.access import SEES_ALL, part_named_by, sees_video
 from backend.accounts import Identity
-from backend.roles import Perm, allowed, refusal
+from backend.roles import GUEST, Perm, allowed, refusal
 
 PERMISSION_KEY = "x-permission"
 BODY_KEY = "x-body-limit"  # the most body bytes the route takes, when less than the server's limit
@@ -39,10 +40,37 @@ def require(perm: Perm) -> Callable[[Request], Identity | None]:
             )
         if not allowed(user.role, perm):
             raise HTTPException(403, refusal(user.role, perm))
+        within_reach(request, user)
         return user
 
     check.__name__ = f"require_{perm.value}"
     return check
+
+
+# What a guest may read beyond its flight's own routes: who it is, and the list holding its flight.
+GUEST_OPEN_PATHS = frozenset({"/api/session", "/api/videos", "/api/params"})
+
+
+def within_reach(request: Request, user: Identity) -> None:
+    """Refuse, as a 404, a route naming a video the user may not see (``backend.access``).
+
+    A guest (a share link) also reads nothing but its flight's GET routes and a few open ones.
+    """
+    if user.role in SEES_ALL:
+        return
+    conn = request.app.state.db_pool.get()  # this thread's own: one indexed lookup or two
+    named = part_named_by(conn, request.path_params)
+    scene_id = request.path_params.get("scene_id")
+    if named is None and scene_id is not None:
+        session = request.app.state.view3d.get(str(scene_id))
+        named = None if session is None else ("3D scene", 0, session.data.video_id)
+    if user.role == GUEST and (
+        request.method not in ("GET", "HEAD") or (named is None and request.url.path not in GUEST_OPEN_PATHS)
+    ):
+        raise HTTPException(404, "a share link opens its flight and nothing else")
+    if named is not None and not sees_video(conn, user, named[2]):
+        what, key, _video = named
+        raise HTTPException(404, f"no {what} {key}" if what != "3D scene" else "no such 3D scene")
 
 
 def allow(perm: Perm, body_bytes: int | None = None) -> dict[str, Any]:

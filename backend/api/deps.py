@@ -9,6 +9,8 @@ from typing import Annotated
 from fastapi import Depends, HTTPException, Request
 
 from backend import store
+from backend.access import sees_video
+from backend.accounts import Identity
 from backend.jobs import JobRunner
 from backend.settings import Settings
 
@@ -59,6 +61,13 @@ def video_or_404(conn: sqlite3.Connection, video_id: int) -> store.VideoRow:
     if video is None:
         raise HTTPException(404, f"no video {video_id}")
     return video
+
+
+def seen_video_or_404(conn: sqlite3.Connection, user: Identity, video_id: int) -> store.VideoRow:
+    """The video if ``user`` may see it, else the same 404 as for no video (ids in a body)."""
+    if not sees_video(conn, user, video_id):
+        raise HTTPException(404, f"no video {video_id}")
+    return video_or_404(conn, video_id)
 
 
 def analysis_or_404(conn: sqlite3.Connection, analysis_id: int) -> store.AnalysisRow:

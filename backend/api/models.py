@@ -330,7 +330,7 @@ class UserOut(BaseModel):
 
     id: int
     name: str
-    role: Literal["admin", "expert", "instructor", "viewer"]
+    role: Literal["admin", "expert", "instructor", "student", "viewer", "guest"]
     disabled: bool
     created_at: str
     password_set_at: str
@@ -341,8 +341,11 @@ class SessionOut(BaseModel):
 
     user: UserOut
     permissions: list[str]
-    via: Literal["session", "token"]
+    via: Literal["session", "token", "share"]
     csrf: str | None = Field(description="send as X-CSRF-Token on every state-changing request")
+    shared_video_id: int | None = Field(
+        default=None, description="a share link's guest: the one flight it opens"
+    )
 
 
 class PasswordChangeIn(BaseModel):
@@ -356,14 +359,14 @@ class UserIn(BaseModel):
     """A new account; without a password one is made up and returned once."""
 
     name: str = Field(min_length=1, max_length=64)
-    role: Literal["admin", "expert", "instructor", "viewer"]
+    role: Literal["admin", "expert", "instructor", "student", "viewer"]
     password: str | None = Field(default=None, max_length=1024)
 
 
 class UserPatch(BaseModel):
     """A change of role or of access."""
 
-    role: Literal["admin", "expert", "instructor", "viewer"] | None = None
+    role: Literal["admin", "expert", "instructor", "student", "viewer"] | None = None
     disabled: bool | None = None
 
 
@@ -408,6 +411,9 @@ class CommentIn(BaseModel):
 
     frame: int = Field(ge=0)
     text: str = Field(min_length=1, max_length=4000)
+    mark: str | None = Field(
+        default=None, max_length=80, description="a named moment (a mark on the timeline); None: a comment"
+    )
 
 
 class CommentPatch(BaseModel):
@@ -428,3 +434,4 @@ class CommentOut(BaseModel):
     author: str
     created_at: str
     edited_at: str | None
+    mark: str | None = None

@@ -10,7 +10,8 @@ from fastapi import APIRouter, HTTPException, Query, Response
 from pydantic import BaseModel
 
 from backend import store, tiers
-from backend.api.auth import allow
+from backend.access import video_condition
+from backend.api.auth import User, allow
 from backend.api.deps import Db, video_or_404
 from backend.api.models import ErrorOut
 from backend.downloads import attachment, csv_cell
@@ -133,6 +134,7 @@ def _pick(tier_list: list[tiers.TierRow], name: str | None) -> tiers.TierRow | N
 )
 def dataset_agreement(
     conn: Db,
+    user: User,
     tag: str | None = None,
     truth: Annotated[str, Query(description="truth tier name")] = "human expert",
     pred: Annotated[
@@ -141,7 +143,7 @@ def dataset_agreement(
     format: Literal["json", "csv"] = "json",
 ) -> DatasetOut | Response:
     """The dataset table: every video (with ``tag``) scored ``pred`` against ``truth``."""
-    videos, _total = store.list_videos(conn, tag, "title", False, 100_000, 0)
+    videos, _total = store.list_videos(conn, tag, "title", False, 100_000, 0, video_condition(user))
     rows = []
     for video in videos:
         tier_list = tiers.list_tiers(conn, video.id)

@@ -27,7 +27,7 @@ def comment_out(conn: sqlite3.Connection, row: CommentRow) -> CommentOut:
     fps = video_or_404(conn, row.video_id).fps
     return CommentOut(
         id=row.id, video_id=row.video_id, frame=row.frame, ms=frame_to_ms(row.frame, fps), text=row.text,
-        author=row.author, created_at=row.created_at, edited_at=row.edited_at,
+        author=row.author, created_at=row.created_at, edited_at=row.edited_at, mark=row.mark,
     )  # fmt: skip
 
 
@@ -56,7 +56,7 @@ def add_comment(video_id: int, body: CommentIn, user: User, conn: Db) -> Comment
     video = video_or_404(conn, video_id)
     try:
         comments.check_frame(body.frame, video.frame_count)
-        row = comments.add_comment(conn, video_id, body.frame, body.text, user.user_id, user.name)
+        row = comments.add_comment(conn, video_id, body.frame, body.text, user.user_id, user.name, body.mark)
     except CommentError as exc:
         raise HTTPException(422, str(exc)) from None
     return comment_out(conn, row)

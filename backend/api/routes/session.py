@@ -14,7 +14,7 @@ from backend.api.auth import User, allow, identity_of
 from backend.api.deps import Db
 from backend.api.models import ErrorOut, LoginIn, PasswordChangeIn, SessionOut, UserOut
 from backend.identity import SESSION_COOKIE, session_secret
-from backend.roles import Perm, permissions
+from backend.roles import GUEST, Perm, permissions
 from backend.throttle import LoginThrottle, account_key
 
 router = APIRouter(tags=["session"])
@@ -30,7 +30,9 @@ def client_address(request: Request) -> str:
     return request.client.host if request.client else "unknown"
 
 
-def session_out(user: accounts.UserRow, via: Literal["session", "token"], csrf: str | None) -> SessionOut:
+def session_out(
+    user: accounts.UserRow, via: Literal["session", "token", "share"], csrf: str | None
+) -> SessionOut:
     return SessionOut(user=UserOut(**asdict(user)), permissions=permissions(user.role), via=via, csrf=csrf)
 
 
@@ -97,7 +99,11 @@ def sign_in(body: LoginIn, request: Request, response: Response, conn: Db) -> Se
 
 @router.get("/api/session", responses=ERRORS, **allow(Perm.READ))
 def who_am_i(user: User, conn: Db) -> SessionOut:
-    """The signed-in user, their permissions and the session's CSRF token."""
+    """The signed-in user, their permissions and the session's CSRF token (a share link's
+    guest: a user of role ``guest`` and the one flight it opens, ``shared_video_id``)."""
+    if user.role == GUEST:
+        guest = accounts.UserRow(0, user.name, GUEST, False, "", "")  # type: ignore[arg-type]
+        return session_out(guest, "share", None).model_copy(update={"shared_video_id": user.video_id})
     row = accounts.get_user(conn, user.user_id)
     assert row is not None  # the identity was found through this row
     return session_out(row, user.via, user.csrf)

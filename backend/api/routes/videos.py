@@ -8,8 +8,9 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, UploadFile
 
 from backend import store
+from backend.access import video_condition
 from backend.api.auth import User, allow
-from backend.api.deps import AppSettings, Db, video_or_404
+from backend.api.deps import AppSettings, Db, seen_video_or_404, video_or_404
 from backend.api.models import (
     AnalysisOut,
     ErrorOut,
@@ -103,7 +104,7 @@ async def join_videos(
     the reason when they are not chapters of one recording."""
     if len(set(join.video_ids)) != len(join.video_ids):
         raise HTTPException(422, "a chapter is named twice")
-    chapters = [video_or_404(conn, video_id) for video_id in join.video_ids]
+    chapters = [seen_video_or_404(conn, user, video_id) for video_id in join.video_ids]
     paths = [settings.media_dir / c.stored_name for c in chapters]
     try:
         stored = await off_loop(
@@ -132,6 +133,7 @@ async def join_videos(
 @router.get("/api/videos", **allow(Perm.READ))
 def list_videos(
     conn: Db,
+    user: User,
     tag: str | None = None,
     sort: Literal["created_at", "title", "duration_s"] = "created_at",
     order: Literal["asc", "desc"] = "desc",
@@ -139,7 +141,7 @@ def list_videos(
     offset: Annotated[int, Query(ge=0)] = 0,
 ) -> VideoPage:
     """Videos, optionally with one tag, sorted and paginated, each with its newest analysis."""
-    rows, total = store.list_videos(conn, tag, sort, order == "desc", limit, offset)
+    rows, total = store.list_videos(conn, tag, sort, order == "desc", limit, offset, video_condition(user))
     latest = store.latest_analyses(conn, [r.id for r in rows])
     items = [
         VideoListItem(

@@ -237,6 +237,47 @@ export interface paths {
         patch: operations["edit_comment_api_comments__comment_id__patch"];
         trace?: never;
     };
+    "/api/flights/{video_id}/report.html": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Report Html
+         * @description The debrief as one printable page: details, per spin the brief against the flight with
+         *     its key stills, the timeline and the rate curve, the comments and marks, the sign-off.
+         */
+        get: operations["report_html_api_flights__video_id__report_html_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/flights/{video_id}/report.pdf": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Report Pdf
+         * @description The same report as an A4 PDF, to keep or to print.
+         */
+        get: operations["report_pdf_api_flights__video_id__report_pdf_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/health": {
         parameters: {
             query?: never;
@@ -353,7 +394,8 @@ export interface paths {
         };
         /**
          * Who Am I
-         * @description The signed-in user, their permissions and the session's CSRF token.
+         * @description The signed-in user, their permissions and the session's CSRF token (a share link's
+         *     guest: a user of role ``guest`` and the one flight it opens, ``shared_video_id``).
          */
         get: operations["who_am_i_api_session_get"];
         put?: never;
@@ -385,6 +427,71 @@ export interface paths {
          * @description Change one's own password (the current one is asked): every session ends, this one is renewed.
          */
         put: operations["change_password_api_session_password_put"];
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/shares/{share_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        post?: never;
+        /**
+         * Revoke Share
+         * @description Revoke a share link: it opens nothing from now on.
+         */
+        delete: operations["revoke_share_api_shares__share_id__delete"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/students": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Students
+         * @description The students one teaches (an admin: every student), by name.
+         */
+        get: operations["list_students_api_students_get"];
+        put?: never;
+        /**
+         * Add Student
+         * @description A new student account, assigned to oneself; the password is shown once.
+         */
+        post: operations["add_student_api_students_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/students/{student_id}/progress": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Student Progress
+         * @description A student's flights, oldest first, and every spin of them: turns flown against
+         *     briefed, time to stop the rotation, pull-out time.
+         */
+        get: operations["student_progress_api_students__student_id__progress_get"];
+        put?: never;
         post?: never;
         delete?: never;
         options?: never;
@@ -770,6 +877,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/videos/{video_id}/debrief": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Debrief
+         * @description The debrief: per spin, briefed against flown (each measure within or outside its
+         *     limit, flags in words, key moments), the comments and marks, and the sign-off.
+         */
+        get: operations["get_debrief_api_videos__video_id__debrief_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/videos/{video_id}/eaf": {
         parameters: {
             query?: never;
@@ -814,6 +942,30 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/videos/{video_id}/flight": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Flight
+         * @description The video as a student's flight (404: it is nobody's flight).
+         */
+        get: operations["get_flight_api_videos__video_id__flight_get"];
+        /**
+         * Put Flight
+         * @description Make the video a flight of one's student, or change its date, aircraft, exercise and brief.
+         */
+        put: operations["put_flight_api_videos__video_id__flight_put"];
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/videos/{video_id}/frames/{frame}.jpg": {
         parameters: {
             query?: never;
@@ -851,6 +1003,50 @@ export interface paths {
         get: operations["proxy_api_videos__video_id__proxy_mp4_get"];
         put?: never;
         post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/videos/{video_id}/shares": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Shares
+         * @description The flight's share links, with who made them and when they were last opened.
+         */
+        get: operations["list_shares_api_videos__video_id__shares_get"];
+        put?: never;
+        /**
+         * Create Share
+         * @description A read-only link to the flight's debrief, expiring after ``days``; its address is shown once.
+         */
+        post: operations["create_share_api_videos__video_id__shares_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/videos/{video_id}/signoff": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Sign Debrief
+         * @description Sign the debrief as it is now: it is frozen with what it was based on.
+         */
+        post: operations["sign_debrief_api_videos__video_id__signoff_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -1027,12 +1223,59 @@ export interface components {
             title?: string | null;
         };
         /**
+         * BriefIn
+         * @description One spin as briefed.
+         */
+        BriefIn: {
+            /**
+             * Direction
+             * @enum {string}
+             */
+            direction: "left" | "right";
+            /**
+             * Pullout Within S
+             * @description the pull-out within this
+             */
+            pullout_within_s?: number | null;
+            /**
+             * Stop Within S
+             * @description the rotation stopped within this many seconds
+             */
+            stop_within_s?: number | null;
+            /**
+             * Turns
+             * @description turns before the recovery
+             */
+            turns: number;
+        };
+        /**
+         * CheckOut
+         * @description One measure of a spin, briefed against flown (``ok`` None: nothing to judge).
+         */
+        CheckOut: {
+            /** Briefed */
+            briefed: string | number | null;
+            /** Flown */
+            flown: string | number | null;
+            /** Measure */
+            measure: string;
+            /** Note */
+            note: string;
+            /** Ok */
+            ok: boolean | null;
+        };
+        /**
          * CommentIn
          * @description A comment at a frame of the video.
          */
         CommentIn: {
             /** Frame */
             frame: number;
+            /**
+             * Mark
+             * @description a named moment (a mark on the timeline); None: a comment
+             */
+            mark?: string | null;
             /** Text */
             text: string;
         };
@@ -1051,6 +1294,8 @@ export interface components {
             frame: number;
             /** Id */
             id: number;
+            /** Mark */
+            mark?: string | null;
             /** Ms */
             ms: number;
             /** Text */
@@ -1117,6 +1362,53 @@ export interface components {
             video_id: number;
         };
         /**
+         * DebriefCommentOut
+         * @description A comment or a mark at a moment of the flight.
+         */
+        DebriefCommentOut: {
+            /** Author */
+            author: string;
+            /** Frame */
+            frame: number;
+            /** Id */
+            id: number;
+            /** Mark */
+            mark: string | null;
+            /** Text */
+            text: string;
+            /** Time S */
+            time_s: number;
+        };
+        /**
+         * DebriefOut
+         * @description A flight's debrief: spin by spin, briefed against flown, with the comments and marks.
+         */
+        DebriefOut: {
+            /**
+             * Analysis Id
+             * @description the finished analysis it reads; None: none yet
+             */
+            analysis_id: number | null;
+            /** Basis */
+            basis: {
+                [key: string]: unknown;
+            };
+            /** Comments */
+            comments: components["schemas"]["DebriefCommentOut"][];
+            flight: components["schemas"]["FlightOut"] | null;
+            /** Fps */
+            fps: number;
+            /** Frame Count */
+            frame_count: number;
+            signoff: components["schemas"]["SignoffOut"] | null;
+            /** Spins */
+            spins: components["schemas"]["SpinDebriefOut"][];
+            /** Title */
+            title: string;
+            /** Video Id */
+            video_id: number;
+        };
+        /**
          * EpisodeOut
          * @description One spin of a flight: where it is, which way, how many turns, how fast, how long.
          */
@@ -1169,6 +1461,65 @@ export interface components {
         ErrorOut: {
             /** Detail */
             detail: string;
+        };
+        /**
+         * FlightIn
+         * @description A video as a student's flight: who flew it, when, in what, and the spins briefed.
+         */
+        FlightIn: {
+            /**
+             * Aircraft
+             * @default
+             */
+            aircraft: string;
+            /** Briefs */
+            briefs?: components["schemas"]["BriefIn"][];
+            /**
+             * Exercise
+             * @description the exercise briefed, in words
+             * @default
+             */
+            exercise: string;
+            /**
+             * Flown On
+             * @description the date flown, ISO (2026-12-17)
+             */
+            flown_on: string;
+            /**
+             * Instructor Id
+             * @description None: the one saving it
+             */
+            instructor_id?: number | null;
+            /** Student Id */
+            student_id: number;
+        };
+        /**
+         * FlightOut
+         * @description A student's flight.
+         */
+        FlightOut: {
+            /** Aircraft */
+            aircraft: string;
+            /** Briefs */
+            briefs: components["schemas"]["BriefIn"][];
+            /** Exercise */
+            exercise: string;
+            /** Flown On */
+            flown_on: string;
+            /** Instructor */
+            instructor: string | null;
+            /** Instructor Id */
+            instructor_id: number | null;
+            /** Student */
+            student: string;
+            /** Student Id */
+            student_id: number;
+            /** Updated At */
+            updated_at: string;
+            /** Updated By */
+            updated_by: string;
+            /** Video Id */
+            video_id: number;
         };
         /**
          * FrameColumns
@@ -1315,6 +1666,58 @@ export interface components {
             password: string;
         };
         /**
+         * MomentOut
+         * @description A key moment of a spin.
+         */
+        MomentOut: {
+            /** Frame */
+            frame: number;
+            /**
+             * Name
+             * @enum {string}
+             */
+            name: "entry" | "rotation stopped" | "pull-up" | "level flight";
+            /** Time S */
+            time_s: number;
+        };
+        /**
+         * NewShareOut
+         * @description A link just made: its address, shown once.
+         */
+        NewShareOut: {
+            /** Created At */
+            created_at: string;
+            /** Created By */
+            created_by: string;
+            /** Expires At */
+            expires_at: string;
+            /** Id */
+            id: number;
+            /** Last Used At */
+            last_used_at: string | null;
+            /** Prefix */
+            prefix: string;
+            /** Revoked At */
+            revoked_at: string | null;
+            /** Url */
+            url: string;
+            /** Uses */
+            uses: number;
+            /** Video Id */
+            video_id: number;
+        };
+        /**
+         * NewStudentOut
+         * @description A student just added, with the password to hand over (shown once).
+         */
+        NewStudentOut: {
+            /** Flights */
+            flights: number;
+            /** Password */
+            password: string | null;
+            user: components["schemas"]["UserOut"];
+        };
+        /**
          * NewTokenOut
          * @description A new token with its secret: shown this once, send it as ``Authorization: Bearer SECRET``.
          */
@@ -1398,6 +1801,39 @@ export interface components {
             tiers: components["schemas"]["TierPreviewOut"][];
             /** Version */
             version: string;
+        };
+        /**
+         * ProgressOut
+         * @description A student's flights and their spins over time.
+         */
+        ProgressOut: {
+            /** Flights */
+            flights: components["schemas"]["FlightOut"][];
+            /** Spins */
+            spins: components["schemas"]["ProgressSpinOut"][];
+            student: components["schemas"]["UserOut"];
+        };
+        /**
+         * ProgressSpinOut
+         * @description One spin of a student's flight, as the progress chart plots it.
+         */
+        ProgressSpinOut: {
+            /** Briefed Turns */
+            briefed_turns: number | null;
+            /** Flags */
+            flags: string[];
+            /** Flown On */
+            flown_on: string;
+            /** Number */
+            number: number;
+            /** Pullout S */
+            pullout_s: number | null;
+            /** Stop S */
+            stop_s: number | null;
+            /** Turns */
+            turns: number | null;
+            /** Video Id */
+            video_id: number;
         };
         /**
          * RecordField
@@ -1522,12 +1958,97 @@ export interface components {
             csrf: string | null;
             /** Permissions */
             permissions: string[];
+            /**
+             * Shared Video Id
+             * @description a share link's guest: the one flight it opens
+             */
+            shared_video_id?: number | null;
             user: components["schemas"]["UserOut"];
             /**
              * Via
              * @enum {string}
              */
-            via: "session" | "token";
+            via: "session" | "token" | "share";
+        };
+        /**
+         * ShareIn
+         * @description A new read-only link to the flight.
+         */
+        ShareIn: {
+            /**
+             * Days
+             * @description how long the link opens the flight
+             * @default 7
+             */
+            days: number;
+        };
+        /**
+         * ShareOut
+         * @description A share link as listed (never its secret).
+         */
+        ShareOut: {
+            /** Created At */
+            created_at: string;
+            /** Created By */
+            created_by: string;
+            /** Expires At */
+            expires_at: string;
+            /** Id */
+            id: number;
+            /** Last Used At */
+            last_used_at: string | null;
+            /** Prefix */
+            prefix: string;
+            /** Revoked At */
+            revoked_at: string | null;
+            /** Uses */
+            uses: number;
+            /** Video Id */
+            video_id: number;
+        };
+        /**
+         * SignoffOut
+         * @description The newest signature, and whether what it signed has changed since.
+         */
+        SignoffOut: {
+            /** Basis Sha256 */
+            basis_sha256: string;
+            /** Changed Since Signed */
+            changed_since_signed: boolean;
+            /** Changes */
+            changes: string[];
+            /** Id */
+            id: number;
+            /**
+             * Record
+             * @description the debrief as signed, frozen
+             */
+            record: {
+                [key: string]: unknown;
+            };
+            /** Signed At */
+            signed_at: string;
+            /** Signed By */
+            signed_by: string;
+        };
+        /**
+         * SpinDebriefOut
+         * @description One spin: the brief (None: flown, not briefed) beside the flight (None: not flown).
+         */
+        SpinDebriefOut: {
+            brief: components["schemas"]["BriefIn"] | null;
+            /** Checks */
+            checks: components["schemas"]["CheckOut"][];
+            /** Episode */
+            episode: {
+                [key: string]: unknown;
+            } | null;
+            /** Flags */
+            flags: string[];
+            /** Moments */
+            moments: components["schemas"]["MomentOut"][];
+            /** Number */
+            number: number;
         };
         /**
          * SpinsOut
@@ -1540,6 +2061,26 @@ export interface components {
             predicted: number;
             /** Truth */
             truth: number;
+        };
+        /**
+         * StudentIn
+         * @description A new student, assigned to the instructor who adds them; without a password one is
+         *     made up and returned once.
+         */
+        StudentIn: {
+            /** Name */
+            name: string;
+            /** Password */
+            password?: string | null;
+        };
+        /**
+         * StudentOut
+         * @description A student and how many flights they have.
+         */
+        StudentOut: {
+            /** Flights */
+            flights: number;
+            user: components["schemas"]["UserOut"];
         };
         /**
          * SummaryOut
@@ -1743,7 +2284,7 @@ export interface components {
              * Role
              * @enum {string}
              */
-            role: "admin" | "expert" | "instructor" | "viewer";
+            role: "admin" | "expert" | "instructor" | "student" | "viewer";
         };
         /**
          * UserOut
@@ -1764,7 +2305,7 @@ export interface components {
              * Role
              * @enum {string}
              */
-            role: "admin" | "expert" | "instructor" | "viewer";
+            role: "admin" | "expert" | "instructor" | "student" | "viewer" | "guest";
         };
         /**
          * UserPatch
@@ -1774,7 +2315,7 @@ export interface components {
             /** Disabled */
             disabled?: boolean | null;
             /** Role */
-            role?: ("admin" | "expert" | "instructor" | "viewer") | null;
+            role?: ("admin" | "expert" | "instructor" | "student" | "viewer") | null;
         };
         /**
          * UserWithPasswordOut
@@ -2733,6 +3274,122 @@ export interface operations {
             };
         };
     };
+    report_html_api_flights__video_id__report_html_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/html": string;
+                };
+            };
+            /** @description not signed in, or the token or session is no longer valid */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the role may not do this, or a cookie request without its CSRF token */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/html": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/html": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    report_pdf_api_flights__video_id__report_pdf_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/pdf": unknown;
+                };
+            };
+            /** @description not signed in, or the token or session is no longer valid */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the role may not do this, or a cookie request without its CSRF token */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     health_api_health_get: {
         parameters: {
             query?: never;
@@ -3336,6 +3993,247 @@ export interface operations {
             };
             /** @description Too Many Requests */
             429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    revoke_share_api_shares__share_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                share_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ShareOut"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    list_students_api_students_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StudentOut"][];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    add_student_api_students_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["StudentIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["NewStudentOut"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is longer than this route takes */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    student_progress_api_students__student_id__progress_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                student_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ProgressOut"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -5034,6 +5932,64 @@ export interface operations {
             };
         };
     };
+    get_debrief_api_videos__video_id__debrief_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DebriefOut"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     export_tiers_api_videos__video_id__eaf_get: {
         parameters: {
             query?: {
@@ -5255,6 +6211,135 @@ export interface operations {
             };
         };
     };
+    get_flight_api_videos__video_id__flight_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["FlightOut"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    put_flight_api_videos__video_id__flight_put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["FlightIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["FlightOut"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is longer than this route takes */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     frame_jpeg_api_videos__video_id__frames__frame__jpg_get: {
         parameters: {
             query?: {
@@ -5379,6 +6464,193 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    list_shares_api_videos__video_id__shares_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ShareOut"][];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    create_share_api_videos__video_id__shares_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ShareIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["NewShareOut"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is longer than this route takes */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    sign_debrief_api_videos__video_id__signoff_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                video_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SignoffOut"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Forbidden */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };
