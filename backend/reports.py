@@ -117,6 +117,7 @@ def to_html(report: Report) -> str:
         r=_svg_parts(report),
         stills={k: base64.b64encode(v).decode() for k, v in report.stills.items()},
         still_w=STILL_WIDTH_PX // 2,
+        colours=PHASE_COLOURS,
         clock=_clock,
         value=_value,
         verdict=_verdict,
@@ -234,7 +235,9 @@ def _pdf_timeline(pdf: FPDF, report: Report) -> None:
     pdf.set_draw_color(0, 0, 0)
     pdf.set_xy(x0, base + 1)
     pdf.set_font("helvetica", size=8)
-    pdf.cell(width / 2, 4, _latin(f"0:00   rotation rate 0-{top:.0f} deg/s"))
+    pdf.cell(
+        width / 2, 4, _latin(f"0:00   rotation rate (line) 0-{top:.0f} deg/s;  rotation, diving, recovery")
+    )
     pdf.cell(width / 2, 4, _clock(report.duration_s), align="R", new_x="LMARGIN", new_y="NEXT")
     pdf.set_font("helvetica", size=10)
 

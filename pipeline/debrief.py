@@ -171,7 +171,7 @@ def spin_checks(brief: SpinBrief, episode: Mapping[str, Any], stop_s: float | No
     elif extra < -EXTRA_TURNS_FLAGGED:
         turns_note = f"{-extra:.1f} turns fewer than briefed"
     else:
-        turns_note = "as briefed"
+        turns_note = f"{extra:+.1f} turns" if abs(extra) >= 0.05 else "as briefed"
     return (
         Check(
             measure="direction",

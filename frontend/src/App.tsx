@@ -7,9 +7,12 @@ import { parseRoute, type Route } from "./lib/route";
 import { AccountPage } from "./pages/AccountPage";
 import { AdminPage } from "./pages/AdminPage";
 import { DatasetPage } from "./pages/DatasetPage";
+import { DebriefPage } from "./pages/DebriefPage";
 import { LibraryPage } from "./pages/LibraryPage";
 import { LoginPage } from "./pages/LoginPage";
 import { ReviewPage } from "./pages/ReviewPage";
+import { StudentPage } from "./pages/StudentPage";
+import { StudentsPage } from "./pages/StudentsPage";
 
 function useRoute(): Route {
   const [route, setRoute] = useState(() => parseRoute(window.location.hash));
@@ -65,6 +68,7 @@ export function App(): React.JSX.Element {
     );
   }
   const { me } = session;
+  if (me.user.role === "guest") return <SharedFlight me={me} route={route} />;
   return (
     <SessionContext.Provider value={me}>
       {session.state === "expired" && (
@@ -84,6 +88,16 @@ export function App(): React.JSX.Element {
             <a href="#/dataset" className={route.page === "dataset" ? "active" : ""}>
               Dataset
             </a>
+            {can(me, "teach") && (
+              <a href="#/students" className={route.page === "students" || route.page === "student" ? "active" : ""}>
+                Students
+              </a>
+            )}
+            {me.user.role === "student" && (
+              <a href={`#/students/${me.user.id}`} className={route.page === "student" ? "active" : ""}>
+                My progress
+              </a>
+            )}
             {can(me, "admin") && (
               <a href="#/admin" className={route.page === "admin" ? "active" : ""}>
                 Users
@@ -99,6 +113,9 @@ export function App(): React.JSX.Element {
             <ReviewPage key={route.videoId} videoId={route.videoId} initialFrame={route.frame} initialAnalysis={route.analysis} />
           )}
           {route.page === "dataset" && <DatasetPage truth={route.truth} tag={route.tag} />}
+          {route.page === "debrief" && <DebriefPage key={route.videoId} videoId={route.videoId} />}
+          {route.page === "students" && <StudentsPage />}
+          {route.page === "student" && <StudentPage key={route.studentId} studentId={route.studentId} />}
           {route.page === "account" && <AccountPage me={me} onRenewed={(renewed) => settle(renewed)} />}
           {route.page === "admin" &&
             (can(me, "admin") ? <AdminPage myId={me.user.id} /> : <p className="error">Only an admin manages users.</p>)}
@@ -106,6 +123,40 @@ export function App(): React.JSX.Element {
             <p className="error">
               Nothing lives at {route.hash}. <a href="#/">Back to the library</a>.
             </p>
+          )}
+        </main>
+      </div>
+    </SessionContext.Provider>
+  );
+}
+
+/** A share link's guest: its one flight's debrief and review page, read only, nothing else. */
+function SharedFlight(props: { me: Me; route: Route }): React.JSX.Element {
+  const videoId = props.me.shared_video_id ?? 0;
+  const { route } = props;
+  const onReview = route.page === "review" && route.videoId === videoId;
+  return (
+    <SessionContext.Provider value={props.me}>
+      <div className="app">
+        <header className="topbar">
+          <span className="brand">
+            <img src="/favicon.svg" alt="" width={20} height={20} /> SpinPhase
+          </span>
+          <nav>
+            <a href={`#/debrief/${videoId}`} className={onReview ? "" : "active"}>
+              Debrief
+            </a>
+            <a href={`#/videos/${videoId}`} className={onReview ? "active" : ""}>
+              Review
+            </a>
+          </nav>
+          <span className="muted small">shared with you, read only</span>
+        </header>
+        <main>
+          {onReview ? (
+            <ReviewPage key={videoId} videoId={videoId} initialFrame={route.frame} initialAnalysis={route.analysis} />
+          ) : (
+            <DebriefPage key={videoId} videoId={videoId} />
           )}
         </main>
       </div>

@@ -192,3 +192,27 @@ def test_chapters_uploaded_apart_are_joined_into_one_flight(client: TestClient, 
     assert client.post("/api/videos/join", json={"video_ids": [ids[0]]}).status_code == 422
     assert sorted(p.name for p in stored.iterdir()) == files  # nothing left by the refusals
     assert client.get("/api/videos").json()["total"] == 4
+
+
+def test_chapters_of_a_students_flight_join_into_that_flight(client: TestClient, tmp_path: Path) -> None:
+    import numpy as np
+
+    from pipeline.io.video import write_video
+    from tests.accounts import bearer, seed_user
+
+    data = tmp_path / "data"
+    ivy, vic = bearer(seed_user(data, "ivy", "instructor")), bearer(seed_user(data, "vic", "viewer"))
+    paths = [tmp_path / "GH010043.MP4", tmp_path / "GH020043.MP4"]
+    for k, path in enumerate(paths):
+        write_video(path, [np.full((72, 128, 3), 12 * (k * 10 + i), np.uint8) for i in range(10)], 30, gop=5)
+    ids = [upload(client, p).json()["id"] for p in paths]
+    sam = client.post("/api/students", json={"name": "sam"}, headers=ivy).json()["user"]["id"]
+    brief = {"student_id": sam, "flown_on": "2026-12-03", "briefs": [{"direction": "right", "turns": 1}]}
+    assert client.put(f"/api/videos/{ids[0]}/flight", json=brief, headers=ivy).status_code == 200
+    assert client.post("/api/videos/join", json={"video_ids": ids}, headers=vic).status_code == 403
+    joined = client.post("/api/videos/join", json={"video_ids": ids}, headers=ivy).json()
+    flight = client.get(f"/api/videos/{joined['id']}/flight", headers=ivy).json()
+    assert flight["student_id"] == sam and flight["briefs"] == [
+        {**brief["briefs"][0], "stop_within_s": None, "pullout_within_s": None}
+    ]
+    assert client.get(f"/api/videos/{joined['id']}", headers=vic).status_code == 404  # never open to all

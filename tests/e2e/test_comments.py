@@ -54,4 +54,6 @@ def test_comment_at_the_playhead_from_the_keyboard_and_seek_to_it(
     expect(comments.get_by_role("button", name="Comment at f", exact=False)).to_be_disabled()
     expect(comments.get_by_role("button", name="Delete")).to_have_count(0)
     viewer.keyboard.press("c")
-    expect(comments.get_by_role("alert")).to_contain_text("only an instructor, an expert or an admin")
+    expect(comments.get_by_role("alert")).to_contain_text(
+        "only an instructor, an expert, a student or an admin"
+    )

@@ -30,6 +30,8 @@ def test_a_spin_flown_as_briefed_has_no_flags_and_every_limit_met() -> None:
     assert spin.flags == ()
     checks = {c.measure: c for c in spin.checks}
     assert checks["direction"].ok and checks["turns"].ok and checks["turns"].note == "as briefed"
+    (near,) = debrief([brief], [episode(turns=2.4)], FPS)
+    assert {c.measure: c.note for c in near.checks}["turns"] == "+0.4 turns"
     assert checks["time to stop the rotation (s)"].ok and checks["pull-out (s)"].ok
     assert checks["developed rate (deg/s)"].flown == 240.0 and checks["developed rate (deg/s)"].ok is None
 

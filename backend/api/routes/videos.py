@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, UploadFile
 
-from backend import store
+from backend import flights, store
 from backend.access import video_condition
 from backend.api.auth import User, allow
 from backend.api.deps import AppSettings, Db, seen_video_or_404, video_or_404
@@ -121,9 +121,21 @@ async def join_videos(
     first = chapters[0]
     name = f"{first.original_name} + {len(chapters) - 1} chapter{'s' if len(chapters) > 2 else ''}"
     values = video_values(stored, name, join.title or f"{first.title} (joined)", user.name)
+    made: int | None = None  # the new video's id, removed again if its flight cannot be copied
     try:
         row = store.insert_video(conn, values, sorted(set().union(*(c.tags for c in chapters))))
+        made = row.id
+        # Chapters of a student's flight join into that flight: never a video open to all.
+        flight = flights.get_flight(conn, first.id)
+        if flight is not None:
+            flights.put_flight(
+                conn, row.id, student_id=flight.student_id, instructor_id=flight.instructor_id,
+                flown_on=flight.flown_on, aircraft=flight.aircraft, exercise=flight.exercise,
+                briefs=list(flight.briefs), by=user.name,
+            )  # fmt: skip
     except BaseException:
+        if made is not None:
+            store.delete_video(conn, made)
         stored.path.unlink(missing_ok=True)
         raise
     request.app.state.proxies.notify()

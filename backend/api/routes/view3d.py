@@ -10,6 +10,7 @@ from fastapi import APIRouter, HTTPException, Request, Response, WebSocket
 from fastapi.responses import HTMLResponse, StreamingResponse
 from pydantic import BaseModel, Field
 
+from backend.access import sees_video
 from backend.accounts import Identity
 from backend.api.auth import User, allow
 from backend.api.deps import LoopDb, LoopSettings, analysis_or_404, video_or_404
@@ -207,7 +208,8 @@ async def scene_socket(websocket: WebSocket, scene_id: str) -> None:
         return
     hub: View3D = websocket.app.state.view3d
     session = hub.get(scene_id)
-    if session is None:
+    pool = websocket.app.state.db_pool
+    if session is None or not sees_video(pool.get(), user, session.data.video_id):  # as if it did not exist
         await websocket.close(code=4404, reason="no such scene")
         return
     streams: Streams = websocket.app.state.streams

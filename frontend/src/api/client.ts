@@ -21,8 +21,17 @@ export type Episode = Schemas["EpisodeOut"];
 export type Me = Schemas["SessionOut"];
 export type UserAccount = Schemas["UserOut"];
 export type ApiToken = Schemas["TokenOut"];
-export type Role = UserAccount["role"];
-export const ROLES: readonly Role[] = ["viewer", "instructor", "expert", "admin"];
+/** An account's role (a share link's guest, "guest", is no account's). */
+export type Role = Exclude<UserAccount["role"], "guest">;
+/** The roles an account can have (a share link's guest is none of them). */
+export const ROLES: readonly Role[] = ["viewer", "student", "instructor", "expert", "admin"];
+export type Debrief = Schemas["DebriefOut"];
+export type SpinDebrief = Schemas["SpinDebriefOut"];
+export type Flight = Schemas["FlightOut"];
+export type Brief = Schemas["BriefIn"];
+export type Student = Schemas["StudentOut"];
+export type Progress = Schemas["ProgressOut"];
+export type Share = Schemas["ShareOut"];
 
 export const api = createClient<paths>({ baseUrl: "" });
 

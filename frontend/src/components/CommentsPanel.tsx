@@ -6,6 +6,7 @@ import { currentComment } from "../lib/comments";
 import { frameLabel, type Rate } from "../lib/format";
 import { can, needs } from "../lib/perms";
 import { useMe } from "./account/SessionContext";
+import type { Mark } from "./TimelineCanvas";
 
 type Comment = Schemas["CommentOut"];
 
@@ -15,6 +16,8 @@ export function CommentsPanel(props: {
   rate: Rate;
   compose: number; // bumped by the `c` key: open the form at the playhead
   onSeek: (frame: number) => void;
+  /** The marks among the comments (named moments), for the timeline. */
+  onMarks?: (marks: readonly Mark[]) => void;
 }): React.JSX.Element {
   const me = useMe();
   const [comments, setComments] = useState<Comment[]>([]);
@@ -28,6 +31,10 @@ export function CommentsPanel(props: {
     );
   }, [props.videoId]);
   useEffect(load, [load]);
+  const { onMarks } = props;
+  useEffect(() => {
+    onMarks?.(comments.filter((c) => c.mark).map((c) => ({ frame: c.frame, name: c.mark as string })));
+  }, [comments, onMarks]);
   const frameRef = useRef(props.frame);
   frameRef.current = props.frame;
   useEffect(() => {
@@ -129,7 +136,9 @@ export function CommentsPanel(props: {
               {c.author}
               {c.edited_at ? " (edited)" : ""}
             </span>
-            <p>{c.text}</p>
+            <p>
+              {c.mark && <span className="mark-chip">{c.mark}</span>} {c.text}
+            </p>
             {me && (c.author === me.user.name || can(me, "delete")) && (
               <span className="buttons">
                 {c.author === me.user.name && (

@@ -4,12 +4,14 @@ import { PHASE_COLOURS } from "../lib/colormap";
 import type { Rate } from "../lib/format";
 import type { View } from "../lib/timeline-math";
 import { metrics, record } from "./metrics";
-import { type Lane, TimelineCanvas, timelineHeight } from "./TimelineCanvas";
+import { type Lane, type Mark, TimelineCanvas, timelineHeight } from "./TimelineCanvas";
 
 export function Timeline(props: {
   lanes: readonly Lane[];
   /** The flight's spins, marked on the overview. */
   episodes?: readonly { start_frame: number; end_frame: number }[];
+  /** Named moments (an instructor's marks), flagged on the ruler and the overview. */
+  marks?: readonly Mark[];
   total: number;
   rate: Rate;
   view: View;
@@ -40,9 +42,9 @@ export function Timeline(props: {
   useLayoutEffect(() => {
     const t = timeline.current;
     if (!t) return;
-    t.set({ lanes: props.lanes, episodes: props.episodes ?? [], total: props.total, rate: props.rate, view: props.view, playhead: props.playhead, selected: props.selected ?? null });
+    t.set({ lanes: props.lanes, episodes: props.episodes ?? [], marks: props.marks ?? [], total: props.total, rate: props.rate, view: props.view, playhead: props.playhead, selected: props.selected ?? null });
     record(metrics.timelineMs, t.lastDrawMs);
-  }, [props.lanes, props.episodes, props.total, props.rate, props.view, props.playhead, props.selected]);
+  }, [props.lanes, props.episodes, props.marks, props.total, props.rate, props.view, props.playhead, props.selected]);
 
   return (
     <div className="timeline">

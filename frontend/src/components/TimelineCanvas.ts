@@ -18,10 +18,17 @@ export interface Lane {
   readonly editing?: boolean;
 }
 
+/** A named moment of the flight (an instructor's mark): a flag on the ruler and the overview. */
+export interface Mark {
+  readonly frame: number;
+  readonly name: string;
+}
+
 export interface TimelineState {
   readonly lanes: readonly Lane[];
   /** Spin episodes (frames half-open), bracketed and numbered on the overview. */
   readonly episodes?: readonly { readonly start_frame: number; readonly end_frame: number }[];
+  readonly marks?: readonly Mark[];
   readonly total: number;
   readonly rate: Rate;
   readonly view: View;
@@ -181,6 +188,15 @@ export class TimelineCanvas {
       ctx.strokeRect(x0 + 0.5, oy + 1.5, Math.max(x1 - x0 - 1, 1), OVERVIEW_H - 3);
       if (x1 - x0 > 10) ctx.fillText(String(i + 1), x0 + 2, oy + OVERVIEW_H / 2);
     });
+    // Marks: a flag with its name on the ruler where it is in view, a tick on the overview.
+    ctx.fillStyle = "#fbbf24";
+    for (const m of state.marks ?? []) {
+      ctx.fillRect(LABEL_W + frameToX(m.frame + 0.5, whole, laneW) - 1, oy, 2, OVERVIEW_H);
+      if (m.frame < view.start || m.frame >= view.end) continue;
+      const mx = LABEL_W + frameToX(m.frame + 0.5, view, laneW);
+      ctx.fillRect(mx - 1, 0, 2, RULER_H);
+      ctx.fillText(m.name, mx + 4, RULER_H / 2 + 4);
+    }
     const wx0 = frameToX(view.start, whole, laneW);
     const wx1 = frameToX(view.end, whole, laneW);
     ctx.strokeStyle = "#e5e7eb";

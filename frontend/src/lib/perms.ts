@@ -1,7 +1,7 @@
 // What the signed-in user may do, from the permissions the server sent with the session. Pure.
 // The server checks every request itself; this only keeps the app from offering what it would refuse.
 
-export type Perm = "read" | "upload" | "analyse" | "annotate" | "export" | "comment" | "delete" | "admin";
+export type Perm = "read" | "upload" | "analyse" | "annotate" | "export" | "comment" | "delete" | "teach" | "admin";
 
 export interface HasPermissions {
   readonly permissions: readonly string[];
@@ -19,7 +19,8 @@ export function needs(perm: Perm): string {
     analyse: "an instructor, an expert or an admin",
     annotate: "an expert or an admin",
     export: "an instructor, an expert or an admin",
-    comment: "an instructor, an expert or an admin",
+    comment: "an instructor, an expert, a student or an admin",
+    teach: "an instructor or an admin",
     delete: "an admin",
     admin: "an admin",
   };

@@ -1,5 +1,5 @@
 // Hash routes: `#/`, `#/videos/12?frame=300&analysis=4`, `#/dataset?truth=human%20expert`,
-// `#/account`, `#/admin`. Pure.
+// `#/account`, `#/admin`, `#/students`, `#/students/3`, `#/debrief/12`. Pure.
 
 export type Route =
   | { readonly page: "library" }
@@ -7,6 +7,9 @@ export type Route =
   | { readonly page: "dataset"; readonly truth: string | null; readonly tag: string | null }
   | { readonly page: "account" }
   | { readonly page: "admin" }
+  | { readonly page: "students" }
+  | { readonly page: "student"; readonly studentId: number }
+  | { readonly page: "debrief"; readonly videoId: number }
   | { readonly page: "missing"; readonly hash: string };
 
 const whole = (text: string | null): number | null =>
@@ -26,6 +29,11 @@ export function parseRoute(hash: string): Route {
       analysis: whole(params.get("analysis")),
     };
   }
+  const student = /^\/students\/(\d+)\/?$/.exec(path);
+  if (student) return { page: "student", studentId: Number.parseInt(student[1] as string, 10) };
+  const debrief = /^\/debrief\/(\d+)\/?$/.exec(path);
+  if (debrief) return { page: "debrief", videoId: Number.parseInt(debrief[1] as string, 10) };
+  if (path === "/students") return { page: "students" };
   if (path === "/account") return { page: "account" };
   if (path === "/admin") return { page: "admin" };
   if (path === "/dataset") return { page: "dataset", truth: params.get("truth"), tag: params.get("tag") };
@@ -38,4 +46,8 @@ export function reviewHref(videoId: number, frame?: number, analysis?: number): 
   if (analysis !== undefined) q.set("analysis", String(analysis));
   const text = q.toString();
   return `#/videos/${videoId}${text ? `?${text}` : ""}`;
+}
+
+export function debriefHref(videoId: number): string {
+  return `#/debrief/${videoId}`;
 }

@@ -8,7 +8,7 @@ import { PHASE_COLOURS } from "../lib/colormap";
 import { describeSpins } from "../lib/episodes";
 import { formatBytes, formatDuration, formatScore } from "../lib/format";
 import { can, needs } from "../lib/perms";
-import { reviewHref } from "../lib/route";
+import { debriefHref, reviewHref } from "../lib/route";
 
 const ACTIVE = new Set(["queued", "running"]);
 
@@ -384,6 +384,9 @@ function VideoRow(props: {
         {formatScore(score)}
       </td>
       <td className="actions">
+        <a href={debriefHref(video.id)} title="the brief against the flight, sign-off, report and share link">
+          Debrief
+        </a>{" "}
         {analysis && ACTIVE.has(analysis.status) ? (
           <button type="button" onClick={() => props.onCancel(analysis)}>
             Cancel

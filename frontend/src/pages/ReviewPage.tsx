@@ -21,7 +21,7 @@ import { HelpOverlay } from "../components/HelpOverlay";
 import { metrics } from "../components/metrics";
 import { TiersPanel } from "../components/TiersPanel";
 import { Timeline } from "../components/Timeline";
-import type { Lane } from "../components/TimelineCanvas";
+import type { Lane, Mark } from "../components/TimelineCanvas";
 import { useTierEditor } from "../components/useTierEditor";
 import { View3DPanel } from "../components/View3DPanel";
 import { defaultTruth, parseRemembered, phaseTiers, truthKey } from "../lib/agreement";
@@ -31,7 +31,7 @@ import { can, needs } from "../lib/perms";
 import { frameLabel, framesIn, parsePosition, type Rate } from "../lib/format";
 import { episodeAt, episodeView, stepEpisode } from "../lib/episodes";
 import { actionFor } from "../lib/keys";
-import { parseRoute, reviewHref } from "../lib/route";
+import { debriefHref, parseRoute, reviewHref } from "../lib/route";
 import { boundaryFrames, disagreement, nextBoundary, previousBoundary } from "../lib/segments";
 import { follow, fullView, type View, zoom } from "../lib/timeline-math";
 
@@ -84,6 +84,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [hiddenTiers, setHiddenTiers] = useState<ReadonlySet<number>>(() => readHidden(props.videoId));
   const me = useMe();
   const [compose, setCompose] = useState(0);
+  const [marks, setMarks] = useState<readonly Mark[]>([]);
   const [dropping, setDropping] = useState(false);
   const [show3d, setShow3d] = useState(false);
   const filePicker = useRef<HTMLInputElement>(null);
@@ -427,6 +428,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       <div className="toolbar">
         <a href="#/">← Library</a>
         <h1>{video.title}</h1>
+        <a href={debriefHref(videoId)}>Debrief</a>
         <span className="position" data-testid="position">
           {frameLabel(frame, rate)}
         </span>
@@ -466,7 +468,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           <EpisodesPanel summary={summary} playhead={frame} onJump={jumpTo} />
           <Accumulators detail={detail} />
           <AgreementPanel videoId={videoId} tiers={comparable} truth={truth} pred={pred} onTruth={chooseTruth} onPred={setPred} onSeek={seek} />
-          <CommentsPanel videoId={videoId} frame={frame} rate={rate} compose={compose} onSeek={seek} />
+          <CommentsPanel videoId={videoId} frame={frame} rate={rate} compose={compose} onSeek={seek} onMarks={setMarks} />
           <TiersPanel tiers={tiers} hidden={hiddenTiers} mayEdit={can(me, "annotate")} onHide={hideTier} onChanged={() => void reloadTiers()} />
         </div>
       </div>
@@ -496,6 +498,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       <Timeline
         lanes={lanes}
         episodes={episodes}
+        marks={marks}
         total={total}
         rate={rate}
         view={view}
