@@ -28,6 +28,7 @@ from typing import Any
 from backend import store, tiers
 from backend.background import BackgroundLoop
 from backend.db import connect
+from backend.motion import write_motion
 from backend.previews import PREVIEW_WIDTH, PreviewWriter, preview_dir
 from backend.results import CHECKPOINT, ResultsWriter
 from backend.settings import Settings
@@ -167,6 +168,9 @@ def run_job(job: JobSpec) -> None:
         shutil.rmtree(job.results_dir, ignore_errors=True)
         writer.finish(segments, summary)
         writer = None
+        # The camera's own gyroscope, where the file has one: beside the results, before the
+        # row says done (nothing reads a folder whose analysis is not done).
+        write_motion(job.results_dir, job.video_path, job.start_frame, job.start_frame + len(states))
         if previews is not None:
             previews.finish()
             previews = None

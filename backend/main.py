@@ -18,6 +18,7 @@ from backend.api.routes import (
     flights,
     frames,
     health,
+    motion,
     params,
     reports,
     session,
@@ -123,6 +124,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         view3d,
         flights,
         reports,
+        motion,
     ):
         app.include_router(module.router)
     mount_docs(app)

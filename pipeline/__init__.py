@@ -17,6 +17,9 @@ from pipeline.detector import STAGES, PairMeasure, StageTimes, Timeline, analyse
 from pipeline.episodes import Episode, episodes_of, phase_segments
 from pipeline.evaluation import boundary_offsets, episode_agreement, score
 from pipeline.executor import Executor, LocalExecutor, Task, make_executor
+from pipeline.gyro import RateAgreement
+from pipeline.gyro import agreement as gyro_agreement
+from pipeline.gyro import rate_per_frame as gyro_rate_per_frame
 from pipeline.io.chapters import Chapter, join_chapters
 from pipeline.io.eaf import (
     MAX_EAF_BYTES,
@@ -32,6 +35,7 @@ from pipeline.io.eaf import (
     read_document,
     to_bytes,
 )
+from pipeline.io.motion import MotionTrack, frame_times_s, read_motion
 from pipeline.io.stretches import FrameIndex, index_video
 from pipeline.io.video import FrameReader, VideoError, VideoInfo, iter_grey, probe, write_proxy
 from pipeline.params import PRESETS, Params, ar_cells, current_names, describe, preset
@@ -70,9 +74,11 @@ __all__ = [
     "Grid",
     "KeyMoment",
     "LocalExecutor",
+    "MotionTrack",
     "PairMeasure",
     "Params",
     "Phase",
+    "RateAgreement",
     "RecordSink",
     "RevotedFrame",
     "ScanProgress",
@@ -99,8 +105,11 @@ __all__ = [
     "episodes_of",
     "eps_for",
     "find_videos",
+    "frame_times_s",
     "frame_to_ms",
     "grid_for",
+    "gyro_agreement",
+    "gyro_rate_per_frame",
     "index_video",
     "iter_grey",
     "join_chapters",
@@ -114,6 +123,7 @@ __all__ = [
     "quiet_record",
     "read_bytes",
     "read_document",
+    "read_motion",
     "revote_frame",
     "rotation_stop_s",
     "score",

@@ -92,6 +92,7 @@ def measure_pair(
     static = median_motion is not None and median_motion < params.min_motion_px
     if times:
         t0 = times.add("filter", t0)
+    moved0, moved1 = p0, p1  # the camera's rotation is fitted to them even when they barely move
     if static:
         p0 = p1 = p0[:0]
     a_r, a_t = revote(p0, p1, params, grid)
@@ -104,7 +105,10 @@ def measure_pair(
     down_rate = None if shift_down is None else shift_down * fps / grid.frame_height
     if times:
         t0 = times.add("spread", t0)
-    turn = rotation_between(p0, p1, grid.frame_width, grid.frame_height, params.camera_hfov_deg)
+    # A slow turn moves the ground under the voting's motion gate, and is still a measure of
+    # the camera's rate (a stabilised camera's few deg/s); the episodes decide what a fit on
+    # still pairs may stand for (``episodes.spin_rates``).
+    turn = rotation_between(moved0, moved1, grid.frame_width, grid.frame_height, params.camera_hfov_deg)
     camera_rate = None if turn is None else turn.angle_deg * fps
     yaw_rate = None if turn is None else turn.angle_deg * fps * math.hypot(turn.axis[1], turn.axis[2])
     if times:

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.episodes import MEASURED_SHARE, Episode
+from pipeline.episodes import MEASURED_SHARE, STILL_FIT_DEG_S, Episode
 from pipeline.record import FrameRecord
 from pipeline.types import Phase
 
@@ -57,7 +57,12 @@ def episode_summary(
     ``records[i]`` is frame ``first_frame + i``; the episode is in video frames.
     """
     rotation = records[episode.start - first_frame : episode.rotation_end - first_frame]
-    rates = [r.evidence.camera_rate_deg_s for r in rotation]
+    # A fit on pairs that barely moved may sit on what is fixed in the frame: not a measure.
+    rates = [
+        None if r.evidence.static and (r.evidence.camera_rate_deg_s or 0.0) < STILL_FIT_DEG_S
+        else r.evidence.camera_rate_deg_s
+        for r in rotation
+    ]  # fmt: skip
     # Impossible readings are not measures: they count as frames without one.
     rates = [None if v is None or abs(v) > MAX_SPIN_RATE_DEG_S else v for v in rates]
     known = [v for v in rates if v is not None]

@@ -106,6 +106,14 @@ def test_a_signed_debrief_is_frozen_and_says_when_it_changed_since(flight: Any) 
     assert count == 1
     # Signing again covers the comment: no longer changed.
     assert client.post(f"{url}/signoff", headers=ivy).json()["changed_since_signed"] is False
+    # An expert's tier, and a new analysis, each show as changes to what was signed.
+    assert client.post(f"{url}/tiers", json={"name": "human expert"}).status_code == 201
+    assert client.get(f"{url}/debrief", headers=ivy).json()["signoff"]["changes"] == ["the tiers changed"]
+    aid = client.post(f"{url}/analyses").json()["id"]
+    assert wait_for(client, aid)["status"] == "done"
+    changes = client.get(f"{url}/debrief", headers=ivy).json()["signoff"]["changes"]
+    assert changes == ["the analysis changed", "the tiers changed"]  # its method tier came with it
+    assert client.post(f"{url}/signoff", headers=ivy).json()["changed_since_signed"] is False
 
 
 def test_the_report_is_a_pdf_with_the_flight_the_spins_and_the_signoff(flight: Any) -> None:

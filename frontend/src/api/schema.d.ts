@@ -152,6 +152,28 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/analyses/{analysis_id}/motion": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Motion
+         * @description The gyroscope's rotation rate per frame (the magnitude, as the vision camera rate is),
+         *     from the motion track the camera recorded in the file (GoPro GPMF and others); 404 when
+         *     the file has none.
+         */
+        get: operations["motion_api_analyses__analysis_id__motion_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/analyses/{analysis_id}/scene": {
         parameters: {
             query?: never;
@@ -1681,6 +1703,55 @@ export interface components {
             time_s: number;
         };
         /**
+         * MotionOut
+         * @description The camera's gyroscope, per frame of the analysis, and how vision agrees with it.
+         */
+        MotionOut: {
+            /**
+             * Camera
+             * @description the camera as the file names it
+             */
+            camera: string;
+            /** Duration S */
+            duration_s: number;
+            /** End */
+            end: number;
+            /**
+             * Frames
+             * @description frames of the analysis with a gyroscope rate
+             */
+            frames: number;
+            /**
+             * Gyro Rate Deg S
+             * @description per frame of [start, end), deg/s
+             */
+            gyro_rate_deg_s: (number | null)[];
+            /** Median Abs Deg S */
+            median_abs_deg_s: number | null;
+            /**
+             * Rate Hz
+             * @description gyroscope samples per second
+             */
+            rate_hz: number;
+            /**
+             * Rms Deg S
+             * @description vision minus gyroscope, root mean square, deg/s
+             */
+            rms_deg_s: number | null;
+            /**
+             * Samples
+             * @description gyroscope samples in the file
+             */
+            samples: number;
+            /** Start */
+            start: number;
+            /**
+             * Vision Share
+             * @description share of those with a vision camera rate too
+             */
+            vision_share: number;
+        };
+        /**
          * NewShareOut
          * @description A link just made: its address, shown once.
          */
@@ -2920,6 +2991,76 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    motion_api_analyses__analysis_id__motion_get: {
+        parameters: {
+            query?: {
+                start?: number;
+                end?: number | null;
+            };
+            header?: never;
+            path: {
+                analysis_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["MotionOut"];
+                };
+            };
+            /** @description not signed in, or the token or session is no longer valid */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the role may not do this, or a cookie request without its CSRF token */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };

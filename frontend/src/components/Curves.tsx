@@ -10,18 +10,24 @@ import { CurvesChart, type CurvesSpec } from "./CurvesChart";
 import { metrics, record } from "./metrics";
 
 export type Columns = Partial<Record<RecordField, (number | boolean | string | null)[]>>;
+/** The camera's own gyroscope rate per frame from `start` (the file's motion track). */
+export interface Gyro {
+  readonly start: number;
+  readonly rates: readonly (number | null)[];
+}
 
 const num = (values: Columns[RecordField] | undefined): (number | null)[] =>
   (values ?? []).map((v) => (typeof v === "number" && Number.isFinite(v) ? v : null));
 
 /** The three charts' series and thresholds from the per-frame columns and the analysis params. */
-export function curveSpecs(columns: Columns, params: Record<string, unknown>, fps: number): CurvesSpec[] {
+export function curveSpecs(columns: Columns, params: Record<string, unknown>, fps: number, gyro: Gyro | null = null): CurvesSpec[] {
   const p = (name: string): number => Number(params[name] ?? Number.NaN);
   const height = p("process_height");
   const downRate = num(columns.shift_down_px).map((v) => (v === null ? null : (v * fps) / height));
   const rate = clipAt(num(columns.rotation_deg_s).map((v) => (v === null ? null : Math.abs(v))), MAX_RATE_DEG_S);
   const camera = clipAt(num(columns.camera_rate_deg_s), MAX_RATE_DEG_S);
   const clipped = rate.clipped.map((v, i) => v ?? camera.clipped[i] ?? null);
+  const gyroRates = gyro && num(columns.frame).map((f) => (f === null ? null : (gyro.rates[f - gyro.start] ?? null)));
   return [
     {
       axes: [{ scale: "hs", label: "histogram spread", side: "left" }],
@@ -44,6 +50,7 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
       series: [
         { label: "|image rotation| °/s", values: rate.values, colour: "#e4572e", scale: "rate" },
         { label: "spin rate (camera) °/s", values: camera.values, colour: "#fbbf24", scale: "rate" },
+        ...(gyroRates ? [{ label: "gyroscope (the camera's own) °/s", values: gyroRates, colour: "#a3e635", scale: "rate" }] : []),
         { label: `clipped: over ${MAX_RATE_DEG_S} °/s (a failed fit)`, values: clipped, colour: "#ef4444", scale: "rate" },
         { label: "downward rate fh/s", values: downRate, colour: "#35b779", scale: "down" },
       ],
@@ -87,6 +94,7 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
 
 export function Curves(props: {
   columns: Columns;
+  gyro?: Gyro | null;
   params: Record<string, unknown>;
   fps: number;
   frame: number;
@@ -98,13 +106,14 @@ export function Curves(props: {
   const onSeek = useRef(props.onSeek);
   onSeek.current = props.onSeek;
   const { columns, params, fps } = props;
+  const gyro = props.gyro ?? null;
 
   useEffect(() => {
     const element = host.current;
     if (!element) return;
     const began = performance.now();
     const frames = num(columns.frame).map((v) => v ?? 0);
-    charts.current = curveSpecs(columns, params, fps).map((spec) => {
+    charts.current = curveSpecs(columns, params, fps, gyro).map((spec) => {
       const box = document.createElement("div");
       box.className = "curve";
       element.appendChild(box);
@@ -116,7 +125,7 @@ export function Curves(props: {
       charts.current = [];
       element.replaceChildren();
     };
-  }, [columns, params, fps]);
+  }, [columns, params, fps, gyro]);
 
   // biome-ignore lint/correctness/useExhaustiveDependencies: new charts (new columns) take the view too
   useEffect(() => {

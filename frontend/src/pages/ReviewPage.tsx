@@ -13,7 +13,7 @@ import { EditorBar } from "../components/annotate/EditorBar";
 import { ExportDialog } from "../components/annotate/ExportDialog";
 import { HistoryPanel } from "../components/annotate/HistoryPanel";
 import { NewTierDialog } from "../components/annotate/NewTierDialog";
-import { type Columns, Curves } from "../components/Curves";
+import { type Columns, Curves, type Gyro } from "../components/Curves";
 import { DEFAULT_OVERLAYS, type Overlays } from "../components/FrameCanvas";
 import { FrameViewer } from "../components/FrameViewer";
 import { FrameStore } from "../components/frameStore";
@@ -64,6 +64,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [analysisId, setAnalysisId] = useState<number | null>(props.initialAnalysis);
   const [tiers, setTiers] = useState<Tier[]>([]);
   const [columns, setColumns] = useState<Columns | null>(null);
+  const [gyro, setGyro] = useState<Gyro | null>(null);
   const [error, setError] = useState<string | null>(null);
   const [frame, setFrameState] = useState(props.initialFrame ?? 0);
   const [direction, setDirection] = useState<1 | -1>(1);
@@ -130,6 +131,11 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     must(api.GET("/api/analyses/{analysis_id}/frames", { params: { path: { analysis_id: analysis.id }, query: { fields: FIELDS.join(",") } } })).then(
       (c) => live && setColumns(c.columns as Columns),
       (e: Error) => live && setError(e.message),
+    );
+    // The camera's own gyroscope, when its file has one (a 404 otherwise: nothing to show).
+    api.GET("/api/analyses/{analysis_id}/motion", { params: { path: { analysis_id: analysis.id } } }).then(
+      ({ data }) => live && setGyro(data ? { start: data.start, rates: data.gyro_rate_deg_s } : null),
+      () => live && setGyro(null),
     );
     return () => {
       live = false;
@@ -480,7 +486,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       ) : columns === null ? (
         <p className="muted">Loading curves…</p>
       ) : (
-        <Curves columns={columns} params={analysis.params} fps={rate.num / rate.den} frame={frame} view={view} onSeek={seek} />
+        <Curves columns={columns} gyro={gyro} params={analysis.params} fps={rate.num / rate.den} frame={frame} view={view} onSeek={seek} />
       )}
       <EditorBar
         tiers={tiers}

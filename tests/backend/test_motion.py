@@ -1,0 +1,36 @@
+"""The camera's gyroscope over HTTP: kept beside an analysis of the real GoPro clip, per
+frame and with its agreement; a file without one says so."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+
+from tests.backend.conftest import upload, wait_for
+
+
+@pytest.mark.shared_data
+def test_an_analysis_of_the_gopro_clip_keeps_its_gyroscope_per_frame(
+    client: TestClient, shared_data: Path
+) -> None:
+    video = upload(client, shared_data / "video" / "gpmf_karma.mp4").json()
+    aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
+    assert wait_for(client, aid)["status"] == "done"
+    body = client.get(f"/api/analyses/{aid}/motion").json()
+    assert body["camera"] == "GoPro HERO5 Black" and body["samples"] == 4795
+    assert body["frames"] == 361 and body["vision_share"] >= 0.8 and body["rms_deg_s"] <= 3.0
+    rates = body["gyro_rate_deg_s"]
+    assert len(rates) == video["frame_count"] == 362 and rates[0] is None
+    assert all(r is not None and 0 <= r < 90 for r in rates[1:])
+    window = client.get(f"/api/analyses/{aid}/motion", params={"start": 100, "end": 110}).json()
+    assert window["gyro_rate_deg_s"] == rates[100:110]
+
+
+def test_a_video_without_a_motion_track_says_so(client: TestClient, tiny_video: Path) -> None:
+    video = upload(client, tiny_video).json()
+    aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
+    assert wait_for(client, aid)["status"] == "done"
+    missing = client.get(f"/api/analyses/{aid}/motion")
+    assert missing.status_code == 404 and "carries no motion track" in missing.json()["detail"]
