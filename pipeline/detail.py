@@ -15,7 +15,7 @@ import numpy.typing as npt
 from pipeline.params import Params
 from pipeline.spread import spread_direction, spread_rotation
 from pipeline.types import DirectionAccumulator, RotationAccumulator
-from pipeline.voting import revote
+from pipeline.voting import revote, voting_pairs
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,9 +48,9 @@ def revote_frame(pairs: npt.NDArray[np.float32], kept: npt.NDArray[np.bool_], pa
     """
     if pairs.ndim != 2 or pairs.shape[1] != 4 or kept.shape != (pairs.shape[0],):
         raise ValueError(f"pairs must be (N, 4) and kept (N,), got {pairs.shape} and {kept.shape}")
-    p0, p1 = pairs[kept, :2], pairs[kept, 2:]
+    p0, p1 = voting_pairs(pairs[kept, :2], pairs[kept, 2:], params)
     a_r, a_t = revote(p0, p1, params)
-    voters = int(kept.sum())
+    voters = len(p0)
     return RevotedFrame(
         a_r=a_r,
         a_t=a_t,

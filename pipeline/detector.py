@@ -35,7 +35,7 @@ from pipeline.types import (
     Phase,
     RotationAccumulator,
 )
-from pipeline.voting import grid_for, revote
+from pipeline.voting import grid_for, median_motion_px, revote, voting_pairs
 
 STAGES = ("detect", "match", "filter", "vote", "spread", "camera", "rules")
 
@@ -86,15 +86,11 @@ def measure_pair(
     """
     t0 = time.perf_counter_ns()
     kept = reject_faulty(matches.prev_pts, matches.cur_pts, params.k_sigma)
-    p0, p1 = matches.prev_pts[kept], matches.cur_pts[kept]
-    d = p1 - p0
-    median_motion = float(np.median(np.hypot(d[:, 0], d[:, 1]))) if len(d) else None
-    static = median_motion is not None and median_motion < params.min_motion_px
+    moved0, moved1 = matches.prev_pts[kept], matches.cur_pts[kept]
+    median_motion = median_motion_px(moved0, moved1)
     if times:
         t0 = times.add("filter", t0)
-    moved0, moved1 = p0, p1  # the camera's rotation is fitted to them even when they barely move
-    if static:
-        p0 = p1 = p0[:0]
+    p0, p1 = voting_pairs(moved0, moved1, params)  # the camera's rotation is fitted to all of them
     a_r, a_t = revote(p0, p1, params, grid)
     if times:
         t0 = times.add("vote", t0)

@@ -60,6 +60,25 @@ def eps_for(params: Params) -> float:
     return params.ar_eps_px if params.ar_eps_mode == "normalised" else params.ar_eps_literal
 
 
+def median_motion_px(prev_pts: FloatArray, cur_pts: FloatArray) -> float | None:
+    """The median displacement of the pairs, pixels (None without pairs)."""
+    d = cur_pts - prev_pts
+    return float(np.median(np.hypot(d[:, 0], d[:, 1]))) if len(d) else None
+
+
+def voting_pairs(prev_pts: FloatArray, cur_pts: FloatArray, params: Params) -> tuple[FloatArray, FloatArray]:
+    """The kept pairs that vote: all of them, or none when their median displacement is under
+    the motion gate (``min_motion_px``: such a frame votes for nothing and reads as diving).
+
+    The analysis and every rebuilt frame pass through here, so a frame shown in review says
+    what the analysis read (no spread where its curve has none).
+    """
+    motion = median_motion_px(prev_pts, cur_pts)
+    if motion is not None and motion < params.min_motion_px:
+        return prev_pts[:0], cur_pts[:0]
+    return prev_pts, cur_pts
+
+
 def revote(
     prev_pts: FloatArray, cur_pts: FloatArray, params: Params, grid: Grid | None = None
 ) -> tuple[RotationAccumulator, DirectionAccumulator]:

@@ -95,17 +95,13 @@ def main() -> None:
                     got.raise_for_status()
                     times.append(time.perf_counter() - t0)
                 cold[kind], seconds[kind] = times[0], statistics.median(times[1:])
-            pages = len(
-                PdfReader(
-                    io.BytesIO(
-                        got.content if kind == "pdf" else client.get(f"/api/flights/{vid}/report.pdf").content
-                    )
-                ).pages
-            )
+            pdf = client.get(f"/api/flights/{vid}/report.pdf").content
+            pages, size_kib = len(PdfReader(io.BytesIO(pdf)).pages), len(pdf) // 1024
             print(
                 f"{video.name}: {debrief['frame_count']} frames, {len(spins)} spins found;"
                 f" report.pdf first {cold['pdf']:.2f} s then {seconds['pdf']:.2f} s,"
-                f" report.html {seconds['html']:.2f} s (medians of {args.repeats}), {pages} PDF pages"
+                f" report.html {seconds['html']:.2f} s (medians of {args.repeats});"
+                f" {pages} PDF pages, {size_kib} KiB"
             )
         if args.out:
             args.out.mkdir(parents=True, exist_ok=True)
@@ -118,6 +114,18 @@ def main() -> None:
                 page.screenshot(path=str(args.out / "debrief.png"), full_page=True)
                 page.goto(f"{base}/api/flights/{vid}/report.html")
                 page.screenshot(path=str(args.out / "report.png"), full_page=True)
+                # The other PDF route: the browser's own print of the HTML report.
+                printed = []
+                for _ in range(args.repeats):
+                    t0 = time.perf_counter()
+                    page.goto(f"{base}/api/flights/{vid}/report.html")
+                    data = page.pdf(format="A4")
+                    printed.append(time.perf_counter() - t0)
+                pages = len(PdfReader(io.BytesIO(data)).pages)
+                print(
+                    f"Chromium's print of report.html: {statistics.median(printed):.2f} s (median of"
+                    f" {args.repeats}), {pages} pages, {len(data) // 1024} KiB"
+                )
                 browser.close()
             print(f"wrote {args.out / 'debrief.png'} and {args.out / 'report.png'}")
     finally:

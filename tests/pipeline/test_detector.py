@@ -79,3 +79,22 @@ def test_detail_at_matches_the_streamed_record(tiny_video) -> None:
         detail_at(tiny_video, 0, params)
     unordered = params.with_(ordered=False, episodes=False)
     assert final_states(analysis.records, unordered) == [r.state for r in analysis.records]
+
+
+def test_a_rebuilt_frame_under_the_motion_gate_has_no_spread_as_in_its_record() -> None:
+    from pipeline.detail import revote_frame
+    from pipeline.detector import measure_pair
+    from pipeline.types import Matches
+    from pipeline.voting import grid_for
+
+    rng = np.random.default_rng(3)
+    prev = rng.uniform(20, 460, (80, 2)).astype(np.float32)
+    nudged = (prev + rng.normal(0, 0.2, prev.shape)).astype(np.float32)  # a drifting, barely moving view
+    params = Params()
+    measured = measure_pair(Matches(prev, nudged, 80, 80), params, grid_for(params), 30.0)
+    kept = measured.kept
+    rebuilt = revote_frame(np.hstack([prev, nudged]), kept, params)
+    assert measured.evidence.hs_r is None and rebuilt.hs_r is None and rebuilt.voters == 0
+    assert measured.evidence.camera_rate_deg_s is not None  # the camera's rate is still measured
+    moving = (prev + 4.0).astype(np.float32)
+    assert revote_frame(np.hstack([prev, moving]), np.ones(80, bool), params).voters == 80
