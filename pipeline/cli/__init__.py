@@ -6,14 +6,14 @@ from __future__ import annotations
 
 import typer
 
-from pipeline.cli import analyze, batch, bench, evaluate, join, synth, tuning
+from pipeline.cli import analyze, batch, bench, evaluate, join, mask, synth, tuning
 from pipeline.cli.common import err, fail, load_params, out, progress_bar
 
 __all__ = ["build_app", "err", "fail", "load_params", "main", "out", "progress_bar"]
 
 
 def build_app() -> typer.Typer:
-    """The pipeline's commands: analyze, evaluate, synth, bench, batch, join, tune, report."""
+    """The pipeline's commands: analyze, evaluate, synth, bench, batch, join, mask, tune, report."""
     app = typer.Typer(
         name="spinphase",
         help="Aircraft spin-recovery phases (rotation, diving, recovery) from on-board video.",
@@ -22,8 +22,8 @@ def build_app() -> typer.Typer:
         add_completion=False,
     )
     for command in (
-        analyze.analyze, evaluate.evaluate, synth.synth, bench.bench, batch.batch, join.join, tuning.tune,
-        tuning.report,
+        analyze.analyze, evaluate.evaluate, synth.synth, bench.bench, batch.batch, join.join, mask.mask,
+        tuning.tune, tuning.report,
     ):  # fmt: skip
         app.command()(command)
     return app

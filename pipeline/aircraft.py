@@ -1,0 +1,193 @@
+"""The aircraft in view: regions fixed in the image while the ground moves (cowling, spinner,
+glare shield, a strut across a corner) and the propeller disc, found from the video itself,
+as rectangles for ``Params.static_mask`` (keypoints there are not detected, so they never
+vote).
+
+Two per-pixel measures over pairs of consecutive frames sampled across the video, each
+frame with its median taken off (auto-exposure moves the whole picture):
+
+* the temporal spread ``s`` (standard deviation over every sampled frame): the ground moves
+  under the camera over a flight, so where it shows, ``s`` is large; a part of the aircraft
+  keeps its look, so ``s`` is small;
+* the change between consecutive frames ``d`` (mean over the pairs): the ground moves a
+  little from one frame to the next, so ``d`` is small against ``s``; a propeller's streaks
+  are new in every frame (the shutter samples the blades at random angles), so ``d`` is of
+  the order of ``s`` (for independent looks ``E|X - Y| = 1.13 sigma``; 0.7 sigma where a
+  blade covers a point in one frame of seven), several times the ground's own ratio.
+
+Fixed parts enter the picture from its edge, so only fixed regions touching the frame's
+border are kept; a propeller disc is kept where it is, if it is large enough. A finding over
+40 % of the frame is refused (nothing can be told apart: a clip of uniform snow, or one spin
+throughout). Where the view barely changes over the video, uniform water reads as fixed and
+its glitter as new every frame (a drone's 12 s over a coast: 39 % masked), which costs
+nothing there: such regions give no keypoints worth voting. Pure: arrays in, arrays out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from pipeline.types import GreyImage
+
+Rect = tuple[float, float, float, float]
+#: Under this temporal spread (grey levels, median removed) a pixel keeps its look.
+FIXED_SPREAD = 4.0
+#: Consecutive frames at least this uncorrelated (``d / s``) may show something new every frame,
+NEW_EVERY_FRAME = 0.15
+#: when they are also this many times the frame's typical ratio (the ground's).
+PROPELLER_OVER_GROUND = 2.5
+#: Each frame's median grey level is brought here before the measures.
+EXPOSURE_LEVEL = 128.0
+#: A finding larger than this share of the frame says the video cannot tell parts apart.
+MAX_SHARE = 0.4
+#: Fixed regions under this share of the frame are noise,
+MIN_REGION_SHARE = 0.004
+#: and so are regions that change in every frame under this share (a disc is large).
+MIN_DISC_SHARE = 0.01
+
+
+@dataclass(frozen=True, slots=True)
+class FixedRegions:
+    """What was found.
+
+    Attributes
+    ----------
+    mask : ndarray of bool, shape (H, W)
+        True on the aircraft (fixed parts and the propeller disc).
+    fixed : ndarray of bool, shape (H, W)
+        The parts that keep their look.
+    propeller : ndarray of bool, shape (H, W)
+        Where something new shows in every frame.
+    refused : str or None
+        Why nothing is masked although regions were found (None: the mask stands).
+    """
+
+    mask: npt.NDArray[np.bool_]
+    fixed: npt.NDArray[np.bool_]
+    propeller: npt.NDArray[np.bool_]
+    refused: str | None = None
+
+    @property
+    def share(self) -> float:
+        """The masked share of the frame."""
+        return float(self.mask.mean())
+
+
+def _regions(candidate: npt.NDArray[np.bool_], at_border: bool, min_share: float) -> npt.NDArray[np.bool_]:
+    """The candidate's connected regions of at least ``min_share`` of the frame (and touching
+    its border, with ``at_border``)."""
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(candidate.astype(np.uint8), connectivity=8)
+    h, w = candidate.shape
+    keep = np.zeros(count, bool)
+    for k in range(1, count):
+        x, y, bw, bh, area = stats[k]
+        touches = x == 0 or y == 0 or x + bw == w or y + bh == h
+        keep[k] = (touches or not at_border) and area >= min_share * h * w
+    kept: npt.NDArray[np.bool_] = keep[labels]
+    return kept
+
+
+def fixed_regions(pairs: Sequence[tuple[GreyImage, GreyImage]]) -> FixedRegions:
+    """The aircraft's regions from consecutive frame pairs sampled across a video.
+
+    Parameters
+    ----------
+    pairs : sequence of (GreyImage, GreyImage)
+        Frames t-1 and t, grey uint8, all of one size; a dozen or more pairs, spread over the
+        video (its level flight as well as its manoeuvres).
+
+    Returns
+    -------
+    FixedRegions
+    """
+    if len(pairs) < 4:
+        raise ValueError(
+            f"at least 4 frame pairs are needed to tell the aircraft from the ground, got {len(pairs)}"
+        )
+    shape = pairs[0][0].shape
+    if any(a.shape != shape or b.shape != shape for a, b in pairs) or len(shape) != 2:
+        raise ValueError("every frame must be one grey (H, W) size")
+    frames = np.stack([np.asarray(f, np.float32) for pair in pairs for f in pair])
+    # Auto-exposure is a gain on the whole picture: each frame brought to one median level.
+    medians = np.median(frames.reshape(len(frames), -1), axis=1)
+    frames *= (EXPOSURE_LEVEL / np.maximum(medians, 1.0))[:, None, None]
+    # A 7 px box: a decision per patch, not per noisy pixel.
+    spread = cv2.blur(frames.std(axis=0), (7, 7))
+    change = cv2.blur(np.mean(np.abs(frames[1::2] - frames[0::2]), axis=0), (7, 7))
+    fixed = spread < FIXED_SPREAD
+    ratio = change / np.maximum(spread, 1e-3)
+    # Through a disc the ground still shows, so the disc is told by how much more it changes
+    # from one frame to the next than the ground does (the frame's typical ratio).
+    new_every_frame = max(
+        NEW_EVERY_FRAME, PROPELLER_OVER_GROUND * float(np.median(ratio[~fixed])) if (~fixed).any() else 1.0
+    )
+    propeller = ~fixed & (ratio >= new_every_frame)
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (9, 9))
+
+    def cleaned(raw: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+        closed = cv2.morphologyEx(raw.astype(np.uint8), cv2.MORPH_CLOSE, kernel)
+        return cv2.morphologyEx(closed, cv2.MORPH_OPEN, kernel).astype(bool)
+
+    # Fixed parts come in from the frame's edge; a disc may sit inside it (a spinner higher up).
+    fixed = _regions(cleaned(fixed), at_border=True, min_share=MIN_REGION_SHARE)
+    propeller = _regions(cleaned(propeller), at_border=False, min_share=MIN_DISC_SHARE)
+    mask = cv2.dilate((fixed | propeller).astype(np.uint8), kernel).astype(
+        bool
+    )  # a margin for the detector's patch
+    if mask.mean() > MAX_SHARE:
+        nothing = np.zeros(shape, bool)
+        why = (
+            f"{mask.mean():.0%} of the frame looks fixed or new every frame: "
+            "the video cannot tell the aircraft apart"
+        )
+        return FixedRegions(nothing, fixed, propeller, why)
+    return FixedRegions(mask, fixed, propeller)
+
+
+def mask_rectangles(
+    mask: npt.NDArray[np.bool_], cols: int = 32, rows: int = 18, most: int = 64
+) -> tuple[Rect, ...]:
+    """Rectangles in frame fractions covering the mask, for ``Params.static_mask``.
+
+    The frame is cut into ``cols`` x ``rows`` cells; a cell at least a third masked is
+    covered; runs of covered cells in a row become one rectangle, and a run repeated in the
+    rows below grows downward. At most ``most`` rectangles: past that the cells are coarsened.
+    """
+    if mask.ndim != 2:
+        raise ValueError(f"mask must be (H, W), got {mask.shape}")
+    h, w = mask.shape
+    ys = np.linspace(0, h, rows + 1).astype(int)
+    xs = np.linspace(0, w, cols + 1).astype(int)
+    covered = np.array(
+        [
+            [mask[ys[r] : ys[r + 1], xs[c] : xs[c + 1]].mean() >= 1 / 3 for c in range(cols)]
+            for r in range(rows)
+        ]
+    )
+    open_runs: dict[tuple[int, int], int] = {}  # (first col, end col) -> first row, still growing
+    rects: list[tuple[int, int, int, int]] = []  # col0, row0, col1, row1 (cells, half-open)
+    for r in range(rows + 1):
+        runs: set[tuple[int, int]] = set()
+        c = 0
+        while r < rows and c < cols:
+            if covered[r, c]:
+                start = c
+                while c < cols and covered[r, c]:
+                    c += 1
+                runs.add((start, c))
+            c += 1
+        for run in [k for k in open_runs if k not in runs]:
+            rects.append((run[0], open_runs.pop(run), run[1], r))
+        for run in runs:
+            open_runs.setdefault(run, r)
+    if len(rects) > most and cols > 4:
+        return mask_rectangles(mask, cols // 2, max(rows // 2, 2), most)
+    return tuple(
+        (round(c0 / cols, 4), round(r0 / rows, 4), round(c1 / cols, 4), round(r1 / rows, 4))
+        for c0, r0, c1, r1 in sorted(rects, key=lambda t: (t[1], t[0]))
+    )

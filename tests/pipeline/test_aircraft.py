@@ -1,0 +1,97 @@
+"""The aircraft in view found from the video: a drawn cowling and a turning propeller over
+moving ground are masked, the ground is not, and the mask becomes detection rectangles."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from pipeline.aircraft import fixed_regions, mask_rectangles
+from pipeline.features import detect, static_mask_image
+from pipeline.params import Params
+from pipeline.synth.textures import procedural_texture
+
+W, H = 480, 270
+
+
+def ground_view(texture: np.ndarray, t: float) -> np.ndarray:
+    """The ground as a camera sees it drifting and turning slowly, then faster."""
+    angle = 40 * np.sin(t / 5) + (t * 12 if t > 12 else 0)
+    m = cv2.getRotationMatrix2D((512.0, 512.0), angle, 1.0)
+    m[:, 2] += (60 * np.sin(t / 3), 25 * t % 300 - 150)
+    return cv2.warpAffine(texture, m, (1024, 1024))[377:647, 272:752]
+
+
+def with_aircraft(view: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    out = view.copy()
+    cowling = np.zeros((H, W), np.uint8)
+    cv2.ellipse(cowling, (240, 300), (300, 80), 0, 180, 360, 255, -1)
+    out[cowling > 0] = 35
+    cv2.line(out, (40, 250), (440, 250), 120, 3)  # a panel line on the cowling, fixed too
+    disc = np.zeros((H, W), np.uint8)
+    cv2.circle(disc, (240, 225), 70, 255, -1)
+    streaks = out.copy()
+    start = rng.uniform(0, 360)
+    for blade in (0, 180):  # a two-blade propeller, caught by the shutter at a new angle each frame
+        a = start + blade
+        cv2.ellipse(streaks, (240, 225), (70, 70), 0, a - 14, a + 14, int(rng.integers(0, 60)), -1)
+    out[disc > 0] = (0.4 * out[disc > 0] + 0.6 * streaks[disc > 0]).astype(np.uint8)
+    return out, (cowling > 0) | (disc > 0)
+
+
+def sortie_pairs(with_parts: bool) -> tuple[list[tuple[np.ndarray, np.ndarray]], np.ndarray]:
+    texture = cv2.cvtColor(procedural_texture("fields", 4, 1024), cv2.COLOR_BGR2GRAY)
+    rng = np.random.default_rng(4)
+    pairs, truth = [], np.zeros((H, W), bool)
+    for k in range(24):
+        t = k * 1.1
+        frames = []
+        for step in (0.0, 1 / 30):
+            view = ground_view(texture, t + step)
+            if with_parts:
+                view, truth = with_aircraft(view, rng)
+            gain = 1.0 + 0.12 * np.sin(k)  # auto-exposure hunting: a gain on the whole picture
+            frames.append(np.clip(view * gain, 0, 255).astype(np.uint8))
+        pairs.append((frames[0], frames[1]))
+    return pairs, truth
+
+
+def test_a_cowling_and_a_propeller_are_masked_and_the_ground_is_not() -> None:
+    pairs, truth = sortie_pairs(with_parts=True)
+    found = fixed_regions(pairs)
+    assert found.refused is None
+    assert found.mask[truth].mean() >= 0.9  # the aircraft
+    assert found.mask[~truth].mean() <= 0.08  # the ground (a margin around the parts)
+    disc = np.zeros((H, W), np.uint8)
+    cv2.circle(disc, (240, 225), 55, 255, -1)
+    assert found.propeller[(disc > 0) & ~found.fixed].mean() >= 0.7  # the disc read as new every frame
+    # As detection rectangles: keypoints no longer land on the aircraft.
+    rects = mask_rectangles(found.mask)
+    assert 0 < len(rects) <= 64 and all(0 <= v <= 1 for r in rects for v in r)
+    params = Params(static_mask=rects)
+    points = detect(pairs[0][1], params).points
+    on_aircraft = truth[points[:, 1].astype(int), points[:, 0].astype(int)]
+    assert len(points) > 50 and on_aircraft.mean() < 0.02
+    unmasked = detect(pairs[0][1], Params()).points
+    assert truth[unmasked[:, 1].astype(int), unmasked[:, 0].astype(int)].mean() > 0.05  # they did before
+    drawn = static_mask_image(W, H, rects)
+    assert drawn is not None and (drawn[truth] == 0).mean() >= 0.9
+
+
+def test_ground_alone_gives_no_mask_and_a_uniform_view_is_refused() -> None:
+    pairs, _ = sortie_pairs(with_parts=False)
+    assert fixed_regions(pairs).share < 0.01
+    flat = [(np.full((H, W), 90, np.uint8), np.full((H, W), 90, np.uint8))] * 6
+    refused = fixed_regions(flat)
+    assert refused.share == 0 and refused.refused is not None and "cannot tell" in refused.refused
+    with pytest.raises(ValueError, match="at least 4"):
+        fixed_regions(flat[:2])
+
+
+def test_rectangles_cover_runs_and_grow_downward() -> None:
+    mask = np.zeros((180, 320), bool)
+    mask[120:, :] = True  # a cowling across the bottom third
+    mask[:40, :60] = True  # a strut in the top-left corner
+    rects = mask_rectangles(mask, cols=16, rows=9)
+    assert (0.0, 0.0, 0.1875, 0.2222) in rects and (0.0, 0.6667, 1.0, 1.0) in rects and len(rects) == 2
