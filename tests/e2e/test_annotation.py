@@ -144,6 +144,8 @@ def test_segment_drag_nudge_undo_reload_export_reimport(
     page.keyboard.press("Control+z")
     page.keyboard.press("Control+z")
     stored(server, vid, "expert A", expected)
+    # The boundary selected at 102 is gone with the undo: no stale selection is left.
+    expect(page.get_by_test_id("selected-boundary")).to_have_text("no boundary selected")
     page.keyboard.press("Control+Shift+z")
     stored(
         server, vid, "expert A", [(0, 101, "rotation"), (101, 150, "diving"), (150, total - 10, "recovery")]

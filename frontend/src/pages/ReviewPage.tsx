@@ -194,6 +194,10 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     }
     return out;
   }, [tiers, truth, pred, total, editId, editor.segments, hiddenTiers]);
+  // A selection left on a boundary that an undo (or anyone's edit) moved or removed is stale.
+  useEffect(() => {
+    setSelected((chosen) => (chosen !== null && !boundariesOf(editor.present).includes(chosen) ? null : chosen));
+  }, [editor.present]);
   const boundaries = useMemo(() => boundaryFrames(lanes.filter((l) => l.kind !== "disagreement").map((l) => l.segments)), [lanes]);
 
   const seek = useCallback(
@@ -307,7 +311,9 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         seek(f + action.seconds * framesIn(1, rate));
         break;
       case "boundary": {
-        const b = action.direction < 0 ? previousBoundary(boundaries, f) : nextBoundary(boundaries, f);
+        // While a tier is edited, [ and ] walk its own boundaries (those that can be moved).
+        const walked = editor.tier ? boundariesOf(present) : boundaries;
+        const b = action.direction < 0 ? previousBoundary(walked, f) : nextBoundary(walked, f);
         if (b !== null) {
           seek(Math.min(b, total - 1));
           setSelected(boundariesOf(present).includes(b) ? b : null);
