@@ -10,17 +10,21 @@ which draws the same pictures as vectors, so neither needs a browser or a font d
 from __future__ import annotations
 
 import base64
+import functools
 import io
 import itertools
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from fpdf import FPDF
-from jinja2 import Environment, FileSystemLoader, select_autoescape
 
 from backend.results import read_json
+
+if TYPE_CHECKING:  # imported when a report is made: fpdf2 (with fontTools and Pillow) and
+    # Jinja2 would add a third to the server's objects, and every full GC pause with them
+    from fpdf import FPDF
+    from jinja2 import Environment
 
 PHASE_COLOURS = {"rotation": "#e4572e", "diving": "#4c8bf5", "recovery": "#35b779"}
 CURVE_POINTS = 400  # min/max pairs across the whole flight: a page is narrower than that
@@ -86,10 +90,14 @@ def _verdict(ok: bool | None) -> str:
     return "" if ok is None else ("within" if ok else "OUTSIDE")
 
 
-_env = Environment(
-    loader=FileSystemLoader(Path(__file__).parent / "templates"),
-    autoescape=select_autoescape(default=True),
-)
+@functools.cache
+def _templates() -> Environment:
+    from jinja2 import Environment, FileSystemLoader, select_autoescape
+
+    return Environment(
+        loader=FileSystemLoader(Path(__file__).parent / "templates"),
+        autoescape=select_autoescape(default=True),
+    )
 
 
 def _svg_parts(report: Report) -> dict[str, Any]:
@@ -111,16 +119,20 @@ def _svg_parts(report: Report) -> dict[str, Any]:
 
 def to_html(report: Report) -> str:
     """The report as one self-contained HTML page (stills inline)."""
-    return _env.get_template("debrief.html.j2").render(
-        d=report.debrief,
-        f=report.debrief.get("flight"),
-        r=_svg_parts(report),
-        stills={k: base64.b64encode(v).decode() for k, v in report.stills.items()},
-        still_w=STILL_WIDTH_PX // 2,
-        colours=PHASE_COLOURS,
-        clock=_clock,
-        value=_value,
-        verdict=_verdict,
+    return (
+        _templates()
+        .get_template("debrief.html.j2")
+        .render(
+            d=report.debrief,
+            f=report.debrief.get("flight"),
+            r=_svg_parts(report),
+            stills={k: base64.b64encode(v).decode() for k, v in report.stills.items()},
+            still_w=STILL_WIDTH_PX // 2,
+            colours=PHASE_COLOURS,
+            clock=_clock,
+            value=_value,
+            verdict=_verdict,
+        )
     )
 
 
@@ -129,11 +141,16 @@ def _latin(text: str) -> str:
     return text.replace("\u2026", "...").encode("latin-1", "replace").decode("latin-1")
 
 
-class _Pdf(FPDF):
-    def footer(self) -> None:
-        self.set_y(-12)
-        self.set_font("helvetica", size=8)
-        self.cell(0, 8, f"SpinPhase debrief - page {self.page_no()}/{{nb}}", align="C")
+def _new_pdf() -> FPDF:
+    from fpdf import FPDF
+
+    class Paged(FPDF):
+        def footer(self) -> None:
+            self.set_y(-12)
+            self.set_font("helvetica", size=8)
+            self.cell(0, 8, f"SpinPhase debrief - page {self.page_no()}/{{nb}}", align="C")
+
+    return Paged(format="A4")
 
 
 def _hex(colour: str) -> tuple[int, int, int]:
@@ -143,7 +160,7 @@ def _hex(colour: str) -> tuple[int, int, int]:
 def to_pdf(report: Report) -> bytes:
     """The report as an A4 PDF."""
     d, f = report.debrief, report.debrief.get("flight")
-    pdf = _Pdf(format="A4")
+    pdf = _new_pdf()
     pdf.set_auto_page_break(True, margin=15)
     pdf.add_page()
     pdf.set_font("helvetica", "B", 16)

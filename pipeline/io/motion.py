@@ -10,7 +10,6 @@ from pathlib import Path
 import av
 import numpy as np
 import numpy.typing as npt
-import telemetry_parser  # type: ignore[import-untyped]  # a Rust extension without stubs
 
 from pipeline.io.video import VideoError
 
@@ -55,6 +54,8 @@ def read_motion(path: str | Path) -> MotionTrack | None:
     path = Path(path)
     if not path.is_file():
         raise VideoError(f"{path}: no such file")
+    import telemetry_parser  # type: ignore[import-untyped]  # no stubs; loaded only when a track is read
+
     try:
         parser = telemetry_parser.Parser(str(path))
         samples = parser.normalized_imu()

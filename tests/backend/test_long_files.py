@@ -139,7 +139,8 @@ def test_a_restart_resumes_a_whole_flight_from_its_last_stretch(
         # Until the first stretch is written (the sortie's first spin): then the server stops.
         while (state := _checkpoint(partial)) is None or state["progress"]["frames_done"] == 0:
             assert time.monotonic() < deadline, base.api.get(f"{base}/api/analyses/{first}").json()
-            assert base.api.get(f"{base}/api/analyses/{first}").json()["status"] == "running"
+            # Queued until the job loop takes it (later on a loaded machine), never ended yet.
+            assert base.api.get(f"{base}/api/analyses/{first}").json()["status"] in ("queued", "running")
             time.sleep(0.05)
     finally:
         process.send_signal(signal.SIGTERM)  # a restart: the job loop ends its analyses

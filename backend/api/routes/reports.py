@@ -40,11 +40,11 @@ def _report(request: Request, settings: Settings, conn: sqlite3.Connection, vide
 
 @router.get(
     "/api/flights/{video_id}/report.html",
-    response_class=HTMLResponse,
+    response_class=Response,  # its errors are JSON like every route's; the page itself is HTML
     responses={**ERRORS, 200: {"content": {"text/html": {}}}},
     **allow(Perm.READ),
 )
-def report_html(request: Request, settings: AppSettings, conn: Db, video_id: int) -> HTMLResponse:
+def report_html(request: Request, settings: AppSettings, conn: Db, video_id: int) -> Response:
     """The debrief as one printable page: details, per spin the brief against the flight with
     its key stills, the timeline and the rate curve, the comments and marks, the sign-off."""
     return HTMLResponse(
