@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import sqlite3
 from dataclasses import asdict
+from pathlib import Path
 from typing import Any
 
 from backend import comments, flights, signoffs, store, tiers
@@ -20,7 +21,7 @@ def latest_done(conn: sqlite3.Connection, video_id: int) -> store.AnalysisRow | 
     return max(done, key=lambda a: a.id) if done else None
 
 
-def _stop_times(folder: Any, episodes: list[dict[str, Any]], fps: float) -> list[float | None]:
+def _stop_times(folder: Path, episodes: list[dict[str, Any]], fps: float) -> list[float | None]:
     out: list[float | None] = []
     for e in episodes:
         end = int(e["start_frame"]) + round(e["phase_durations_s"]["rotation"] * fps)
