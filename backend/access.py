@@ -53,8 +53,9 @@ def sees_video(conn: sqlite3.Connection, user: Identity, video_id: int) -> bool:
     return found.fetchone() is not None
 
 
-def part_named_by(conn: sqlite3.Connection, path_params: dict[str, Any]) -> tuple[str, int, int] | None:
-    """What a route's path names of a video (``("analysis", 5, video_id)``), or None.
+def part_named_by(conn: sqlite3.Connection, path_params: dict[str, Any]) -> tuple[str, int] | None:
+    """The 404 of the part of a video a route's path names (``"no analysis 5"``) and that
+    video's id, or None when it names none.
 
     An id that is malformed or names nothing also gives None: the route answers it (422, 404).
     """
@@ -69,5 +70,5 @@ def part_named_by(conn: sqlite3.Connection, path_params: dict[str, Any]) -> tupl
         if not -(2**63) <= key < 2**63:  # past SQLite's integers: names nothing
             return None
         row = conn.execute(query, (key,)).fetchone()
-        return None if row is None else (name.removesuffix("_id"), key, int(row[0]))
+        return None if row is None else (f"no {name.removesuffix('_id')} {key}", int(row[0]))
     return None

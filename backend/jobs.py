@@ -170,7 +170,10 @@ def run_job(job: JobSpec) -> None:
         writer = None
         # The camera's own gyroscope, where the file has one: beside the results, before the
         # row says done (nothing reads a folder whose analysis is not done).
-        write_motion(job.results_dir, job.video_path, job.start_frame, job.start_frame + len(states))
+        write_motion(
+            job.results_dir, job.video_path, job.start_frame, job.start_frame + len(states),
+            None if index is None else index.times_s,
+        )  # fmt: skip
         if previews is not None:
             previews.finish()
             previews = None

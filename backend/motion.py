@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from pipeline import frame_times_s, gyro_agreement, gyro_rate_per_frame, read_motion
 
@@ -18,16 +19,22 @@ MOTION_JSON = "motion.json"
 GYRO_RATES = Path("motion") / "gyro_rate_deg_s.npy"
 
 
-def write_motion(folder: Path, video: Path, start_frame: int, end_frame: int) -> dict[str, Any] | None:
+def write_motion(
+    folder: Path,
+    video: Path,
+    start_frame: int,
+    end_frame: int,
+    times_s: npt.NDArray[np.float64] | None = None,
+) -> dict[str, Any] | None:
     """Read the video's motion track into the analysis folder; its description, or None when
-    the file carries none. A track that cannot be read is noted, never an analysis' failure."""
+    the file carries none. A track that cannot be read is noted, never an analysis' failure.
+    ``times_s``: the frames' times when the caller has indexed the video already."""
     try:
         track = read_motion(video)
         if track is None:
             return None
-        rates = gyro_rate_per_frame(track.times_s, track.gyro_deg_s, frame_times_s(video))[
-            start_frame:end_frame
-        ]
+        frames = frame_times_s(video) if times_s is None else times_s
+        rates = gyro_rate_per_frame(track.times_s, track.gyro_deg_s, frames)[start_frame:end_frame]
     except Exception as exc:  # a damaged telemetry track leaves the analysis as it is
         log.warning("motion track of %s not read: %s", video.name, exc)
         about: dict[str, Any] = {"error": f"the camera's motion track could not be read: {exc}"}

@@ -9,6 +9,9 @@ from typing import Any, Literal
 
 import numpy as np
 
+from pipeline.episodes import MEASURED_SHARE
+from pipeline.summary import smoothed_rates
+
 #: More turns than briefed by over this many is flagged (the usual check-ride tolerance).
 EXTRA_TURNS_FLAGGED = 0.5
 #: The rotation counts as still developed while the camera rate is at least this share of
@@ -104,17 +107,15 @@ def rotation_stop_s(camera_rate_deg_s: Sequence[float | None], fps: float) -> fl
     Returns
     -------
     float or None
-        Seconds, or None when the rate is measured in under a tenth of the frames.
+        Seconds, or None when the rate is measured in under ``MEASURED_SHARE`` of the frames.
     """
     if fps <= 0:
         raise ValueError(f"fps must be positive, not {fps}")
-    values = np.array([np.nan if v is None else abs(v) for v in camera_rate_deg_s], np.float64)
-    known = np.flatnonzero(~np.isnan(values))
-    if len(values) == 0 or len(known) < max(1, 0.1 * len(values)):
+    values = [None if v is None else abs(v) for v in camera_rate_deg_s]
+    measured = sum(v is not None for v in values)
+    smooth = smoothed_rates(values)
+    if smooth is None or measured < MEASURED_SHARE * len(values):
         return None
-    filled = np.interp(np.arange(len(values)), known, values[known])
-    padded = np.pad(filled, 2, mode="edge")
-    smooth = np.median(np.lib.stride_tricks.sliding_window_view(padded, 5), axis=1)
     developed = float(np.median(smooth))
     if developed <= 0:
         return None

@@ -35,7 +35,7 @@ from pipeline.types import (
     Phase,
     RotationAccumulator,
 )
-from pipeline.voting import grid_for, median_motion_px, revote, voting_pairs
+from pipeline.voting import grid_for, median_motion_px, revote, under_motion_gate
 
 STAGES = ("detect", "match", "filter", "vote", "spread", "camera", "rules")
 
@@ -90,7 +90,9 @@ def measure_pair(
     median_motion = median_motion_px(moved0, moved1)
     if times:
         t0 = times.add("filter", t0)
-    p0, p1 = voting_pairs(moved0, moved1, params)  # the camera's rotation is fitted to all of them
+    # The voting's motion gate (as ``voting_pairs``, on the median already taken); the camera's
+    # rotation is fitted to all the kept pairs.
+    p0, p1 = (moved0[:0], moved1[:0]) if under_motion_gate(median_motion, params) else (moved0, moved1)
     a_r, a_t = revote(p0, p1, params, grid)
     if times:
         t0 = times.add("vote", t0)

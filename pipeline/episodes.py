@@ -154,18 +154,24 @@ def spin_rates(
     camera: list[float | None] = []
     yaw: list[float | None] = []
     for e in evidence:
-        rate = None if e is None else e.camera_rate_deg_s
         turn = None if e is None else e.flow_turn_deg_s
         if turn is not None and turn >= params.spin_min_rate_deg_s:
             camera.append(turn)
             yaw.append(turn)
-        elif e is None or rate is None or (e.static and rate < STILL_FIT_DEG_S):
+        elif e is None or (rate := fitted_rate(e)) is None:
             camera.append(None)
             yaw.append(None)
         else:
             camera.append(rate)
             yaw.append(e.yaw_rate_deg_s)
     return camera, yaw
+
+
+def fitted_rate(evidence: Evidence) -> float | None:
+    """The camera rate fitted on a frame, or None where it says nothing: not fitted, or fitted
+    under ``STILL_FIT_DEG_S`` on pairs that barely moved (they may sit on the codec's edges)."""
+    rate = evidence.camera_rate_deg_s
+    return None if rate is None or (evidence.static and rate < STILL_FIT_DEG_S) else rate
 
 
 def find_episodes(

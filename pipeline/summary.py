@@ -8,8 +8,9 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
-from pipeline.episodes import MEASURED_SHARE, STILL_FIT_DEG_S, Episode
+from pipeline.episodes import MEASURED_SHARE, Episode, fitted_rate
 from pipeline.record import FrameRecord
 from pipeline.types import Phase
 
@@ -34,14 +35,20 @@ def turns_of(camera_rate_deg_s: Sequence[float | None], fps: float) -> float | N
     """Turns of a rotation: the camera rate integrated after a 5-frame running median (a
     homography that failed on one frame must not add a turn); a frame without a measure
     takes the value interpolated from its measured neighbours. None without any measure."""
-    values = np.array([np.nan if v is None else v for v in camera_rate_deg_s], np.float64)
+    smooth = smoothed_rates(camera_rate_deg_s)
+    return None if smooth is None else float(smooth.sum()) / fps / 360.0
+
+
+def smoothed_rates(rates: Sequence[float | None]) -> npt.NDArray[np.float64] | None:
+    """Per-frame rates with each unmeasured frame interpolated from its measured neighbours,
+    then a 5-frame running median (one failed fit is not a reading); None without a measure."""
+    values = np.array([np.nan if v is None else v for v in rates], np.float64)
     known = np.flatnonzero(~np.isnan(values))
     if len(known) == 0:
         return None
     filled = np.interp(np.arange(len(values)), known, values[known])
     padded = np.pad(filled, 2, mode="edge")
-    smooth = np.median(np.lib.stride_tricks.sliding_window_view(padded, 5), axis=1)
-    return float(smooth.sum()) / fps / 360.0
+    return np.asarray(np.median(np.lib.stride_tricks.sliding_window_view(padded, 5), axis=1), np.float64)
 
 
 def episode_summary(
@@ -57,12 +64,7 @@ def episode_summary(
     ``records[i]`` is frame ``first_frame + i``; the episode is in video frames.
     """
     rotation = records[episode.start - first_frame : episode.rotation_end - first_frame]
-    # A fit on pairs that barely moved may sit on what is fixed in the frame: not a measure.
-    rates = [
-        None if r.evidence.static and (r.evidence.camera_rate_deg_s or 0.0) < STILL_FIT_DEG_S
-        else r.evidence.camera_rate_deg_s
-        for r in rotation
-    ]  # fmt: skip
+    rates = [fitted_rate(r.evidence) for r in rotation]
     # Impossible readings are not measures: they count as frames without one.
     rates = [None if v is None or abs(v) > MAX_SPIN_RATE_DEG_S else v for v in rates]
     known = [v for v in rates if v is not None]

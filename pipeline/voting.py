@@ -73,10 +73,14 @@ def voting_pairs(prev_pts: FloatArray, cur_pts: FloatArray, params: Params) -> t
     The analysis and every rebuilt frame pass through here, so a frame shown in review says
     what the analysis read (no spread where its curve has none).
     """
-    motion = median_motion_px(prev_pts, cur_pts)
-    if motion is not None and motion < params.min_motion_px:
+    if under_motion_gate(median_motion_px(prev_pts, cur_pts), params):
         return prev_pts[:0], cur_pts[:0]
     return prev_pts, cur_pts
+
+
+def under_motion_gate(motion_px: float | None, params: Params) -> bool:
+    """Whether pairs whose median displacement is ``motion_px`` vote for nothing."""
+    return motion_px is not None and motion_px < params.min_motion_px
 
 
 def revote(

@@ -61,16 +61,15 @@ def within_reach(request: Request, user: Identity) -> None:
     conn = request.app.state.db_pool.get()  # this thread's own: one indexed lookup or two
     named = part_named_by(conn, request.path_params)
     scene_id = request.path_params.get("scene_id")
-    if named is None and scene_id is not None:
+    if named is None and scene_id is not None:  # scenes live in memory, not in the database
         session = request.app.state.view3d.get(str(scene_id))
-        named = None if session is None else ("3D scene", 0, session.data.video_id)
+        named = None if session is None else ("no such 3D scene", session.data.video_id)
     if user.role == GUEST and (
         request.method not in ("GET", "HEAD") or (named is None and request.url.path not in GUEST_OPEN_PATHS)
     ):
         raise HTTPException(404, "a share link opens its flight and nothing else")
-    if named is not None and not sees_video(conn, user, named[2]):
-        what, key, _video = named
-        raise HTTPException(404, f"no {what} {key}" if what != "3D scene" else "no such 3D scene")
+    if named is not None and not sees_video(conn, user, named[1]):
+        raise HTTPException(404, named[0])
 
 
 def allow(perm: Perm, body_bytes: int | None = None) -> dict[str, Any]:

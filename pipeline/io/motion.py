@@ -7,10 +7,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import av
 import numpy as np
 import numpy.typing as npt
 
+from pipeline.io.stretches import index_video
 from pipeline.io.video import VideoError
 
 
@@ -74,16 +74,5 @@ def read_motion(path: str | Path) -> MotionTrack | None:
 
 def frame_times_s(path: str | Path) -> npt.NDArray[np.float64]:
     """Every frame's presentation time from the first frame's, seconds, from the file's own
-    timestamps (never an assumed rate: a phone's variable frame rate stays exact)."""
-    path = Path(path)
-    try:
-        with av.open(str(path)) as container:
-            stream = container.streams.video[0]
-            pts = sorted(p.pts for p in container.demux(stream) if p.pts is not None and p.size)
-            base = stream.time_base
-    except (av.FFmpegError, IndexError) as exc:
-        raise VideoError(f"{path}: cannot read its frame times ({exc})") from None
-    if not pts or base is None:
-        raise VideoError(f"{path}: the video has no frames")
-    first = pts[0]
-    return np.array([float((p - first) * base) for p in pts], np.float64)
+    timestamps (:attr:`FrameIndex.times_s`)."""
+    return index_video(path).times_s

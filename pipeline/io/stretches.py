@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Generator, Iterator, Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,13 @@ class FrameIndex:
 
     pts: npt.NDArray[np.int64]
     keyframes: npt.NDArray[np.int64]
+    time_base: Fraction = Fraction(1, 90000)  # seconds per pts tick
+
+    @property
+    def times_s(self) -> npt.NDArray[np.float64]:
+        """Every frame's time from the first frame's, seconds, from the file's own timestamps
+        (never an assumed rate: a phone's variable frame rate stays exact)."""
+        return np.asarray((self.pts - self.pts[0]) * float(self.time_base), np.float64)
 
     @property
     def frame_count(self) -> int:
@@ -55,6 +63,7 @@ def index_video(path: str | Path) -> FrameIndex:
         if not container.streams.video:
             raise VideoError(f"{path}: contains no video stream")
         stream = container.streams.video[0]
+        base = stream.time_base
         try:
             for packet in container.demux(stream):
                 if packet.pts is None or packet.size == 0:
@@ -68,7 +77,8 @@ def index_video(path: str | Path) -> FrameIndex:
         raise VideoError(f"{path}: the video has no frames")
     ordered = np.array(sorted(pts), np.int64)
     frames = np.searchsorted(ordered, np.array(sorted(keys), np.int64))
-    return FrameIndex(ordered, np.unique(np.concatenate([[0], frames])).astype(np.int64))
+    keyframes = np.unique(np.concatenate([[0], frames])).astype(np.int64)
+    return FrameIndex(ordered, keyframes, Fraction(base) if base is not None else Fraction(1, 90000))
 
 
 class _Cursor:

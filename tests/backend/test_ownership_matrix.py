@@ -110,7 +110,7 @@ def test_insiders_read_the_flight_as_an_admin_does(world: Any) -> None:
 
 
 def test_a_share_links_guest_reads_its_flight_and_nothing_else(world: Any) -> None:
-    client, ids, _tokens, guest, schema = world
+    client, ids, tokens, guest, schema = world
     wrong = []
     for method, path, perm in scoped_routes(schema):
         url = fill(path, ids)
@@ -124,7 +124,7 @@ def test_a_share_links_guest_reads_its_flight_and_nothing_else(world: Any) -> No
     for path in ("/api/tokens", "/api/agreement", "/api/students", "/api/users"):
         assert guest.get(path).status_code in (403, 404), path
     open_video = ids["open_video_id"]  # nobody's flight: open to every account, not to the guest
-    assert client.get(f"/api/videos/{open_video}", headers=_tokens["viewer"][1]).status_code == 200
+    assert client.get(f"/api/videos/{open_video}", headers=tokens["viewer"][1]).status_code == 200
     for path in (
         f"/api/videos/{open_video}",
         f"/api/videos/{open_video}/frames/0.jpg",
