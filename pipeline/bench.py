@@ -1,20 +1,73 @@
-"""``spinphase bench``: per-stage timings, end-to-end speed and the cost over decoding alone."""
+"""``spinphase bench``: per-stage timings, end-to-end speed and the cost over decoding alone,
+with what the figures depend on (the CPU, OpenCV's and FFmpeg's threads), and two parameter
+sets side by side in one run."""
 
 from __future__ import annotations
 
+import os
+import platform
 import statistics
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
+
+from pipeline.ahead import ANALYSIS_OPENCV_THREADS, opencv_on_one_thread
 from pipeline.coarse import worth_scanning
 from pipeline.detector import STAGES, StageTimes, analyze, decide_timeline
 from pipeline.episodes import phase_segments
 from pipeline.evaluation import episode_agreement, jaccard
 from pipeline.io.stretches import index_video
-from pipeline.io.video import iter_grey, probe
+from pipeline.io.video import decoder_version, iter_grey, probe
 from pipeline.params import Params
 from pipeline.scanning import analyse_scanned
+
+
+@dataclass(frozen=True, slots=True)
+class Machine:
+    """What a timing depends on, printed beside it so figures from two machines compare."""
+
+    cpu_model: str
+    cores: int
+    opencv: str  # version
+    opencv_threads: int  # during an analysis
+    libavcodec: str  # FFmpeg's decoder library, version
+    codec_threads: int  # FFmpeg's decoding threads asked for (0: one per core)
+
+    def describe(self) -> str:
+        """One line: CPU, cores, OpenCV and its threads, FFmpeg and its threads."""
+        codec = "auto (one per core)" if self.codec_threads == 0 else str(self.codec_threads)
+        return (
+            f"{self.cpu_model}, {self.cores} cores; OpenCV {self.opencv} on {self.opencv_threads} thread(s) "
+            f"(decode-only and analysis); FFmpeg libavcodec {self.libavcodec}, thread_type AUTO, "
+            f"{codec} codec thread(s)"
+        )
+
+
+def cpu_model(cpuinfo: Path = Path("/proc/cpuinfo")) -> str:
+    """The CPU's model name (Linux's ``/proc/cpuinfo``; else what the platform says)."""
+    try:
+        for line in cpuinfo.read_text(encoding="utf-8", errors="replace").splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() in ("model name", "Model", "Hardware") and value.strip():
+                return value.strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine() or "unknown CPU"
+
+
+def this_machine(codec_threads: int) -> Machine:
+    """The machine a bench runs on, with the thread settings its passes use."""
+    return Machine(
+        cpu_model=cpu_model(),
+        cores=os.cpu_count() or 1,
+        opencv=cv2.__version__,
+        opencv_threads=ANALYSIS_OPENCV_THREADS,
+        libavcodec=decoder_version(),
+        codec_threads=codec_threads,
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,25 +113,22 @@ def bench_video(
     ``full_repeats`` (default: ``repeats``) limits the full-rate passes, the slow ones on a
     long flight. A flight's coarse-to-fine pass is checked against the first full-rate run.
     """
+    opencv_on_one_thread()  # decode-only scales frames with OpenCV as the analysis does
     info = probe(video)
     fps = float(info.fps)
     scanned = worth_scanning(info.frame_count, fps, params)
     size = (params.process_width, params.process_height)
-    decode_walls, analysis_walls, decode_frame_ms, scan_walls = [], [], [], []
+    decode_walls: list[float] = []
+    analysis_walls: list[float] = []
+    decode_frame_ms: list[float] = []
+    scan_walls: list[float] = []
     share = None
     times = StageTimes()
     frames = 0
     agreement: tuple[float | None, int, int] | None = None
     for k in range(repeats):
-        t0 = time.perf_counter()
-        last = t0
-        count = 0
-        for _image in iter_grey(video, *size, codec_threads=codec_threads):
-            now = time.perf_counter()
-            decode_frame_ms.append((now - last) * 1000)
-            last = now
-            count += 1
-        decode_walls.append(time.perf_counter() - t0)
+        count, wall = _decode_pass(video, size, codec_threads, decode_frame_ms)
+        decode_walls.append(wall)
         records = []
         if k < (repeats if full_repeats is None else full_repeats):
             t0 = time.perf_counter()
@@ -97,7 +147,7 @@ def bench_video(
                 full = phase_segments(decide_timeline(records, params, fps)[0])
                 spins = episode_agreement(full, timeline.segments, count)
                 agreement = (jaccard(full, timeline.segments), spins.truth, spins.truth - spins.matched)
-    stage = {s: statistics.median(times.ns[s]) / 1e6 if times.ns[s] else 0.0 for s in STAGES}
+    stage = _stage_medians(times)
     return BenchResult(
         frames=frames,
         decode_wall_s=statistics.median(decode_walls),
@@ -109,4 +159,92 @@ def bench_video(
         scan_jaccard=None if agreement is None else agreement[0],
         full_spins=None if agreement is None else agreement[1],
         scan_missed=None if agreement is None else agreement[2],
+    )
+
+
+def _stage_medians(times: StageTimes) -> dict[str, float]:
+    """Median milliseconds per frame of each stage."""
+    return {s: statistics.median(times.ns[s]) / 1e6 if times.ns[s] else 0.0 for s in STAGES}
+
+
+def _decode_pass(
+    video: Path, size: tuple[int, int], codec_threads: int, frame_ms: list[float]
+) -> tuple[int, float]:
+    """Decode and scale every frame as the analysis does; frames and wall seconds."""
+    t0 = last = time.perf_counter()
+    count = 0
+    for _image in iter_grey(video, *size, codec_threads=codec_threads):
+        now = time.perf_counter()
+        frame_ms.append((now - last) * 1000)
+        last = now
+        count += 1
+    return count, time.perf_counter() - t0
+
+
+@dataclass(frozen=True, slots=True)
+class Compared:
+    """Parameter sets analysed side by side in one run: medians over repeats."""
+
+    frames: int
+    decode_wall_s: float
+    decode_median_ms: float
+    names: tuple[str, ...]
+    analysis_wall_s: tuple[float, ...]  # per set, in ``names`` order
+    stage_median_ms: tuple[dict[str, float], ...]
+
+    def ratio(self, k: int) -> float:
+        """Set ``k``'s analysis wall time over decode-only wall time."""
+        return self.analysis_wall_s[k] / self.decode_wall_s
+
+    @property
+    def second_over_first(self) -> float:
+        """The second set's analysis wall time over the first's."""
+        return self.analysis_wall_s[1] / self.analysis_wall_s[0]
+
+
+def bench_compare(
+    video: Path, named: Sequence[tuple[str, Params]], repeats: int = 3, codec_threads: int = 1
+) -> Compared:
+    """Decode-only, then each parameter set's full analysis, in turn, ``repeats`` times.
+
+    Interleaved, so a machine that slows down or speeds up during the run (a shared host)
+    weighs on every set alike; the sets must share the processing size (one decode-only pass
+    stands for all).
+    """
+    if len(named) < 2:
+        raise ValueError("a comparison needs at least two parameter sets")
+    sizes = {(p.process_width, p.process_height) for _, p in named}
+    if len(sizes) != 1:
+        raise ValueError(
+            f"the parameter sets analyse at different sizes {sorted(sizes)}: compare them at one size"
+        )
+    size = sizes.pop()
+    opencv_on_one_thread()
+    fps = float(probe(video).fps)
+    decode_walls: list[float] = []
+    decode_frame_ms: list[float] = []
+    walls: list[list[float]] = [[] for _ in named]
+    times = [StageTimes() for _ in named]
+    count = 0
+    for _ in range(repeats):
+        count, wall = _decode_pass(video, size, codec_threads, decode_frame_ms)
+        decode_walls.append(wall)
+        for k, (_name, params) in enumerate(named):
+            t0 = time.perf_counter()
+            frames = sum(
+                1
+                for _ in analyze(
+                    iter_grey(video, *size, codec_threads=codec_threads), params, fps, times=times[k]
+                )
+            )
+            walls[k].append(time.perf_counter() - t0)
+            if frames != count:
+                raise RuntimeError(f"decoded {count} frames but analysed {frames}")
+    return Compared(
+        frames=count,
+        decode_wall_s=statistics.median(decode_walls),
+        decode_median_ms=statistics.median(decode_frame_ms),
+        names=tuple(name for name, _ in named),
+        analysis_wall_s=tuple(statistics.median(w) for w in walls),
+        stage_median_ms=tuple(_stage_medians(t) for t in times),
     )

@@ -10,18 +10,19 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Generator, Iterable, Sequence
+from collections.abc import Callable, Generator, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
 
+from pipeline.ahead import opencv_on_one_thread, read_ahead
 from pipeline.camera import rotation_between
 from pipeline.episodes import Episode, final_timeline, phase_segments, spin_rates
 from pipeline.features import FrameFeatures, detect, match
 from pipeline.filtering import reject_faulty
 from pipeline.params import Params
-from pipeline.profile import ProfileTrack
+from pipeline.profile import Drift, ProfileTrack
 from pipeline.record import Counts, FrameRecord, Geometry
 from pipeline.rules import Evidence, Flags, decide, no_ground_motion
 from pipeline.spread import spread_direction, spread_rotation
@@ -54,15 +55,21 @@ class PairMeasure:
     camera_axis: tuple[float, float, float] | None = None
 
 
+#: The clock stages are timed on: the CPU time of the thread that runs them, so a stage's
+#: figure is its own cost even while the decoder and the detection share the cores with it.
+stage_clock = time.thread_time_ns
+
+
 @dataclass
 class StageTimes:
-    """Wall time per stage, nanoseconds, one entry per frame pair (for ``spinphase bench``)."""
+    """CPU time per stage (:data:`stage_clock`), nanoseconds, one entry per frame pair (for
+    ``spinphase bench``)."""
 
     ns: dict[str, list[int]] = field(default_factory=lambda: {s: [] for s in STAGES})
 
     def add(self, stage: str, started_ns: int) -> int:
         """Record the time since ``started_ns`` under ``stage``; return now."""
-        now = time.perf_counter_ns()
+        now = stage_clock()
         self.ns[stage].append(now - started_ns)
         return now
 
@@ -84,7 +91,7 @@ def measure_pair(
     times : StageTimes, optional
         Receives the filter, vote, spread and camera-rotation durations.
     """
-    t0 = time.perf_counter_ns()
+    t0 = stage_clock()
     kept = reject_faulty(matches.prev_pts, matches.cur_pts, params.k_sigma)
     moved0, moved1 = matches.prev_pts[kept], matches.cur_pts[kept]
     median_motion = median_motion_px(moved0, moved1)
@@ -198,24 +205,23 @@ def analyze(
         In frame order. Frame 0 has no predecessor: it is yielded with frame 1 and takes its
         state. A single-frame sequence yields one ``diving`` record with no measures.
     """
+    opencv_on_one_thread()
     grid: Grid | None = None
     prev: FrameFeatures | None = None
     flags: Flags | None = None
     first_keypoints = 0
-    drift = ProfileTrack(fps, params.profile_window_s)
     index = -1
-    for index, image in enumerate(frames):
-        t0 = time.perf_counter_ns()
-        drifted = drift.step(image)
-        feats = detect(image, params)
-        if times:
-            t0 = times.add("detect", t0)
+    # Detection (and the frame-wide cues) runs a few frames ahead in a thread of its own, so
+    # on two cores it overlaps both the decoder and the rest of each frame's analysis.
+    detected = read_ahead(lambda: _detected(frames, params, fps, times), depth=4, name="spinphase-detect")
+    for index, (height, width, drifted, feats) in enumerate(detected):
         if prev is None:
-            grid = grid_for(params, image.shape[1], image.shape[0])
+            grid = grid_for(params, width, height)
             prev, first_keypoints = feats, len(feats.points)
             if on_frame:
                 on_frame(index)
             continue
+        t0 = stage_clock()
         pairs = match(prev, feats, params)
         if times:
             t0 = times.add("match", t0)
@@ -225,7 +231,7 @@ def analyze(
             measure = replace(measure, evidence=drifted.onto(measure.evidence))
         if on_measure:
             on_measure(first_frame + index, measure)
-        t0 = time.perf_counter_ns()
+        t0 = stage_clock()
         flags = decide(measure.evidence, flags, params)
         record = _record(first_frame + index, measure, len(feats.points), flags)
         if times:
@@ -238,6 +244,20 @@ def analyze(
             on_frame(index)
     if index == 0:
         yield _unmeasured(first_frame, first_keypoints, Flags(rotation=False, recovery=False))
+
+
+def _detected(
+    frames: Iterable[GreyImage], params: Params, fps: float, times: StageTimes | None
+) -> Iterator[tuple[int, int, Drift | None, FrameFeatures]]:
+    """Each frame's size, its frame-wide cues (the profile drift and dense flow) and keypoints."""
+    drift = ProfileTrack(fps, params.profile_window_s)
+    for image in frames:
+        t0 = stage_clock()
+        drifted = drift.step(image)
+        feats = detect(image, params)
+        if times:
+            times.add("detect", t0)
+        yield image.shape[0], image.shape[1], drifted, feats
 
 
 def final_states(records: Sequence[FrameRecord], params: Params, fps: float = 30.0) -> list[Phase]:

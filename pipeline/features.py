@@ -69,21 +69,28 @@ def static_mask_image(
     return mask
 
 
-def _detector(params: Params) -> Any:
-    """The calling thread's OpenCV detector for ``params`` (made once per thread and params).
+def _detector(params: Params, fast_threshold: int | None = None) -> Any:
+    """The calling thread's OpenCV detector for ``params`` (made once per thread and params);
+    ORB's FAST threshold can be given (default: the MetricThreshold's, :func:`fast_threshold`).
 
     Per thread, like the equaliser: OpenCV makes no promise that one detector object may be
     used by several threads at once.
     """
-    made: dict[Params, Any] = _local.__dict__.setdefault("detectors", {})
-    if params not in made:
+    made: dict[tuple[Params, int | None], Any] = _local.__dict__.setdefault("detectors", {})
+    key = (params, fast_threshold)
+    if key not in made:
         if len(made) >= 8:
             made.pop(next(iter(made)))
-        made[params] = _make_detector(params)
-    return made[params]
+        made[key] = _make_detector(params, fast_threshold)
+    return made[key]
 
 
-def _make_detector(params: Params) -> Any:
+def fast_threshold(params: Params) -> int:
+    """ORB's FAST threshold (grey levels) that ``metric_threshold`` maps to."""
+    return max(1, int(params.metric_threshold / 50))
+
+
+def _make_detector(params: Params, fast: int | None = None) -> Any:
     """An OpenCV detector configured from ``params`` (see the mapping in pipeline.params)."""
     if params.detector == "sift":
         return cv2.SIFT_create(  # type: ignore[attr-defined]
@@ -99,7 +106,7 @@ def _make_detector(params: Params) -> Any:
             nlevels=2 * params.num_octaves,
             edgeThreshold=patch,
             patchSize=patch,
-            fastThreshold=max(1, int(params.metric_threshold / 50)),
+            fastThreshold=fast_threshold(params) if fast is None else fast,
         )
     if params.detector == "akaze":
         return cv2.AKAZE_create(  # type: ignore[attr-defined]
@@ -169,15 +176,33 @@ def detect(image: GreyImage, params: Params) -> FrameFeatures:
         )
         points = _EMPTY if corners is None else corners.reshape(-1, 2).astype(np.float32)
         return FrameFeatures(points=points, image=image)
-    keypoints, descriptors = _detector(params).detectAndCompute(image, mask)
+    keypoints, descriptors = _describe(image, mask, params)
     if descriptors is None or not keypoints:
         return FrameFeatures(points=_EMPTY, descriptors=None)
-    points = np.array([kp.pt for kp in keypoints], np.float32).reshape(-1, 2)
+    points = np.asarray(cv2.KeyPoint.convert(keypoints), np.float32).reshape(-1, 2)
     if descriptors.dtype != np.uint8:
         # Unit length, so MatchThreshold reads as in the paper's toolbox (SSD in [0, 4]).
         norms = np.linalg.norm(descriptors, axis=1, keepdims=True)
         descriptors = (descriptors / np.maximum(norms, 1e-12)).astype(np.float32)
     return FrameFeatures(points=points, descriptors=descriptors)
+
+
+def _describe(image: GreyImage, mask: npt.NDArray[np.uint8] | None, params: Params) -> tuple[Any, Any]:
+    """Keypoints and descriptors of the detector.
+
+    ORB with ``fast_threshold_first`` over the MetricThreshold's FAST threshold tries that
+    stronger threshold first and keeps it when it fills ``max_keypoints``: ORB keeps the
+    strongest corners either way, and where the frame holds enough of them they are nearly
+    always the same corners, at a fraction of the cost (FAST at 2 grey levels passes almost
+    every pixel of a CLAHE frame). A faint frame (fog, sea, dusk, sky) is detected again at
+    the MetricThreshold's.
+    """
+    if params.detector == "orb" and params.fast_threshold_first > fast_threshold(params):
+        keypoints, descriptors = _detector(params, params.fast_threshold_first).detectAndCompute(image, mask)
+        if len(keypoints) >= params.max_keypoints:
+            return keypoints, descriptors
+    keypoints, descriptors = _detector(params).detectAndCompute(image, mask)
+    return keypoints, descriptors
 
 
 def match(prev: FrameFeatures, cur: FrameFeatures, params: Params) -> Matches:
@@ -201,10 +226,9 @@ def match(prev: FrameFeatures, cur: FrameFeatures, params: Params) -> Matches:
     if prev.descriptors is None or cur.descriptors is None or n_prev < 2 or n_cur < 2:
         return Matches(_EMPTY, _EMPTY, n_prev, n_cur)
     binary = prev.descriptors.dtype == np.uint8
-    pairs = _knn(prev.descriptors, cur.descriptors, binary, params)
-    if not pairs:
+    knn = _knn(prev.descriptors, cur.descriptors, binary, params)
+    if not len(knn):
         return Matches(_EMPTY, _EMPTY, n_prev, n_cur)
-    knn = np.array([(m.queryIdx, m.trainIdx, m.distance, n.distance) for m, n in pairs])
     if binary:
         max_distance = params.match_threshold_pct / 100.0 * prev.descriptors.shape[1] * 8
     elif params.metric == "ssd":
@@ -216,8 +240,21 @@ def match(prev: FrameFeatures, cur: FrameFeatures, params: Params) -> Matches:
     return Matches(prev.points[query], cur.points[train], n_prev, n_cur)
 
 
-def _knn(query: npt.NDArray[Any], train: npt.NDArray[Any], binary: bool, params: Params) -> list[Any]:
-    """The two nearest neighbours of each query descriptor, as OpenCV DMatch pairs."""
+def _knn(
+    query: npt.NDArray[Any], train: npt.NDArray[Any], binary: bool, params: Params
+) -> npt.NDArray[np.float64]:
+    """The two nearest neighbours of each query descriptor: rows of (query index, nearest
+    train index, its distance, the second nearest's distance)."""
+    if params.matcher == "bf":
+        # What BFMatcher.knnMatch computes (it is built on batchDistance), as arrays: no
+        # DMatch object per pair to build and read back in Python.
+        norm = cv2.NORM_HAMMING if binary else (cv2.NORM_L2 if params.metric == "ssd" else cv2.NORM_L1)
+        distance, nearest = cv2.batchDistance(query, train, -1, None, None, norm, 2)
+        both = nearest[:, 1] >= 0
+        rows = np.flatnonzero(both)
+        return np.column_stack([rows, nearest[both, 0], distance[both, 0], distance[both, 1]]).astype(
+            np.float64
+        )
     matcher: Any
     if params.matcher == "flann":
         if binary:
@@ -233,10 +270,10 @@ def _knn(query: npt.NDArray[Any], train: npt.NDArray[Any], binary: bool, params:
         # FLANN's randomised trees draw from OpenCV's RNG: seed it, so that one video with one
         # params gives one result (the index is built inside knnMatch, on this thread).
         cv2.setRNGSeed(0)
-    else:
-        norm = cv2.NORM_HAMMING if binary else (cv2.NORM_L2 if params.metric == "ssd" else cv2.NORM_L1)
-        matcher = cv2.BFMatcher(norm)
-    return [p for p in matcher.knnMatch(query, train, k=2) if len(p) == 2]
+    pairs = [p for p in matcher.knnMatch(query, train, k=2) if len(p) == 2]
+    return np.array([(m.queryIdx, m.trainIdx, m.distance, n.distance) for m, n in pairs], np.float64).reshape(
+        -1, 4
+    )
 
 
 def _track(prev: FrameFeatures, cur: FrameFeatures, params: Params) -> Matches:

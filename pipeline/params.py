@@ -80,6 +80,15 @@ class Params:
         low=1,
         high=10000,
     )
+    fast_threshold_first: int = _p(
+        5,
+        "grey levels",
+        "-",
+        "ORB's FAST threshold tried first; a frame it gives fewer than max_keypoints is detected "
+        "again at MetricThreshold's (0: MetricThreshold's only)",
+        low=0,
+        high=255,
+    )
     num_octaves: int = _p(2, "-", "1..4", "pyramid octaves (NumOctaves)", low=1, high=8)
     num_scale_levels: int = _p(6, "-", "3..6", "scale levels per octave (NumScaleLevels)", low=1, high=12)
     feature_size: int = _p(64, "-", "64, 128", "descriptor size (FeatureSize)", low=64, high=128)
@@ -379,8 +388,8 @@ _CHOICES: dict[str, tuple[str, ...]] = {
 #: the grid, and 2^20 float32 cells are 4 MiB (the paper's frame-sized 1 px grid at twice
 #: the frame, its glider setting, is 518,400).
 MAX_AR_CELLS = 1 << 20
-_WHOLE = ("process_width", "process_height", "max_keypoints", "klt_window_px", "num_octaves",
-          "num_scale_levels", "spread_levels", "peak_radius_cells", "peak_radius_deg",
+_WHOLE = ("process_width", "process_height", "max_keypoints", "fast_threshold_first", "klt_window_px",
+          "num_octaves", "num_scale_levels", "spread_levels", "peak_radius_cells", "peak_radius_deg",
           "min_kept_pairs")  # fmt: skip
 _FEATURE_SIZES = (64, 128)
 
@@ -449,6 +458,7 @@ PAPER = Params(
     detector="sift",
     matcher="flann",
     metric_threshold=100,
+    fast_threshold_first=0,
     num_octaves=4,
     num_scale_levels=6,
     feature_size=64,

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from pipeline.ahead import opencv_on_one_thread
 from pipeline.detector import measure_pair
 from pipeline.episodes import final_timeline, phase_segments, spin_rates
 from pipeline.evaluation import jaccard
@@ -47,8 +48,8 @@ from pipeline.voting import grid_for
 
 FEATURE_FIELDS = (
     "process_width", "process_height", "static_mask", "contrast", "detector", "matcher", "metric_threshold",
-    "num_octaves", "num_scale_levels", "feature_size", "match_threshold_pct", "metric", "ratio",
-    "max_keypoints", "klt_window_px", "klt_fb_max_px", "klt_min_distance_px",
+    "fast_threshold_first", "num_octaves", "num_scale_levels", "feature_size", "match_threshold_pct",
+    "metric", "ratio", "max_keypoints", "klt_window_px", "klt_fb_max_px", "klt_min_distance_px",
 )  # fmt: skip
 MEASURE_FIELDS = (
     "k_sigma", "ar_eps_px", "ar_eps_mode", "ar_eps_literal", "ar_cell_px", "ar_coverage", "spread",
@@ -155,6 +156,7 @@ class FeatureJob:
 def extract_features(job: FeatureJob) -> Path:
     """Decode, detect and match every frame; save pairs and keypoint counts as ``.npz``."""
     params = Params.from_dict(job.params)
+    opencv_on_one_thread()  # the executor's processes are the parallelism
     info = probe(job.video)
     prev = None
     keypoints: list[int] = []
@@ -193,6 +195,7 @@ class ProfileJob:
 def extract_profiles(job: ProfileJob) -> Path:
     """Decode every frame and save both drift rates of frames 1 onwards (NaN: none) as ``.npz``."""
     params = Params.from_dict(job.params)
+    opencv_on_one_thread()
     track = ProfileTrack(float(probe(job.video).fps), params.profile_window_s)
     drifts = [
         track.step(image) for image in iter_grey(job.video, params.process_width, params.process_height)

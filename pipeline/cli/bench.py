@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
 from pipeline.cli.common import err, fail, load_params, out
 from pipeline.io.video import VideoError
+from pipeline.params import PRESETS, Params
 from pipeline.synth.scenario import SynthSpec
+
+if TYPE_CHECKING:
+    from pipeline.bench import Compared
 
 
 def bench(
@@ -32,24 +36,48 @@ def bench(
             "--full-repeats", min=1, help="Full-rate passes, at most (default: --repeats; slow on a flight)."
         ),
     ] = None,
+    compare: Annotated[
+        tuple[str, str] | None,
+        typer.Option(
+            "--compare",
+            metavar="A B",
+            help="Two parameter sets (JSON files over the default, or preset names), timed in turn.",
+        ),
+    ] = None,
 ) -> None:
-    """Per-stage median ms, end-to-end fps, and analysis wall time over decode-only wall time."""
-    from pipeline.bench import bench_video
+    """Per-stage median ms, end-to-end fps, and analysis wall time over decode-only wall time.
 
+    Decoding is timed as wall time between frames of a decode-only pass; every other stage as
+    the CPU time of the thread it runs on (detection runs ahead in a thread of its own), so
+    the stages add up to what a frame costs the cores.
+    """
+    from pipeline.bench import bench_compare, bench_video, this_machine
+
+    named = None if compare is None else [(_label(name), _params_named(name)) for name in compare]
     params = load_params(params_file, preset_name)
     if video is None:
         video = _bench_video(cache)
+    machine = this_machine(codec_threads)
+    if named is not None:
+        try:
+            compared = bench_compare(video, named, repeats, codec_threads)
+        except (VideoError, ValueError) as exc:
+            fail(str(exc))
+        out.print(machine.describe(), soft_wrap=True)
+        out.print(_comparison_table(video, compared, repeats))
+        return
     try:
         result = bench_video(video, params, repeats, codec_threads, full_repeats)
     except (VideoError, ValueError) as exc:
         fail(str(exc))
+    out.print(machine.describe(), soft_wrap=True)
     table = Table(
         title=(
             f"{video.name}: {result.frames} frames at {params.process_width}x{params.process_height}, "
             f"median of {repeats}, {codec_threads or 'auto'} codec thread(s)"
         )
     )
-    table.add_column("stage")
+    table.add_column("stage (decode: wall; the rest: CPU of its thread)")
     table.add_column("median ms/frame", justify="right")
     table.add_row("decode (+ scale to grey)", f"{result.decode_median_ms:.2f}")
     for stage, ms in result.stage_median_ms.items():
@@ -69,6 +97,47 @@ def bench(
             table.add_row("labels against full rate (Jaccard)", j)
             table.add_row("spins of the full run missed", f"{result.scan_missed} of {result.full_spins}")
     out.print(table)
+
+
+def _label(name: str) -> str:
+    """A preset's name, or a params file's stem (its column heading)."""
+    return name if name in PRESETS else Path(name).stem
+
+
+def _params_named(name: str) -> Params:
+    """A preset by name, or a JSON file of fields over the default."""
+    if name in PRESETS:
+        return PRESETS[name]
+    return load_params(Path(name), None)
+
+
+def _comparison_table(video: Path, compared: Compared, repeats: int) -> Table:
+    """Both sets' stages and walls, and the second's over the first's."""
+    a, b = compared.names[:2]
+    table = Table(
+        title=f"{video.name}: {compared.frames} frames, {a} against {b}, median of {repeats} in turn"
+    )
+    table.add_column("stage (decode: wall; the rest: CPU of its thread)")
+    table.add_column(f"{a} ms/frame", justify="right")
+    table.add_column(f"{b} ms/frame", justify="right")
+    table.add_column(f"{b} / {a}", justify="right")
+    table.add_row(
+        "decode (+ scale to grey)", f"{compared.decode_median_ms:.2f}", f"{compared.decode_median_ms:.2f}", ""
+    )
+    first, second = compared.stage_median_ms[:2]
+    for stage, ms in first.items():
+        ratio = f"{second[stage] / ms:.2f}x" if ms > 0 else "-"
+        table.add_row(stage, f"{ms:.2f}", f"{second[stage]:.2f}", ratio)
+    table.add_section()
+    wall_a, wall_b = compared.analysis_wall_s[:2]
+    table.add_row(
+        "decode-only wall", f"{compared.decode_wall_s:.2f} s", f"{compared.decode_wall_s:.2f} s", ""
+    )
+    table.add_row("analysis wall", f"{wall_a:.2f} s", f"{wall_b:.2f} s", f"{compared.second_over_first:.2f}x")
+    fps_a, fps_b = compared.frames / wall_a, compared.frames / wall_b
+    table.add_row("end-to-end", f"{fps_a:.0f} frames/s", f"{fps_b:.0f} frames/s", "")
+    table.add_row("analysis / decode-only", f"{compared.ratio(0):.2f}x", f"{compared.ratio(1):.2f}x", "")
+    return table
 
 
 def _bench_video(cache: Path) -> Path:

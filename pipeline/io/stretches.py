@@ -18,7 +18,8 @@ import av
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.io.video import VideoError, _luma, _open, read_ahead
+from pipeline.ahead import read_ahead
+from pipeline.io.video import VideoError, _luma, _open
 from pipeline.types import GreyImage
 
 
@@ -138,7 +139,9 @@ def iter_stretch(
     if not 0 <= start <= end <= index.frame_count:
         raise ValueError(f"stretch [{start}, {end}) is outside 0..{index.frame_count}")
     if threaded:
-        return read_ahead(lambda: _stretch(Path(path), index, width, height, start, end))
+        return read_ahead(
+            lambda: _stretch(Path(path), index, width, height, start, end), name="spinphase-decode"
+        )
     return _stretch(Path(path), index, width, height, start, end)
 
 

@@ -10,22 +10,25 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import functools
-import queue
 import threading
-from collections.abc import Callable, Generator, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 import av
 import cv2
 import numpy as np
 import numpy.typing as npt
 
+from pipeline.ahead import read_ahead
 from pipeline.types import GreyImage
 
-T = TypeVar("T")
+
+def decoder_version() -> str:
+    """The version of FFmpeg's decoding library (libavcodec) PyAV was built with."""
+    return ".".join(str(v) for v in av.library_versions.get("libavcodec", ())) or "unknown"
 
 
 class VideoError(ValueError):
@@ -221,45 +224,9 @@ def iter_grey(
         yield from _decode(path, width, height, start_frame, end_frame, codec_threads, previews)
         return
     yield from read_ahead(
-        lambda: _decode(path, width, height, start_frame, end_frame, codec_threads, previews)
+        lambda: _decode(path, width, height, start_frame, end_frame, codec_threads, previews),
+        name="spinphase-decode",
     )
-
-
-def read_ahead(source: Callable[[], Iterator[T]], depth: int = 8) -> Generator[T, None, None]:
-    """The items of ``source()``, made in a thread of their own up to ``depth`` ahead, so
-    decoding overlaps the analysis (on two cores, one each). Closing the generator stops the
-    thread; an error in it is raised here."""
-    ready: queue.Queue[T | BaseException | None] = queue.Queue(maxsize=depth)
-    stop = threading.Event()
-
-    def produce() -> None:
-        try:
-            for item in source():
-                while not stop.is_set():
-                    try:
-                        ready.put(item, timeout=0.1)
-                        break
-                    except queue.Full:
-                        continue
-                if stop.is_set():
-                    return
-            ready.put(None)
-        except BaseException as exc:  # handed to the consumer, which re-raises it
-            ready.put(exc)
-
-    thread = threading.Thread(target=produce, name="spinphase-decode", daemon=True)
-    thread.start()
-    try:
-        while True:
-            item = ready.get()
-            if item is None:
-                return
-            if isinstance(item, BaseException):
-                raise item
-            yield item
-    finally:
-        stop.set()
-        thread.join(timeout=5)
 
 
 def _decode(

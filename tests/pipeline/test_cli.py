@@ -131,6 +131,10 @@ def bad_cases(workdir: Path, short_spin) -> dict[str, tuple[list[str | Path], st
         "missing truth": (["evaluate", workdir / "x.eaf", truth], "no such file"),
         "bad terrain": (["synth", workdir / "out", "--terrain", "moon"], "unknown terrain 'moon'"),
         "bench not a video": (["bench", text, "--repeats", "1"], "not a video file"),
+        "bench compare a missing file": (
+            ["bench", text, "--compare", "default", workdir / "nope.json"],
+            "no such params file",
+        ),
     }
 
 
@@ -165,6 +169,27 @@ def test_bench_reports_stages_speed_and_ratio(tiny_video: Path) -> None:
     stages = ("decode", "detect", "match", "filter", "vote", "spread", "camera", "rules")
     for word in (*stages, "frames/s", "decode-only"):
         assert word in out
+    # What the figures depend on, so two machines' figures compare.
+    from pipeline.bench import cpu_model
+
+    assert cpu_model() in out and "OpenCV" in out and "codec thread" in out
+
+
+def test_bench_compares_two_parameter_sets_in_one_run(tiny_video: Path, tmp_path: Path) -> None:
+    slower = tmp_path / "slower.json"
+    slower.write_text('{"max_keypoints": 800, "fast_threshold_first": 0}')
+    code, out, err = run("bench", tiny_video, "--repeats", "1", "--compare", "default", slower)
+    assert code == 0, err
+    assert "default ms/frame" in out and "slower ms/frame" in out and "slower / default" in out
+    assert "analysis wall" in out and out.count("frames/s") == 2
+
+
+def test_bench_refuses_a_comparison_at_two_sizes(tiny_video: Path, tmp_path: Path) -> None:
+    other = tmp_path / "small.json"
+    other.write_text('{"process_width": 240, "process_height": 135}')
+    code, _, err = run("bench", tiny_video, "--repeats", "1", "--compare", "default", other)
+    assert code == 2
+    assert "different sizes" in err
 
 
 def test_the_installed_console_script(tmp_path: Path) -> None:

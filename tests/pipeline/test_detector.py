@@ -98,3 +98,45 @@ def test_a_rebuilt_frame_under_the_motion_gate_has_no_spread_as_in_its_record() 
     assert measured.evidence.camera_rate_deg_s is not None  # the camera's rate is still measured
     moving = (prev + 4.0).astype(np.float32)
     assert revote_frame(np.hstack([prev, moving]), np.ones(80, bool), params).voters == 80
+
+
+def test_detection_runs_ahead_in_a_thread_that_ends_with_the_analysis() -> None:
+    import threading
+
+    frames = rotating_frames(12, 3.0)
+    records = analyze(iter(frames), Params(), 30.0)
+    first = [next(records) for _ in range(3)]
+    assert [r.frame for r in first] == [0, 1, 2]
+    assert any(t.name == "spinphase-detect" for t in threading.enumerate())
+    records.close()
+    assert not any(t.name == "spinphase-detect" and t.is_alive() for t in threading.enumerate())
+
+
+def test_a_frame_source_that_fails_fails_the_analysis_with_its_own_error() -> None:
+    def frames():
+        yield from rotating_frames(4, 3.0)
+        raise ValueError("frame 4 could not be decoded")
+
+    with pytest.raises(ValueError, match="frame 4 could not be decoded"):
+        list(analyze(frames(), Params(), 30.0))
+
+
+def test_one_opencv_thread_finds_what_two_find() -> None:
+    """Analyses put OpenCV on one thread; that changes the time, not the keypoints or pairs."""
+    import cv2
+
+    from pipeline.features import detect, match
+
+    a, b = rotating_frames(2, 4.0)
+    params = Params()
+    before = cv2.getNumThreads()
+    got = []
+    try:
+        for threads in (1, 2):
+            cv2.setNumThreads(threads)
+            fa, fb = detect(a, params), detect(b, params)
+            pairs = match(fa, fb, params)
+            got.append((fa.points.tobytes(), fb.descriptors.tobytes(), pairs.prev_pts.tobytes()))
+    finally:
+        cv2.setNumThreads(before)
+    assert got[0] == got[1]

@@ -92,3 +92,51 @@ def test_enhance_and_detect_are_safe_from_several_threads() -> None:
         points_together = list(pool.map(lambda im: detect(im, params).points, images * 4))
     assert all(np.array_equal(a, b) for a, b in zip(alone * 4, together, strict=True))
     assert all(np.array_equal(a, b) for a, b in zip(points_alone * 4, points_together, strict=True))
+
+
+def _orb_points(image: np.ndarray, params: Params) -> set[tuple[float, float]]:
+    return {(round(float(x), 2), round(float(y), 2)) for x, y in detect(image, params).points}
+
+
+def test_a_stronger_fast_threshold_first_finds_the_same_corners_where_the_frame_has_them(frames) -> None:
+    a, _ = frames
+    always_low = Params(fast_threshold_first=0)
+    first_high = Params(fast_threshold_first=5)
+    assert first_high.fast_threshold_first > 2  # over what metric_threshold 100 maps to
+    low, high = _orb_points(a, always_low), _orb_points(a, first_high)
+    assert len(high) == len(low) == always_low.max_keypoints
+    assert len(low & high) / len(low | high) >= 0.9
+
+
+def test_a_faint_frame_is_detected_again_at_the_metric_threshold(frames) -> None:
+    a, _ = frames
+    # A frame of 4 grey levels' contrast: FAST at 5 finds next to nothing, at 2 a full set.
+    faint = (120 + (a.astype(np.float32) - a.mean()) / (a.std() + 1e-6) * 1.2).clip(0, 255).astype(np.uint8)
+    plain = Params(contrast="none", fast_threshold_first=0)
+    first_high = plain.with_(fast_threshold_first=5)
+    one_try = plain.with_(metric_threshold=250)  # FAST at 5 alone
+    assert len(detect(faint, one_try).points) < plain.max_keypoints
+    assert _orb_points(faint, first_high) == _orb_points(faint, plain)
+    assert len(_orb_points(faint, plain)) > 100
+
+
+@pytest.mark.parametrize(
+    "detector,metric", [("orb", "ssd"), ("sift", "ssd"), ("sift", "sad"), ("akaze", "ssd")]
+)
+def test_brute_force_neighbours_are_what_opencvs_matcher_finds(frames, detector: str, metric: str) -> None:
+    import cv2
+
+    from pipeline.features import _knn
+
+    params = Params(detector=detector, metric=metric)
+    a, b = (detect(f, params) for f in frames)
+    assert a.descriptors is not None and b.descriptors is not None
+    binary = a.descriptors.dtype == np.uint8
+    norm = cv2.NORM_HAMMING if binary else (cv2.NORM_L2 if metric == "ssd" else cv2.NORM_L1)
+    expected = [
+        (m.queryIdx, m.trainIdx, m.distance, n.distance)
+        for m, n in cv2.BFMatcher(norm).knnMatch(a.descriptors, b.descriptors, k=2)
+    ]
+    got = _knn(a.descriptors, b.descriptors, binary, params)
+    assert len(expected) > 50
+    assert np.array_equal(got, np.array(expected, np.float64))
