@@ -191,11 +191,12 @@ def _describe(image: GreyImage, mask: npt.NDArray[np.uint8] | None, params: Para
     """Keypoints and descriptors of the detector.
 
     ORB with ``fast_threshold_first`` over the MetricThreshold's FAST threshold tries that
-    stronger threshold first and keeps it when it fills ``max_keypoints``: ORB keeps the
-    strongest corners either way, and where the frame holds enough of them they are nearly
-    always the same corners, at a fraction of the cost (FAST at 2 grey levels passes almost
-    every pixel of a CLAHE frame). A faint frame (fog, sea, dusk, sky) is detected again at
-    the MetricThreshold's.
+    stronger threshold first and keeps it when it fills ``max_keypoints``. FAST at 2 grey
+    levels passes almost every pixel of a CLAHE frame, and ORB keeps the strongest corners
+    anyway: where a frame holds enough corners of the stronger threshold on every pyramid
+    level, ORB keeps exactly the same ones (a corner's FAST score does not depend on the
+    threshold), at a fraction of the cost. A faint frame (fog, sea, dusk, sky) is detected
+    again at the MetricThreshold's.
     """
     if params.detector == "orb" and params.fast_threshold_first > fast_threshold(params):
         keypoints, descriptors = _detector(params, params.fast_threshold_first).detectAndCompute(image, mask)

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol
 
+from pipeline.ahead import opencv_on_one_thread
 from pipeline.coarse import might_be_spin, plan_samples, stretches
 from pipeline.detector import PairMeasure, StageTimes, Timeline, analyze, decide_timeline, measure_pair
 from pipeline.episodes import Episode, phase_segments
@@ -172,6 +173,7 @@ def analyse_flight(
     on_sample : callable, optional
         As for :func:`coarse_pass`.
     """
+    opencv_on_one_thread()  # the coarse pass too, not only the stretches analyze() reads
     if resume is None:
         resume = ScanProgress(coarse_pass(path, index, params, fps, on_sample))
         sink.checkpoint(resume)

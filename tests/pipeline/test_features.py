@@ -100,12 +100,14 @@ def _orb_points(image: np.ndarray, params: Params) -> set[tuple[float, float]]:
 
 def test_a_stronger_fast_threshold_first_finds_the_same_corners_where_the_frame_has_them(frames) -> None:
     a, _ = frames
-    always_low = Params(fast_threshold_first=0)
-    first_high = Params(fast_threshold_first=5)
-    assert first_high.fast_threshold_first > 2  # over what metric_threshold 100 maps to
+    from pipeline.features import fast_threshold
+
+    first_high = Params()  # the default tries a stronger threshold first
+    always_low = first_high.with_(fast_threshold_first=0)
+    assert first_high.fast_threshold_first > fast_threshold(first_high)
     low, high = _orb_points(a, always_low), _orb_points(a, first_high)
     assert len(high) == len(low) == always_low.max_keypoints
-    assert len(low & high) / len(low | high) >= 0.9
+    assert high == low
 
 
 def test_a_faint_frame_is_detected_again_at_the_metric_threshold(frames) -> None:
