@@ -191,15 +191,26 @@ def run_job(job: JobSpec) -> None:
             )
         store.finish(conn, job.analysis_id, "done", timings=timings, frames_done=len(states))
     except CancelledError:
+        _abandon(writer, previews)
+        writer = previews = None
         store.finish(conn, job.analysis_id, "cancelled")
     except Exception as exc:  # the job fails with a message; the server is not affected
+        _abandon(writer, previews)
+        writer = previews = None
         store.finish(conn, job.analysis_id, "failed", error=failure_message(exc))
     finally:
-        if writer is not None:  # never shown; and it may be what filled the disk
-            writer.abandon()
-        if previews is not None:
-            previews.abandon()
+        _abandon(writer, previews)
         conn.close()
+
+
+def _abandon(writer: ResultsWriter | None, previews: PreviewWriter | None) -> None:
+    """Remove what an analysis that did not finish had written: never shown, and it may be
+    what filled the disk. Before its row says so, so a cancelled or failed row never has a
+    half-written folder beside it."""
+    if writer is not None:
+        writer.abandon()
+    if previews is not None:
+        previews.abandon()
 
 
 def _run_flight(

@@ -214,34 +214,37 @@ def analyze(
     # Detection (and the frame-wide cues) runs a few frames ahead in a thread of its own, so
     # on two cores it overlaps both the decoder and the rest of each frame's analysis.
     detected = read_ahead(lambda: _detected(frames, params, fps, times), depth=4, name="spinphase-detect")
-    for index, (height, width, drifted, feats) in enumerate(detected):
-        if prev is None:
-            grid = grid_for(params, width, height)
-            prev, first_keypoints = feats, len(feats.points)
+    try:
+        for index, (height, width, drifted, feats) in enumerate(detected):
+            if prev is None:
+                grid = grid_for(params, width, height)
+                prev, first_keypoints = feats, len(feats.points)
+                if on_frame:
+                    on_frame(index)
+                continue
+            t0 = stage_clock()
+            pairs = match(prev, feats, params)
+            if times:
+                t0 = times.add("match", t0)
+            assert grid is not None
+            measure = measure_pair(pairs, params, grid, fps, times)
+            if drifted is not None:
+                measure = replace(measure, evidence=drifted.onto(measure.evidence))
+            if on_measure:
+                on_measure(first_frame + index, measure)
+            t0 = stage_clock()
+            flags = decide(measure.evidence, flags, params)
+            record = _record(first_frame + index, measure, len(feats.points), flags)
+            if times:
+                times.add("rules", t0)
+            if index == 1:
+                yield _unmeasured(first_frame, first_keypoints, flags)
+            yield record
+            prev = feats
             if on_frame:
                 on_frame(index)
-            continue
-        t0 = stage_clock()
-        pairs = match(prev, feats, params)
-        if times:
-            t0 = times.add("match", t0)
-        assert grid is not None
-        measure = measure_pair(pairs, params, grid, fps, times)
-        if drifted is not None:
-            measure = replace(measure, evidence=drifted.onto(measure.evidence))
-        if on_measure:
-            on_measure(first_frame + index, measure)
-        t0 = stage_clock()
-        flags = decide(measure.evidence, flags, params)
-        record = _record(first_frame + index, measure, len(feats.points), flags)
-        if times:
-            times.add("rules", t0)
-        if index == 1:
-            yield _unmeasured(first_frame, first_keypoints, flags)
-        yield record
-        prev = feats
-        if on_frame:
-            on_frame(index)
+    finally:
+        detected.close()  # the detection thread ends here, not when the frame is collected
     if index == 0:
         yield _unmeasured(first_frame, first_keypoints, Flags(rotation=False, recovery=False))
 

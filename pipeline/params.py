@@ -81,7 +81,7 @@ class Params:
         high=10000,
     )
     fast_threshold_first: int = _p(
-        3,
+        0,
         "grey levels",
         "-",
         "ORB's FAST threshold tried first; a frame it gives fewer than max_keypoints is detected "
