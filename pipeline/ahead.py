@@ -13,8 +13,9 @@ import cv2
 T = TypeVar("T")
 
 #: OpenCV's threads while an analysis runs: the decoder and the detection each have a thread
-#: of their own, so OpenCV's workers would only contend with them (on two cores, CLAHE and ORB
-#: took 1.2-1.6x as long on two OpenCV threads beside a decoder as on one).
+#: of their own, so OpenCV's workers would only contend with them (on two cores with a
+#: renderer beside it, the detection took 1.2x as long on two OpenCV threads as on one, and
+#: the matching 1.7x).
 ANALYSIS_OPENCV_THREADS = 1
 
 

@@ -194,9 +194,10 @@ def _describe(image: GreyImage, mask: npt.NDArray[np.uint8] | None, params: Para
     stronger threshold first and keeps it when it fills ``max_keypoints``. FAST at 2 grey
     levels passes almost every pixel of a CLAHE frame, and ORB keeps the strongest corners
     anyway: where a frame holds enough corners of the stronger threshold on every pyramid
-    level, ORB keeps exactly the same ones (a corner's FAST score does not depend on the
-    threshold), at a fraction of the cost. A faint frame (fog, sea, dusk, sky) is detected
-    again at the MetricThreshold's.
+    level, ORB keeps the same ones (a corner's FAST score does not depend on the threshold),
+    at a fraction of the cost; a faint frame (fog, sea, dusk, sky) is detected again at the
+    MetricThreshold's. Off by default: ORB may list the same corners in another order, and
+    the RANSAC fits after it sample by position, so the figures move (README, "Speed").
     """
     if params.detector == "orb" and params.fast_threshold_first > fast_threshold(params):
         keypoints, descriptors = _detector(params, params.fast_threshold_first).detectAndCompute(image, mask)
