@@ -22,6 +22,7 @@ from pipeline.evaluation import episode_agreement, jaccard
 from pipeline.io.stretches import index_video
 from pipeline.io.video import decoder_version, iter_grey, probe
 from pipeline.params import Params
+from pipeline.record import FrameRecord
 from pipeline.scanning import analyse_scanned
 
 
@@ -129,15 +130,11 @@ def bench_video(
     for k in range(repeats):
         count, wall = _decode_pass(video, size, codec_threads, decode_frame_ms)
         decode_walls.append(wall)
-        records = []
+        records: list[FrameRecord] = []
         if k < (repeats if full_repeats is None else full_repeats):
-            t0 = time.perf_counter()
-            decoded = iter_grey(video, *size, codec_threads=codec_threads)
-            records = list(analyze(decoded, params, fps, times=times))
-            analysis_walls.append(time.perf_counter() - t0)
+            records, wall = _analysis_pass(video, size, codec_threads, params, fps, times, count)
+            analysis_walls.append(wall)
             frames = len(records)
-            if frames != count:
-                raise RuntimeError(f"decoded {count} frames but analysed {frames}")
         if scanned:  # the whole pass as a flight is read: the index, the samples, the stretches
             t0 = time.perf_counter()
             timeline, scan = analyse_scanned(video, index_video(video), params, fps)
@@ -165,6 +162,25 @@ def bench_video(
 def _stage_medians(times: StageTimes) -> dict[str, float]:
     """Median milliseconds per frame of each stage."""
     return {s: statistics.median(times.ns[s]) / 1e6 if times.ns[s] else 0.0 for s in STAGES}
+
+
+def _analysis_pass(
+    video: Path,
+    size: tuple[int, int],
+    codec_threads: int,
+    params: Params,
+    fps: float,
+    times: StageTimes,
+    decoded: int,
+) -> tuple[list[FrameRecord], float]:
+    """Analyse every frame, decoded in its own thread; the records and wall seconds (an error
+    when they are not one per frame of the decode-only pass)."""
+    t0 = time.perf_counter()
+    records = list(analyze(iter_grey(video, *size, codec_threads=codec_threads), params, fps, times=times))
+    wall = time.perf_counter() - t0
+    if len(records) != decoded:
+        raise RuntimeError(f"decoded {decoded} frames but analysed {len(records)}")
+    return records, wall
 
 
 def _decode_pass(
@@ -205,14 +221,14 @@ class Compared:
 def bench_compare(
     video: Path, named: Sequence[tuple[str, Params]], repeats: int = 3, codec_threads: int = 1
 ) -> Compared:
-    """Decode-only, then each parameter set's full analysis, in turn, ``repeats`` times.
+    """Decode-only, then each of the two parameter sets' full analysis, in turn, ``repeats`` times.
 
     Interleaved, so a machine that slows down or speeds up during the run (a shared host)
     weighs on every set alike; the sets must share the processing size (one decode-only pass
     stands for all).
     """
-    if len(named) < 2:
-        raise ValueError("a comparison needs at least two parameter sets")
+    if len(named) != 2:
+        raise ValueError(f"a comparison takes two parameter sets, got {len(named)}")
     sizes = {(p.process_width, p.process_height) for _, p in named}
     if len(sizes) != 1:
         raise ValueError(
@@ -230,16 +246,7 @@ def bench_compare(
         count, wall = _decode_pass(video, size, codec_threads, decode_frame_ms)
         decode_walls.append(wall)
         for k, (_name, params) in enumerate(named):
-            t0 = time.perf_counter()
-            frames = sum(
-                1
-                for _ in analyze(
-                    iter_grey(video, *size, codec_threads=codec_threads), params, fps, times=times[k]
-                )
-            )
-            walls[k].append(time.perf_counter() - t0)
-            if frames != count:
-                raise RuntimeError(f"decoded {count} frames but analysed {frames}")
+            walls[k].append(_analysis_pass(video, size, codec_threads, params, fps, times[k], count)[1])
     return Compared(
         frames=count,
         decode_wall_s=statistics.median(decode_walls),
