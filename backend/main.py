@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import asyncio
+import gc
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Any
 
+import anyio.to_thread
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
@@ -35,6 +38,7 @@ from backend.headers import SecurityHeaders
 from backend.identity import Authenticate
 from backend.jobs import JobRunner
 from backend.limits import UploadLimit, UploadSlots
+from backend.loopwatch import LoopWatch
 from backend.offload import Isolated
 from backend.proxies import ProxyRunner
 from backend.roles import Perm
@@ -44,6 +48,20 @@ from backend.throttle import LoginThrottle
 from backend.view3d import View3D
 from backend.webapp import mount_webapp
 from pipeline import MAX_EAF_BYTES, __version__
+
+
+async def warm_up(app: FastAPI) -> None:
+    """Do at startup what the first requests would otherwise do on the event loop.
+
+    FastAPI builds each included router's routes (their dependency graphs and validators)
+    on the first request that reaches it: tenths of a second of the loop's time, once per
+    router. Matching a path no route has visits every router. The first frame rebuilt
+    on a thread imports anyio's worker machinery and what the pipeline imports on first use.
+    """
+    nowhere: dict[str, Any] = {"type": "http", "path": "/\0", "method": "GET", "headers": [], "root_path": ""}
+    for route in app.router.routes:
+        route.matches(dict(nowhere))
+    await anyio.to_thread.run_sync(analyses.warm_up)
 
 
 def create_app(settings: Settings | None = None, start_worker: bool = True) -> FastAPI:
@@ -65,9 +83,18 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
             runner.start()
             proxies.start()
         app.state.frames = FrameServer()
+        await warm_up(app)
+        # The modules and tables loaded so far live as long as the server: out of the
+        # collector's reach, a full collection (which runs on whichever thread allocates,
+        # holding the interpreter) takes microseconds instead of 60 ms of the loop's time.
+        gc.collect()
+        gc.freeze()
+        app.state.loop_watch.start(asyncio.get_running_loop())
         try:
             yield
         finally:
+            app.state.loop_watch.stop()
+            gc.unfreeze()  # what the server kept becomes collectable again (a test suite runs many)
             if start_worker:
                 runner.stop()
                 proxies.stop()
@@ -89,6 +116,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
     app.state.db_pool = ConnectionPool(settings.db_path)
     app.state.view3d = View3D()  # viser starts on the first scene, not with the app
     app.state.streams = Streams(app.state.db_pool)
+    app.state.loop_watch = LoopWatch()  # ticks from startup's end: what requests do to the loop
     app.state.isolated = Isolated()  # its worker process starts on the first .eaf, not with the app
 
     @app.exception_handler(RequestValidationError)

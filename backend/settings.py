@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -26,6 +27,9 @@ class Settings(BaseSettings):
     #: How long to try reaching it before analysing on this machine instead (logged).
     dask_connect_timeout_s: float = 20.0
     progress_every_frames: int = 10
+    #: Reading an ``.eaf`` is linear and capped (size, tiers, annotations, slots): the largest
+    #: legal file reads in 5-7 s here; past this limit (s) the server is overloaded and says so.
+    eaf_limit_s: float = Field(default=30.0, gt=0)
     #: Proxy addresses whose ``X-Forwarded-For`` and ``X-Forwarded-Proto`` are believed (comma
     #: separated; ``*`` any: compose sets it, since only the host's loopback reaches the port).
     forwarded_allow_ips: str = "127.0.0.1"

@@ -232,6 +232,15 @@ class Health(BaseModel):
     database_version: int
 
 
+class LoopHealth(BaseModel):
+    """The worst the server's event loop has done since startup (see ``backend.loopwatch``)."""
+
+    busiest_turn_cpu_ms: float = Field(description="Most CPU time the loop spent between two ticks")
+    longest_gap_ms: float = Field(description="Longest wall time between two ticks past their interval")
+    ticks: int
+    watched_s: float
+
+
 class SegmentIn(BaseModel):
     """One labelled run of frames, half-open."""
 

@@ -9,7 +9,7 @@ from fastapi.testclient import TestClient
 from lxml import etree
 
 from pipeline.io.eaf import parse_bytes, read_document
-from tests.backend.conftest import upload, wait_for
+from tests.backend.conftest import make_client, upload, wait_for
 from tests.conftest import SHARED_DATA
 
 
@@ -73,6 +73,23 @@ def test_bad_eaf_uploads_are_named(client: TestClient, short_spin, tmp_path: Pat
     response = import_file(client, video["id"], short_spin.eaf, tiers="nobody")
     assert response.status_code == 422 and "no tier named 'nobody'" in response.json()["detail"]
     assert client.get(f"/api/videos/{video['id']}/tiers").json() == []  # nothing half-imported
+
+
+def test_an_eaf_past_the_time_limit_is_refused_as_busy_and_stores_nothing(short_spin, tmp_path: Path) -> None:
+    # No worker process starts and parses a file within a microsecond: the limit always passes.
+    with make_client(tmp_path / "data", worker=False, eaf_limit_s=1e-6) as client:
+        video = upload(client, short_spin.video).json()
+        for response in (
+            client.post(
+                f"/api/videos/{video['id']}/eaf/preview",
+                files={"file": ("t.eaf", short_spin.eaf.read_bytes())},
+            ),
+            import_file(client, video["id"], short_spin.eaf),
+        ):
+            assert response.status_code == 503, response.text
+            assert "reading the .eaf took longer than" in response.json()["detail"]
+            assert response.headers["retry-after"] == "5"
+        assert client.get(f"/api/videos/{video['id']}/tiers").json() == []
 
 
 @pytest.mark.shared_data

@@ -1,5 +1,12 @@
 """No single request stalls the server: the worst case of every heavy route, one after
-another against a real server, while ``/api/health`` is asked every 20 ms."""
+another against a real server, while ``/api/health`` is asked every 20 ms.
+
+What a request costs the event loop is read from the server's own loop watch: the loop
+thread's CPU time per turn, which other work on the machine does not lengthen. A health
+answer's round trip does lengthen on a busy machine (two cores shared with the client, the
+watcher and the server's worker threads), so it is only held against the heavy request it
+overlapped: work done on the loop would hold health up for as long as the request took.
+"""
 
 from __future__ import annotations
 
@@ -20,7 +27,9 @@ from tests.e2e.conftest import Server, start_server
 from tests.pipeline.test_eaf import document_of_references
 
 pytestmark = pytest.mark.e2e
-HEALTH_LIMIT_S = 0.100
+#: A turn of the loop longer than this is work that belongs off it (a health answer takes
+#: about 1 ms; a turn of routing, validation and a small rebuild about 5 ms).
+TURN_CPU_LIMIT_MS = 20.0
 #: The largest A_R the parameter bounds allow is about a million cells (1344 x 756).
 LARGEST_GRID = {"ar_cell_px": 1.0, "ar_coverage": 2.8}
 
@@ -68,7 +77,11 @@ class HealthWatch:
 
 @pytest.fixture
 def loaded(tmp_path: Path, short_spin: Written) -> Iterator[tuple[Server, int, int]]:
-    process, base = start_server(tmp_path / "data", tmp_path / "server.log")
+    # The worst .eaf reads in 5-7 s here, in a niced worker: on a machine shared with other
+    # work it can pass the 30 s limit, and this test is about the loop, not that limit.
+    process, base = start_server(
+        tmp_path / "data", tmp_path / "server.log", env={"SPINPHASE_EAF_LIMIT_S": "600"}
+    )
     try:
         with short_spin.video.open("rb") as f:
             video = base.api.post(f"{base}/api/videos", files={"file": (short_spin.video.name, f)}).json()
@@ -85,7 +98,7 @@ def loaded(tmp_path: Path, short_spin: Written) -> Iterator[tuple[Server, int, i
         process.wait(timeout=30)
 
 
-def test_health_answers_within_100_ms_through_the_worst_requests(
+def test_no_request_holds_the_event_loop_and_health_answers_throughout(
     loaded: tuple[Server, int, int], short_spin: Written
 ) -> None:
     base, video_id, analysis_id = loaded
@@ -109,10 +122,16 @@ def test_health_answers_within_100_ms_through_the_worst_requests(
         with short_spin.video.open("rb") as f:
             again = api.post(f"{base}/api/videos", files={"file": ("again.mp4", f)}, timeout=60)
         timed("upload probe", again, 201)
-        time.sleep(0.1)
+        answered, deadline = len(watch._lines), time.monotonic() + 30
+        while len(watch._lines) <= answered and time.monotonic() < deadline:  # one answer after them all
+            time.sleep(0.01)
     detail = api.get(f"{base}/api/analyses/{analysis_id}/frames/100").json()
     assert detail["a_r_axes"]["cols"] * detail["a_r_axes"]["rows"] > 1_000_000  # the worst grid indeed
     assert spent["eaf preview"] > 0.3, spent  # heavy enough that a stalled loop would show
     assert len(watch.seconds) > 20
+    loop = api.get(f"{base}/api/health/loop").json()
+    assert loop["ticks"] > 100, loop
+    assert loop["busiest_turn_cpu_ms"] < TURN_CPU_LIMIT_MS, f"a turn of the loop computed {loop} ({spent})"
     slowest = max(watch.seconds)
-    assert slowest < HEALTH_LIMIT_S, f"/api/health took {slowest * 1000:.0f} ms (requests: {spent})"
+    assert slowest < spent["eaf preview"] / 3, f"/api/health took {slowest * 1000:.0f} ms ({spent}, {loop})"
+    print(f"loop: {loop}; slowest health answer {slowest * 1000:.0f} ms; requests {spent}")

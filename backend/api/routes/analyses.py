@@ -215,6 +215,20 @@ async def revoted(
     )
 
 
+def warm_up() -> None:
+    """Rebuild, draw and write out one small frame, so that the modules these import on
+    first use (``numpy.ma`` for a median: 90 ms holding the interpreter) load at startup,
+    not during someone's request."""
+    rng = np.random.default_rng(0)
+    start = rng.uniform(0, 100, (8, 2)).astype(np.float32)
+    pairs = np.hstack([start, start + 1.0]).astype(np.float32)
+    kept = np.ones(len(pairs), bool)
+    params = preset("default")
+    revoted_frame = revote_frame(pairs, kept, params)
+    heatmap_png(revoted_frame)
+    detail_json(1, params, pairs, kept, revoted_frame)
+
+
 def heatmap_png(frame: RevotedFrame) -> bytes:
     """A_R as an inferno PNG, a pixel per cell."""
     top = max(int(frame.a_r.votes.max()), 1)
@@ -241,10 +255,34 @@ async def rotation_heatmap(settings: LoopSettings, conn: LoopDb, analysis_id: in
     return Response(png, media_type="image/png", headers={"Cache-Control": "private, max-age=86400"})
 
 
+#: Cells written to JSON per call: about 5 ms of holding the interpreter.
+JSON_CELLS_PER_CALL = 50_000
+
+
+def int_rows_json(votes: np.ndarray) -> str:
+    """A 2-D integer array as JSON rows, some rows at a time: one call over a million cells
+    (``tolist``, pydantic, its JSON writer) would hold the interpreter for tens of ms on a
+    worker thread, and the event loop with it."""
+    step = max(1, JSON_CELLS_PER_CALL // max(1, votes.shape[1]))
+    chunks = (
+        json.dumps(votes[i : i + step].tolist(), separators=(",", ":"))[1:-1]
+        for i in range(0, len(votes), step)
+    )
+    return "[" + ",".join(chunks) + "]"
+
+
+def detail_json(frame: int, params: Params, pairs: np.ndarray, kept: np.ndarray, f: RevotedFrame) -> bytes:
+    """The frame detail's JSON body: the model without A_R's cells, which are written in."""
+    head = detail_out(frame, params, pairs, kept, f).model_dump_json()
+    empty = '"a_r_values":[]'
+    assert head.count(empty) == 1  # the other fields hold numbers, names and flat lists
+    return head.replace(empty, '"a_r_values":' + int_rows_json(f.a_r.votes)).encode()
+
+
 def detail_out(
     frame: int, params: Params, pairs: np.ndarray, kept: np.ndarray, f: RevotedFrame
 ) -> FrameDetailOut:
-    """The frame detail's body (its lists are most of a large grid's cost)."""
+    """The frame detail's model, A_R's cells left empty for ``detail_json`` to write in."""
     peak = f.a_r.peak()
     grid = f.a_r.grid
     return FrameDetailOut(
@@ -255,7 +293,7 @@ def detail_out(
             origin_x=grid.origin_x, origin_y=grid.origin_y, cell_px=grid.cell_px, cols=grid.cols,
             rows=grid.rows, frame_width=grid.frame_width, frame_height=grid.frame_height,
         ),
-        a_r_values=f.a_r.votes.tolist(),
+        a_r_values=[],
         a_r_peak=None if peak is None else list(peak),
         a_t=f.a_t.votes.tolist(),
         a_t_peak_bin=f.a_t.peak_bin(),
@@ -283,9 +321,7 @@ async def frame_detail(settings: LoopSettings, conn: LoopDb, analysis_id: int, f
     event loop, which for a large A_R takes longer than the rebuild.
     """
     params, pairs, kept = stored_frame(settings, conn, analysis_id, frame)
-    body = await revoted(
-        params, pairs, kept, lambda f: detail_out(frame, params, pairs, kept, f).model_dump_json().encode()
-    )
+    body = await revoted(params, pairs, kept, lambda f: detail_json(frame, params, pairs, kept, f))
     return Response(body, media_type="application/json")
 
 

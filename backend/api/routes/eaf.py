@@ -53,9 +53,6 @@ class PreviewOut(BaseModel):
 EAF_ERRORS: dict[int | str, dict[str, object]] = {
     404: {"model": ErrorOut}, 413: {"model": ErrorOut}, 422: {"model": ErrorOut}, 503: {"model": ErrorOut}
 }  # fmt: skip
-#: Parsing is linear and capped (size, tiers, annotations, slots): the largest legal file
-#: reads in a few seconds; past this the server is overloaded, and says so.
-EAF_LIMIT_S = 30.0
 
 
 async def _read_upload(file: UploadFile) -> bytes:
@@ -111,8 +108,9 @@ async def preview_tiers(request: Request, conn: Db, video_id: int, file: UploadF
     data = await _read_upload(file)
     isolated: Isolated = request.app.state.isolated
     try:
+        limit_s = request.app.state.settings.eaf_limit_s
         return await isolated.run(
-            "reading the .eaf", EAF_LIMIT_S, preview_out, data, file.filename or "upload.eaf", video
+            "reading the .eaf", limit_s, preview_out, data, file.filename or "upload.eaf", video
         )
     except EafError as exc:
         raise HTTPException(422, str(exc)) from None
@@ -154,14 +152,15 @@ async def import_tiers(
     values = _mapping(mapping)
     name = file.filename or "upload.eaf"
     isolated: Isolated = request.app.state.isolated
+    limit_s = request.app.state.settings.eaf_limit_s
     try:
         prepared = await isolated.run(
-            "reading the .eaf", EAF_LIMIT_S, prepare_import, video, data, name, chosen, values
+            "reading the .eaf", limit_s, prepare_import, video, data, name, chosen, values
         )
     except EafError as exc:
         raise HTTPException(422, str(exc)) from None
     result = await off_loop(
-        "storing the tiers", EAF_LIMIT_S, store_import, conn, video, data, name, prepared, user.name
+        "storing the tiers", limit_s, store_import, conn, video, data, name, prepared, user.name
     )
     return ImportOut(
         imported=[tier_out(conn, t) for t in result.imported], skipped=result.skipped, notes=result.notes

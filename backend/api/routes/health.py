@@ -1,12 +1,15 @@
-"""``GET /api/health``: answers without side effects."""
+"""``GET /api/health``: answers without side effects; ``GET /api/health/loop``: how the event
+loop has fared since startup (for an administrator looking for what stalls the server)."""
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from dataclasses import asdict
+
+from fastapi import APIRouter, Request
 
 from backend.api.auth import allow
 from backend.api.deps import LoopDb
-from backend.api.models import Health
+from backend.api.models import Health, LoopHealth
 from backend.roles import Perm
 from pipeline import __version__
 
@@ -19,3 +22,10 @@ async def health(conn: LoopDb) -> Health:
     slow answer means the loop itself is stalled)."""
     version = int(conn.execute("PRAGMA user_version").fetchone()[0])
     return Health(status="ok", version=__version__, database_version=version)
+
+
+@router.get("/api/health/loop", **allow(Perm.ADMIN))
+async def loop_health(request: Request) -> LoopHealth:
+    """The event loop's busiest turn (its own CPU time, whatever else the machine runs) and
+    its longest gap between turns (wall time, which a busy machine lengthens too)."""
+    return LoopHealth(**asdict(request.app.state.loop_watch.reading()))

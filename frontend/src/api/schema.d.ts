@@ -321,6 +321,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/health/loop": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Loop Health
+         * @description The event loop's busiest turn (its own CPU time, whatever else the machine runs) and
+         *     its longest gap between turns (wall time, which a busy machine lengthens too).
+         */
+        get: operations["loop_health_api_health_loop_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/params": {
         parameters: {
             query?: never;
@@ -1686,6 +1707,26 @@ export interface components {
             name: string;
             /** Password */
             password: string;
+        };
+        /**
+         * LoopHealth
+         * @description The worst the server's event loop has done since startup (see ``backend.loopwatch``).
+         */
+        LoopHealth: {
+            /**
+             * Busiest Turn Cpu Ms
+             * @description Most CPU time the loop spent between two ticks
+             */
+            busiest_turn_cpu_ms: number;
+            /**
+             * Longest Gap Ms
+             * @description Longest wall time between two ticks past their interval
+             */
+            longest_gap_ms: number;
+            /** Ticks */
+            ticks: number;
+            /** Watched S */
+            watched_s: number;
         };
         /**
          * MomentOut
@@ -3547,6 +3588,44 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Health"];
+                };
+            };
+        };
+    };
+    loop_health_api_health_loop_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["LoopHealth"];
+                };
+            };
+            /** @description not signed in, or the token or session is no longer valid */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the role may not do this, or a cookie request without its CSRF token */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };
