@@ -202,6 +202,15 @@ class Params:
         high=10,
     )
     dead_sway_fh_s: float = _p(0.10, "frame heights/s", "-", "dead band below sway_rot_fh_s", low=0, high=10)
+    sway_min_flow_turn_deg_s: float = _p(
+        0.0,
+        "deg/s",
+        "-",
+        "the sway reads as rotation only while the dense flow turns at least this fast: the "
+        "horizon sweeping sideways without turning (a wing-over, a steep turn) is not a spin; 0: off",
+        low=0,
+        high=2000,
+    )
     min_flow_turn_deg_s: float = _p(
         16.0,
         "deg/s",

@@ -159,6 +159,8 @@ def write_figures(
         twin.plot(frames, e["flow_turn_deg_s"], color="#ea580c", lw=1, label="flow turn deg/s")
         if params.min_flow_turn_deg_s > 0:
             twin.axhline(params.min_flow_turn_deg_s, color="#ea580c", lw=0.8)
+        if params.sway_min_flow_turn_deg_s > 0:  # under it a sway is a sweep, not a spin
+            twin.axhline(params.sway_min_flow_turn_deg_s, color="#db2777", ls="--", lw=0.8)
         twin.set_ylabel("deg/s")
         twin.legend(loc="upper right", fontsize=8)
         ax = axes[3]

@@ -153,9 +153,10 @@ def decide(evidence: Evidence, prev: Flags | None, params: Params) -> Flags:
         # No ground moves measurably; the brightness profiles and the dense flow of the faint
         # shading still show a turn (swaying sideways, turning) and a pull-up (sliding down).
         p, e = params, evidence
-        rotation = _cue(e.profile_sway_fh_s, p.sway_rot_fh_s, p.dead_sway_fh_s, prev_rot) or _cue(
-            e.flow_turn_deg_s, p.min_flow_turn_deg_s, p.dead_flow_turn_deg_s, prev_rot
+        swaying = _cue(e.profile_sway_fh_s, p.sway_rot_fh_s, p.dead_sway_fh_s, prev_rot) and (
+            e.flow_turn_deg_s is None or e.flow_turn_deg_s >= p.sway_min_flow_turn_deg_s
         )
+        rotation = swaying or _cue(e.flow_turn_deg_s, p.min_flow_turn_deg_s, p.dead_flow_turn_deg_s, prev_rot)
         recovery = _cue(e.profile_down_fh_s, p.min_profile_down_fh_s, p.dead_profile_fh_s, prev_rec) or _cue(
             e.flow_down_fh_s, p.min_flow_down_fh_s, p.dead_flow_down_fh_s, prev_rec
         )

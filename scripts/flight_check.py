@@ -42,6 +42,8 @@ def main() -> None:
         evidence = tuner.evidence(params)
         for split in ("train", "test"):
             rows = [v for v in videos if v.split == split]
+            if not rows:
+                continue  # a dataset of one sortie has one split
             truth = matched = predicted = normal = labelled = 0
             scores, misses = [], []
             for v in rows:

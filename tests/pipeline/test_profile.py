@@ -3,6 +3,8 @@ none, and the rules read it as a pull-up where no ground moves measurably."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import cv2
 import numpy as np
 import pytest
@@ -140,3 +142,18 @@ def test_the_rules_read_a_sway_as_a_turn_only_where_nothing_moves() -> None:
     )
     assert decide(moving, None, p).state is Phase.DIVING
     assert decide(swaying, None, p.with_(sway_rot_fh_s=0.0)).state is Phase.DIVING  # switched off
+
+
+def test_a_sway_without_the_flow_turning_is_a_sweep_not_a_spin() -> None:
+    p = DEFAULT.with_(sway_min_flow_turn_deg_s=8.0)
+    base = Evidence(
+        rotation_deg_s=0.0, shift_down_px=0.0, down_rate_fh_s=0.0, static=True, profile_sway_fh_s=1.0
+    )
+    # The horizon sweeping sideways at the top of a wing-over: the profile moves, the image does not turn.
+    sweeping = replace(base, flow_turn_deg_s=3.0)
+    assert decide(sweeping, None, p).state is Phase.DIVING
+    turning = replace(base, flow_turn_deg_s=9.0)  # under the flow's own threshold, but turning
+    assert turning.flow_turn_deg_s is not None and turning.flow_turn_deg_s < p.min_flow_turn_deg_s
+    assert decide(turning, None, p).state is Phase.ROTATION
+    assert decide(base, None, p).state is Phase.ROTATION  # no flow measured: the sway alone
+    assert decide(sweeping, None, p.with_(sway_min_flow_turn_deg_s=0.0)).state is Phase.ROTATION  # off

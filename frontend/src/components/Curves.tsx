@@ -78,6 +78,8 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
         { value: p("sway_rot_fh_s"), label: "rotation ≥", colour: "#f472b6", dashed: false, scale: "drift" },
         { value: p("min_flow_down_fh_s"), label: "recovery ≥", colour: "#38bdf8", dashed: false, scale: "drift" },
         { value: p("min_flow_turn_deg_s"), label: "rotation ≥", colour: "#fb923c", dashed: false, scale: "turn" },
+        // Under this turn a sway is the horizon sweeping sideways, not a spin.
+        { value: p("sway_min_flow_turn_deg_s"), label: "sway counts ≥", colour: "#f472b6", dashed: true, scale: "turn" },
       ].filter((t) => t.value > 0),
     },
     {
