@@ -423,4 +423,5 @@ class JobRunner(BackgroundLoop):
                 elif time.monotonic() - cancel_seen > CANCEL_GRACE_S:
                     task.kill()
                     del self._running[analysis_id]
+                    self._drop_partials(conn, analysis_id, row.video_id)  # a killed task cleans nothing
                     store.finish(conn, analysis_id, "cancelled")

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from backend import store
+from backend import jobs, store
 from pipeline.evaluation import jaccard
 from pipeline.io.eaf import TRUTH_TIER, read_eaf
 from pipeline.timeline import Segment
@@ -109,6 +109,30 @@ def test_bad_requests_are_named(client: TestClient, short_spin) -> None:
     assert client.post("/api/videos/999/analyses").status_code == 404
     assert client.get("/api/analyses/999").json()["detail"] == "no analysis 999"
     assert client.get(f"/api/analyses/{video['id']}/segments").status_code == 404
+
+
+def test_a_task_killed_after_its_cancel_went_unheard_leaves_no_partial_results(
+    tmp_path: Path, short_spin, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # A job hears a cancel when it reports progress; one that never does is killed by the
+    # runner once the grace is over, and cannot clean up after itself.
+    monkeypatch.setattr(jobs, "CANCEL_GRACE_S", 0.0)
+    with make_client(tmp_path / "data", progress_every_frames=10**9) as client:
+        video = upload(client, short_spin.video).json()
+        slow = {
+            "params": {"detector": "sift", "max_keypoints": 2000, "process_width": 960, "process_height": 540}
+        }
+        running = client.post(f"/api/videos/{video['id']}/analyses", json=slow).json()["id"]
+        partial = jobs.results_dir(client.app.state.settings, running).with_name(f"{running}.partial")
+        deadline = time.monotonic() + 120
+        while not partial.exists():  # the job is writing
+            assert time.monotonic() < deadline, "the analysis never started writing"
+            time.sleep(0.05)
+        client.post(f"/api/analyses/{running}/cancel")
+        final = wait_for(client, running)
+        assert final["status"] == "cancelled"
+        assert not list(client.app.state.settings.analyses_dir.iterdir())
+        assert not list(client.app.state.settings.previews_dir.glob("*.partial"))
 
 
 def test_cancel_a_queued_and_a_running_analysis(client: TestClient, short_spin) -> None:
