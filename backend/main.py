@@ -54,8 +54,8 @@ async def warm_up(app: FastAPI) -> None:
     """Do at startup what the first requests would otherwise do on the event loop.
 
     FastAPI builds each included router's routes (their dependency graphs and validators)
-    on the first request that reaches it: tenths of a second of the loop's time, once per
-    router. Matching a path no route has visits every router. The first frame rebuilt
+    on the first request that reaches it: up to 90 ms of the loop's time, once per router.
+    Matching a path no route has visits every router. The first frame rebuilt
     on a thread imports anyio's worker machinery and what the pipeline imports on first use.
     """
     nowhere: dict[str, Any] = {"type": "http", "path": "/\0", "method": "GET", "headers": [], "root_path": ""}
