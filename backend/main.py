@@ -83,18 +83,20 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
             runner.start()
             proxies.start()
         app.state.frames = FrameServer()
-        await warm_up(app)
-        # The modules and tables loaded so far live as long as the server: out of the
-        # collector's reach, a full collection (which runs on whichever thread allocates,
-        # holding the interpreter) takes microseconds instead of 60 ms of the loop's time.
-        gc.collect()
-        gc.freeze()
+        if settings.warm_start:
+            await warm_up(app)
+            # The modules and tables loaded so far live as long as the server: out of the
+            # collector's reach, a full collection (which runs on whichever thread allocates,
+            # holding the interpreter) takes microseconds instead of 60 ms of the loop's time.
+            gc.collect()
+            gc.freeze()
         app.state.loop_watch.start(asyncio.get_running_loop())
         try:
             yield
         finally:
             app.state.loop_watch.stop()
-            gc.unfreeze()  # what the server kept becomes collectable again (a test suite runs many)
+            if settings.warm_start:
+                gc.unfreeze()  # what the server kept becomes collectable again
             if start_worker:
                 runner.stop()
                 proxies.stop()

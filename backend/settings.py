@@ -27,6 +27,10 @@ class Settings(BaseSettings):
     #: How long to try reaching it before analysing on this machine instead (logged).
     dask_connect_timeout_s: float = 20.0
     progress_every_frames: int = 10
+    #: Build the routes, load first-use imports and freeze the loaded modules out of the
+    #: collector at startup (0.3-0.4 s of CPU), so no first request pays for them on the
+    #: event loop. A test suite that starts hundreds of apps in-process turns it off.
+    warm_start: bool = True
     #: Reading an ``.eaf`` is linear and capped (size, tiers, annotations, slots): the largest
     #: legal file reads in 5-7 s here; past this limit (s) the server is overloaded and says so.
     eaf_limit_s: float = Field(default=30.0, gt=0)

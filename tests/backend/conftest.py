@@ -20,7 +20,9 @@ def make_client(data: Path, role: str | None = "admin", worker: bool = True, **s
     """A client of a fresh app on ``data``, signed in as ``role`` by API token (None: anonymous);
     without ``worker``, analyses run when :func:`wait_for` asks, in the test's thread."""
     headers = bearer(seed_user(data, role, role)) if role else {}
-    app = create_app(Settings(data_dir=data, **{"progress_every_frames": 5, **settings}), start_worker=worker)
+    # Servers warm up at startup (tested end to end); hundreds of in-process apps need not.
+    defaults = {"progress_every_frames": 5, "warm_start": False}
+    app = create_app(Settings(data_dir=data, **{**defaults, **settings}), start_worker=worker)
     return TestClient(app, headers=headers)
 
 

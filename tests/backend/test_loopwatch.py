@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import gc
 import time
 from pathlib import Path
 
@@ -62,3 +63,12 @@ def test_the_server_reports_its_loop_to_an_administrator_only(tmp_path: Path) ->
     with make_client(tmp_path / "expert", role="expert", worker=False) as expert:
         refused = expert.get("/api/health/loop")
         assert refused.status_code == 403 and "admin" in refused.json()["detail"]
+
+
+def test_a_warm_start_freezes_the_loaded_modules_and_a_cold_one_does_not(tmp_path: Path) -> None:
+    with make_client(tmp_path / "cold", worker=False):
+        assert gc.get_freeze_count() == 0
+    with make_client(tmp_path / "warm", worker=False, warm_start=True) as warm:
+        assert gc.get_freeze_count() > 50_000  # the modules' objects, out of the collector's reach
+        assert warm.get("/api/health").status_code == 200
+    assert gc.get_freeze_count() == 0  # collectable again once the app has stopped
