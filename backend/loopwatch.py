@@ -13,7 +13,7 @@ import asyncio
 import time
 from dataclasses import dataclass
 
-#: Ticks this far apart cost the loop about 20 microseconds each.
+#: A tick costs the loop about 5 microseconds of CPU (the tick itself, timed over 100,000).
 TICK_S = 0.005
 
 
