@@ -1,7 +1,7 @@
 """Analysis jobs: rows in SQLite, each run by the executor, never in the request process.
 
 The runner (a thread of the server) claims queued rows and submits each to the executor
-(:mod:`pipeline.executor`): a spawned process per analysis on this machine, or a task on a
+(:mod:`pipeline.app.executor`): a spawned process per analysis on this machine, or a task on a
 Dask cluster when ``SPINPHASE_DASK_SCHEDULER`` names one, up to the executor's worker count
 at a time. Either way the task reports progress and learns of a cancel through its own
 database connection, and writes its results into a folder renamed into place at the end, so

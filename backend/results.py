@@ -34,7 +34,7 @@ from pipeline import (
 STATE_LABELS = (*PHASES, Phase.NO_SPIN)
 STATE_CODES = {p: i for i, p in enumerate(STATE_LABELS)}
 STATE_COLUMNS = frozenset(c.name for c in RECORD_COLUMNS if c.kind == "state")
-#: The stored columns by kind, derived from the record's declaration (``pipeline.record``).
+#: The stored columns by kind, derived from the record's declaration (``pipeline.method.record``).
 FLOAT_COLUMNS = tuple(c.name for c in RECORD_COLUMNS if c.kind == "float")
 INT_COLUMNS = tuple(c.name for c in RECORD_COLUMNS if c.kind == "int")
 BOOL_COLUMNS = tuple(c.name for c in RECORD_COLUMNS if c.kind == "bool")

@@ -1,6 +1,6 @@
 """SpinPhase pipeline: the spin-recovery phase method of Kapuscinski et al. (2020).
 
-Pure core (arrays and :class:`~pipeline.params.Params` in, arrays and frozen dataclasses
+Pure core (arrays and :class:`~pipeline.method.params.Params` in, arrays and frozen dataclasses
 out); only :mod:`pipeline.io` touches files and codecs. What other packages (the server)
 use is exported here, in ``__all__``: they import from ``pipeline`` and never from its
 modules (checked by ``tests/test_architecture.py``), so the modules can move.
@@ -9,17 +9,27 @@ modules (checked by ``tests/test_architecture.py``), so the modules can move.
 __version__ = "0.1.0"
 
 # The version first: modules below read it while this package is still importing.
-from pipeline.batch import find_videos
-from pipeline.coarse import worth_scanning
-from pipeline.debrief import Check, KeyMoment, SpinBrief, SpinDebrief, debrief, key_moments, rotation_stop_s
-from pipeline.detail import RevotedFrame, revote_frame
-from pipeline.detector import STAGES, PairMeasure, StageTimes, Timeline, analyse_stream
-from pipeline.episodes import Episode, episodes_of, phase_segments
-from pipeline.evaluation import boundary_offsets, episode_agreement, score
-from pipeline.executor import Executor, LocalExecutor, Task, make_executor
-from pipeline.gyro import RateAgreement
-from pipeline.gyro import agreement as gyro_agreement
-from pipeline.gyro import rate_per_frame as gyro_rate_per_frame
+from pipeline.analysis.detector import STAGES, PairMeasure, Timeline, analyse_stream
+from pipeline.analysis.evaluation import boundary_offsets, episode_agreement, score
+from pipeline.app.batch import find_videos
+from pipeline.app.executor import Executor, LocalExecutor, Task, make_executor
+from pipeline.app.scanning import RecordSink, ScanProgress, analyse_flight, analyse_scanned, quiet_record
+from pipeline.app.timing import StageTimes
+from pipeline.cues.gyro import RateAgreement
+from pipeline.cues.gyro import agreement as gyro_agreement
+from pipeline.cues.gyro import rate_per_frame as gyro_rate_per_frame
+from pipeline.flight.coarse import worth_scanning
+from pipeline.flight.debrief import (
+    Check,
+    KeyMoment,
+    SpinBrief,
+    SpinDebrief,
+    debrief,
+    key_moments,
+    rotation_stop_s,
+)
+from pipeline.flight.episodes import Episode, episodes_of, phase_segments
+from pipeline.flight.summary import spin_summary, summary_of
 from pipeline.io.chapters import Chapter, join_chapters
 from pipeline.io.eaf import (
     MAX_EAF_BYTES,
@@ -38,11 +48,10 @@ from pipeline.io.eaf import (
 from pipeline.io.motion import MotionTrack, frame_times_s, read_motion
 from pipeline.io.stretches import FrameIndex, index_video
 from pipeline.io.video import FrameReader, VideoError, VideoInfo, iter_grey, probe, write_proxy
-from pipeline.params import PRESETS, Params, ar_cells, current_names, describe, preset
-from pipeline.record import COLUMN_NAMES, RECORD_COLUMNS, FrameRecord
-from pipeline.scanning import RecordSink, ScanProgress, analyse_flight, analyse_scanned, quiet_record
-from pipeline.summary import spin_summary, summary_of
-from pipeline.timeline import (
+from pipeline.method.detail import RevotedFrame, revote_frame
+from pipeline.method.params import PRESETS, Params, ar_cells, current_names, describe, preset
+from pipeline.method.record import COLUMN_NAMES, RECORD_COLUMNS, FrameRecord
+from pipeline.method.timeline import (
     Segment,
     frame_to_ms,
     segments_to_frames,
@@ -50,8 +59,8 @@ from pipeline.timeline import (
     segments_to_states,
     states_to_segments,
 )
-from pipeline.types import PHASES, Grid, Phase
-from pipeline.voting import eps_for, grid_for, vote_rotation
+from pipeline.method.types import PHASES, Grid, Phase
+from pipeline.method.voting import eps_for, grid_for, vote_rotation
 
 __all__ = [
     "COLUMN_NAMES",

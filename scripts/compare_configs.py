@@ -15,11 +15,11 @@ import sys
 import time
 from pathlib import Path
 
-from pipeline.evaluation import jaccard
+from pipeline.analysis.evaluation import jaccard
+from pipeline.app.run import analyze_video
 from pipeline.io.eaf import TRUTH_TIER, read_eaf
-from pipeline.params import DEFAULT, PAPER, Params
-from pipeline.run import analyze_video
-from pipeline.timeline import segments_to_ms
+from pipeline.method.params import DEFAULT, PAPER, Params
+from pipeline.method.timeline import segments_to_ms
 
 CONFIGS: dict[str, Params] = {
     "default": DEFAULT,

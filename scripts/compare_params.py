@@ -17,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.executor import LocalExecutor
+from pipeline.app.executor import LocalExecutor
 from pipeline.io.manifest import load_dataset
-from pipeline.params import DEFAULT, Params
-from pipeline.tuning import Tuner, TuneVideo
+from pipeline.method.params import DEFAULT, Params
+from pipeline.tuning.fssrs import Tuner, TuneVideo
 
 
 def main() -> None:

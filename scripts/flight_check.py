@@ -16,12 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.episodes import phase_segments
-from pipeline.evaluation import episode_agreement, jaccard
-from pipeline.executor import LocalExecutor
+from pipeline.analysis.evaluation import episode_agreement, jaccard
+from pipeline.app.executor import LocalExecutor
+from pipeline.flight.episodes import phase_segments
 from pipeline.io.manifest import load_dataset
-from pipeline.params import DEFAULT
-from pipeline.tuning import Tuner, TuneVideo, states_from
+from pipeline.method.params import DEFAULT
+from pipeline.tuning.fssrs import Tuner, TuneVideo, states_from
 
 
 def main() -> None:

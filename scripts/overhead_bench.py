@@ -23,9 +23,9 @@ import numpy as np
 from backend import accounts
 from backend.db import connect
 from backend.identity import SESSION_COOKIE, session_secret
-from pipeline.flow import dense_motion, make_flow, small_frame
-from pipeline.params import DEFAULT
-from pipeline.profile import ProfileTrack
+from pipeline.cues.flow import dense_motion, make_flow, small_frame
+from pipeline.cues.profile import ProfileTrack
+from pipeline.method.params import DEFAULT
 from tests.accounts import seed_user
 
 

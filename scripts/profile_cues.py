@@ -5,7 +5,7 @@ no running median), median over each truth phase.
     python scripts/profile_cues.py DATASET [--split train|test|all]
 
 Prints one line per video, then per phase the smallest and largest of those medians: where a
-threshold can sit between the spin and the other phases (pipeline/profile.py, flow.py). The
+threshold can sit between the spin and the other phases (pipeline/cues/profile.py, flow.py). The
 split defaults to train, so thresholds read from it leave the held-out videos unseen.
 """
 
@@ -16,12 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.executor import LocalExecutor, TaskFailedError
-from pipeline.flow import dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
+from pipeline.app.executor import LocalExecutor, TaskFailedError
+from pipeline.cues.flow import dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
+from pipeline.cues.profile import column_profile, profile_shift_px, row_profile
 from pipeline.io.manifest import load_dataset
 from pipeline.io.video import iter_grey, probe
-from pipeline.params import DEFAULT
-from pipeline.profile import column_profile, profile_shift_px, row_profile
+from pipeline.method.params import DEFAULT
 
 CUES = ("slide", "sway", "turn", "fdown")  # fh/s, fh/s, deg/s, fh/s
 

@@ -155,7 +155,7 @@ if TYPE_CHECKING:
     RecordField = str
 else:
     # The per-frame fields as an enum in the schema, made from the record's declaration
-    # (pipeline.record), so the app's field names are typed from it and never kept by hand.
+    # (pipeline.method.record), so the app's field names are typed from it and never kept by hand.
     RecordField = StrEnum("RecordField", {name: name for name in COLUMN_NAMES})
 
 

@@ -41,7 +41,7 @@ def analyze(
     ] = None,
 ) -> None:
     """Label every frame of VIDEO as rotation, diving or recovery; write an ELAN tier."""
-    from pipeline.run import analyze_video, check_outputs, default_output, preflight_into, write_analysis
+    from pipeline.app.run import analyze_video, check_outputs, default_output, preflight_into, write_analysis
 
     params = load_params(params_file, preset_name)
     eaf_out = output or default_output(video)
@@ -66,7 +66,7 @@ def analyze(
         write_analysis(result, eaf_out, json_out, into=into, replace=replace)
     except (VideoError, EafError, ValueError) as exc:
         fail(str(exc))
-    from pipeline.summary import describe, spin_summary
+    from pipeline.flight.summary import describe, spin_summary
 
     fps = float(info.fps)
     spin = spin_summary(result.records, result.states, result.episodes, fps, start_frame)

@@ -40,8 +40,8 @@ def batch(
     Videos analysed before with the same params and code version are skipped. Ends with a
     summary table, also written as FOLDER/batch-summary.csv.
     """
-    from pipeline.batch import VIDEO_SUFFIXES, analyse_item, plan
-    from pipeline.executor import TaskFailedError, make_executor
+    from pipeline.app.batch import VIDEO_SUFFIXES, analyse_item, plan
+    from pipeline.app.executor import TaskFailedError, make_executor
 
     if not folder.is_dir():
         fail(f"{folder}: no such folder")

@@ -10,11 +10,11 @@ from rich.table import Table
 
 from pipeline.cli.common import err, fail, load_params, out
 from pipeline.io.video import VideoError
-from pipeline.params import PRESETS, Params
+from pipeline.method.params import PRESETS, Params
 from pipeline.synth.scenario import SynthSpec
 
 if TYPE_CHECKING:
-    from pipeline.bench import Compared
+    from pipeline.app.bench import Compared
 
 
 def bench(
@@ -51,7 +51,7 @@ def bench(
     the CPU time of the thread it runs on (detection runs ahead in a thread of its own), so
     the stages add up to what a frame costs the cores.
     """
-    from pipeline.bench import bench_compare, bench_video, this_machine
+    from pipeline.app.bench import bench_compare, bench_video, this_machine
 
     named = None if compare is None else [(_label(name), _params_named(name)) for name in compare]
     params = load_params(params_file, preset_name)

@@ -11,7 +11,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from pipeline.params import Params, preset
+from pipeline.method.params import Params, preset
 
 err = Console(stderr=True)
 # Tables stay one row per video when piped or logged (rich assumes 80 columns off a terminal).

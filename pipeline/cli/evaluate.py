@@ -9,8 +9,8 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
+from pipeline.analysis.evaluation import Score, summary
 from pipeline.cli.common import fail, out
-from pipeline.evaluation import Score, summary
 from pipeline.io.eaf import METHOD_TIER, TRUTH_TIER, EafError
 
 
@@ -50,7 +50,7 @@ def evaluate(
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
 ) -> None:
     """Jaccard index (overall and per phase) and onset offsets of PRED against TRUTH."""
-    from pipeline.run import evaluate_files, pair_files
+    from pipeline.app.run import evaluate_files, pair_files
 
     try:
         scores = [evaluate_files(t, p, truth_tier, pred_tier, fps) for _name, t, p in pair_files(truth, pred)]

@@ -25,7 +25,7 @@ def mask(
 ) -> None:
     """Find the parts of the aircraft fixed in the picture and the propeller disc, and print
     them as ``static_mask`` rectangles (frame fractions) where keypoints are not detected."""
-    from pipeline.aircraft import fixed_regions, mask_rectangles
+    from pipeline.cues.aircraft import fixed_regions, mask_rectangles
     from pipeline.io.samples import sample_pairs
     from pipeline.io.video import VideoError
 

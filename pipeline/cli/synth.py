@@ -150,7 +150,7 @@ def _render_in_parallel(
 ) -> tuple[list[dict[str, Any]], float]:
     """Render every design (``body`` on the executor) into ``out_dir``; the manifest rows in
     design order and the seconds it took. The first failure ends the command with its reason."""
-    from pipeline.executor import LocalExecutor, TaskFailedError
+    from pipeline.app.executor import LocalExecutor, TaskFailedError
 
     out_dir.mkdir(parents=True, exist_ok=True)
     rows: dict[str, dict[str, Any]] = {}

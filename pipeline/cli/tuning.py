@@ -14,15 +14,15 @@ from rich.console import Console
 from rich.table import Table
 
 from pipeline.cli.common import err, fail, load_params, progress_bar
-from pipeline.params import Params, preset
+from pipeline.method.params import Params, preset
 
 CACHE = ".spinphase-cache"
 
 
 def _tuner(dataset: Path, split: str, scheduler: str | None, workers: int, on_stage: Any = None) -> Any:
-    from pipeline.executor import make_executor
+    from pipeline.app.executor import make_executor
     from pipeline.io.manifest import DatasetError, load_dataset
-    from pipeline.tuning import Tuner, TuneVideo
+    from pipeline.tuning.fssrs import Tuner, TuneVideo
 
     try:
         videos = load_dataset(dataset)
@@ -57,7 +57,7 @@ def tune(
     workers: Annotated[int, typer.Option("--workers", min=1)] = max(1, os.cpu_count() or 1),
 ) -> None:
     """FSSRS over the rule parameters (and k), maximising the mean Jaccard; stages cached."""
-    from pipeline.tuning import MOTION_AXES, PAPER_AXES, fssrs
+    from pipeline.tuning.fssrs import MOTION_AXES, PAPER_AXES, fssrs
 
     if split not in ("train", "all"):
         fail(f"--split {split}: use train or all")
@@ -137,7 +137,7 @@ def report(
 ) -> None:
     """The paper's Table 4 for DATASET (terminal, CSV, Markdown), beside the paper preset, and
     per video Figure 14 (spreads, thresholds, states against the truth) and Figure 15."""
-    from pipeline.report import table4_rows, write_figures, write_table4
+    from pipeline.tuning.report import table4_rows, write_figures, write_table4
 
     params = load_params(params_file, None)
     out_dir = out or dataset / "report"

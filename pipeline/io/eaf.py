@@ -26,7 +26,7 @@ from typing import cast
 
 from lxml import etree
 
-from pipeline.timeline import Segment
+from pipeline.method.timeline import Segment
 
 METHOD_TIER = "our method"
 TRUTH_TIER = "human expert"

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pipeline.timeline import Segment
+from pipeline.method.timeline import Segment
 
 
 class DatasetError(ValueError):

@@ -1,5 +1,5 @@
 """Pairs of consecutive frames sampled across a video, for what is found from the video as a
-whole (the aircraft in view: ``pipeline.aircraft``)."""
+whole (the aircraft in view: ``pipeline.cues.aircraft``)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 
 from pipeline.io.video import FrameReader
-from pipeline.types import GreyImage
+from pipeline.method.types import GreyImage
 
 
 def sample_pairs(path: str | Path, count: int, width: int, height: int) -> list[tuple[GreyImage, GreyImage]]:

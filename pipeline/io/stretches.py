@@ -18,9 +18,9 @@ import av
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.ahead import read_ahead
+from pipeline.analysis.ahead import read_ahead
 from pipeline.io.video import VideoError, _luma, _open
-from pipeline.types import GreyImage
+from pipeline.method.types import GreyImage
 
 
 @dataclass(frozen=True, slots=True)

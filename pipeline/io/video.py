@@ -22,8 +22,8 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.ahead import read_ahead
-from pipeline.types import GreyImage
+from pipeline.analysis.ahead import read_ahead
+from pipeline.method.types import GreyImage
 
 
 def decoder_version() -> str:

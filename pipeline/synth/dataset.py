@@ -10,6 +10,7 @@ from typing import Any
 from pipeline.io.eaf import TRUTH_TIER, write_method_eaf
 from pipeline.io.images import read_texture
 from pipeline.io.video import write_video
+from pipeline.method.timeline import segments_to_ms
 from pipeline.synth.design import DesignedVideo
 from pipeline.synth.flight import mount_rotation
 from pipeline.synth.flights import DesignedFlight, FlightSpec, ResolvedFlight, resolve_flight
@@ -19,7 +20,6 @@ from pipeline.synth.sortie import fly
 from pipeline.synth.sortie import poses as sortie_poses
 from pipeline.synth.sortie import truth as sortie_truth
 from pipeline.synth.textures import procedural_texture
-from pipeline.timeline import segments_to_ms
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.timeline import Segment
-from pipeline.types import Phase
+from pipeline.method.timeline import Segment
+from pipeline.method.types import Phase
 
 Matrix = npt.NDArray[np.float64]
 

@@ -27,9 +27,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from pipeline.method.timeline import Segment
+from pipeline.method.types import Phase
 from pipeline.synth.flight import attitude
-from pipeline.timeline import Segment
-from pipeline.types import Phase
 
 Matrix = npt.NDArray[np.float64]
 G_M_S2 = 9.81

@@ -13,9 +13,9 @@ import pytest
 from fastapi.testclient import TestClient
 
 from backend import jobs, store
-from pipeline.evaluation import jaccard
+from pipeline.analysis.evaluation import jaccard
 from pipeline.io.eaf import TRUTH_TIER, read_eaf
-from pipeline.timeline import Segment
+from pipeline.method.timeline import Segment
 from tests.backend.conftest import make_client, upload, wait_for
 
 

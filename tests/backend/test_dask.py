@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 from distributed import Client, LocalCluster
 
-from pipeline.executor import DaskExecutor, LocalExecutor, make_executor
+from pipeline.app.executor import DaskExecutor, LocalExecutor, make_executor
 from tests.backend.conftest import make_client, upload, wait_for
 
 pytestmark = pytest.mark.slow

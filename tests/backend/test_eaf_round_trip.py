@@ -20,7 +20,7 @@ from lxml import etree
 from backend.exchange import suggest_phase
 from backend.limits import MULTIPART_OVERHEAD
 from pipeline.io.eaf import MAX_EAF_BYTES, PHASE_TYPE, parse_bytes, read_document
-from pipeline.timeline import frame_to_ms
+from pipeline.method.timeline import frame_to_ms
 from tests.backend.conftest import upload
 from tests.conftest import SHARED_DATA
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from backend import scene
-from pipeline.voting import make_grid
+from pipeline.method.voting import make_grid
 
 LAYOUT = scene.Layout(frame_width=480, frame_height=270, frame_count=101)
 

@@ -11,8 +11,8 @@ import pytest
 from playwright.sync_api import Browser, BrowserContext, Page, expect
 
 from pipeline.io.eaf import parse_tree, read_document
+from pipeline.method.timeline import frame_to_ms
 from pipeline.synth.dataset import Written
-from pipeline.timeline import frame_to_ms
 from tests.accounts import seed_user
 from tests.e2e.conftest import Server, csp_violations, signed_in, signed_in_page
 from tests.e2e.test_browser import LABEL_W, LANE_H, RULER_H, shown_frame

@@ -8,7 +8,7 @@ from collections.abc import Iterator
 import cv2
 import pytest
 
-from pipeline.ahead import ANALYSIS_OPENCV_THREADS, opencv_on_one_thread, read_ahead
+from pipeline.analysis.ahead import ANALYSIS_OPENCV_THREADS, opencv_on_one_thread, read_ahead
 
 
 def _alive(name: str) -> bool:

@@ -7,9 +7,9 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.aircraft import fixed_regions, mask_rectangles
-from pipeline.features import detect, static_mask_image
-from pipeline.params import Params
+from pipeline.cues.aircraft import fixed_regions, mask_rectangles
+from pipeline.method.features import detect, static_mask_image
+from pipeline.method.params import Params
 from pipeline.synth.textures import procedural_texture
 
 W, H = 480, 270

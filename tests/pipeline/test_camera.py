@@ -10,11 +10,11 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.camera import intrinsics, rotation_between
-from pipeline.episodes import episodes_of
-from pipeline.params import DEFAULT
-from pipeline.run import analyze_video
-from pipeline.summary import spin_summary
+from pipeline.app.run import analyze_video
+from pipeline.cues.camera import intrinsics, rotation_between
+from pipeline.flight.episodes import episodes_of
+from pipeline.flight.summary import spin_summary
+from pipeline.method.params import DEFAULT
 from pipeline.synth.dataset import write_synthetic
 from pipeline.synth.scenario import SynthSpec
 

@@ -170,7 +170,7 @@ def test_bench_reports_stages_speed_and_ratio(tiny_video: Path) -> None:
     for word in (*stages, "frames/s", "decode-only"):
         assert word in out
     # What the figures depend on, so two machines' figures compare.
-    from pipeline.bench import cpu_model
+    from pipeline.app.bench import cpu_model
 
     assert cpu_model() in out and "OpenCV" in out and "codec thread" in out
 
@@ -203,7 +203,7 @@ def test_the_installed_console_script(tmp_path: Path) -> None:
 
 
 def test_folders_pair_by_name(tmp_path: Path) -> None:
-    from pipeline.run import pair_files
+    from pipeline.app.run import pair_files
 
     truth, pred = tmp_path / "truth", tmp_path / "pred"
     truth.mkdir()

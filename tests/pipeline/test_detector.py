@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.detector import StageTimes, analyze, final_states, frame_detail
-from pipeline.params import Params
-from pipeline.run import analyze_video, detail_at
+from pipeline.analysis.detector import analyze, final_states, frame_detail
+from pipeline.app.run import analyze_video, detail_at
+from pipeline.app.timing import StageTimes
+from pipeline.method.params import Params
+from pipeline.method.types import Phase
 from pipeline.synth.textures import procedural_texture
-from pipeline.types import Phase
 
 
 def rotating_frames(n: int, deg_per_frame: float) -> list[np.ndarray]:
@@ -82,10 +83,10 @@ def test_detail_at_matches_the_streamed_record(tiny_video) -> None:
 
 
 def test_a_rebuilt_frame_under_the_motion_gate_has_no_spread_as_in_its_record() -> None:
-    from pipeline.detail import revote_frame
-    from pipeline.detector import measure_pair
-    from pipeline.types import Matches
-    from pipeline.voting import grid_for
+    from pipeline.analysis.detector import measure_pair
+    from pipeline.method.detail import revote_frame
+    from pipeline.method.types import Matches
+    from pipeline.method.voting import grid_for
 
     rng = np.random.default_rng(3)
     prev = rng.uniform(20, 460, (80, 2)).astype(np.float32)
@@ -125,7 +126,7 @@ def test_one_opencv_thread_finds_what_two_find() -> None:
     """Analyses put OpenCV on one thread; that changes the time, not the keypoints or pairs."""
     import cv2
 
-    from pipeline.features import detect, match
+    from pipeline.method.features import detect, match
 
     a, b = rotating_frames(2, 4.0)
     params = Params()

@@ -24,7 +24,7 @@ from pipeline.io.eaf import (
     write_method_eaf,
     write_tree,
 )
-from pipeline.timeline import Segment
+from pipeline.method.timeline import Segment
 from tests.conftest import SHARED_DATA
 
 SEGMENTS = [Segment(0, 1200, "rotation"), Segment(1200, 2033, "diving"), Segment(2033, 3000, "recovery")]

@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pipeline.io.eaf import EafError, add_tier, new_document, parse_bytes, read_document, to_bytes
-from pipeline.timeline import Segment
+from pipeline.method.timeline import Segment
 
 
 def seed_document() -> bytes:

@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pipeline.episodes import Episode, episode_states, episodes_of, final_timeline, find_episodes
-from pipeline.params import DEFAULT
-from pipeline.types import Phase
+from pipeline.flight.episodes import Episode, episode_states, episodes_of, final_timeline, find_episodes
+from pipeline.method.params import DEFAULT
+from pipeline.method.types import Phase
 
 R, D, U = Phase.ROTATION, Phase.DIVING, Phase.RECOVERY
 FPS = 30.0
@@ -152,8 +152,8 @@ def test_episode_states_and_episodes_of_are_inverse(spans: list[tuple[int, int, 
 
 
 def test_a_rate_fitted_to_still_pairs_is_known_only_when_it_turns() -> None:
-    from pipeline.episodes import spin_rates
-    from pipeline.rules import Evidence
+    from pipeline.flight.episodes import spin_rates
+    from pipeline.method.rules import Evidence
 
     frames = [
         None,  # frame 0: no predecessor

@@ -6,8 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pipeline.episodes import episodes_of
-from pipeline.evaluation import (
+from pipeline.analysis.evaluation import (
     boundary_offsets,
     boundary_offsets_ms,
     episode_agreement,
@@ -16,7 +15,8 @@ from pipeline.evaluation import (
     score,
     summary,
 )
-from pipeline.timeline import Segment, segments_to_states, states_to_segments
+from pipeline.flight.episodes import episodes_of
+from pipeline.method.timeline import Segment, segments_to_states, states_to_segments
 
 labels = st.lists(st.sampled_from(["rotation", "diving", "recovery", None]), min_size=1, max_size=120)
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.executor import LocalExecutor, TaskFailedError, make_executor
+from pipeline.app.executor import LocalExecutor, TaskFailedError, make_executor
 
 
 def square(x: int) -> int:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.features import detect, enhance, match, static_mask_image
-from pipeline.params import Params
+from pipeline.method.features import detect, enhance, match, static_mask_image
+from pipeline.method.params import Params
 from pipeline.synth.textures import procedural_texture
 
 
@@ -100,7 +100,7 @@ def _orb_points(image: np.ndarray, params: Params) -> set[tuple[float, float]]:
 
 def test_a_stronger_fast_threshold_first_finds_the_same_corners_where_the_frame_has_them(frames) -> None:
     a, _ = frames
-    from pipeline.features import fast_threshold
+    from pipeline.method.features import fast_threshold
 
     always_low = Params()  # the default: MetricThreshold's FAST threshold only
     first_high = always_low.with_(fast_threshold_first=3)
@@ -128,7 +128,7 @@ def test_a_faint_frame_is_detected_again_at_the_metric_threshold(frames) -> None
 def test_brute_force_neighbours_are_what_opencvs_matcher_finds(frames, detector: str, metric: str) -> None:
     import cv2
 
-    from pipeline.features import _knn
+    from pipeline.method.features import _knn
 
     params = Params(detector=detector, metric=metric)
     a, b = (detect(f, params) for f in frames)

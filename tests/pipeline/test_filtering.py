@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.filtering import reject_faulty
+from pipeline.method.filtering import reject_faulty
 
 
 def test_a_long_outlier_is_rejected_and_the_rest_kept() -> None:

@@ -7,11 +7,11 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.flow import FLOW_WIDTH, dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
-from pipeline.params import DEFAULT, PAPER, Params
-from pipeline.profile import ProfileTrack
-from pipeline.rules import Evidence, decide, no_ground_motion
-from pipeline.types import Phase
+from pipeline.cues.flow import FLOW_WIDTH, dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
+from pipeline.cues.profile import ProfileTrack
+from pipeline.method.params import DEFAULT, PAPER, Params
+from pipeline.method.rules import Evidence, decide, no_ground_motion
+from pipeline.method.types import Phase
 
 
 def foggy_frame(h: int = 360, w: int = 640, contrast: float = 6.0, seed: int = 0) -> np.ndarray:

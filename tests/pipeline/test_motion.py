@@ -14,9 +14,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pipeline import frame_times_s, gyro_agreement, gyro_rate_per_frame, read_motion
+from pipeline.app.run import analyze_video
 from pipeline.io.video import VideoError
-from pipeline.params import DEFAULT
-from pipeline.run import analyze_video
+from pipeline.method.params import DEFAULT
 
 KARMA = "video/gpmf_karma.mp4"
 

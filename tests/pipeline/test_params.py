@@ -8,7 +8,7 @@ from dataclasses import fields
 
 import pytest
 
-from pipeline.params import (
+from pipeline.method.params import (
     DEFAULT,
     MAX_AR_CELLS,
     PAPER,
@@ -19,7 +19,7 @@ from pipeline.params import (
     preset,
     validate,
 )
-from pipeline.tuning import MOTION_AXES, PAPER_AXES
+from pipeline.tuning.fssrs import MOTION_AXES, PAPER_AXES
 
 
 def test_every_field_documents_unit_range_and_meaning() -> None:
@@ -100,7 +100,7 @@ def test_unknown_keys_and_presets_are_named() -> None:
 
 
 def test_a_thresholds_former_name_is_read_as_its_new_one() -> None:
-    from pipeline.params import RENAMED, Params
+    from pipeline.method.params import RENAMED, Params
 
     assert Params.from_dict({"down_rate_fh_s": 0.2}).min_down_rate_fh_s == 0.2
     assert Params.from_dict({"flow_turn_deg_s": 0.0}).min_flow_turn_deg_s == 0.0
@@ -109,7 +109,7 @@ def test_a_thresholds_former_name_is_read_as_its_new_one() -> None:
     # No threshold shares a name with a measure any more.
     from dataclasses import fields
 
-    from pipeline.rules import Evidence
+    from pipeline.method.rules import Evidence
 
     assert {f.name for f in fields(Params)} & {f.name for f in fields(Evidence)} == set()
     assert set(RENAMED) <= {f.name for f in fields(Evidence)}

@@ -9,10 +9,10 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.params import DEFAULT
-from pipeline.profile import ProfileTrack, column_profile, profile_shift_px, row_profile
-from pipeline.rules import Evidence, decide
-from pipeline.types import Phase
+from pipeline.cues.profile import ProfileTrack, column_profile, profile_shift_px, row_profile
+from pipeline.method.params import DEFAULT
+from pipeline.method.rules import Evidence, decide
+from pipeline.method.types import Phase
 
 
 def hazy_frame(h: int = 240, w: int = 428, seed: int = 0) -> np.ndarray:

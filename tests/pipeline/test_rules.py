@@ -7,9 +7,9 @@ from itertools import combinations_with_replacement
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pipeline.params import Params
-from pipeline.rules import Evidence, Flags, circular_distance_deg, decide, ordered_states
-from pipeline.types import Phase
+from pipeline.method.params import Params
+from pipeline.method.rules import Evidence, Flags, circular_distance_deg, decide, ordered_states
+from pipeline.method.types import Phase
 
 PAPER_RULES = Params(rules="paper", t_r=0.13, dead_r=0.02, t_t=0.10, dead_t=0.03, eps_f_deg=40)
 

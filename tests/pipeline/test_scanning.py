@@ -9,13 +9,13 @@ from typing import Any
 import numpy as np
 import pytest
 
-from pipeline.coarse import plan_samples, stretches, worth_scanning
-from pipeline.evaluation import jaccard
+from pipeline.analysis.evaluation import jaccard
+from pipeline.app.run import analyze_video
+from pipeline.app.scanning import analyse_scanned
+from pipeline.flight.coarse import plan_samples, stretches, worth_scanning
 from pipeline.io.stretches import index_video, iter_pairs, iter_stretch
 from pipeline.io.video import iter_grey
-from pipeline.params import DEFAULT
-from pipeline.run import analyze_video
-from pipeline.scanning import analyse_scanned
+from pipeline.method.params import DEFAULT
 
 
 def test_samples_sit_at_keyframes_when_they_are_close_and_step_evenly_when_not() -> None:
@@ -99,8 +99,8 @@ def test_the_coarse_pass_stops_where_its_caller_raises(short_sortie: dict[str, A
 
 
 def test_a_stretch_ends_once_no_pull_up_can_come() -> None:
-    from pipeline.episodes import Episode
-    from pipeline.scanning import _settled
+    from pipeline.app.scanning import _settled
+    from pipeline.flight.episodes import Episode
 
     pulled_out = Episode(0, 100, 150, 200)
     assert not _settled(pulled_out, 210, 25.0, DEFAULT) and _settled(pulled_out, 225, 25.0, DEFAULT)

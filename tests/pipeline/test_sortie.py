@@ -8,13 +8,13 @@ from typing import Any
 import numpy as np
 import pytest
 
-from pipeline.episodes import episodes_of
-from pipeline.evaluation import jaccard
-from pipeline.params import DEFAULT
-from pipeline.run import analyze_video
-from pipeline.summary import describe, spin_summary
+from pipeline.analysis.evaluation import jaccard
+from pipeline.app.run import analyze_video
+from pipeline.flight.episodes import episodes_of
+from pipeline.flight.summary import describe, spin_summary
+from pipeline.method.params import DEFAULT
+from pipeline.method.timeline import Segment, segments_to_states
 from pipeline.synth import sortie
-from pipeline.timeline import Segment, segments_to_states
 
 
 def test_the_truth_follows_the_experts_definitions() -> None:

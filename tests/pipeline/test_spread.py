@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.spread import (
+from pipeline.method.spread import (
     cumulative_spread,
     intensity_spread,
     peak_spread_direction,

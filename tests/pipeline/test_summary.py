@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from pipeline.episodes import Episode
-from pipeline.record import Counts, FrameRecord, Geometry
-from pipeline.rules import Evidence, Flags
-from pipeline.summary import MAX_SPIN_RATE_DEG_S, describe, episode_summary, spin_summary
+from pipeline.flight.episodes import Episode
+from pipeline.flight.summary import MAX_SPIN_RATE_DEG_S, describe, episode_summary, spin_summary
+from pipeline.method.record import Counts, FrameRecord, Geometry
+from pipeline.method.rules import Evidence, Flags
 
 FPS = 30.0
 

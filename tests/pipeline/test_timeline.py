@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pipeline.timeline import (
+from pipeline.method.timeline import (
     Segment,
     as_fraction,
     frame_to_ms,

@@ -12,15 +12,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.detector import analyze, final_states
-from pipeline.executor import LocalExecutor
+from pipeline.analysis.detector import analyze, final_states
+from pipeline.app.executor import LocalExecutor
 from pipeline.io.manifest import DatasetError, load_dataset
 from pipeline.io.video import iter_grey, probe
-from pipeline.params import DEFAULT, PAPER, Params
+from pipeline.method.params import DEFAULT, PAPER, Params
 from pipeline.synth.dataset import render_designed, write_dataset_manifest
 from pipeline.synth.design import DesignedVideo, paper_design
 from pipeline.synth.scenario import SynthSpec
-from pipeline.tuning import (
+from pipeline.tuning.fssrs import (
     FEATURE_FIELDS,
     MOTION_AXES,
     Axis,
@@ -100,7 +100,9 @@ def test_each_stage_is_computed_once_per_setting(small_dataset: Path, tmp_path: 
     assert stage_key(DEFAULT, FEATURE_FIELDS) == stage_key(DEFAULT.with_(k_sigma=3.0), FEATURE_FIELDS)
     # Changed code is a new key: a cache made by older code is never read.
     assert stage_key(DEFAULT, FEATURE_FIELDS, "code-a") != stage_key(DEFAULT, FEATURE_FIELDS, "code-b")
-    assert len(source_digest("profile.py")) == 8 and source_digest("profile.py") != source_digest("rules.py")
+    assert len(source_digest("cues/profile.py")) == 8 and source_digest("cues/profile.py") != source_digest(
+        "method/rules.py"
+    )
 
 
 def test_a_video_rendered_again_under_its_name_is_not_read_from_the_old_cache(

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.types import DOWNWARD_DEG
-from pipeline.voting import direction_bins, make_grid, vote_direction, vote_rotation
+from pipeline.method.types import DOWNWARD_DEG
+from pipeline.method.voting import direction_bins, make_grid, vote_direction, vote_rotation
 
 
 def rotate(points: np.ndarray, centre: tuple[float, float], deg: float) -> np.ndarray:

@@ -12,10 +12,13 @@ from pathlib import Path
 from typing import Any
 
 from pipeline import __version__
-from pipeline.coarse import worth_scanning
-from pipeline.detector import FrameDetail, StageTimes, analyse_stream, frame_detail
-from pipeline.episodes import Episode
-from pipeline.evaluation import Score, boundary_offsets, boundary_offsets_ms, jaccard
+from pipeline.analysis.detector import FrameDetail, analyse_stream, frame_detail
+from pipeline.analysis.evaluation import Score, boundary_offsets, boundary_offsets_ms, jaccard
+from pipeline.app.scanning import Scan, analyse_scanned
+from pipeline.app.timing import StageTimes
+from pipeline.flight.coarse import worth_scanning
+from pipeline.flight.episodes import Episode
+from pipeline.flight.summary import spin_summary
 from pipeline.io.eaf import (
     METHOD_TIER,
     TRUTH_TIER,
@@ -27,12 +30,10 @@ from pipeline.io.eaf import (
 )
 from pipeline.io.stretches import index_video
 from pipeline.io.video import VideoError, VideoInfo, iter_grey, probe
-from pipeline.params import Params
-from pipeline.record import FrameRecord
-from pipeline.scanning import Scan, analyse_scanned
-from pipeline.summary import spin_summary
-from pipeline.timeline import FpsLike, Segment, segments_to_frames, segments_to_ms
-from pipeline.types import PHASES, Phase
+from pipeline.method.params import Params
+from pipeline.method.record import FrameRecord
+from pipeline.method.timeline import FpsLike, Segment, segments_to_frames, segments_to_ms
+from pipeline.method.types import PHASES, Phase
 
 
 @dataclass(frozen=True, slots=True)

@@ -32,7 +32,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.types import GreyImage
+from pipeline.method.types import GreyImage
 
 Rect = tuple[float, float, float, float]
 #: Under this temporal spread (grey levels, median removed) a pixel keeps its look.

@@ -24,8 +24,8 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.params import Params
-from pipeline.types import FloatArray, GreyImage, Matches
+from pipeline.method.params import Params
+from pipeline.method.types import FloatArray, GreyImage, Matches
 
 _EMPTY = np.empty((0, 2), np.float32)
 
@@ -91,7 +91,7 @@ def fast_threshold(params: Params) -> int:
 
 
 def _make_detector(params: Params, fast: int | None = None) -> Any:
-    """An OpenCV detector configured from ``params`` (see the mapping in pipeline.params)."""
+    """An OpenCV detector configured from ``params`` (see the mapping in pipeline.method.params)."""
     if params.detector == "sift":
         return cv2.SIFT_create(  # type: ignore[attr-defined]
             nfeatures=params.max_keypoints,

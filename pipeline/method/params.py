@@ -136,7 +136,7 @@ class Params:
         high=178,
     )
     # Step 5: histogram spread (Eq. 5).
-    spread: SpreadName = _p("peak", "-", "-", "histogram-spread measure, see pipeline.spread")
+    spread: SpreadName = _p("peak", "-", "-", "histogram-spread measure, see pipeline.method.spread")
     spread_levels: int = _p(
         256, "levels", "-", "intensity levels of the 'intensity' reading", low=2, high=4096
     )
@@ -179,7 +179,7 @@ class Params:
     dead_down_fh_s: float = _p(
         0.04, "frame heights/s", "-", "dead band below min_down_rate_fh_s", low=0, high=10
     )
-    # Texture-free pull-up cue (pipeline/profile.py): the row brightness sliding down the frame.
+    # Texture-free pull-up cue (pipeline/cues/profile.py): the row brightness sliding down the frame.
     min_profile_down_fh_s: float = _p(
         0.08,
         "frame heights/s",
@@ -258,7 +258,7 @@ class Params:
         "-",
         "clean the per-frame states by the best ordered segmentation rotation -> diving -> recovery",
     )
-    # Step 7 (SpinPhase): spin episodes in a whole flight (pipeline/episodes.py).
+    # Step 7 (SpinPhase): spin episodes in a whole flight (pipeline/flight/episodes.py).
     episodes: bool = _p(
         True,
         "-",
@@ -304,7 +304,7 @@ class Params:
         "-",
         "videos over a minute: a coarse pass reads a frame pair at most this far apart (at the "
         "keyframes when they are this close) and only the stretches around possible spins are "
-        "analysed at full rate; 0: every frame (pipeline/coarse.py)",
+        "analysed at full rate; 0: every frame (pipeline/flight/coarse.py)",
         low=0,
         high=10,
     )
@@ -404,7 +404,7 @@ _FEATURE_SIZES = (64, 128)
 
 
 def ar_cells(params: Params) -> int:
-    """The number of cells of the A_R grid ``params`` asks for (see ``pipeline.voting.make_grid``)."""
+    """The number of cells of the A_R grid ``params`` asks for (see ``pipeline.method.voting.make_grid``)."""
     cols = math.ceil(params.process_width * params.ar_coverage / params.ar_cell_px)
     rows = math.ceil(params.process_height * params.ar_coverage / params.ar_cell_px)
     return cols * rows

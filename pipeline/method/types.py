@@ -8,7 +8,7 @@ Coordinates
 * Angles are degrees as the paper defines beta (Eq. 4): ``beta = ceil(alpha + 180)`` with
   ``alpha = atan2(dy, dx)`` in image coordinates, bins 1..360; downward motion is 270.
 * Time inside the system is frame indices; intervals are half-open ``[start, end)``.
-  Milliseconds exist only at the ELAN boundary (:mod:`pipeline.timeline`).
+  Milliseconds exist only at the ELAN boundary (:mod:`pipeline.method.timeline`).
 """
 
 from __future__ import annotations

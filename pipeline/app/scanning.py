@@ -1,7 +1,7 @@
-"""A whole flight analysed coarse to fine (:mod:`pipeline.coarse` decides, this decodes).
+"""A whole flight analysed coarse to fine (:mod:`pipeline.flight.coarse` decides, this decodes).
 
 The coarse pass measures the sampled frame pairs; the fine pass analyses each stretch
-around the candidates with :func:`pipeline.detector.analyse_stream`, exactly as a video of
+around the candidates with :func:`pipeline.analysis.detector.analyse_stream`, exactly as a video of
 its own. Frames outside every stretch get a record with no measures and *no spin*.
 """
 
@@ -12,19 +12,20 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol
 
-from pipeline.ahead import opencv_on_one_thread
-from pipeline.coarse import might_be_spin, plan_samples, stretches
-from pipeline.detector import PairMeasure, StageTimes, Timeline, analyze, decide_timeline, measure_pair
-from pipeline.episodes import Episode, phase_segments
-from pipeline.features import detect, match
+from pipeline.analysis.ahead import opencv_on_one_thread
+from pipeline.analysis.detector import PairMeasure, Timeline, analyze, decide_timeline, measure_pair
+from pipeline.app.timing import StageTimes
+from pipeline.cues.profile import ProfileTrack
+from pipeline.flight.coarse import might_be_spin, plan_samples, stretches
+from pipeline.flight.episodes import Episode, phase_segments
+from pipeline.flight.summary import episode_summary
 from pipeline.io.stretches import FrameIndex, iter_pairs, iter_stretch
-from pipeline.params import Params
-from pipeline.profile import ProfileTrack
-from pipeline.record import Counts, FrameRecord, Geometry
-from pipeline.rules import Evidence, Flags
-from pipeline.summary import episode_summary
-from pipeline.types import Phase
-from pipeline.voting import grid_for
+from pipeline.method.features import detect, match
+from pipeline.method.params import Params
+from pipeline.method.record import Counts, FrameRecord, Geometry
+from pipeline.method.rules import Evidence, Flags
+from pipeline.method.types import Phase
+from pipeline.method.voting import grid_for
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,7 +90,7 @@ class ScanProgress:
     frames_done: int = 0
     analysed: tuple[tuple[int, int], ...] = ()  # the stretches as analysed (on to each spin's end)
     episodes: tuple[Episode, ...] = ()
-    spins: tuple[dict[str, Any], ...] = ()  # :func:`pipeline.summary.episode_summary` of each
+    spins: tuple[dict[str, Any], ...] = ()  # :func:`pipeline.flight.summary.episode_summary` of each
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-able dict (:meth:`from_dict` reads it back)."""
@@ -247,7 +248,7 @@ def analyse_scanned(
     path, index, params, fps, on_sample
         As for :func:`analyse_flight`.
     times, on_frame, on_measure
-        As for :func:`pipeline.detector.analyse_stream`; ``on_frame`` is also called for every
+        As for :func:`pipeline.analysis.detector.analyse_stream`; ``on_frame`` is also called for every
         frame the coarse pass rules out, so progress counts the whole video.
     """
     sink = MemorySink(on_measure=on_measure)

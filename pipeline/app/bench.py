@@ -14,16 +14,17 @@ from pathlib import Path
 
 import cv2
 
-from pipeline.ahead import ANALYSIS_OPENCV_THREADS, opencv_on_one_thread
-from pipeline.coarse import worth_scanning
-from pipeline.detector import STAGES, StageTimes, analyze, decide_timeline
-from pipeline.episodes import phase_segments
-from pipeline.evaluation import episode_agreement, jaccard
+from pipeline.analysis.ahead import ANALYSIS_OPENCV_THREADS, opencv_on_one_thread
+from pipeline.analysis.detector import STAGES, analyze, decide_timeline
+from pipeline.analysis.evaluation import episode_agreement, jaccard
+from pipeline.app.scanning import analyse_scanned
+from pipeline.app.timing import StageTimes
+from pipeline.flight.coarse import worth_scanning
+from pipeline.flight.episodes import phase_segments
 from pipeline.io.stretches import index_video
 from pipeline.io.video import decoder_version, iter_grey, probe
-from pipeline.params import Params
-from pipeline.record import FrameRecord
-from pipeline.scanning import analyse_scanned
+from pipeline.method.params import Params
+from pipeline.method.record import FrameRecord
 
 
 @dataclass(frozen=True, slots=True)

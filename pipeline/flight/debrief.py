@@ -9,8 +9,8 @@ from typing import Any, Literal
 
 import numpy as np
 
-from pipeline.episodes import MEASURED_SHARE
-from pipeline.summary import smoothed_rates
+from pipeline.flight.episodes import MEASURED_SHARE
+from pipeline.flight.summary import smoothed_rates
 
 #: More turns than briefed by over this many is flagged (the usual check-ride tolerance).
 EXTRA_TURNS_FLAGGED = 0.5
@@ -152,7 +152,7 @@ def spin_checks(brief: SpinBrief, episode: Mapping[str, Any], stop_s: float | No
     brief
         What was briefed.
     episode
-        The spin's summary (``pipeline.summary.episode_summary``).
+        The spin's summary (``pipeline.flight.summary.episode_summary``).
     stop_s
         How long stopping the rotation took (:func:`rotation_stop_s`), or None.
 

@@ -24,9 +24,9 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.flow import dense_motion, down_fh_s, make_flow, small_frame
-from pipeline.rules import Evidence
-from pipeline.types import GreyImage
+from pipeline.cues.flow import dense_motion, down_fh_s, make_flow, small_frame
+from pipeline.method.rules import Evidence
+from pipeline.method.types import GreyImage
 
 Profile = npt.NDArray[np.float64]
 MAX_SHIFT_FH = 0.08  # the largest shift looked for, in frame heights per frame
@@ -114,7 +114,7 @@ DRIFT_CUES = ("profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow
 
 
 class ProfileTrack:
-    """The profiles' drift and the dense flow (:mod:`pipeline.flow`) frame by frame, as causal
+    """The profiles' drift and the dense flow (:mod:`pipeline.cues.flow`) frame by frame, as causal
     medians over ``window_s`` (streaming).
 
     Parameters

@@ -12,10 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.params import Params
-from pipeline.spread import spread_direction, spread_rotation
-from pipeline.types import DirectionAccumulator, RotationAccumulator
-from pipeline.voting import revote, voting_pairs
+from pipeline.method.params import Params
+from pipeline.method.spread import spread_direction, spread_rotation
+from pipeline.method.types import DirectionAccumulator, RotationAccumulator
+from pipeline.method.voting import revote, voting_pairs
 
 
 @dataclass(frozen=True, slots=True)

@@ -29,10 +29,10 @@ import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from pipeline.params import Params
-from pipeline.rules import Evidence, ordered_states
-from pipeline.timeline import Segment, states_to_segments
-from pipeline.types import Phase
+from pipeline.method.params import Params
+from pipeline.method.rules import Evidence, ordered_states
+from pipeline.method.timeline import Segment, states_to_segments
+from pipeline.method.types import Phase
 
 #: Below this share of frames with a known rate, a core's rate is not read (the rules' reading
 #: stands): fog and sea leave the rate unknown on most frames of a spin.

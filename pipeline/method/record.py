@@ -2,7 +2,7 @@
 
 Each per-frame field is declared once, in the part it belongs to (with its unit and meaning
 as field metadata): :class:`Counts` and :class:`Geometry` here, ``Evidence`` and ``Flags``
-in :mod:`pipeline.rules`. ``RECORD_COLUMNS`` is derived from them, and from it the results
+in :mod:`pipeline.method.rules`. ``RECORD_COLUMNS`` is derived from them, and from it the results
 store's columns, the API's field names and the app's field list; a new cue is a field of
 ``Evidence``, its parameters and its rule, and nothing else.
 """
@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import Any, Literal
 
-from pipeline.rules import Evidence, Flags
-from pipeline.types import Phase
+from pipeline.method.rules import Evidence, Flags
+from pipeline.method.types import Phase
 
 
 def _column(unit: str, doc: str, default: Any = None) -> Any:

@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.types import GreyImage
+from pipeline.method.types import GreyImage
 
 FLOW_WIDTH = 160  # px: the flow's frame width; wide enough for the shading, cheap enough per frame
 _STEP = 2  # px between the flow samples the affine model is fitted to

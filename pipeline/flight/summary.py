@@ -10,9 +10,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.episodes import MEASURED_SHARE, Episode, fitted_rate
-from pipeline.record import FrameRecord
-from pipeline.types import Phase
+from pipeline.flight.episodes import MEASURED_SHARE, Episode, fitted_rate
+from pipeline.method.record import FrameRecord
+from pipeline.method.types import Phase
 
 #: Faster than any aircraft spins (light aircraft: 150-400 deg/s): a reading above it is a
 #: failed fit, kept out of the turns and the rate rather than summed into them.

@@ -18,8 +18,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from pipeline.params import Params
-from pipeline.types import DOWNWARD_DEG, Phase
+from pipeline.method.params import Params
+from pipeline.method.types import DOWNWARD_DEG, Phase
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,7 +39,7 @@ class Flags:
 
 def measure(unit: str, doc: str, stored: bool = True) -> Any:
     """A per-frame measure: None by default (not measurable), with its unit and meaning; a
-    ``stored`` one is a column of every analysis's records (``pipeline.record``)."""
+    ``stored`` one is a column of every analysis's records (``pipeline.method.record``)."""
     return field(default=None, metadata={"unit": unit, "doc": doc, "stored": stored})
 
 
@@ -192,7 +192,7 @@ def decide_sequence(evidence: Sequence[Evidence], params: Params) -> list[Phase]
 
     The hysteresis rules decide frame by frame and frame 0 takes frame 1's state: what
     ``analyze`` decides while streaming, here from evidence alone (the tuner's stage 3).
-    ``pipeline.episodes.final_timeline`` turns them into the final timeline.
+    ``pipeline.flight.episodes.final_timeline`` turns them into the final timeline.
     """
     if not evidence:
         return [Phase.DIVING]

@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 
 from pipeline.io.manifest import DatasetVideo
-from pipeline.params import Params
-from pipeline.timeline import segments_to_states
-from pipeline.types import PHASES
+from pipeline.method.params import Params
+from pipeline.method.timeline import segments_to_states
+from pipeline.method.types import PHASES
 
 Row = dict[str, Any]
 
@@ -102,7 +102,7 @@ def write_figures(
     matplotlib.use("Agg")  # files only, no display
     import matplotlib.pyplot as plt
 
-    from pipeline.tuning import states_from
+    from pipeline.tuning.fssrs import states_from
 
     out_dir.mkdir(parents=True, exist_ok=True)
     evidence = tuner.evidence(params)

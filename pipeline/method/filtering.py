@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.types import BoolArray, FloatArray
+from pipeline.method.types import BoolArray, FloatArray
 
 
 def reject_faulty(prev_pts: FloatArray, cur_pts: FloatArray, k_sigma: float) -> BoolArray:

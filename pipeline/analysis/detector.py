@@ -9,25 +9,25 @@ accumulators with their axes.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable, Generator, Iterable, Iterator, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
+from typing import Protocol
 
 import cv2
 import numpy as np
 
-from pipeline.ahead import opencv_on_one_thread, read_ahead
-from pipeline.camera import rotation_between
-from pipeline.episodes import Episode, final_timeline, phase_segments, spin_rates
-from pipeline.features import FrameFeatures, detect, match
-from pipeline.filtering import reject_faulty
-from pipeline.params import Params
-from pipeline.profile import Drift, ProfileTrack
-from pipeline.record import Counts, FrameRecord, Geometry
-from pipeline.rules import Evidence, Flags, decide, no_ground_motion
-from pipeline.spread import spread_direction, spread_rotation
-from pipeline.timeline import Segment
-from pipeline.types import (
+from pipeline.analysis.ahead import opencv_on_one_thread, read_ahead
+from pipeline.cues.camera import rotation_between
+from pipeline.cues.profile import Drift, ProfileTrack
+from pipeline.flight.episodes import Episode, final_timeline, phase_segments, spin_rates
+from pipeline.method.features import FrameFeatures, detect, match
+from pipeline.method.filtering import reject_faulty
+from pipeline.method.params import Params
+from pipeline.method.record import Counts, FrameRecord, Geometry
+from pipeline.method.rules import Evidence, Flags, decide, no_ground_motion
+from pipeline.method.spread import spread_direction, spread_rotation
+from pipeline.method.timeline import Segment
+from pipeline.method.types import (
     BoolArray,
     DirectionAccumulator,
     GreyImage,
@@ -36,7 +36,7 @@ from pipeline.types import (
     Phase,
     RotationAccumulator,
 )
-from pipeline.voting import grid_for, median_motion_px, revote, under_motion_gate
+from pipeline.method.voting import grid_for, median_motion_px, revote, under_motion_gate
 
 STAGES = ("detect", "match", "filter", "vote", "spread", "camera", "rules")
 
@@ -55,27 +55,22 @@ class PairMeasure:
     camera_axis: tuple[float, float, float] | None = None
 
 
-#: The clock stages are timed on: the CPU time of the thread that runs them, so a stage's
-#: figure is its own cost even while the decoder and the detection share the cores with it.
-stage_clock = time.thread_time_ns
+class StageTimer(Protocol):
+    """Where stage durations go (``spinphase bench``; :class:`pipeline.app.timing.StageTimes`).
 
+    The detector reads no clock itself: the timer brings one, so the method stays pure."""
 
-@dataclass
-class StageTimes:
-    """CPU time per stage (:data:`stage_clock`), nanoseconds, one entry per frame pair (for
-    ``spinphase bench``)."""
+    def start(self) -> int:
+        """Now, in the timer's unit."""
+        ...
 
-    ns: dict[str, list[int]] = field(default_factory=lambda: {s: [] for s in STAGES})
-
-    def add(self, stage: str, started_ns: int) -> int:
-        """Record the time since ``started_ns`` under ``stage``; return now."""
-        now = stage_clock()
-        self.ns[stage].append(now - started_ns)
-        return now
+    def add(self, stage: str, started: int) -> int:
+        """Record the time since ``started`` under ``stage``; return now."""
+        ...
 
 
 def measure_pair(
-    matches: Matches, params: Params, grid: Grid, fps: float, times: StageTimes | None = None
+    matches: Matches, params: Params, grid: Grid, fps: float, times: StageTimer | None = None
 ) -> PairMeasure:
     """Faulty-match rejection, both accumulators, both spreads and the similarity fit.
 
@@ -85,13 +80,13 @@ def measure_pair(
         Pairs of frames t-1 and t.
     params : Params
     grid : Grid
-        A_R axes (:func:`pipeline.voting.grid_for`).
+        A_R axes (:func:`pipeline.method.voting.grid_for`).
     fps : float
         Frame rate, to turn the fitted inter-frame rotation into degrees per second.
-    times : StageTimes, optional
+    times : StageTimer, optional
         Receives the filter, vote, spread and camera-rotation durations.
     """
-    t0 = stage_clock()
+    t0 = times.start() if times else 0
     kept = reject_faulty(matches.prev_pts, matches.cur_pts, params.k_sigma)
     moved0, moved1 = matches.prev_pts[kept], matches.cur_pts[kept]
     median_motion = median_motion_px(moved0, moved1)
@@ -175,7 +170,7 @@ def analyze(
     frames: Iterable[GreyImage],
     params: Params,
     fps: float = 30.0,
-    times: StageTimes | None = None,
+    times: StageTimer | None = None,
     on_frame: Callable[[int], None] | None = None,
     first_frame: int = 0,
     on_measure: Callable[[int, PairMeasure], None] | None = None,
@@ -189,7 +184,7 @@ def analyze(
     params : Params
     fps : float
         Frame rate of the sequence (for the rotation rate in degrees per second).
-    times : StageTimes, optional
+    times : StageTimer, optional
         Receives per-stage durations.
     on_frame : callable, optional
         Called with each frame index once it has been consumed (progress).
@@ -222,7 +217,7 @@ def analyze(
                 if on_frame:
                     on_frame(index)
                 continue
-            t0 = stage_clock()
+            t0 = times.start() if times else 0
             pairs = match(prev, feats, params)
             if times:
                 t0 = times.add("match", t0)
@@ -232,7 +227,7 @@ def analyze(
                 measure = replace(measure, evidence=drifted.onto(measure.evidence))
             if on_measure:
                 on_measure(first_frame + index, measure)
-            t0 = stage_clock()
+            t0 = times.start() if times else 0
             flags = decide(measure.evidence, flags, params)
             record = _record(first_frame + index, measure, len(feats.points), flags)
             if times:
@@ -250,12 +245,12 @@ def analyze(
 
 
 def _detected(
-    frames: Iterable[GreyImage], params: Params, fps: float, times: StageTimes | None
+    frames: Iterable[GreyImage], params: Params, fps: float, times: StageTimer | None
 ) -> Iterator[tuple[int, int, Drift | None, FrameFeatures]]:
     """Each frame's size, its frame-wide cues (the profile drift and dense flow) and keypoints."""
     drift = ProfileTrack(fps, params.profile_window_s)
     for image in frames:
-        t0 = stage_clock()
+        t0 = times.start() if times else 0
         drifted = drift.step(image)
         feats = detect(image, params)
         if times:
@@ -272,7 +267,7 @@ def decide_timeline(
     records: Sequence[FrameRecord], params: Params, fps: float
 ) -> tuple[list[Phase], list[Episode]]:
     """The final states and spin episodes of analysed records
-    (:func:`pipeline.episodes.final_timeline` on their states and rates)."""
+    (:func:`pipeline.flight.episodes.final_timeline` on their states and rates)."""
     camera, yaw = spin_rates([r.evidence for r in records], params)
     return final_timeline([r.state for r in records], camera, yaw, fps, params)
 
@@ -293,7 +288,7 @@ def analyse_stream(
     params: Params,
     fps: float,
     first_frame: int = 0,
-    times: StageTimes | None = None,
+    times: StageTimer | None = None,
     on_frame: Callable[[int], None] | None = None,
     on_measure: Callable[[int, PairMeasure], None] | None = None,
 ) -> Timeline:

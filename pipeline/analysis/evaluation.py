@@ -1,6 +1,6 @@
 """Agreement between two layers: the paper's Jaccard index (Eq. 9) and boundary offsets.
 
-Layers are lists of :class:`~pipeline.timeline.Segment` in one unit (frames, or ms from an
+Layers are lists of :class:`~pipeline.method.timeline.Segment` in one unit (frames, or ms from an
 ELAN file). Within a layer, segments must not overlap (as on an ELAN alignable tier).
 """
 
@@ -11,9 +11,9 @@ import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from pipeline.episodes import episodes_of
-from pipeline.timeline import FpsLike, Segment, frame_to_ms
-from pipeline.types import PHASES
+from pipeline.flight.episodes import episodes_of
+from pipeline.method.timeline import FpsLike, Segment, frame_to_ms
+from pipeline.method.types import PHASES
 
 
 def _sorted_checked(layer: Sequence[Segment], name: str) -> list[Segment]:

@@ -10,8 +10,8 @@ from pathlib import Path
 from typing import Any
 
 from pipeline import __version__
-from pipeline.params import Params
-from pipeline.run import analyze_video, write_analysis
+from pipeline.app.run import analyze_video, write_analysis
+from pipeline.method.params import Params
 
 VIDEO_SUFFIXES = (".mp4", ".m4v", ".mov", ".mkv", ".avi", ".mpg", ".mpeg", ".webm")
 RESULT_SUFFIX = ".spinphase"

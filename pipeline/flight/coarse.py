@@ -18,8 +18,8 @@ import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from pipeline.params import Params
-from pipeline.rules import Evidence, decide
+from pipeline.method.params import Params
+from pipeline.method.rules import Evidence, decide
 
 #: Shortest video worth a coarse pass: below this, every frame is analysed.
 MIN_SCAN_S = 60.0
@@ -79,7 +79,7 @@ def stretches(
     Each reaches a sample spacing and ``LEAD_S`` before its candidate (the rotation may have
     begun just after the last quiet sample, and the entry before it) and a spacing and
     ``AFTER_S`` after it: enough to tell a spin's core. A stretch that holds one is analysed
-    on until its episode has ended (``pipeline.scanning``).
+    on until its episode has ended (``pipeline.app.scanning``).
     """
     lead = spacing + round(LEAD_S * fps)
     tail = spacing + round(AFTER_S * fps)

@@ -32,19 +32,19 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.ahead import opencv_on_one_thread
-from pipeline.detector import measure_pair
-from pipeline.episodes import final_timeline, phase_segments, spin_rates
-from pipeline.evaluation import jaccard
-from pipeline.executor import Executor, TaskFailedError
-from pipeline.features import detect, match
+from pipeline.analysis.ahead import opencv_on_one_thread
+from pipeline.analysis.detector import measure_pair
+from pipeline.analysis.evaluation import jaccard
+from pipeline.app.executor import Executor, TaskFailedError
+from pipeline.cues.profile import DRIFT_CUES, ProfileTrack
+from pipeline.flight.episodes import final_timeline, phase_segments, spin_rates
 from pipeline.io.video import iter_grey, probe
-from pipeline.params import Params
-from pipeline.profile import DRIFT_CUES, ProfileTrack
-from pipeline.rules import Evidence, decide_sequence, no_ground_motion
-from pipeline.timeline import Segment
-from pipeline.types import Matches, Phase
-from pipeline.voting import grid_for
+from pipeline.method.features import detect, match
+from pipeline.method.params import Params
+from pipeline.method.rules import Evidence, decide_sequence, no_ground_motion
+from pipeline.method.timeline import Segment
+from pipeline.method.types import Matches, Phase
+from pipeline.method.voting import grid_for
 
 FEATURE_FIELDS = (
     "process_width", "process_height", "static_mask", "contrast", "detector", "matcher", "metric_threshold",
@@ -55,7 +55,7 @@ MEASURE_FIELDS = (
     "k_sigma", "ar_eps_px", "ar_eps_mode", "ar_eps_literal", "ar_cell_px", "ar_coverage", "spread",
     "spread_levels", "peak_radius_cells", "peak_radius_deg", "camera_hfov_deg",
 )  # fmt: skip
-#: The row-brightness drift (pipeline/profile.py) depends only on the decoded frames.
+#: The row-brightness drift (pipeline/cues/profile.py) depends only on the decoded frames.
 PROFILE_FIELDS = ("process_width", "process_height", "profile_window_s")
 RULE_FIELDS = tuple(
     f.name for f in fields(Params) if f.name not in (*FEATURE_FIELDS, *MEASURE_FIELDS, *PROFILE_FIELDS)
@@ -123,15 +123,18 @@ def source_digest(*modules: str) -> str:
     Read on first use (cached), never at import."""
     digest = hashlib.sha1()
     for module in modules:
-        digest.update((Path(__file__).parent / module).read_bytes())
+        digest.update((Path(__file__).parents[1] / module).read_bytes())
     return digest.hexdigest()[:8]
 
 
 #: The code each cached stage runs, so editing it invalidates that stage's cache by itself
-#: (the measures' columns are the fields of ``Evidence``, in rules.py).
-FEATURE_CODE = ("features.py", "io/video.py")
-MEASURE_CODE = ("detector.py", "filtering.py", "voting.py", "spread.py", "camera.py", "rules.py")
-PROFILE_CODE = ("profile.py", "flow.py", "io/video.py")
+#: (the measures' columns are the fields of ``Evidence``, in method/rules.py).
+FEATURE_CODE = ("method/features.py", "io/video.py")
+MEASURE_CODE = (
+    "analysis/detector.py", "method/filtering.py", "method/voting.py", "method/spread.py", "cues/camera.py",
+    "method/rules.py",
+)  # fmt: skip
+PROFILE_CODE = ("cues/profile.py", "cues/flow.py", "io/video.py")
 
 
 def stage_key(params: Params, names: Sequence[str], code: str = "") -> str:

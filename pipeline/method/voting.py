@@ -13,8 +13,8 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.params import EpsMode, Params
-from pipeline.types import DirectionAccumulator, FloatArray, Grid, IntArray, RotationAccumulator
+from pipeline.method.params import EpsMode, Params
+from pipeline.method.types import DirectionAccumulator, FloatArray, Grid, IntArray, RotationAccumulator
 
 
 def make_grid(width: int, height: int, cell_px: float, coverage: float) -> Grid:
