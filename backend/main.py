@@ -30,23 +30,23 @@ from backend.api.routes import (
     videos,
     view3d,
 )
-from backend.apidocs import bearer_scheme, mount_docs
 from backend.db import ConnectionPool, connect, migrate
-from backend.frames import FrameServer
-from backend.gate import PermissionGate, guarded_routes
-from backend.headers import SecurityHeaders
-from backend.identity import Authenticate
-from backend.jobs import JobRunner
-from backend.limits import UploadLimit, UploadSlots
-from backend.loopwatch import LoopWatch
-from backend.offload import Isolated
-from backend.proxies import ProxyRunner
+from backend.files.frames import FrameServer
+from backend.http.apidocs import bearer_scheme, mount_docs
+from backend.http.gate import PermissionGate, guarded_routes
+from backend.http.headers import SecurityHeaders
+from backend.http.identity import Authenticate
+from backend.http.limits import UploadLimit, UploadSlots
+from backend.http.loopwatch import LoopWatch
+from backend.http.throttle import LoginThrottle
+from backend.http.webapp import mount_webapp
 from backend.roles import Perm
+from backend.services.jobs import JobRunner
+from backend.services.offload import Isolated
+from backend.services.proxies import ProxyRunner
+from backend.services.streams import Streams
 from backend.settings import Settings
-from backend.streams import Streams
-from backend.throttle import LoginThrottle
-from backend.view3d import View3D
-from backend.webapp import mount_webapp
+from backend.view3d.adapter import View3D
 from pipeline import MAX_EAF_BYTES, __version__
 
 
@@ -109,7 +109,7 @@ def create_app(settings: Settings | None = None, start_worker: bool = True) -> F
         title="SpinPhase",
         version=__version__,
         summary="Aircraft spin-recovery phases from on-board video.",
-        docs_url=None,  # served by backend.apidocs, without a CDN
+        docs_url=None,  # served by backend.http.apidocs, without a CDN
         openapi_url="/api/openapi.json",
         redoc_url=None,
         lifespan=lifespan,

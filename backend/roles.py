@@ -1,7 +1,7 @@
 """Who may do what: five roles, each a fixed set of permissions, and the guest of a share link.
 
 Permissions say what kind of thing a role may do; which videos it may do it to is
-``backend.access``'s business (a student sees only their own flights). Pure: no I/O.
+``backend.store.access``'s business (a student sees only their own flights). Pure: no I/O.
 """
 
 from __future__ import annotations

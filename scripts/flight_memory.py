@@ -15,7 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from backend.results import ResultsWriter
+from backend.files.results import ResultsWriter
 from pipeline import PairMeasure, Params, analyse_flight, analyse_scanned, index_video, probe
 
 

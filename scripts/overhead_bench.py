@@ -20,9 +20,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from backend import accounts
 from backend.db import connect
-from backend.identity import SESSION_COOKIE, session_secret
+from backend.http.identity import SESSION_COOKIE, session_secret
+from backend.store import accounts
 from pipeline.cues.flow import dense_motion, make_flow, small_frame
 from pipeline.cues.profile import ProfileTrack
 from pipeline.method.params import DEFAULT

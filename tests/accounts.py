@@ -9,9 +9,9 @@ from __future__ import annotations
 import functools
 from pathlib import Path
 
-from backend import accounts
 from backend.db import connect, migrate
 from backend.settings import Settings
+from backend.store import accounts
 
 TEST_PASSWORD = "a test password, 2026"
 

@@ -40,17 +40,76 @@ def test_codecs_and_file_formats_stay_in_pipeline_io() -> None:
     assert wrong == []
 
 
-def test_core_algorithms_do_no_file_io() -> None:
-    core = ["types", "params", "features", "filtering", "voting", "spread", "rules", "detector", "timeline",
-            "evaluation"]  # fmt: skip
-    for name in core:
-        source = (PIPELINE / f"{name}.py").read_text(encoding="utf-8")
-        tree = ast.parse(source)
-        calls = {
-            n.func.id for n in ast.walk(tree) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)
-        }
-        assert not calls & {"open", "print", "input"}, name
-        assert "pathlib" not in imports(PIPELINE / f"{name}.py"), name
+#: The pure rooms of the pipeline, lowest first: each may import only from itself and the
+#: rooms before it, and none reads a file, starts a process, reads a clock or sleeps.
+PURE_ROOMS = ("method", "cues", "flight", "analysis")
+NOT_IN_PURE = {"time", "os", "pathlib", "subprocess", "multiprocessing", "shutil", "tempfile", "socket",
+               "asyncio", "io", "glob"}  # fmt: skip
+
+
+def calls(path: Path) -> set[str]:
+    """The names called in a file: ``open(...)`` as ``open``, ``x.sleep(...)`` as ``sleep``."""
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Call):
+            func = node.func
+            found.add(
+                func.id
+                if isinstance(func, ast.Name)
+                else func.attr
+                if isinstance(func, ast.Attribute)
+                else ""
+            )
+    return found
+
+
+def room_files(room: str) -> list[Path]:
+    files = sorted((PIPELINE / room).glob("**/*.py"))
+    assert files, f"pipeline/{room}/ has no modules"
+    return files
+
+
+def test_the_pure_rooms_read_no_file_start_no_process_and_read_no_clock() -> None:
+    wrong = []
+    for room in PURE_ROOMS:
+        for path in room_files(room):
+            rel = path.relative_to(ROOT).as_posix()
+            wrong += [f"{rel} imports {m}" for m in sorted(imports(path) & NOT_IN_PURE)]
+            wrong += [f"{rel} calls {c}" for c in sorted(calls(path) & {"open", "print", "input", "sleep"})]
+    assert wrong == []
+
+
+def test_each_pure_room_imports_only_itself_and_the_rooms_below_it() -> None:
+    wrong = []
+    for level, room in enumerate(PURE_ROOMS):
+        allowed = {f"pipeline.{r}" for r in PURE_ROOMS[: level + 1]}
+        for path in room_files(room):
+            for module in pipeline_imports(path):
+                if ".".join(module.split(".")[:2]) not in allowed:
+                    wrong.append(f"{path.relative_to(ROOT).as_posix()} imports {module}")
+    assert wrong == []
+
+
+SQL_CALLS = {"execute", "executemany", "executescript"}
+
+
+def test_sql_runs_only_in_the_database_and_store_rooms() -> None:
+    """``sqlite3`` is imported, and statements executed, in ``backend/db/`` and ``backend/store/``."""
+    sql_rooms = ("backend/db/", "backend/store/")
+    wrong = []
+    for path in sorted((ROOT / "backend").glob("**/*.py")):
+        rel = path.relative_to(ROOT).as_posix()
+        if rel.startswith(sql_rooms):
+            continue
+        if "sqlite3" in imports(path):
+            wrong.append(f"{rel} imports sqlite3")
+        wrong += [
+            f"{rel} calls {c}" for c in sorted(calls(path) & {"execute", "executemany", "executescript"})
+        ]
+    assert wrong == []
+    assert any(
+        "sqlite3" in imports(p) for p in (ROOT / "backend" / "store").glob("*.py")
+    )  # the rule still bites
 
 
 def test_every_public_pipeline_function_has_a_docstring() -> None:
@@ -64,12 +123,15 @@ def test_every_public_pipeline_function_has_a_docstring() -> None:
 
 
 def test_the_3d_scene_is_described_without_viser() -> None:
-    """Scenes are built by pure functions (backend/scene.py); only the adapter talks to viser."""
-    assert imports(ROOT / "backend" / "scene.py") & {"viser", "fastapi", "starlette", "sqlite3"} == set()
+    """Scenes are built by pure functions (backend/view3d/scene.py); only the adapter talks to viser."""
+    assert (
+        imports(ROOT / "backend" / "view3d" / "scene.py") & {"viser", "fastapi", "starlette", "sqlite3"}
+        == set()
+    )
     users = sorted(
         str(p.relative_to(ROOT)) for p in (ROOT / "backend").rglob("*.py") if "viser" in imports(p)
     )
-    assert users == ["backend/view3d.py"]  # the adapter is the only place viser is used
+    assert users == ["backend/view3d/adapter.py"]  # the adapter is the only place viser is used
 
 
 def pipeline_imports(path: Path) -> list[str]:

@@ -13,9 +13,9 @@ from typing import Annotated, Any
 
 from fastapi import Depends, HTTPException, Request
 
-from backend.access import SEES_ALL, part_named_by, sees_video
-from backend.accounts import Identity
 from backend.roles import GUEST, Perm, allowed, refusal
+from backend.store.access import SEES_ALL, part_named_by, sees_video
+from backend.store.accounts import Identity
 
 PERMISSION_KEY = "x-permission"
 BODY_KEY = "x-body-limit"  # the most body bytes the route takes, when less than the server's limit
@@ -52,7 +52,7 @@ GUEST_OPEN_PATHS = frozenset({"/api/session", "/api/videos", "/api/params"})
 
 
 def within_reach(request: Request, user: Identity) -> None:
-    """Refuse, as a 404, a route naming a video the user may not see (``backend.access``).
+    """Refuse, as a 404, a route naming a video the user may not see (``backend.store.access``).
 
     A guest (a share link) also reads nothing but its flight's GET routes and a few open ones.
     """
@@ -73,7 +73,7 @@ def within_reach(request: Request, user: Identity) -> None:
 
 
 def allow(perm: Perm, body_bytes: int | None = None) -> dict[str, Any]:
-    """Route keyword arguments: the role check, and its schema entry that ``backend.gate``
+    """Route keyword arguments: the role check, and its schema entry that ``backend.http.gate``
     enforces before the body is read (with ``body_bytes``, the route's own body cap)."""
     extra: dict[str, Any] = {PERMISSION_KEY: perm.value}
     if body_bytes is not None:

@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-import sqlite3
 from collections.abc import Iterator
 from typing import Annotated
 
 from fastapi import Depends, HTTPException, Request
 
 from backend import store
-from backend.access import sees_video
-from backend.accounts import Identity
-from backend.jobs import JobRunner
+from backend.db import Connection
+from backend.services.jobs import JobRunner
 from backend.settings import Settings
+from backend.store.access import sees_video
+from backend.store.accounts import Identity
 
 
 def settings(request: Request) -> Settings:
@@ -27,18 +27,18 @@ def runner(request: Request) -> JobRunner:
     return value
 
 
-def db(request: Request) -> Iterator[sqlite3.Connection]:
+def db(request: Request) -> Iterator[Connection]:
     """A connection to the app's database, this request's alone until it ends (pooled)."""
     with request.app.state.db_pool.lease() as conn:
         yield conn
 
 
-async def loop_db(request: Request) -> sqlite3.Connection:
+async def loop_db(request: Request) -> Connection:
     """The event loop thread's connection, for ``async`` routes: no thread hop for quick reads.
 
     Safe because async routes run one at a time on the loop and never await mid-query.
     """
-    conn: sqlite3.Connection = request.app.state.db_pool.get()  # the loop's thread has its own
+    conn: Connection = request.app.state.db_pool.get()  # the loop's thread has its own
     return conn
 
 
@@ -48,14 +48,14 @@ async def loop_settings(request: Request) -> Settings:
     return value
 
 
-Db = Annotated[sqlite3.Connection, Depends(db)]
+Db = Annotated[Connection, Depends(db)]
 AppSettings = Annotated[Settings, Depends(settings)]
-LoopDb = Annotated[sqlite3.Connection, Depends(loop_db)]
+LoopDb = Annotated[Connection, Depends(loop_db)]
 LoopSettings = Annotated[Settings, Depends(loop_settings)]
 Runner = Annotated[JobRunner, Depends(runner)]
 
 
-def video_or_404(conn: sqlite3.Connection, video_id: int) -> store.VideoRow:
+def video_or_404(conn: Connection, video_id: int) -> store.VideoRow:
     """The video, or a 404 naming it."""
     video = store.get_video(conn, video_id)
     if video is None:
@@ -63,14 +63,14 @@ def video_or_404(conn: sqlite3.Connection, video_id: int) -> store.VideoRow:
     return video
 
 
-def seen_video_or_404(conn: sqlite3.Connection, user: Identity, video_id: int) -> store.VideoRow:
+def seen_video_or_404(conn: Connection, user: Identity, video_id: int) -> store.VideoRow:
     """The video if ``user`` may see it, else the same 404 as for no video (ids in a body)."""
     if not sees_video(conn, user, video_id):
         raise HTTPException(404, f"no video {video_id}")
     return video_or_404(conn, video_id)
 
 
-def analysis_or_404(conn: sqlite3.Connection, analysis_id: int) -> store.AnalysisRow:
+def analysis_or_404(conn: Connection, analysis_id: int) -> store.AnalysisRow:
     """The analysis, or a 404 naming it."""
     row = store.get_analysis(conn, analysis_id)
     if row is None:

@@ -233,7 +233,7 @@ class Health(BaseModel):
 
 
 class LoopHealth(BaseModel):
-    """The worst the server's event loop has done since startup (see ``backend.loopwatch``)."""
+    """The worst the server's event loop has done since startup (see ``backend.http.loopwatch``)."""
 
     busiest_turn_cpu_ms: float = Field(description="Most CPU time the loop spent between two ticks")
     longest_gap_ms: float = Field(description="Longest wall time between two ticks past their interval")

@@ -12,6 +12,7 @@ from typing import Annotated, Any
 import typer
 
 from pipeline.cli.common import err, fail, progress_bar
+from pipeline.synth.effects import parse_effects
 from pipeline.synth.flights import FlightSpec
 from pipeline.synth.scenario import SynthSpec
 from pipeline.synth.textures import TERRAINS
@@ -86,6 +87,14 @@ def synth(
     full: Annotated[
         bool, typer.Option("--full", help="With --dataset: 720p/1080p (default: a third).")
     ] = False,
+    effects: Annotated[
+        str,
+        typer.Option(
+            "--effects",
+            help="With --flight: action-camera effects, 'all' or a comma-separated list of "
+            "fisheye, vibration, cowling, propeller, exposure (their values drawn per sortie).",
+        ),
+    ] = "",
     workers: Annotated[int, typer.Option("--workers", min=1, help="Videos rendered at a time.")] = max(
         1, os.cpu_count() or 1
     ),
@@ -98,7 +107,7 @@ def synth(
             first = FlightSpec(
                 seed=seed, width=width, height=height, fps=fps, spins=spins, minutes=minutes,
                 keyframe_s=keyframe_s, render_scale=render_scale,
-                terrain=terrain or TERRAINS[seed % len(TERRAINS)],
+                terrain=terrain or TERRAINS[seed % len(TERRAINS)], effects=parse_effects(effects),
             )  # fmt: skip
         except ValueError as exc:
             fail(str(exc))
@@ -186,7 +195,9 @@ def render_flights(
     from pipeline.synth.flights import DesignedFlight, flight_design
 
     if dataset:
-        designs = flight_design(seed=first.seed or 4040, width=first.width, height=first.height)
+        designs = flight_design(
+            seed=first.seed or 4040, width=first.width, height=first.height, effects=first.effects
+        )
     else:
         designs = []
         for i in range(count):

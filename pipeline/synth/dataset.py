@@ -7,11 +7,14 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from pipeline.io.eaf import TRUTH_TIER, write_method_eaf
 from pipeline.io.images import read_texture
 from pipeline.io.video import write_video
 from pipeline.method.timeline import segments_to_ms
 from pipeline.synth.design import DesignedVideo
+from pipeline.synth.effects import fisheye_lens, through_lens, vibrate, with_aircraft, with_exposure
 from pipeline.synth.flight import mount_rotation
 from pipeline.synth.flights import DesignedFlight, FlightSpec, ResolvedFlight, resolve_flight
 from pipeline.synth.render import render_poses, render_video
@@ -81,7 +84,18 @@ def write_flight(
             height=_even(camera.height * spec.render_scale),
         )
         size = (flight.camera.width, flight.camera.height)
-    frames = render_poses(positions, rotations, camera, flight.look, texture, gsd)
+    fx, fx_rng = flight.effects, np.random.default_rng([spec.seed, 29])
+    rotations = vibrate(rotations, spec.fps, fx, fx_rng)
+    if fx.fisheye_hfov_deg is None:
+        frames = render_poses(positions, rotations, camera, flight.look, texture, gsd)
+    else:  # drawn through a pinhole wide enough, then looked up through the lens
+        lens = fisheye_lens(camera.width, camera.height, fx.fisheye_hfov_deg)
+        drawn = render_poses(positions, rotations, lens.canvas, flight.look, texture, gsd)
+        frames = through_lens(drawn, lens)
+    if fx.cowling:
+        frames = with_aircraft(frames, spec.fps, fx, fx_rng)
+    if fx.exposure:
+        frames = with_exposure(frames, spec.fps, fx_rng)
     gop = 60 if spec.keyframe_s is None else max(1, round(spec.keyframe_s * spec.fps))
     write_video(video, frames, spec.fps, crf=spec.crf, gop=gop, size=size)
     truth = sortie_truth(kin, spec.fps)

@@ -16,6 +16,7 @@ from typing import Literal
 import numpy as np
 
 from pipeline.synth import sortie as s
+from pipeline.synth.effects import EFFECTS, CameraEffects, draw_effects
 from pipeline.synth.render import Camera, Look
 from pipeline.synth.textures import TERRAINS
 
@@ -38,6 +39,8 @@ class FlightSpec:
     #: Rendered at this fraction of ``width`` x ``height`` and scaled up as it is encoded: a
     #: long high-resolution file for timing decoders, at a fraction of the rendering.
     render_scale: float = 1.0
+    #: Action-camera effects (:data:`pipeline.synth.effects.EFFECTS`), their values drawn.
+    effects: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.terrain not in TERRAINS:
@@ -54,6 +57,8 @@ class FlightSpec:
             raise ValueError(f"keyframe_s must be in (0, 60], got {self.keyframe_s}")
         if not 0.1 <= self.render_scale <= 1:
             raise ValueError(f"render_scale must be in [0.1, 1], got {self.render_scale}")
+        if unknown := [e for e in self.effects if e not in EFFECTS]:
+            raise ValueError(f"unknown camera effect(s) {', '.join(unknown)}; known: {', '.join(EFFECTS)}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,6 +71,7 @@ class ResolvedFlight:
     look: Look
     mount_pitch_deg: float
     gsd_m: float  # metres per texture pixel
+    effects: CameraEffects = CameraEffects()
 
     def describe(self) -> dict[str, object]:
         """Resolved values for a manifest row."""
@@ -75,6 +81,8 @@ class ResolvedFlight:
             "altitude_m": round(self.sortie.altitude_m, 1), "mount_pitch_deg": round(self.mount_pitch_deg, 2),
             "visibility_m": round(self.look.visibility_m), "hour": round(self.look.hour, 2),
             "noise_sigma": round(self.look.noise_sigma, 2), "manoeuvres": self.sortie.describe(),
+            "lens": "pinhole" if self.effects.fisheye_hfov_deg is None else "fisheye",
+            **self.effects.describe(),
         }  # fmt: skip
 
 
@@ -135,7 +143,11 @@ def resolve_flight(spec: FlightSpec, kinds: tuple[str, ...] | None = None) -> Re
             parts.append(item)
         parts.append(s.level(float(rng.uniform(2, 5))))
     sortie = s.Sortie(spec.fps, float(rng.uniform(2500, 3500)), float(rng.uniform(0, 360)), s.compose(parts))
+    # Drawn from a stream of their own, so a sortie flies the same with or without them.
+    effects = draw_effects(spec.effects, np.random.default_rng([spec.seed, 17]))
     hfov = float(rng.uniform(50, 100))
+    if effects.fisheye_hfov_deg is not None:
+        hfov = effects.fisheye_hfov_deg
     camera = Camera(spec.width, spec.height, hfov)
     look = Look(
         visibility_m=float(rng.uniform(8, 20)) * 1852.0,
@@ -145,7 +157,8 @@ def resolve_flight(spec: FlightSpec, kinds: tuple[str, ...] | None = None) -> Re
     )
     # The texture spans about four footprints of a spin seen at 60 deg nose down.
     footprint = 2 * sortie.altitude_m / math.sin(math.radians(60)) * math.tan(math.radians(hfov) / 2)
-    return ResolvedFlight(spec, sortie, camera, look, float(rng.uniform(-8, 2)), 4.0 * footprint / 2048)
+    mount_pitch = float(rng.uniform(-8, 2))
+    return ResolvedFlight(spec, sortie, camera, look, mount_pitch, 4.0 * footprint / 2048, effects)
 
 
 @dataclass(frozen=True, slots=True)
@@ -158,10 +171,10 @@ class DesignedFlight:
 
 
 def flight_design(
-    count: int = 24, seed: int = 4040, width: int = 640, height: int = 360
+    count: int = 24, seed: int = 4040, width: int = 640, height: int = 360, effects: tuple[str, ...] = ()
 ) -> list[DesignedFlight]:
     """``count`` sorties over the terrains, frame rates 25 and 30, 0-3 spins drawn; every
-    third held out."""
+    third held out; each with the camera ``effects`` (their values drawn per sortie)."""
     rng = np.random.default_rng(seed)
     out = []
     for k in range(count):
@@ -172,6 +185,7 @@ def flight_design(
             fps=float(rng.choice([25.0, 30.0])),
             terrain=TERRAINS[k % len(TERRAINS)],
             crf=int(rng.integers(18, 29)),
+            effects=effects,
         )
         out.append(DesignedFlight(f"flight_{k + 1:02d}", "test" if k % 3 == 2 else "train", spec))
     return out

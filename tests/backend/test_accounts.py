@@ -13,7 +13,7 @@ import pytest
 from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
 
-from backend.identity import SESSION_COOKIE
+from backend.http.identity import SESSION_COOKIE
 from tests.accounts import TEST_PASSWORD, bearer, seed_user
 from tests.backend.conftest import make_client, upload
 

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from backend import jobs, store
+from backend import store
+from backend.services import jobs
 from pipeline.analysis.evaluation import jaccard
 from pipeline.io.eaf import TRUTH_TIER, read_eaf
 from pipeline.method.timeline import Segment

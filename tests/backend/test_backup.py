@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
-from backend.backup import MANIFEST, BackupError, backup, integrity, restore
+from backend.services.backup import MANIFEST, BackupError, backup, integrity, restore
 from tests.backend.conftest import make_client, upload, wait_for
 
 

@@ -9,11 +9,11 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from backend import accounts
 from backend.cli import build_app
-from backend.cli_users import first_admin
+from backend.cli.users import first_admin
 from backend.db import connect
 from backend.settings import Settings
+from backend.store import accounts
 
 runner = CliRunner()
 

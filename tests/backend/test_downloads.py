@@ -11,8 +11,8 @@ from urllib.parse import unquote
 
 from fastapi.testclient import TestClient
 
-from backend.downloads import attachment
-from backend.jobs import failure_message
+from backend.files.downloads import attachment
+from backend.services.jobs import failure_message
 from pipeline.io.video import VideoError
 from tests.accounts import bearer
 from tests.backend.conftest import upload

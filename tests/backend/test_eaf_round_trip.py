@@ -17,8 +17,8 @@ import pytest
 from fastapi.testclient import TestClient
 from lxml import etree
 
-from backend.exchange import suggest_phase
-from backend.limits import MULTIPART_OVERHEAD
+from backend.http.limits import MULTIPART_OVERHEAD
+from backend.services.exchange import suggest_phase
 from pipeline.io.eaf import MAX_EAF_BYTES, PHASE_TYPE, parse_bytes, read_document
 from pipeline.method.timeline import frame_to_ms
 from tests.backend.conftest import upload

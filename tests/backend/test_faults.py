@@ -16,7 +16,7 @@ import httpx
 import pytest
 from fastapi.testclient import TestClient
 
-from backend.backup import integrity
+from backend.services.backup import integrity
 from tests.accounts import bearer
 from tests.backend.conftest import make_client, upload, wait_for
 from tests.e2e.conftest import start_server

@@ -11,7 +11,7 @@ from typing import Any
 import pytest
 
 from backend.api.auth import BODY_KEY, PERMISSION_KEY
-from backend.gate import guarded_routes
+from backend.http.gate import guarded_routes
 from backend.main import create_app
 from backend.settings import Settings
 from tests.accounts import seed_user

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi.testclient import TestClient
 
-from backend.headers import headers_for
+from backend.http.headers import headers_for
 
 
 def test_every_response_carries_the_headers(client: TestClient) -> None:

@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from backend.importer import import_folder
+from backend.services.importer import import_folder
 from backend.settings import Settings
 from tests.backend.conftest import make_client, wait_for
 

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from backend.results import CHECKPOINT, ResultsWriter, read_columns, read_json, read_pairs
+from backend.files.results import CHECKPOINT, ResultsWriter, read_columns, read_json, read_pairs
 from pipeline import COLUMN_NAMES, PairMeasure, Params, analyse_stream, iter_grey, phase_segments
 from pipeline.synth.dataset import Written
 from tests.e2e.conftest import Server, start_server

@@ -7,7 +7,7 @@ import gc
 import time
 from pathlib import Path
 
-from backend.loopwatch import LoopWatch
+from backend.http.loopwatch import LoopWatch
 from tests.backend.conftest import make_client
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from backend import scene
+from backend.view3d import scene
 from pipeline.method.voting import make_grid
 
 LAYOUT = scene.Layout(frame_width=480, frame_height=270, frame_count=101)

@@ -6,9 +6,9 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from backend import accounts
 from backend.db import connect
-from backend.throttle import SWEEP_EVERY, LoginThrottle, account_key
+from backend.http.throttle import SWEEP_EVERY, LoginThrottle, account_key
+from backend.store import accounts
 from tests.accounts import seed_user
 
 

@@ -6,7 +6,7 @@ import pytest
 from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
 
-from backend.view3d import frame_primitives
+from backend.view3d.adapter import frame_primitives
 from tests.backend.conftest import upload, wait_for
 
 

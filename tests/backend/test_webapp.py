@@ -6,7 +6,7 @@ from pathlib import Path
 
 from fastapi.testclient import TestClient
 
-from backend.openapi import schema_text
+from backend.http.openapi import schema_text
 from tests.backend.conftest import make_client, upload, wait_for
 
 ROOT = Path(__file__).resolve().parents[2]

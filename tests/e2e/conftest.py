@@ -16,7 +16,7 @@ import httpx
 import pytest
 from playwright.sync_api import Browser, BrowserContext, Page, expect, sync_playwright
 
-from backend.identity import SESSION_COOKIE
+from backend.http.identity import SESSION_COOKIE
 from tests.accounts import TEST_PASSWORD, bearer, seed_user
 
 CHROMIUM = Path(os.environ.get("SPINPHASE_CHROMIUM", "/usr/bin/chromium"))

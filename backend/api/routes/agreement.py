@@ -9,13 +9,14 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, HTTPException, Query, Response
 from pydantic import BaseModel
 
-from backend import store, tiers
-from backend.access import video_condition
+from backend import store
 from backend.api.auth import User, allow
 from backend.api.deps import Db, video_or_404
 from backend.api.models import ErrorOut
-from backend.downloads import attachment, csv_cell
+from backend.files.downloads import attachment, csv_cell
 from backend.roles import Perm
+from backend.store import tiers
+from backend.store.access import video_condition
 from pipeline import METHOD_TIER, boundary_offsets, episode_agreement, score
 
 router = APIRouter(tags=["agreement"])

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import asyncio
 import json
-import sqlite3
 from collections.abc import AsyncIterator, Callable
 from typing import Annotated, TypeVar
 
@@ -34,13 +33,13 @@ from backend.api.models import (
     SegmentOut,
     SummaryOut,
 )
-from backend.db import connect
-from backend.jobs import results_dir
-from backend.offload import off_loop
-from backend.results import COLUMNS, read_columns, read_json, read_pairs, with_episodes
+from backend.db import Connection, connect
+from backend.files.results import COLUMNS, read_columns, read_json, read_pairs, with_episodes
 from backend.roles import Perm
+from backend.services.jobs import results_dir
+from backend.services.offload import off_loop
+from backend.services.streams import Streams
 from backend.settings import Settings
-from backend.streams import Streams
 from pipeline import Params, RevotedFrame, __version__, ar_cells, frame_to_ms, preset, revote_frame
 
 T = TypeVar("T")
@@ -191,7 +190,7 @@ DETAIL_LIMIT_S = 20.0
 
 
 def stored_frame(
-    settings: Settings, conn: sqlite3.Connection, analysis_id: int, frame: int
+    settings: Settings, conn: Connection, analysis_id: int, frame: int
 ) -> tuple[Params, np.ndarray, np.ndarray]:
     """A frame's params, pairs and kept flags, as stored by its analysis."""
     row, _video = done_results(settings, conn, analysis_id)

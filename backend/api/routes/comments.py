@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-import sqlite3
 from typing import Any
 
 from fastapi import APIRouter, HTTPException, Response
 
-from backend import comments
 from backend.api.auth import User, allow
 from backend.api.deps import Db, video_or_404
 from backend.api.models import CommentIn, CommentOut, CommentPatch, ErrorOut
-from backend.comments import CommentError, CommentRow
+from backend.db import Connection
 from backend.roles import Perm, allowed
+from backend.store import comments
+from backend.store.comments import CommentError, CommentRow
 from pipeline import frame_to_ms
 
 router = APIRouter(tags=["comments"])
@@ -23,7 +23,7 @@ ERRORS: dict[int | str, dict[str, Any]] = {
 }
 
 
-def comment_out(conn: sqlite3.Connection, row: CommentRow) -> CommentOut:
+def comment_out(conn: Connection, row: CommentRow) -> CommentOut:
     fps = video_or_404(conn, row.video_id).fps
     return CommentOut(
         id=row.id, video_id=row.video_id, frame=row.frame, ms=frame_to_ms(row.frame, fps), text=row.text,
@@ -31,7 +31,7 @@ def comment_out(conn: sqlite3.Connection, row: CommentRow) -> CommentOut:
     )  # fmt: skip
 
 
-def comment_or_404(conn: sqlite3.Connection, comment_id: int) -> CommentRow:
+def comment_or_404(conn: Connection, comment_id: int) -> CommentRow:
     row = comments.get_comment(conn, comment_id)
     if row is None:
         raise HTTPException(404, f"no comment {comment_id}")

@@ -9,16 +9,15 @@ from typing import Annotated
 from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, UploadFile
 from pydantic import BaseModel, Field
 
-from backend import tiers
 from backend.api.auth import User, allow
 from backend.api.deps import Db, video_or_404
 from backend.api.models import ErrorOut, TierOut
 from backend.api.routes.tiers import tier_out
-from backend.downloads import attachment
-from backend.exchange import export_eaf, prepare_import, preview_eaf, store_import
-from backend.offload import Isolated, off_loop
+from backend.files.downloads import attachment
 from backend.roles import Perm
-from backend.store import VideoRow
+from backend.services.exchange import export_eaf, prepare_import, preview_eaf, store_import
+from backend.services.offload import Isolated, off_loop
+from backend.store import VideoRow, tiers
 from pipeline import MAX_EAF_BYTES, EafError
 
 router = APIRouter(tags=["eaf"])

@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import sqlite3
 from dataclasses import asdict
 from typing import Any
 
 from fastapi import APIRouter, HTTPException, Request, Response
 from fastapi.responses import RedirectResponse
 
-from backend import accounts, debriefs, flights, shares, signoffs
-from backend.accounts import AccountError, Identity
 from backend.api.auth import User, allow
 from backend.api.deps import AppSettings, Db, video_or_404
 from backend.api.flight_models import (
@@ -28,10 +25,13 @@ from backend.api.flight_models import (
     StudentOut,
 )
 from backend.api.models import ErrorOut, UserOut
-from backend.db import transaction
-from backend.flights import FlightError
+from backend.db import Connection, transaction
 from backend.roles import Perm
-from backend.shares import SHARE_COOKIE, ShareError
+from backend.services import debriefs
+from backend.store import accounts, flights, shares, signoffs
+from backend.store.accounts import AccountError, Identity
+from backend.store.flights import FlightError
+from backend.store.shares import SHARE_COOKIE, ShareError
 from pipeline import SpinBrief
 
 router = APIRouter(tags=["flights"])
@@ -51,7 +51,7 @@ def _flight_out(row: flights.FlightRow) -> FlightOut:
     return FlightOut(**{**asdict(row), "briefs": [asdict(b) for b in row.briefs]})
 
 
-def _student_or_404(conn: sqlite3.Connection, user: Identity, student_id: int) -> accounts.UserRow:
+def _student_or_404(conn: Connection, user: Identity, student_id: int) -> accounts.UserRow:
     """The student if ``user`` may see them: themselves, their instructors, experts, admins."""
     student = accounts.get_user(conn, student_id)
     visible = student is not None and student.role == "student" and (

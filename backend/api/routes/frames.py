@@ -11,10 +11,10 @@ from starlette.concurrency import run_in_threadpool
 from backend.api.auth import allow
 from backend.api.deps import AppSettings, Db, LoopDb, LoopSettings, video_or_404
 from backend.api.models import ErrorOut
-from backend.frames import FrameServer
-from backend.previews import PREVIEW_WIDTH, preview_dir, read_preview
-from backend.proxies import proxy_path
+from backend.files.frames import FrameServer
+from backend.files.previews import PREVIEW_WIDTH, preview_dir, read_preview
 from backend.roles import Perm
+from backend.services.proxies import proxy_path
 from pipeline import VideoError
 
 router = APIRouter(tags=["frames"])

@@ -10,6 +10,7 @@ from fastapi import APIRouter, Request
 from backend.api.auth import allow
 from backend.api.deps import LoopDb
 from backend.api.models import Health, LoopHealth
+from backend.db import schema_version
 from backend.roles import Perm
 from pipeline import __version__
 
@@ -20,7 +21,7 @@ router = APIRouter(tags=["health"])
 async def health(conn: LoopDb) -> Health:
     """The server is up; its version and database version (answered on the event loop, so a
     slow answer means the loop itself is stalled)."""
-    version = int(conn.execute("PRAGMA user_version").fetchone()[0])
+    version = schema_version(conn)
     return Health(status="ok", version=__version__, database_version=version)
 
 

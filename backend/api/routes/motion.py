@@ -11,9 +11,9 @@ from backend.api.auth import allow
 from backend.api.deps import LoopDb, LoopSettings
 from backend.api.models import ErrorOut
 from backend.api.routes.analyses import done_results
-from backend.jobs import results_dir
-from backend.motion import read_gyro_rates, read_motion_about
 from backend.roles import Perm
+from backend.services.jobs import results_dir
+from backend.services.motion import read_gyro_rates, read_motion_about
 
 router = APIRouter(tags=["analyses"])
 

@@ -2,20 +2,20 @@
 
 from __future__ import annotations
 
-import sqlite3
 from typing import Any
 
 from fastapi import APIRouter, HTTPException, Request, Response
 from fastapi.responses import HTMLResponse
 
-from backend import debriefs
 from backend.api.auth import allow
 from backend.api.deps import AppSettings, Db, video_or_404
 from backend.api.models import ErrorOut
-from backend.frames import FrameServer
-from backend.jobs import results_dir
-from backend.reports import STILL_WIDTH_PX, Report, report_of, to_html, to_pdf
+from backend.db import Connection
+from backend.files.frames import FrameServer
 from backend.roles import Perm
+from backend.services import debriefs
+from backend.services.jobs import results_dir
+from backend.services.reports import STILL_WIDTH_PX, Report, report_of, to_html, to_pdf
 from backend.settings import Settings
 from pipeline import VideoError
 
@@ -23,7 +23,7 @@ router = APIRouter(tags=["flights"])
 ERRORS: dict[int | str, dict[str, Any]] = {404: {"model": ErrorOut}, 422: {"model": ErrorOut}}
 
 
-def _report(request: Request, settings: Settings, conn: sqlite3.Connection, video_id: int) -> Report:
+def _report(request: Request, settings: Settings, conn: Connection, video_id: int) -> Report:
     video = video_or_404(conn, video_id)
     current = debriefs.with_signoff(conn, debriefs.build(conn, settings, video))
     frames = sorted({m["frame"] for s in current["spins"] for m in s["moments"]})

@@ -2,20 +2,20 @@
 
 from __future__ import annotations
 
-import sqlite3
 from dataclasses import asdict
 from typing import Any, Literal
 
 from fastapi import APIRouter, HTTPException, Request, Response
 
-from backend import accounts
-from backend.accounts import SESSION_DAYS, AccountError
 from backend.api.auth import User, allow, identity_of
 from backend.api.deps import Db
 from backend.api.models import ErrorOut, LoginIn, PasswordChangeIn, SessionOut, UserOut
-from backend.identity import SESSION_COOKIE, session_secret
+from backend.db import Connection
+from backend.http.identity import SESSION_COOKIE, session_secret
+from backend.http.throttle import LoginThrottle, account_key
 from backend.roles import GUEST, Perm, permissions
-from backend.throttle import LoginThrottle, account_key
+from backend.store import accounts
+from backend.store.accounts import SESSION_DAYS, AccountError
 
 router = APIRouter(tags=["session"])
 ERRORS: dict[int | str, dict[str, Any]] = {
@@ -57,9 +57,7 @@ def too_many(wait: int) -> HTTPException:
     )
 
 
-def checked_password(
-    request: Request, conn: sqlite3.Connection, name: str, password: str
-) -> accounts.UserRow | None:
+def checked_password(request: Request, conn: Connection, name: str, password: str) -> accounts.UserRow | None:
     """The user whose name and password match, through the sign-in throttle.
 
     The attempt is counted against the account before the hash is checked (429 when it has

@@ -5,13 +5,11 @@ from __future__ import annotations
 import csv
 import io
 import json
-import sqlite3
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, HTTPException, Query, Response
 from fastapi.responses import JSONResponse
 
-from backend import tiers
 from backend.api.auth import User, allow
 from backend.api.deps import Db, video_or_404
 from backend.api.models import (
@@ -24,15 +22,17 @@ from backend.api.models import (
     TierPut,
     TierSegmentOut,
 )
-from backend.downloads import attachment, csv_cell
+from backend.db import Connection
+from backend.files.downloads import attachment, csv_cell
 from backend.roles import Perm
+from backend.store import tiers
 from pipeline import Segment, frame_to_ms
 
 router = APIRouter(tags=["tiers"])
 ERRORS: dict[int | str, dict[str, object]] = {404: {"model": ErrorOut}, 422: {"model": ErrorOut}}
 
 
-def tier_out(conn: sqlite3.Connection, row: tiers.TierRow) -> TierOut:
+def tier_out(conn: Connection, row: tiers.TierRow) -> TierOut:
     """A tier with ms times from its video's frame rate."""
     fps = video_or_404(conn, row.video_id).fps
     segments = [
@@ -49,7 +49,7 @@ def tier_out(conn: sqlite3.Connection, row: tiers.TierRow) -> TierOut:
     )  # fmt: skip
 
 
-def tier_or_404(conn: sqlite3.Connection, tier_id: int) -> tiers.TierRow:
+def tier_or_404(conn: Connection, tier_id: int) -> tiers.TierRow:
     """The live tier, or a 404 naming it."""
     row = tiers.get_tier(conn, tier_id)
     if row is None:
@@ -57,7 +57,7 @@ def tier_or_404(conn: sqlite3.Connection, tier_id: int) -> tiers.TierRow:
     return row
 
 
-def conflict(conn: sqlite3.Connection, exc: tiers.StaleVersionError, based_on: int) -> JSONResponse:
+def conflict(conn: Connection, exc: tiers.StaleVersionError, based_on: int) -> JSONResponse:
     """409 with the current state, so the client can show both versions."""
     current = tier_out(conn, exc.current)
     message = (

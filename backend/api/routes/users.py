@@ -7,8 +7,6 @@ from typing import Any
 
 from fastapi import APIRouter, HTTPException
 
-from backend import accounts
-from backend.accounts import AccountError, TokenRow, UserRow
 from backend.api.auth import User, allow
 from backend.api.deps import Db
 from backend.api.models import (
@@ -22,6 +20,8 @@ from backend.api.models import (
     UserWithPasswordOut,
 )
 from backend.roles import Perm
+from backend.store import accounts
+from backend.store.accounts import AccountError, TokenRow, UserRow
 
 router = APIRouter(tags=["users"])
 ERRORS: dict[int | str, dict[str, Any]] = {

@@ -7,8 +7,7 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, UploadFile
 
-from backend import flights, store
-from backend.access import video_condition
+from backend import store
 from backend.api.auth import User, allow
 from backend.api.deps import AppSettings, Db, seen_video_or_404, video_or_404
 from backend.api.models import (
@@ -20,12 +19,14 @@ from backend.api.models import (
     VideoPage,
     VideoPatch,
 )
-from backend.jobs import results_dir
-from backend.media import UploadTooLargeError, store_joined, store_upload, video_values
-from backend.offload import off_loop
-from backend.previews import preview_dir
-from backend.proxies import proxy_path
+from backend.files.media import UploadTooLargeError, store_joined, store_upload, video_values
+from backend.files.previews import preview_dir
 from backend.roles import Perm
+from backend.services.jobs import results_dir
+from backend.services.offload import off_loop
+from backend.services.proxies import proxy_path
+from backend.store import flights
+from backend.store.access import video_condition
 from pipeline import VideoError, probe
 
 #: A demux pass over a 4 GB file takes a few seconds; past this the server is overloaded.

@@ -10,16 +10,23 @@ from fastapi import APIRouter, HTTPException, Request, Response, WebSocket
 from fastapi.responses import HTMLResponse, StreamingResponse
 from pydantic import BaseModel, Field
 
-from backend.access import sees_video
-from backend.accounts import Identity
 from backend.api.auth import User, allow
 from backend.api.deps import LoopDb, LoopSettings, analysis_or_404, video_or_404
 from backend.api.models import ErrorOut
-from backend.offload import off_loop
-from backend.previews import preview_dir
+from backend.files.previews import preview_dir
 from backend.roles import Perm, allowed
-from backend.streams import RECHECK_S, Streams
-from backend.view3d import SceneData, SceneSession, View3D, load_scene_data, subscribe, viser_client_html
+from backend.services.offload import off_loop
+from backend.services.streams import RECHECK_S, Streams
+from backend.store.access import sees_video
+from backend.store.accounts import Identity
+from backend.view3d.adapter import (
+    SceneData,
+    SceneSession,
+    View3D,
+    load_scene_data,
+    subscribe,
+    viser_client_html,
+)
 
 router = APIRouter(tags=["3d"])
 ERRORS: dict[int | str, dict[str, object]] = {

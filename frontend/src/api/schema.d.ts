@@ -1710,7 +1710,7 @@ export interface components {
         };
         /**
          * LoopHealth
-         * @description The worst the server's event loop has done since startup (see ``backend.loopwatch``).
+         * @description The worst the server's event loop has done since startup (see ``backend.http.loopwatch``).
          */
         LoopHealth: {
             /**

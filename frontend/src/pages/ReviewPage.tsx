@@ -1,6 +1,6 @@
 // The review page: frame viewer, accumulators, curves, timeline and agreement, all on one
 // playhead, driven by the keyboard.
-import { useCallback, useEffect, useMemo, useRef, useState } from "react";
+import { useCallback, useEffect, useMemo, useReducer, useRef, useState } from "react";
 import { type Analysis, api, type FrameDetail, must, type RecordField, type Tier, urls, type VideoDetail } from "../api/client";
 import { Accumulators } from "../components/Accumulators";
 import { AgreementPanel } from "../components/AgreementPanel";
@@ -26,14 +26,14 @@ import { useTierEditor } from "../components/useTierEditor";
 import { View3DPanel } from "../components/View3DPanel";
 import { defaultTruth, parseRemembered, phaseTiers, truthKey } from "../lib/agreement";
 import { boundariesOf, moveBoundary } from "../lib/edit";
-import { editCommand, isEditAction, NO_TIER } from "../lib/edit-commands";
-import { can, needs } from "../lib/perms";
-import { frameLabel, framesIn, parsePosition, type Rate } from "../lib/format";
-import { episodeAt, episodeView, stepEpisode } from "../lib/episodes";
-import { actionFor } from "../lib/keys";
+import { can } from "../lib/perms";
+import { frameLabel, type Rate } from "../lib/format";
+import { clampFrame, initialPlayhead, playheadReducer } from "../lib/playhead";
 import { debriefHref, parseRoute, reviewHref } from "../lib/route";
-import { boundaryFrames, disagreement, nextBoundary, previousBoundary } from "../lib/segments";
-import { follow, fullView, type View, zoom } from "../lib/timeline-math";
+import { boundaryFrames, disagreement } from "../lib/segments";
+import type { View } from "../lib/timeline-math";
+import { GoTo } from "./review/GoTo";
+import { type ReviewDialog, useReviewKeys } from "./review/useReviewKeys";
 
 // The fields the curves and the frame panel read: names typed by the server's schema.
 const FIELDS: readonly RecordField[] = [
@@ -50,13 +50,6 @@ const OVERLAY_NAMES: readonly [keyof Overlays, string][] = [
   ["blend", "blend t−1 / t"],
 ];
 
-/** Whether keys go to a text field or a list (checkboxes and buttons keep the shortcuts). */
-function typesText(target: EventTarget | null): boolean {
-  if (!(target instanceof HTMLElement)) return false;
-  if (target instanceof HTMLInputElement) return !["checkbox", "radio", "button", "range"].includes(target.type);
-  return target instanceof HTMLSelectElement || target instanceof HTMLTextAreaElement || target.isContentEditable;
-}
-
 export function ReviewPage(props: { videoId: number; initialFrame: number | null; initialAnalysis: number | null }): React.JSX.Element {
   const { videoId } = props;
   const [video, setVideo] = useState<VideoDetail | null>(null);
@@ -66,10 +59,8 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [columns, setColumns] = useState<Columns | null>(null);
   const [gyro, setGyro] = useState<Gyro | null>(null);
   const [error, setError] = useState<string | null>(null);
-  const [frame, setFrameState] = useState(props.initialFrame ?? 0);
-  const [direction, setDirection] = useState<1 | -1>(1);
-  const [view, setView] = useState<View>({ start: 0, end: 1 });
-  const [playing, setPlaying] = useState(false);
+  const [playhead, dispatch] = useReducer(playheadReducer, props.initialFrame, initialPlayhead);
+  const { frame, direction, view, playing } = playhead;
   const [proxyReady, setProxyReady] = useState(false);
   const [overlays, setOverlays] = useState<Overlays>(DEFAULT_OVERLAYS);
   const [help, setHelp] = useState(false);
@@ -78,7 +69,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [pred, setPred] = useState<number | null>(null);
   const [editId, setEditId] = useState<number | null>(null);
   const [selected, setSelected] = useState<number | null>(null);
-  const [dialog, setDialog] = useState<"new" | "history" | "import" | "export" | null>(null);
+  const [dialog, setDialog] = useState<ReviewDialog | null>(null);
   const [importFile, setImportFile] = useState<File | null>(null);
   const [message, setMessage] = useState<string | null>(null);
   // Lanes hidden by the user, per video (kept in the browser).
@@ -105,8 +96,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         setVideo(v);
         setAnalyses(a);
         setTiers(t);
-        setView(fullView(v.frame_count));
-        setFrameState((f) => Math.min(f, v.frame_count - 1));
+        dispatch({ kind: "loaded", total: v.frame_count });
         setAnalysisId((id) => id ?? a.find((x) => x.status === "done")?.id ?? null);
       },
       (e: Error) => live && setError(e.message),
@@ -202,20 +192,17 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
 
   const seek = useCallback(
     (target: number, user = true) => {
-      const next = Math.min(Math.max(Math.round(target), 0), total - 1);
-      setFrameState((current) => {
-        if (next !== current) setDirection(next > current ? 1 : -1);
-        return next;
-      });
       if (user) {
         metrics.requestedAt = performance.now();
-        metrics.requestedFrame = next;
-        setPlaying(false);
+        metrics.requestedFrame = clampFrame(target, total);
       }
-      setView((v) => follow(v, next, total));
+      dispatch({ kind: "seek", target, total, user });
     },
     [total],
   );
+  const setView = useCallback((view: View) => dispatch({ kind: "view", view }), []);
+  const zoomAtPlayhead = useCallback((factor: number) => dispatch({ kind: "zoom", factor, total }), [total]);
+  const setPlaying = useCallback((playing: boolean | "toggle") => dispatch({ kind: "play", playing }), []);
 
   // The frame in the address, so a review position can be shared (no history entry per step).
   useEffect(() => {
@@ -238,129 +225,26 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
 
   const frameRef = useRef(frame);
   frameRef.current = frame;
-  const modal = dialog !== null || help || editor.conflict !== null;
-  // The handler is rebuilt every render and read through a ref, so a key pressed right after
-  // the page loads already sees the loaded tiers (no stale closure between render and effect).
-  const onKeyRef = useRef<(e: KeyboardEvent) => void>(() => undefined);
-  onKeyRef.current = (e: KeyboardEvent): void => {
-    if (typesText(e.target)) return; // typing in a field is not a command
-    const action = actionFor(e);
-    if (!action) return;
-    if (modal && action.kind !== "close" && action.kind !== "help") return; // a dialog has the keys
-    if ((action.kind === "split" || action.kind === "merge") && e.target instanceof HTMLButtonElement) return; // Enter presses the button
-    e.preventDefault();
-    const f = frameRef.current;
-    const present = editor.present;
-    if (isEditAction(action) && !can(me, "annotate")) {
-      setMessage(`Editing tiers: ${needs("annotate")} (you are ${me?.user.role ?? "not signed in"}).`);
-      return;
-    }
-    if (isEditAction(action)) {
-      const out = editCommand(action, { present, frame: f, total, vocabulary: editor.tier?.vocabulary ?? null, selected });
-      if (out.message !== undefined) setMessage(out.message);
-      if (out.segments !== undefined) editor.edit(out.segments);
-      if (out.selected !== undefined) setSelected(out.selected);
-      if (out.seek !== undefined) seek(out.seek);
-      return;
-    }
-    switch (action.kind) {
-      case "undo":
-        editor.undo();
-        break;
-      case "redo":
-        editor.redo();
-        break;
-      case "cycleTier": {
-        const experts = tiers.filter((t) => t.kind === "expert");
-        if (experts.length === 0) {
-          setDialog("new");
-          break;
-        }
-        const i = experts.findIndex((t) => t.id === editId);
-        setEditId((experts[(i + 1) % experts.length] as Tier).id);
+  useReviewKeys(
+    { frame, total, rate, me, tiers, editId, editor, selected, boundaries, episodes, analysisDone: analysis?.status === "done", help, dialog },
+    {
+      seek,
+      setView: (change) => setView(change(view)),
+      zoomAtPlayhead,
+      togglePlay: () => setPlaying("toggle"),
+      say: setMessage,
+      select: setSelected,
+      editTier: (id) => {
+        setEditId(id);
         setSelected(null);
-        break;
-      }
-      case "newTier":
-        setDialog("new");
-        break;
-      case "history":
-        if (editor.tier) setDialog("history");
-        else setMessage(NO_TIER);
-        break;
-      case "importEaf":
-        filePicker.current?.click();
-        break;
-      case "exportTiers":
-        setDialog("export");
-        break;
-      case "view3d":
-        if (analysis?.status === "done") setShow3d((v) => !v);
-        else setMessage("The 3D view shows an analysis: choose a finished one first.");
-        break;
-      case "comment":
-        setCompose((n) => n + 1);
-        break;
-      case "togglePlay":
-        setPlaying((p) => !p);
-        break;
-      case "step":
-        seek(f + action.frames);
-        break;
-      case "stepSeconds":
-        seek(f + action.seconds * framesIn(1, rate));
-        break;
-      case "boundary": {
-        // While a tier is edited, [ and ] walk its own boundaries (those that can be moved).
-        const walked = editor.tier ? boundariesOf(present) : boundaries;
-        const b = action.direction < 0 ? previousBoundary(walked, f) : nextBoundary(walked, f);
-        if (b !== null) {
-          seek(Math.min(b, total - 1));
-          setSelected(boundariesOf(present).includes(b) ? b : null);
-        }
-        break;
-      }
-      case "zoom":
-        setView((v) => zoom(v, action.factor, f + 0.5, total));
-        break;
-      case "episode": {
-        const i = stepEpisode(episodes, f, action.direction);
-        if (i === null) setMessage(episodes.length === 0 ? "No spin in this flight." : `No ${action.direction > 0 ? "later" : "earlier"} spin.`);
-        else jumpTo(episodes[i] as (typeof episodes)[number]);
-        break;
-      }
-      case "zoomEpisode": {
-        const i = episodeAt(episodes, f);
-        if (i === null) setView(fullView(total));
-        else {
-          const spinView = episodeView(episodes[i] as (typeof episodes)[number], total, rate.num / rate.den);
-          setView((v) => (v.start === spinView.start && v.end === spinView.end ? fullView(total) : spinView));
-        }
-        break;
-      }
-      case "home":
-        seek(0);
-        break;
-      case "end":
-        seek(total - 1);
-        break;
-      case "help":
-        setHelp((h) => !h);
-        break;
-      case "close":
-        // Esc closes what is open, the innermost first: help and dialogs, else the 3D view.
-        if (!help && dialog === null) setShow3d(false);
-        setHelp(false);
-        setDialog(null);
-        setMessage(null);
-        break;
-    }
-  };
-  useEffect(() => {
-    const onKey = (e: KeyboardEvent): void => onKeyRef.current(e);
-    window.addEventListener("keydown", onKey);
-    return () => window.removeEventListener("keydown", onKey);
-  }, []);
+      },
+      openDialog: setDialog,
+      toggleHelp: (open) => setHelp((h) => open ?? !h),
+      toggle3d: (open) => setShow3d((v) => open ?? !v),
+      pickEaf: () => filePicker.current?.click(),
+      composeComment: () => setCompose((n) => n + 1),
+    },
+  );
 
   const onBoundary = useCallback(
     (from: number, to: number, done: boolean) => {
@@ -392,7 +276,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       else seek(next, false);
     }, (1000 * rate.den) / rate.num);
     return () => window.clearInterval(handle);
-  }, [playing, proxyReady, rate, total, seek]);
+  }, [playing, proxyReady, rate, total, seek, setPlaying]);
 
   const play = useMemo(
     () => ({
@@ -402,7 +286,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       onFrame: (f: number) => seek(f, false),
       onEnded: () => setPlaying(false),
     }),
-    [playing, proxyReady, rate, seek],
+    [playing, proxyReady, rate, seek, setPlaying],
   );
 
   if (error) return <p className="error" role="alert">{error}</p>;
@@ -446,7 +330,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         </span>
         <span className="muted small">of {total} frames</span>
         <GoTo rate={rate} total={total} onGo={seek} />
-        <button type="button" onClick={() => setPlaying((p) => !p)} data-testid="play" title="Space">
+        <button type="button" onClick={() => setPlaying("toggle")} data-testid="play" title="Space">
           {playing ? "❚❚ Pause" : "▶ Play"}
         </button>
         <label>
@@ -522,7 +406,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           seek(f);
         }}
         onView={setView}
-        onZoom={(factor) => setView((v) => zoom(v, factor, frameRef.current + 0.5, total))}
+        onZoom={zoomAtPlayhead}
       />
       {help && <HelpOverlay onClose={() => setHelp(false)} />}
       {dialog === "new" && (
@@ -579,40 +463,6 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         />
       )}
     </section>
-  );
-}
-
-/** A frame number or a time typed in, and Enter goes there (a wrong one says why). */
-function GoTo(props: { rate: Rate; total: number; onGo: (frame: number) => void }): React.JSX.Element {
-  const [text, setText] = useState("");
-  const [wrong, setWrong] = useState(false);
-  return (
-    <form
-      className="goto"
-      onSubmit={(e) => {
-        e.preventDefault();
-        const frame = parsePosition(text, props.rate, props.total);
-        setWrong(frame === null);
-        if (frame !== null) {
-          props.onGo(frame);
-          setText("");
-          (document.activeElement as HTMLElement | null)?.blur(); // the keys are the page's again
-        }
-      }}
-    >
-      <input
-        value={text}
-        onChange={(e) => {
-          setText(e.target.value);
-          setWrong(false);
-        }}
-        placeholder="go to frame or time"
-        aria-label="go to frame or time"
-        aria-invalid={wrong}
-        title={`a frame (0-${props.total - 1}), seconds (41.1 s) or a time (0:41.13)`}
-        size={14}
-      />
-    </form>
   );
 }
 

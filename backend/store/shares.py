@@ -2,7 +2,7 @@
 
 The link's secret is shown once and stored only as its SHA-256 (as API tokens are). Opening
 it sets a cookie that makes its holder the link's guest: a visitor without an account who
-reads that one flight (``backend.access``) and writes nothing (``backend.roles``).
+reads that one flight (``backend.store.access``) and writes nothing (``backend.roles``).
 """
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ import secrets
 import sqlite3
 from dataclasses import dataclass
 
-from backend.accounts import Identity, digest
 from backend.roles import GUEST
 from backend.store import now
+from backend.store.accounts import Identity, digest
 
 SHARE_PREFIX = "sp_share_"
 MAX_SHARE_DAYS = 90

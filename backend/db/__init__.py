@@ -225,6 +225,10 @@ MIGRATIONS: tuple[str, ...] = (
 )
 REBUILDS = "-- REBUILDS"  # a migration that rebuilds a table runs with foreign keys off, then checks them
 
+#: A connection, as the rest of the server names it (``sqlite3`` is imported here and in
+#: ``backend/store/`` only, checked by the architecture test).
+Connection = sqlite3.Connection
+
 
 def connect(path: Path) -> sqlite3.Connection:
     """A connection with WAL, foreign keys and a busy timeout; rows by column name."""
@@ -235,6 +239,43 @@ def connect(path: Path) -> sqlite3.Connection:
     conn.execute("PRAGMA busy_timeout=10000")
     conn.execute("PRAGMA synchronous=NORMAL")
     return conn
+
+
+def schema_version(conn: sqlite3.Connection) -> int:
+    """The database's migration number (``PRAGMA user_version``)."""
+    return int(conn.execute("PRAGMA user_version").fetchone()[0])
+
+
+def integrity(path: Path) -> str:
+    """SQLite's ``PRAGMA integrity_check`` of a database file ("ok" when sound)."""
+    conn = sqlite3.connect(path)
+    try:
+        return str(conn.execute("PRAGMA integrity_check").fetchone()[0])
+    finally:
+        conn.close()
+
+
+def copy_online(source: Path, target: Path) -> None:
+    """A consistent copy of the database at ``source`` in a new file ``target``, taken page by
+    page while others may write (SQLite's online backup)."""
+    src = connect(source)
+    dst = sqlite3.connect(target)
+    try:
+        src.backup(dst)
+    finally:
+        dst.close()
+        src.close()
+
+
+@contextmanager
+def reading(path: Path) -> Iterator[sqlite3.Connection]:
+    """A read-only connection to a database file (a backup's copy), rows by column name."""
+    conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True)
+    conn.row_factory = sqlite3.Row
+    try:
+        yield conn
+    finally:
+        conn.close()
 
 
 def migrate(conn: sqlite3.Connection) -> int:

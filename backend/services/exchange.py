@@ -9,15 +9,13 @@ and an edited one goes back into its own ELAN tier with the expert's own values.
 from __future__ import annotations
 
 import re
-import sqlite3
 from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from backend import tiers
-from backend.db import transaction
-from backend.store import VideoRow, now
+from backend.db import Connection
+from backend.store import VideoRow, documents, tiers
 from pipeline import (
     EafDocument,
     EafError,
@@ -78,7 +76,7 @@ class ImportResult:
     notes: dict[str, str]  # imported tiers, what was left out or cut of them (at the video's ends)
 
 
-def _free_name(conn: sqlite3.Connection, video_id: int, name: str) -> str:
+def _free_name(conn: Connection, video_id: int, name: str) -> str:
     taken = {t.name for t in tiers.list_tiers(conn, video_id)}
     if name not in taken:
         return name
@@ -233,7 +231,7 @@ def prepare_import(
 
 
 def store_import(
-    conn: sqlite3.Connection,
+    conn: Connection,
     video: VideoRow,
     data: bytes,
     filename: str,
@@ -244,13 +242,7 @@ def store_import(
     imported = []
     skipped = dict(prepared.skipped)
     notes: dict[str, str] = {}
-    with transaction(conn):
-        cur = conn.execute(
-            "INSERT INTO eaf_documents (video_id, original_name, content, imported_at, imported_by)"
-            " VALUES (?, ?, ?, ?, ?)",
-            (video.id, filename, data, now(), author),
-        )
-        document_id = int(cur.lastrowid or 0)
+    document_id = documents.add_document(conn, video.id, filename, data, author)
     for name, checked, vocabulary, used, annotator in prepared.ready:
         try:
             made = tiers.create_tier(
@@ -266,7 +258,7 @@ def store_import(
 
 
 def import_eaf(
-    conn: sqlite3.Connection,
+    conn: Connection,
     video: VideoRow,
     data: bytes,
     filename: str,
@@ -303,23 +295,20 @@ def _reverse(mapping: Mapping[str, str]) -> dict[str, str]:
     return out
 
 
-def export_eaf(conn: sqlite3.Connection, video: VideoRow, chosen: list[tiers.TierRow]) -> bytes:
+def export_eaf(conn: Connection, video: VideoRow, chosen: list[tiers.TierRow]) -> bytes:
     """EAF with the ``chosen`` tiers, on top of the last imported document when there is one."""
-    row = conn.execute(
-        "SELECT id, content, original_name FROM eaf_documents WHERE video_id=? ORDER BY id DESC LIMIT 1",
-        (video.id,),
-    ).fetchone()
+    row = documents.last_document(conn, video.id)
     if row is None:
         tree = new_document(None, media_name=video.original_name)
         original = None
     else:
-        tree = parse_bytes(row["content"], row["original_name"])
-        original = read_document(tree, Path(row["original_name"]))
+        tree = parse_bytes(row.content, row.original_name)
+        original = read_document(tree, Path(row.original_name))
     root = tree.getroot()
     written: set[str] = set()
     for tier in chosen:
         origin = (
-            tier.origin if tier.origin and row is not None and tier.origin.document_id == row["id"] else None
+            tier.origin if tier.origin and row is not None and tier.origin.document_id == row.id else None
         )
         name = origin.tier if origin and origin.tier not in written else tier.name
         mapping = origin.mapping if origin else {}

@@ -1,4 +1,8 @@
-"""All SQL lives here: small functions over a connection, returning typed rows."""
+"""All SQL lives in this package: small functions over a connection, returning typed rows.
+
+Videos and analyses here; every other table in a module of its own beside this one
+(``accounts``, ``tiers``, ``comments``, ``flights``, ``shares``, ``signoffs``, ``access``,
+``documents``)."""
 
 from __future__ import annotations
 
@@ -121,7 +125,7 @@ def list_videos(
     visible: tuple[str, list[Any]] = ("1 = 1", []),
 ) -> tuple[list[VideoRow], int]:
     """A page of videos (optionally with a tag) and the total count, of those ``visible``
-    selects (an SQL condition on ``id`` with its arguments, from ``backend.access``)."""
+    selects (an SQL condition on ``id`` with its arguments, from ``backend.store.access``)."""
     if sort not in _SORT_KEYS:  # a column name cannot be a bound parameter: only known ones
         raise ValueError(f"cannot sort by {sort!r}; known: {', '.join(_SORT_KEYS)}")
     condition, visible_args = visible
@@ -295,3 +299,23 @@ def recover_interrupted(conn: sqlite3.Connection, max_attempts: int = 2) -> tupl
             "UPDATE analyses SET status='queued', frames_done=0, started_at=NULL WHERE status='running'"
         ).rowcount
     return requeued, failed
+
+
+def queued_analysis_ids(conn: sqlite3.Connection) -> set[int]:
+    """The analyses waiting to run."""
+    return {int(r["id"]) for r in conn.execute("SELECT id FROM analyses WHERE status='queued'")}
+
+
+def done_analysis_ids(conn: sqlite3.Connection) -> list[int]:
+    """The analyses that finished, by id."""
+    return [int(r["id"]) for r in conn.execute("SELECT id FROM analyses WHERE status='done' ORDER BY id")]
+
+
+def stored_names(conn: sqlite3.Connection) -> dict[int, str]:
+    """Every video's file name in the media folder, by video id."""
+    return {int(r["id"]): str(r["stored_name"]) for r in conn.execute("SELECT id, stored_name FROM videos")}
+
+
+def tier_count(conn: sqlite3.Connection) -> int:
+    """How many tiers are stored, of every video."""
+    return int(conn.execute("SELECT COUNT(*) FROM tiers").fetchone()[0])

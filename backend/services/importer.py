@@ -9,8 +9,8 @@ from pathlib import Path
 
 from backend import store
 from backend.db import connect, migrate
-from backend.exchange import import_eaf
-from backend.media import UploadTooLargeError, store_file, video_values
+from backend.files.media import UploadTooLargeError, store_file, video_values
+from backend.services.exchange import import_eaf
 from backend.settings import Settings
 from pipeline import EafError, VideoError, __version__, find_videos, preset
 

@@ -3,19 +3,20 @@ from the newest finished analysis, with the comments and marks, and what it is b
 
 from __future__ import annotations
 
-import sqlite3
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from backend import comments, flights, signoffs, store, tiers
-from backend.jobs import results_dir
-from backend.results import read_columns, read_json, with_episodes
+from backend import store
+from backend.db import Connection
+from backend.files.results import read_columns, read_json, with_episodes
+from backend.services.jobs import results_dir
 from backend.settings import Settings
+from backend.store import comments, flights, signoffs, tiers
 from pipeline import debrief, rotation_stop_s
 
 
-def latest_done(conn: sqlite3.Connection, video_id: int) -> store.AnalysisRow | None:
+def latest_done(conn: Connection, video_id: int) -> store.AnalysisRow | None:
     """The video's newest finished analysis, or None."""
     done = [a for a in store.list_analyses(conn, video_id) if a.status == "done"]
     return max(done, key=lambda a: a.id) if done else None
@@ -30,7 +31,7 @@ def _stop_times(folder: Path, episodes: list[dict[str, Any]], fps: float) -> lis
     return out
 
 
-def build(conn: sqlite3.Connection, settings: Settings, video: store.VideoRow) -> dict[str, Any]:
+def build(conn: Connection, settings: Settings, video: store.VideoRow) -> dict[str, Any]:
     """The debrief of a video (a student's flight, or any video: then without a brief).
 
     Its ``basis`` names everything it was made from, so a sign-off can tell later whether
@@ -100,7 +101,7 @@ def build(conn: sqlite3.Connection, settings: Settings, video: store.VideoRow) -
     }
 
 
-def with_signoff(conn: sqlite3.Connection, current: dict[str, Any]) -> dict[str, Any]:
+def with_signoff(conn: Connection, current: dict[str, Any]) -> dict[str, Any]:
     """The debrief with its newest sign-off, and whether what it was based on changed since."""
     signed = signoffs.latest_signoff(conn, current["video_id"])
     if signed is None:

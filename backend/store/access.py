@@ -12,8 +12,8 @@ from __future__ import annotations
 import sqlite3
 from typing import Any
 
-from backend.accounts import Identity
 from backend.roles import GUEST
+from backend.store.accounts import Identity
 
 SEES_ALL = frozenset({"admin", "expert"})
 

@@ -31,7 +31,7 @@ def serve(
     """Serve the SpinPhase API (and, once built, the browser app)."""
     import uvicorn
 
-    from backend.cli_users import first_admin
+    from backend.cli.users import first_admin
     from backend.main import create_app
     from backend.settings import Settings
 
@@ -57,7 +57,7 @@ def import_command(
     ] = None,
 ) -> None:
     """Register a folder of videos with their .eaf tiers in the server's data folder."""
-    from backend.importer import import_folder
+    from backend.services.importer import import_folder
     from backend.settings import Settings
     from pipeline import PRESETS
     from pipeline.cli import err, fail
@@ -83,7 +83,7 @@ def backup_command(
     data: Annotated[Path, typer.Option("--data", help="Data folder of the server.")] = Path("data"),
 ) -> None:
     """Copy the database and files consistently, also while the server runs (SQLite online backup)."""
-    from backend.backup import BackupError, backup
+    from backend.services.backup import BackupError, backup
     from backend.settings import Settings
     from pipeline.cli import err, fail
 
@@ -106,7 +106,7 @@ def restore_command(
     ] = False,
 ) -> None:
     """Bring a backup back as the data folder (stop the server first)."""
-    from backend.backup import BackupError, restore
+    from backend.services.backup import BackupError, restore
     from pipeline.cli import err, fail
 
     try:
@@ -128,7 +128,7 @@ def openapi(
     ),
 ) -> None:
     """Write the server's OpenAPI schema (the browser app's types are generated from it)."""
-    from backend.openapi import write_schema
+    from backend.http.openapi import write_schema
     from pipeline.cli import err
 
     changed = write_schema(out)
@@ -138,7 +138,7 @@ def openapi(
 def build_app() -> typer.Typer:
     """Every ``spinphase`` command: the pipeline's, then serve, import, backup, restore, openapi
     and the ``user`` group."""
-    from backend.cli_users import user_app
+    from backend.cli.users import user_app
 
     app = pipeline_app()
     app.command()(serve)

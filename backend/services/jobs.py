@@ -17,7 +17,6 @@ import logging
 import os
 import re
 import shutil
-import sqlite3
 import statistics
 import time
 from collections.abc import Callable
@@ -25,13 +24,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from backend import store, tiers
-from backend.background import BackgroundLoop
-from backend.db import connect
-from backend.motion import write_motion
-from backend.previews import PREVIEW_WIDTH, PreviewWriter, preview_dir
-from backend.results import CHECKPOINT, ResultsWriter
+from backend import store
+from backend.db import Connection, connect
+from backend.files.previews import PREVIEW_WIDTH, PreviewWriter, preview_dir
+from backend.files.results import CHECKPOINT, ResultsWriter
+from backend.services.background import BackgroundLoop
+from backend.services.motion import write_motion
 from backend.settings import Settings
+from backend.store import tiers
 from pipeline import (
     METHOD_TIER,
     STAGES,
@@ -215,7 +215,7 @@ def _abandon(writer: ResultsWriter | None, previews: PreviewWriter | None) -> No
 
 def _run_flight(
     job: JobSpec,
-    conn: sqlite3.Connection,
+    conn: Connection,
     index: FrameIndex,
     params: Params,
     times: StageTimes,
@@ -260,7 +260,7 @@ def _run_flight(
     return writer, summary_of(index.frame_count, counts, final.spins, job.fps), resumed_at
 
 
-def remove_leftovers(settings: Settings, conn: sqlite3.Connection) -> list[str]:
+def remove_leftovers(settings: Settings, conn: Connection) -> list[str]:
     """At startup, before any upload or analysis runs: remove what an ended process half wrote.
 
     Unfinished results and previews (``*.partial`` folders) and media files no video row names
@@ -269,7 +269,7 @@ def remove_leftovers(settings: Settings, conn: sqlite3.Connection) -> list[str]:
     removed, relative to the data folder.
     """
     removed: list[str] = []
-    queued = {str(r["id"]) for r in conn.execute("SELECT id FROM analyses WHERE status='queued'")}
+    queued = {str(i) for i in store.queued_analysis_ids(conn)}
     for root in (settings.analyses_dir, settings.previews_dir):
         for leftover in sorted(root.glob("*.partial")) if root.is_dir() else []:
             resumable = root == settings.analyses_dir and (leftover / CHECKPOINT).is_file()
@@ -277,7 +277,7 @@ def remove_leftovers(settings: Settings, conn: sqlite3.Connection) -> list[str]:
                 continue  # a whole flight cut off after a stretch: its job resumes there
             shutil.rmtree(leftover, ignore_errors=True)
             removed.append(str(leftover.relative_to(settings.data_dir)))
-    known = {r["stored_name"] for r in conn.execute("SELECT stored_name FROM videos")}
+    known = set(store.stored_names(conn).values())
     for path in sorted(settings.media_dir.iterdir()) if settings.media_dir.is_dir() else []:
         if path.is_file() and path.name not in known:
             path.unlink(missing_ok=True)
@@ -308,7 +308,7 @@ class JobRunner(BackgroundLoop):
             log.warning("after restart: removed %d unfinished file(s): %s", len(removed), ", ".join(removed))
         self._thread.start()
 
-    def _drop_partials(self, conn: sqlite3.Connection, analysis_id: int, video_id: int) -> None:
+    def _drop_partials(self, conn: Connection, analysis_id: int, video_id: int) -> None:
         """What a task that died had half written: never shown, so removed."""
         folder = results_dir(self.settings, analysis_id)
         previews = preview_dir(self.settings.previews_dir, video_id)
@@ -354,7 +354,7 @@ class JobRunner(BackgroundLoop):
         finally:
             conn.close()
 
-    def _spec(self, conn: sqlite3.Connection, row: store.AnalysisRow) -> JobSpec | None:
+    def _spec(self, conn: Connection, row: store.AnalysisRow) -> JobSpec | None:
         """What a claimed analysis needs to run; None (and the row failed) without its video."""
         video = store.get_video(conn, row.video_id)
         if video is None:
@@ -389,7 +389,7 @@ class JobRunner(BackgroundLoop):
             conn.close()
         return ran
 
-    def _launch(self, conn: sqlite3.Connection, row: store.AnalysisRow) -> None:
+    def _launch(self, conn: Connection, row: store.AnalysisRow) -> None:
         job = self._spec(conn, row)
         if job is None:
             return
@@ -398,7 +398,7 @@ class JobRunner(BackgroundLoop):
         body = run_local_job if isinstance(self.executor, LocalExecutor) else run_job
         self._running[row.id] = (self.executor.submit(body, job, f"spinphase-analysis-{row.id}"), None)
 
-    def _reap(self, conn: sqlite3.Connection) -> None:
+    def _reap(self, conn: Connection) -> None:
         for analysis_id, (task, cancel_seen) in list(self._running.items()):
             if task.done():
                 del self._running[analysis_id]

@@ -12,7 +12,7 @@ from starlette.staticfiles import StaticFiles
 from starlette.types import Scope
 
 #: Where ``make frontend`` writes the build, relative to this source tree.
-DIST_DIR = Path(__file__).resolve().parents[1] / "frontend" / "dist"
+DIST_DIR = Path(__file__).resolve().parents[2] / "frontend" / "dist"
 
 NOT_BUILT = """<!doctype html><meta charset="utf-8"><title>SpinPhase</title>
 <p>The browser app is not built. Run <code>make frontend</code> (or <code>make run</code>),

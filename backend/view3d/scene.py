@@ -6,7 +6,7 @@ of every frame) is a polyline through the box, coloured by the method's phase: s
 the aircraft rotates, lost in the dive. The current frame's slice carries the frame as a
 textured plane, its keypoint displacements and A_R as a height field. Beside the box the
 camera's attitude, integrated from the inter-frame rotations, turns and pitches as a frustum
-with its trail. :mod:`backend.view3d` draws these with viser handles.
+with its trail. :mod:`backend.view3d.adapter` draws these with viser handles.
 """
 
 from __future__ import annotations

@@ -8,9 +8,9 @@ import json
 import sqlite3
 from dataclasses import asdict, dataclass
 
-from backend.accounts import AccountError, UserRow, add_user, get_user
 from backend.db import transaction
 from backend.store import now
+from backend.store.accounts import AccountError, UserRow, add_user, get_user
 from pipeline import SpinBrief
 
 MAX_TEXT = 200  # an aircraft's name or an exercise's title

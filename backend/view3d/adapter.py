@@ -7,7 +7,7 @@ that viser client to the scene session it was opened for. Every client gets its 
 (viser's per-client scene API), so tabs on different videos each see their own.
 
 A session's nodes are added once and then updated in place as the playhead moves: the
-primitives come from the pure functions of :mod:`backend.scene`.
+primitives come from the pure functions of :mod:`backend.view3d.scene`.
 """
 
 from __future__ import annotations
@@ -31,9 +31,9 @@ import numpy as np
 import numpy.typing as npt
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
-from backend import scene
-from backend.previews import read_preview
-from backend.results import PairIndex, read_columns, read_json
+from backend.files.previews import read_preview
+from backend.files.results import PairIndex, read_columns, read_json
+from backend.view3d import scene
 from pipeline import Grid, Params, eps_for, grid_for, vote_rotation
 
 log = logging.getLogger(__name__)

@@ -18,7 +18,7 @@ from fastapi import HTTPException
 from starlette.types import Scope
 
 from backend.db import ConnectionPool
-from backend.identity import request_headers, resolve
+from backend.http.identity import request_headers, resolve
 from backend.roles import Perm, allowed
 
 RECHECK_S = 2.0

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from backend.results import read_json
+from backend.files.results import read_json
 
 if TYPE_CHECKING:  # imported when a report is made: fpdf2 (with fontTools and Pillow) and
     # Jinja2 would add a third to the server's objects, and every full GC pause with them
@@ -58,7 +58,7 @@ def decimated(values: np.ndarray, fps: float, points: int = CURVE_POINTS) -> lis
 
 
 def report_of(debrief: dict[str, Any], results: Path | None, stills: dict[int, bytes]) -> Report:
-    """The report of a debrief (:func:`backend.debriefs.build`), its analysis' results folder
+    """The report of a debrief (:func:`backend.services.debriefs.build`), its analysis' results folder
     (None: not analysed) and the stills of its key moments."""
     fps = float(debrief["fps"])
     segments: list[dict[str, Any]] = []

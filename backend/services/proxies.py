@@ -12,8 +12,8 @@ from multiprocessing.process import BaseProcess
 from pathlib import Path
 
 from backend import store
-from backend.background import BackgroundLoop
 from backend.db import connect
+from backend.services.background import BackgroundLoop
 from backend.settings import Settings
 from pipeline import write_proxy
 

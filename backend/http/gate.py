@@ -17,7 +17,7 @@ from starlette.routing import Match
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from backend.api.auth import BODY_KEY, PERMISSION_KEY
-from backend.limits import capped, refuse
+from backend.http.limits import capped, refuse
 from backend.roles import Perm, allowed, refusal
 
 

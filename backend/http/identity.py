@@ -12,16 +12,15 @@ someone not allowed to upload be refused before a byte of it lands on disk.
 from __future__ import annotations
 
 import secrets
-import sqlite3
 from http.cookies import SimpleCookie
 from urllib.parse import urlsplit
 
 from starlette.types import ASGIApp, Receive, Scope, Send
 
-from backend.accounts import Identity, session_identity, token_identity
-from backend.db import ConnectionPool
-from backend.limits import refuse
-from backend.shares import SHARE_COOKIE, share_identity
+from backend.db import Connection, ConnectionPool
+from backend.http.limits import refuse
+from backend.store.accounts import Identity, session_identity, token_identity
+from backend.store.shares import SHARE_COOKIE, share_identity
 
 SESSION_COOKIE = "spinphase_session"
 CSRF_HEADER = "x-csrf-token"
@@ -54,7 +53,7 @@ def same_origin(headers: dict[str, str]) -> bool:
     return origin is not None and urlsplit(origin).netloc == headers.get("host")
 
 
-def resolve(conn: sqlite3.Connection, headers: dict[str, str]) -> Identity | None:
+def resolve(conn: Connection, headers: dict[str, str]) -> Identity | None:
     """Who a request's token or session cookie names now (None: nobody, or no longer)."""
     authorization = headers.get("authorization", "")
     if authorization:

@@ -16,11 +16,11 @@ import datetime as dt
 import hashlib
 import json
 import shutil
-import sqlite3
 from dataclasses import dataclass
 from pathlib import Path
 
-from backend.db import connect, migrate
+from backend import store
+from backend.db import connect, copy_online, integrity, migrate, reading
 from backend.settings import Settings
 
 MANIFEST = "spinphase-backup.json"
@@ -59,15 +59,6 @@ def _copy_tree(source: Path, target: Path) -> tuple[int, int]:
     return len(files), sum(p.stat().st_size for p in files)
 
 
-def integrity(db: Path) -> str:
-    """SQLite's ``PRAGMA integrity_check`` of a database file ("ok" when sound)."""
-    conn = sqlite3.connect(db)
-    try:
-        return str(conn.execute("PRAGMA integrity_check").fetchone()[0])
-    finally:
-        conn.close()
-
-
 def backup(settings: Settings, dest: Path) -> BackupReport:
     """A consistent copy of the data folder in ``dest`` (which must not exist or be empty)."""
     if not settings.db_path.is_file():
@@ -80,38 +71,23 @@ def backup(settings: Settings, dest: Path) -> BackupReport:
     shutil.rmtree(partial, ignore_errors=True)
     partial.mkdir(parents=True)
     try:
-        source = connect(settings.db_path)
-        target = sqlite3.connect(partial / settings.db_path.name)
-        try:
-            source.backup(target)  # online: pages copied consistently while others write
-        finally:
-            target.close()
-            source.close()
-        snapshot = sqlite3.connect(partial / settings.db_path.name)
-        snapshot.row_factory = sqlite3.Row
-        try:
-            videos = snapshot.execute("SELECT id, stored_name FROM videos").fetchall()
-            analyses = [r["id"] for r in snapshot.execute("SELECT id FROM analyses WHERE status='done'")]
-            tiers = int(snapshot.execute("SELECT COUNT(*) FROM tiers").fetchone()[0])
-        finally:
-            snapshot.close()
+        copy_online(settings.db_path, partial / settings.db_path.name)  # consistent while others write
+        with reading(partial / settings.db_path.name) as snapshot:
+            videos, analyses = store.stored_names(snapshot), store.done_analysis_ids(snapshot)
+            tiers = store.tier_count(snapshot)
         files, size = 1, (partial / settings.db_path.name).stat().st_size
         (partial / "media").mkdir()
-        for video in videos:
-            src = settings.media_dir / video["stored_name"]
+        for video_id, stored_name in sorted(videos.items()):
+            src = settings.media_dir / stored_name
             if not src.is_file():
-                raise BackupError(
-                    f"video {video['id']}'s file {src.name} is missing from {settings.media_dir}"
-                )
+                raise BackupError(f"video {video_id}'s file {src.name} is missing from {settings.media_dir}")
             shutil.copy2(src, partial / "media" / src.name)
             files, size = files + 1, size + src.stat().st_size
         for aid in analyses:
             n, b = _copy_tree(settings.analyses_dir / str(aid), partial / "analyses" / str(aid))
             files, size = files + n, size + b
-        for video in videos:
-            n, b = _copy_tree(
-                settings.previews_dir / str(video["id"]), partial / "previews" / str(video["id"])
-            )
+        for video_id in sorted(videos):
+            n, b = _copy_tree(settings.previews_dir / str(video_id), partial / "previews" / str(video_id))
             files, size = files + n, size + b
         report = BackupReport(dest, len(videos), len(analyses), tiers, files, size)
         (partial / MANIFEST).write_text(

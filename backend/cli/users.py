@@ -6,7 +6,6 @@ capture them; everything said about them goes to standard error.
 
 from __future__ import annotations
 
-import sqlite3
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -15,11 +14,11 @@ from typing import Annotated
 
 import typer
 
-from backend import accounts
-from backend.accounts import AccountError, UserRow
-from backend.db import connect, migrate
+from backend.db import Connection, connect, migrate
 from backend.roles import ROLES
 from backend.settings import Settings
+from backend.store import accounts
+from backend.store.accounts import AccountError, UserRow
 from pipeline.cli import err, fail, out
 
 user_app = typer.Typer(help="Manage accounts: add, list, set-role, reset-password, disable, enable, token.")
@@ -31,7 +30,7 @@ StdinOption = Annotated[
 
 
 @contextmanager
-def _database(data: Path, create: bool = False) -> Iterator[sqlite3.Connection]:
+def _database(data: Path, create: bool = False) -> Iterator[Connection]:
     """The data folder's database; only ``user add`` may start a new folder (a typo must not)."""
     settings = Settings(data_dir=data)
     if not create and not settings.db_path.is_file():
@@ -45,7 +44,7 @@ def _database(data: Path, create: bool = False) -> Iterator[sqlite3.Connection]:
         conn.close()
 
 
-def _named(conn: sqlite3.Connection, name: str) -> UserRow:
+def _named(conn: Connection, name: str) -> UserRow:
     user = accounts.user_named(conn, name)
     if user is None:
         known = ", ".join(u.name for u in accounts.list_users(conn)) or "none yet"
