@@ -108,7 +108,9 @@ def measure_pair(
     # A slow turn moves the ground under the voting's motion gate, and is still a measure of
     # the camera's rate (a stabilised camera's few deg/s); the episodes decide what a fit on
     # still pairs may stand for (``episodes.spin_rates``).
-    turn = rotation_between(moved0, moved1, grid.frame_width, grid.frame_height, params.camera_hfov_deg)
+    turn = rotation_between(
+        moved0, moved1, grid.frame_width, grid.frame_height, params.camera_hfov_deg, lens=params.camera_lens
+    )
     camera_rate = None if turn is None else turn.angle_deg * fps
     yaw_rate = None if turn is None else turn.angle_deg * fps * math.hypot(turn.axis[1], turn.axis[2])
     if times:
@@ -248,7 +250,7 @@ def _detected(
     frames: Iterable[GreyImage], params: Params, fps: float, times: StageTimer | None
 ) -> Iterator[tuple[int, int, Drift | None, FrameFeatures]]:
     """Each frame's size, its frame-wide cues (the profile drift and dense flow) and keypoints."""
-    drift = ProfileTrack(fps, params.profile_window_s)
+    drift = ProfileTrack(fps, params.profile_window_s, params.static_mask)
     for image in frames:
         t0 = times.start() if times else 0
         drifted = drift.step(image)

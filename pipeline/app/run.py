@@ -11,11 +11,14 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from pipeline import __version__
 from pipeline.analysis.detector import FrameDetail, analyse_stream, frame_detail
 from pipeline.analysis.evaluation import Score, boundary_offsets, boundary_offsets_ms, jaccard
 from pipeline.app.scanning import Scan, analyse_scanned
 from pipeline.app.timing import StageTimes
+from pipeline.cues.camera import LensFit, fit_lens
 from pipeline.flight.coarse import worth_scanning
 from pipeline.flight.episodes import Episode
 from pipeline.flight.summary import spin_summary
@@ -94,6 +97,29 @@ def analyze_video(
     frames = iter_grey(path, params.process_width, params.process_height, start_frame, end_frame)
     t = analyse_stream(frames, params, fps, start_frame, times, on_frame)
     return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes)
+
+
+def fit_video_lens(
+    video: str | Path, params: Params, frames: int = 40, analysis: Analysis | None = None
+) -> tuple[LensFit | None, list[int]]:
+    """The lens a video's spins fit best (:func:`pipeline.cues.camera.fit_lens`), from the
+    kept pairs of up to ``frames`` frames spread over its spins' rotation phases; with the
+    frames used. No spin, no answer: a camera that does not turn says nothing of its lens."""
+    analysis = analysis or analyze_video(video, params)
+    rate = {r.frame: r.evidence.camera_rate_deg_s for r in analysis.records}
+    turning = [
+        f for e in analysis.episodes for f in range(e.start, e.rotation_end) if rate.get(f) is not None
+    ]
+    if not turning:
+        return None, []
+    chosen = sorted({turning[round(i)] for i in np.linspace(0, len(turning) - 1, min(frames, len(turning)))})
+    pairs = []
+    for frame in chosen:
+        if frame < 1:
+            continue
+        d = detail_at(video, frame, params)
+        pairs.append((d.prev_pts[d.kept], d.cur_pts[d.kept]))
+    return fit_lens(pairs, params.process_width, params.process_height), chosen
 
 
 def detail_at(video: str | Path, frame: int, params: Params) -> FrameDetail:

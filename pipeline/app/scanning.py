@@ -59,7 +59,9 @@ def coarse_pass(
     for s, first, second in iter_pairs(path, index, w, h, plan.samples):
         pairs = match(detect(first, params), detect(second, params), params)
         evidence = measure_pair(pairs, params, grid, fps).evidence
-        track = ProfileTrack(fps, params.profile_window_s)  # the brightness cues of this pair alone
+        track = ProfileTrack(
+            fps, params.profile_window_s, params.static_mask
+        )  # the brightness cues of this pair alone
         track.step(first)
         drift = track.step(second)
         if might_be_spin(evidence if drift is None else drift.onto(evidence), params):

@@ -6,14 +6,14 @@ from __future__ import annotations
 
 import typer
 
-from pipeline.cli import analyze, batch, bench, evaluate, join, mask, synth, tuning
+from pipeline.cli import analyze, batch, bench, evaluate, join, lens, mask, synth, tuning
 from pipeline.cli.common import err, fail, load_params, out, progress_bar
 
 __all__ = ["build_app", "err", "fail", "load_params", "main", "out", "progress_bar"]
 
 
 def build_app() -> typer.Typer:
-    """The pipeline's commands: analyze, evaluate, synth, bench, batch, join, mask, tune, report."""
+    """The pipeline's commands: analyze, evaluate, synth, bench, batch, join, mask, lens, tune, report."""
     app = typer.Typer(
         name="spinphase",
         help="Aircraft spin-recovery phases (rotation, diving, recovery) from on-board video.",
@@ -23,7 +23,7 @@ def build_app() -> typer.Typer:
     )
     for command in (
         analyze.analyze, evaluate.evaluate, synth.synth, bench.bench, batch.batch, join.join, mask.mask,
-        tuning.tune, tuning.report,
+        lens.lens, tuning.tune, tuning.report,
     ):  # fmt: skip
         app.command()(command)
     return app

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from pipeline.cli.common import err, fail, load_params, progress_bar
+from pipeline.cues.lens import CAMERAS
 from pipeline.io.eaf import METHOD_TIER, EafError
 from pipeline.io.video import VideoError, probe
 
@@ -39,11 +40,24 @@ def analyze(
     end_frame: Annotated[
         int | None, typer.Option("--end-frame", min=1, help="Frame after the last one analysed.")
     ] = None,
+    camera: Annotated[
+        str | None,
+        typer.Option(
+            "--camera",
+            help=f"The camera's lens by name ({', '.join(CAMERAS)}), over the parameters' "
+            "camera_lens and camera_hfov_deg.",
+        ),
+    ] = None,
 ) -> None:
     """Label every frame of VIDEO as rotation, diving or recovery; write an ELAN tier."""
     from pipeline.app.run import analyze_video, check_outputs, default_output, preflight_into, write_analysis
 
     params = load_params(params_file, preset_name)
+    if camera is not None:
+        if camera not in CAMERAS:
+            fail(f"unknown camera {camera!r}; known: {', '.join(CAMERAS)}")
+        lens, hfov = CAMERAS[camera]
+        params = params.with_(camera_lens=lens, camera_hfov_deg=hfov)
     eaf_out = output or default_output(video)
     try:
         info = probe(video)
@@ -72,4 +86,5 @@ def analyze(
     spin = spin_summary(result.records, result.states, result.episodes, fps, start_frame)
     parts = ", ".join(f"{k} {v:.2f} s" for k, v in spin["phase_durations_s"].items())
     err.print(f"{len(result.records)} frames: {parts} -> {eaf_out}", highlight=False)
-    err.print(f"{describe(spin)} (camera_hfov_deg {params.camera_hfov_deg:g})", highlight=False)
+    camera_note = f"{params.camera_lens} lens, camera_hfov_deg {params.camera_hfov_deg:g}"
+    err.print(f"{describe(spin)} ({camera_note})", highlight=False)

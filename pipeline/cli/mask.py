@@ -47,7 +47,7 @@ def mask(
         highlight=False,
     )
     if output is None:
-        out.print(text, highlight=False)
+        out.print(text, highlight=False, soft_wrap=True)  # one line: JSON to copy or pipe
     else:
         output.write_text(text + "\n")
         out.print(f"-> {output} (analyze --params {output})", highlight=False)

@@ -1,8 +1,9 @@
 """The camera's own rotation between two frames, fitted to the kept matches.
 
 At altitude the ground is far compared with the distance flown between frames, so the
-inter-frame homography is close to a pure rotation: ``H ~ K R K^-1`` with ``K`` the pinhole
-intrinsics from the horizontal field of view, and ``R`` is fitted directly. ``R`` gives the
+inter-frame motion is close to a pure rotation of the rays each pixel looks along (for a
+pinhole, ``H ~ K R K^-1``; for a fisheye, the rays of :mod:`pipeline.cues.lens`), and ``R``
+is fitted to the rays directly. ``R`` gives the
 spin itself in degrees per second, whatever the camera's tilt (the image-plane rotation of a
 similarity fit is only the part about the optical axis).
 """
@@ -10,11 +11,14 @@ similarity fit is only the part about the optical axis).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 import numpy.typing as npt
+
+from pipeline.cues.lens import LensName, focal_px, unit_rays
 
 FloatArray = npt.NDArray[np.float32]
 
@@ -46,11 +50,6 @@ def intrinsics(width: int, height: int, hfov_deg: float) -> npt.NDArray[np.float
     return np.array([[f, 0, width / 2], [0, f, height / 2], [0, 0, 1]], dtype=np.float64)
 
 
-def _unit_rays(pts: FloatArray, k_inv: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    rays = np.column_stack([pts.astype(np.float64), np.ones(len(pts))]) @ k_inv.T
-    return np.asarray(rays / np.linalg.norm(rays, axis=1, keepdims=True), np.float64)
-
-
 def _fit_rotations(a: npt.NDArray[np.float64], b: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """Kabsch: the rotations R (batched over the leading axis) minimising sum |R a_i - b_i|^2."""
     u, _s, vt = np.linalg.svd(np.swapaxes(b, -1, -2) @ a)
@@ -66,6 +65,7 @@ def rotation_between(
     height: int,
     hfov_deg: float,
     tolerance_px: float = 1.5,
+    lens: LensName = "pinhole",
 ) -> InterFrameRotation | None:
     """The camera rotation that maps frame t-1's view onto frame t's, or None.
 
@@ -82,6 +82,8 @@ def rotation_between(
         Horizontal field of view of the camera.
     tolerance_px : float
         A pair is an inlier when the rotation puts its point within this many pixels.
+    lens : {"pinhole", "fisheye"}
+        The lens's model (:mod:`pipeline.cues.lens`).
 
     Returns
     -------
@@ -91,11 +93,26 @@ def rotation_between(
     n = len(prev_pts)
     if n < 8:
         return None
-    k = intrinsics(width, height, hfov_deg)
-    k_inv = np.asarray(np.linalg.inv(k), np.float64)
-    a, b = _unit_rays(prev_pts, k_inv), _unit_rays(cur_pts, k_inv)
-    tol = tolerance_px / k[0, 0]  # on unit rays, near the optical axis
+    a = unit_rays(prev_pts, width, height, hfov_deg, lens)
+    b = unit_rays(cur_pts, width, height, hfov_deg, lens)
+    tol = tolerance_px / focal_px(width, hfov_deg, lens)  # on unit rays, near the optical axis
+    fitted = _fit_rays(a, b, tol)
+    if fitted is None:
+        return None
+    r, inliers = fitted
+    vector, _ = cv2.Rodrigues(r)
+    angle = float(np.linalg.norm(vector))
+    axis = (0.0, 0.0, 0.0) if angle < 1e-12 else tuple(float(v) / angle for v in vector.ravel())
+    return InterFrameRotation(math.degrees(angle), axis, int(inliers.sum()))  # type: ignore[arg-type]
+
+
+def _fit_rays(
+    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], tol: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]] | None:
+    """The rotation most rays agree with (within ``tol`` radians) and its inliers, or None."""
+    n = len(a)
     inliers = _consensus(a, b, 1.0 - tol * tol / 2)
+    r = np.eye(3)
     for _ in range(2):  # refine on the inliers, then take the inliers of the refined fit
         if inliers.sum() < max(8, n // 3):
             return None  # no rotation most pairs agree on: no answer rather than a wrong one
@@ -103,10 +120,96 @@ def rotation_between(
         inliers = np.einsum("ij,ij->i", a @ r.T, b) > 1.0 - tol * tol / 2
     if inliers.sum() < max(8, n // 3):
         return None
-    vector, _ = cv2.Rodrigues(r)
-    angle = float(np.linalg.norm(vector))
-    axis = (0.0, 0.0, 0.0) if angle < 1e-12 else tuple(float(v) / angle for v in vector.ravel())
-    return InterFrameRotation(math.degrees(angle), axis, int(inliers.sum()))  # type: ignore[arg-type]
+    return r, inliers
+
+
+@dataclass(frozen=True, slots=True)
+class LensFit:
+    """The lens a video's camera motion fits best, and how well every candidate fitted.
+
+    Attributes
+    ----------
+    lens : {"pinhole", "fisheye"}
+    hfov_deg : float
+        Horizontal field of view of the best candidate.
+    frames : int
+        Frame pairs the fit used.
+    cost_px2 : dict
+        Per lens, the candidates' fields of view (deg) and their mean truncated squared
+        residual (px^2): lower fits better.
+    """
+
+    lens: LensName
+    hfov_deg: float
+    frames: int
+    cost_px2: dict[str, list[tuple[float, float]]]
+
+
+#: Fields of view tried per lens, deg.
+LENS_CANDIDATES: dict[LensName, tuple[float, ...]] = {
+    "pinhole": tuple(float(v) for v in range(40, 132, 4)),
+    "fisheye": tuple(float(v) for v in range(80, 172, 4)),
+}
+
+
+def fit_lens(
+    pairs: Sequence[tuple[FloatArray, FloatArray]],
+    width: int,
+    height: int,
+    candidates: dict[LensName, tuple[float, ...]] | None = None,
+    cap_px: float = 3.0,
+) -> LensFit | None:
+    """The lens and field of view under which frame-to-frame motion is most nearly a rotation.
+
+    While an aircraft spins the camera only turns (the ground is far), so the right lens maps
+    every pair of a frame onto one rotation of rays, and a wrong focal length or distortion
+    leaves residuals that grow toward the edges. Each candidate is scored by the mean of the
+    squared residuals, each capped at ``cap_px`` (a wrong match costs the cap, whatever the lens).
+
+    Parameters
+    ----------
+    pairs : sequence of ((N, 2), (N, 2)) float32
+        Kept pairs of frames where the camera turns (a spin's rotation phase is best: a turn
+        about the optical axis alone says nothing of the focal length).
+    width, height : int
+        Size of the frames the points are in.
+    candidates : dict, optional
+        Fields of view to try per lens (default :data:`LENS_CANDIDATES`).
+    cap_px : float
+        Where a residual stops counting.
+
+    Returns
+    -------
+    LensFit or None
+        None when no pair set gave a rotation under any candidate.
+    """
+    candidates = candidates or LENS_CANDIDATES
+    usable = [(p0, p1) for p0, p1 in pairs if len(p0) >= 8]
+    cost: dict[str, list[tuple[float, float]]] = {}
+    best: tuple[float, LensName, float] | None = None
+    for lens, hfovs in candidates.items():
+        rows = []
+        for hfov in hfovs:
+            f = focal_px(width, hfov, lens)
+            total, count = 0.0, 0
+            for p0, p1 in usable:
+                a, b = unit_rays(p0, width, height, hfov, lens), unit_rays(p1, width, height, hfov, lens)
+                fitted = _fit_rays(a, b, 1.5 / f)
+                if fitted is None:
+                    total, count = total + cap_px * cap_px * len(a), count + len(a)
+                    continue
+                cos = np.clip(np.einsum("ij,ij->i", a @ fitted[0].T, b), -1.0, 1.0)
+                residual_px = np.minimum(np.arccos(cos) * f, cap_px)
+                total, count = total + float(np.sum(residual_px**2)), count + len(a)
+            if count == 0:
+                return None
+            rows.append((hfov, total / count))
+            if best is None or total / count < best[0]:
+                best = (total / count, lens, hfov)
+        cost[lens] = rows
+    if best is None:
+        return None
+    return LensFit(best[1], best[2], len(usable), cost)
 
 
 def _consensus(

@@ -113,9 +113,39 @@ class Drift:
 DRIFT_CUES = ("profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow_down_fh_s")
 
 
+Rect = tuple[float, float, float, float]
+#: A clear band narrower than this share of the frame is too little to read: the whole frame is.
+MIN_BAND_SHARE = 0.2
+
+
+def clear_band(height: int, rects: tuple[Rect, ...]) -> tuple[int, int]:
+    """The rows ``[top, bottom)`` of the tallest band of the frame no rectangle reaches into.
+
+    The aircraft in view (``Params.static_mask``) sits at the frame's bottom (cowling, spinner,
+    propeller disc) or edge; a profile or a flow over it reads its fixed look, the propeller's
+    new streaks every frame and its own exposure as motion. Full rows only: a strut across a
+    corner is kept out of detection but not out of this band.
+    """
+    blocked = np.zeros(height, bool)
+    for _x0, y0, _x1, y1 in rects:
+        blocked[int(y0 * height) : int(np.ceil(y1 * height))] = True
+    best, start = (0, height), None
+    best_len = -1
+    for y in range(height + 1):
+        if y < height and not blocked[y]:
+            start = y if start is None else start
+        elif start is not None:
+            if y - start > best_len:
+                best, best_len = (start, y), y - start
+            start = None
+    if best_len < MIN_BAND_SHARE * height:
+        return 0, height
+    return best
+
+
 class ProfileTrack:
     """The profiles' drift and the dense flow (:mod:`pipeline.cues.flow`) frame by frame, as causal
-    medians over ``window_s`` (streaming).
+    medians over ``window_s`` (streaming), read in the band of the frame clear of the aircraft.
 
     Parameters
     ----------
@@ -123,10 +153,14 @@ class ProfileTrack:
         Frame rate, for frame heights per second.
     window_s : float
         Length of the running medians; a phase lasts seconds, single-frame jitter does not.
+    static_mask : tuple of rectangles
+        The aircraft in view (``Params.static_mask``, frame fractions): left out (:func:`clear_band`).
     """
 
-    def __init__(self, fps: float, window_s: float) -> None:
+    def __init__(self, fps: float, window_s: float, static_mask: tuple[Rect, ...] = ()) -> None:
         self.fps = fps
+        self._mask = static_mask
+        self._band: tuple[int, int, int] | None = None  # (top, bottom, frame height)
         self._prev: tuple[Profile, Profile, GreyImage] | None = None
         self._flow = make_flow()
         size = max(1, round(window_s * fps))
@@ -134,19 +168,24 @@ class ProfileTrack:
 
     def step(self, image: GreyImage) -> Drift | None:
         """The drift up to this frame; None for the first (it has no predecessor)."""
-        rows, cols, small = row_profile(image), column_profile(image), small_frame(image)
+        height = image.shape[0]
+        if self._band is None or self._band[2] != height:
+            self._band = (*clear_band(height, self._mask), height)
+        top, bottom, _ = self._band
+        seen = image if (top, bottom) == (0, height) else image[top:bottom]
+        rows, cols, small = row_profile(seen), column_profile(seen), small_frame(seen)
         prev, self._prev = self._prev, (rows, cols, small)
         if prev is None or prev[0].shape != rows.shape or prev[1].shape != cols.shape:  # a new size
             return None
-        per_s = self.fps / len(rows)  # rows and columns both in frame heights
+        per_s = self.fps / height  # rows and columns both in frame heights
         motion = dense_motion(prev[2], small, self._flow)
         now = (
-            profile_shift_px(prev[0], rows) * per_s,
-            abs(profile_shift_px(prev[1], cols, len(rows))) * per_s,
+            profile_shift_px(prev[0], rows, height) * per_s,
+            abs(profile_shift_px(prev[1], cols, height)) * per_s,
             # Signed: a spin turns the image one way for seconds, while the flow of a uniform
             # sky (level flight) turns it by noise either way, whose median is about 0.
             math.degrees(motion.turn_rad) * self.fps,
-            down_fh_s(motion, self.fps),
+            down_fh_s(motion, self.fps) * (bottom - top) / height,  # in heights of the whole frame
         )
         for cue, value in zip(self._cues, now, strict=True):
             cue.append(value)

@@ -25,6 +25,7 @@ Metric              ``metric``: SSD -> L2, SAD -> L1 (float descriptors; binary 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 from dataclasses import MISSING, asdict, dataclass, field, fields, replace
@@ -37,6 +38,7 @@ EpsMode = Literal["normalised", "literal"]
 SpreadName = Literal["intensity", "cumulative", "peak"]
 RuleSet = Literal["paper", "motion"]
 Contrast = Literal["none", "clahe"]
+LensName = Literal["pinhole", "fisheye"]  # as pipeline.cues.lens (method/ imports no cue)
 
 
 def _p(
@@ -134,6 +136,13 @@ class Params:
         "camera horizontal field of view, for the spin rate from the homography (action cameras: 80-120)",
         low=1,
         high=178,
+    )
+    camera_lens: LensName = _p(
+        "pinhole",
+        "-",
+        "-",
+        "camera lens: pinhole (rectilinear: 'linear' modes, phones) or fisheye (equidistant: action"
+        " cameras' wide modes, about 118 deg across)",
     )
     # Step 5: histogram spread (Eq. 5).
     spread: SpreadName = _p("peak", "-", "-", "histogram-spread measure, see pipeline.method.spread")
@@ -321,6 +330,12 @@ class Params:
         kept: Any = self.min_kept_pairs
         if isinstance(kept, float) and kept.is_integer():
             object.__setattr__(self, "min_kept_pairs", int(kept))  # a tuner grid value
+        mask: Any = self.static_mask
+        if not isinstance(mask, tuple) or not all(isinstance(r, tuple) for r in mask):
+            # Lists from JSON, made hashable whichever way the params were built; what is not
+            # rectangles at all is left for validate() to name.
+            with contextlib.suppress(TypeError, ValueError):
+                object.__setattr__(self, "static_mask", tuple(tuple(float(v) for v in r) for r in mask))
         problems = validate(self)
         if problems:
             raise ValueError("invalid params: " + "; ".join(problems))
@@ -390,6 +405,7 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "spread": ("intensity", "cumulative", "peak"),
     "rules": ("paper", "motion"),
     "contrast": ("none", "clahe"),
+    "camera_lens": ("pinhole", "fisheye"),
 }
 
 

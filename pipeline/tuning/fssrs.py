@@ -53,10 +53,10 @@ FEATURE_FIELDS = (
 )  # fmt: skip
 MEASURE_FIELDS = (
     "k_sigma", "ar_eps_px", "ar_eps_mode", "ar_eps_literal", "ar_cell_px", "ar_coverage", "spread",
-    "spread_levels", "peak_radius_cells", "peak_radius_deg", "camera_hfov_deg",
+    "spread_levels", "peak_radius_cells", "peak_radius_deg", "camera_hfov_deg", "camera_lens",
 )  # fmt: skip
 #: The row-brightness drift (pipeline/cues/profile.py) depends only on the decoded frames.
-PROFILE_FIELDS = ("process_width", "process_height", "profile_window_s")
+PROFILE_FIELDS = ("process_width", "process_height", "profile_window_s", "static_mask")
 RULE_FIELDS = tuple(
     f.name for f in fields(Params) if f.name not in (*FEATURE_FIELDS, *MEASURE_FIELDS, *PROFILE_FIELDS)
 )
@@ -132,7 +132,7 @@ def source_digest(*modules: str) -> str:
 FEATURE_CODE = ("method/features.py", "io/video.py")
 MEASURE_CODE = (
     "analysis/detector.py", "method/filtering.py", "method/voting.py", "method/spread.py", "cues/camera.py",
-    "method/rules.py",
+    "cues/lens.py", "method/rules.py",
 )  # fmt: skip
 PROFILE_CODE = ("cues/profile.py", "cues/flow.py", "io/video.py")
 
@@ -199,7 +199,7 @@ def extract_profiles(job: ProfileJob) -> Path:
     """Decode every frame and save both drift rates of frames 1 onwards (NaN: none) as ``.npz``."""
     params = Params.from_dict(job.params)
     opencv_on_one_thread()
-    track = ProfileTrack(float(probe(job.video).fps), params.profile_window_s)
+    track = ProfileTrack(float(probe(job.video).fps), params.profile_window_s, params.static_mask)
     drifts = [
         track.step(image) for image in iter_grey(job.video, params.process_width, params.process_height)
     ]

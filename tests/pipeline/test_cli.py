@@ -130,6 +130,11 @@ def bad_cases(workdir: Path, short_spin) -> dict[str, tuple[list[str | Path], st
         "unreadable truth": (["evaluate", doctype, truth], "DOCTYPE"),
         "missing truth": (["evaluate", workdir / "x.eaf", truth], "no such file"),
         "bad terrain": (["synth", workdir / "out", "--terrain", "moon"], "unknown terrain 'moon'"),
+        "unknown camera": (["analyze", video, "--camera", "potato"], "unknown camera 'potato'"),
+        "unknown camera effect": (
+            ["synth", workdir / "out", "--flight", "--effects", "fisheye,smoke"],
+            "unknown camera effect(s) smoke",
+        ),
         "bench not a video": (["bench", text, "--repeats", "1"], "not a video file"),
         "bench compare a missing file": (
             ["bench", text, "--compare", "default", workdir / "nope.json"],
@@ -236,5 +241,14 @@ def test_a_sortie_without_spins_renders_and_reads_as_no_spin(tmp_path: Path) -> 
     code, _, err = run("analyze", tmp_path / "f" / entry["video"], "-o", tmp_path / "out.eaf")
     assert code == 0, err
     assert "no spin found" in err and list(read_eaf(tmp_path / "out.eaf").tier("our method").segments) == []
+    # Named as an action camera's wide mode, the analysis says which lens it read the rates with.
+    code, _, err = run(
+        "analyze", tmp_path / "f" / entry["video"], "-o", tmp_path / "wide.eaf", "--camera", "action-wide"
+    )
+    assert code == 0 and "fisheye lens, camera_hfov_deg 118" in err, err
+    code, _, err = run(
+        "lens", tmp_path / "f" / entry["video"]
+    )  # a camera that never turns has no lens to read
+    assert code == 2 and "no spin found" in err, err
     code, _, err = run("synth", tmp_path / "g", "--flight", "--spins", "9")
     assert code == 2 and "spins" in err and not (tmp_path / "g").exists()

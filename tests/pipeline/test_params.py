@@ -46,6 +46,19 @@ def test_json_round_trip() -> None:
     assert again == p and hash(again) == hash(p)
 
 
+def test_a_mask_given_as_json_lists_is_the_same_mask_however_the_params_are_built() -> None:
+    rects = json.loads("[[0.0, 0.8, 0.3, 1.0]]")  # as `spinphase mask -o` writes it
+    built = [
+        Params(static_mask=rects),
+        DEFAULT.with_(static_mask=rects),
+        Params.from_dict({"static_mask": rects}),
+    ]
+    assert all(p.static_mask == ((0.0, 0.8, 0.3, 1.0),) for p in built)
+    assert len({hash(p) for p in built}) == 1  # hashable: detection caches its mask image by it
+    with pytest.raises(ValueError, match="static_mask"):
+        Params(static_mask=[[0.5, "x"]])  # type: ignore[arg-type]
+
+
 @pytest.mark.parametrize(
     "changes,message",
     [

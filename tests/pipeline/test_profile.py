@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.cues.profile import ProfileTrack, column_profile, profile_shift_px, row_profile
+from pipeline.cues.profile import ProfileTrack, clear_band, column_profile, profile_shift_px, row_profile
 from pipeline.method.params import DEFAULT
 from pipeline.method.rules import Evidence, decide
 from pipeline.method.types import Phase
@@ -157,3 +157,32 @@ def test_a_sway_without_the_flow_turning_is_a_sweep_not_a_spin() -> None:
     assert decide(turning, None, p).state is Phase.ROTATION
     assert decide(base, None, p).state is Phase.ROTATION  # no flow measured: the sway alone
     assert decide(sweeping, None, p.with_(sway_min_flow_turn_deg_s=0.0)).state is Phase.ROTATION  # off
+
+
+def test_the_aircraft_in_view_is_left_out_of_the_profiles_and_the_flow() -> None:
+    """Still haze above, a propeller's streaks new in every frame across the bottom: read over
+    the whole frame they sway and turn; with the aircraft masked, nothing moves."""
+    h, w, fps = 240, 428, 30.0
+    rng = np.random.default_rng(4)
+    still = hazy_frame(h, w)
+
+    def with_propeller() -> np.ndarray:
+        frame = still.copy()
+        angle = rng.uniform(0, 360)
+        for blade in (0, 180):
+            cv2.ellipse(frame, (w // 2, h), (100, 100), 0, angle + blade - 10, angle + blade + 10, 20, -1)
+        return frame
+
+    bottom = ((0.0, 0.4, 1.0, 1.0),)
+    assert clear_band(h, bottom) == (0, 96)
+    assert clear_band(h, ((0.0, 0.1, 1.0, 1.0),)) == (0, h)  # too little left to read: the whole frame
+    readings = {}
+    for name, mask in (("whole frame", ()), ("masked", bottom)):
+        track = ProfileTrack(fps, window_s=0.2, static_mask=mask)
+        drifts = [track.step(with_propeller()) for _ in range(12)][1:]
+        last = drifts[-1]
+        assert last is not None
+        readings[name] = last
+    assert readings["whole frame"].sway_fh_s + readings["whole frame"].flow_turn_deg_s > 1.0
+    assert readings["masked"].sway_fh_s < 0.02 and readings["masked"].flow_turn_deg_s < 0.5
+    assert abs(readings["masked"].down_fh_s) < 0.02
