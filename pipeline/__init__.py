@@ -11,6 +11,7 @@ __version__ = "0.1.0"
 # The version first: modules below read it while this package is still importing.
 from pipeline.analysis.detector import STAGES, PairMeasure, Timeline, analyse_stream
 from pipeline.analysis.evaluation import boundary_offsets, episode_agreement, score
+from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.batch import find_videos
 from pipeline.app.executor import Executor, LocalExecutor, Task, make_executor
 from pipeline.app.scanning import RecordSink, ScanProgress, analyse_flight, analyse_scanned, quiet_record
@@ -144,6 +145,7 @@ __all__ = [
     "summary_of",
     "to_bytes",
     "vote_rotation",
+    "with_aircraft_masked",
     "worth_scanning",
     "write_proxy",
 ]

@@ -50,6 +50,7 @@ from pipeline import (
     phase_segments,
     spin_summary,
     summary_of,
+    with_aircraft_masked,
     worth_scanning,
 )
 
@@ -116,6 +117,12 @@ def run_job(job: JobSpec) -> None:
     writer: ResultsWriter | None = None
     try:
         params = Params.from_dict(dict(job.params))
+        # The aircraft in view, found once and kept with the analysis: what it ran with is what
+        # the review app shows, and a resumed job reads the same mask.
+        masked = with_aircraft_masked(job.video_path, params)
+        if masked != params:
+            store.set_params(conn, job.analysis_id, masked.to_dict())
+            params = masked
         times, done, resumed_at = StageTimes(), 0, None
         started = time.perf_counter()
 

@@ -301,6 +301,14 @@ def recover_interrupted(conn: sqlite3.Connection, max_attempts: int = 2) -> tupl
     return requeued, failed
 
 
+def set_params(conn: sqlite3.Connection, analysis_id: int, params: dict[str, Any]) -> None:
+    """The parameters an analysis runs with, once settled (the aircraft it found in view)."""
+    with transaction(conn):
+        conn.execute(
+            "UPDATE analyses SET params_json=? WHERE id=?", (json.dumps(params, sort_keys=True), analysis_id)
+        )
+
+
 def queued_analysis_ids(conn: sqlite3.Connection) -> set[int]:
     """The analyses waiting to run."""
     return {int(r["id"]) for r in conn.execute("SELECT id FROM analyses WHERE status='queued'")}

@@ -16,6 +16,7 @@ import numpy as np
 from pipeline import __version__
 from pipeline.analysis.detector import FrameDetail, analyse_stream, frame_detail
 from pipeline.analysis.evaluation import Score, boundary_offsets, boundary_offsets_ms, jaccard
+from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.scanning import Scan, analyse_scanned
 from pipeline.app.timing import StageTimes
 from pipeline.cues.camera import LensFit, fit_lens
@@ -91,6 +92,7 @@ def analyze_video(
     path = Path(video)
     info = probe(path)
     fps = float(info.fps)
+    params = with_aircraft_masked(path, params)
     if start_frame == 0 and end_frame is None and worth_scanning(info.frame_count, fps, params):
         t, scan = analyse_scanned(path, index_video(path), params, fps, times, on_frame)
         return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes, scan)
@@ -117,9 +119,9 @@ def fit_video_lens(
     for frame in chosen:
         if frame < 1:
             continue
-        d = detail_at(video, frame, params)
+        d = detail_at(video, frame, analysis.params)
         pairs.append((d.prev_pts[d.kept], d.cur_pts[d.kept]))
-    return fit_lens(pairs, params.process_width, params.process_height), chosen
+    return fit_lens(pairs, analysis.params.process_width, analysis.params.process_height), chosen
 
 
 def detail_at(video: str | Path, frame: int, params: Params) -> FrameDetail:

@@ -15,12 +15,16 @@ frame with its median taken off (auto-exposure moves the whole picture):
   the order of ``s`` (for independent looks ``E|X - Y| = 1.13 sigma``; 0.7 sigma where a
   blade covers a point in one frame of seven), several times the ground's own ratio.
 
-Fixed parts enter the picture from its edge, so only fixed regions touching the frame's
-border are kept; a propeller disc is kept where it is, if it is large enough. A finding over
-40 % of the frame is refused (nothing can be told apart: a clip of uniform snow, or one spin
-throughout). Where the view barely changes over the video, uniform water reads as fixed and
-its glitter as new every frame (a drone's 12 s over a coast: 39 % masked), which costs
-nothing there: such regions give no keypoints worth voting. Pure: arrays in, arrays out.
+A part is anchored by its edges and marks: the local pattern (the frame less its 7 px mean,
+over its 7 px standard deviation, which no exposure gain changes) keeps its place there in
+every sampled frame. A sky, fog or a calm sea keeps its look too but has no edge to keep, so
+it anchors nothing; what keeps its look and joins an anchor (a cowling's plain paint) is part
+of it. Fixed parts enter the picture from its edge, so only anchors touching the frame's
+border count; a propeller disc is kept where it is, if it is large enough. A finding over
+40 % of the frame is refused (nothing can be told apart: one spin throughout). Where the view
+barely changes over the video, glitter on water still reads as new every frame (a drone's
+12 s over a coast: 11 % masked, nothing fixed), which costs little there: such regions give
+no keypoints worth voting. Pure: arrays in, arrays out.
 """
 
 from __future__ import annotations
@@ -37,6 +41,11 @@ from pipeline.method.types import GreyImage
 Rect = tuple[float, float, float, float]
 #: Under this temporal spread (grey levels, median removed) a pixel keeps its look.
 FIXED_SPREAD = 4.0
+#: Under this temporal spread of the local pattern (gain-free, in local standard deviations)
+#: an edge or a mark keeps its place: what gives keypoints that never move.
+FIXED_PATTERN = 0.18
+#: A pattern needs this much local contrast (grey levels) to be one, not noise.
+MIN_CONTRAST = 4.0
 #: Consecutive frames at least this uncorrelated (``d / s``) may show something new every frame,
 NEW_EVERY_FRAME = 0.15
 #: when they are also this many times the frame's typical ratio (the ground's).
@@ -92,6 +101,31 @@ def _regions(candidate: npt.NDArray[np.bool_], at_border: bool, min_share: float
     return kept
 
 
+def _pattern_stability(
+    frames: npt.NDArray[np.float32],
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+    """Per pixel, how much its local pattern (the frame less its 7 px mean, over its 7 px
+    standard deviation: free of any gain) varies across the frames, and its median contrast."""
+    patterns, contrasts = [], []
+    for frame in frames:
+        mean = cv2.blur(frame, (7, 7))
+        std = np.sqrt(np.maximum(cv2.blur(frame * frame, (7, 7)) - mean * mean, 0.0))
+        patterns.append((frame - mean) / (std + 2.0))
+        contrasts.append(std)
+    spread = cv2.blur(np.std(np.stack(patterns), axis=0), (7, 7))
+    return np.asarray(spread, np.float32), np.asarray(np.median(np.stack(contrasts), axis=0), np.float32)
+
+
+def _joined(candidate: npt.NDArray[np.bool_], anchors: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+    """The connected regions of ``candidate`` that hold an anchor pixel."""
+    count, labels = cv2.connectedComponents(candidate.astype(np.uint8), connectivity=8)
+    keep = np.zeros(count, bool)
+    keep[np.unique(labels[anchors & candidate])] = True
+    keep[0] = False
+    joined: npt.NDArray[np.bool_] = keep[labels]
+    return joined
+
+
 def fixed_regions(pairs: Sequence[tuple[GreyImage, GreyImage]]) -> FixedRegions:
     """The aircraft's regions from consecutive frame pairs sampled across a video.
 
@@ -120,6 +154,8 @@ def fixed_regions(pairs: Sequence[tuple[GreyImage, GreyImage]]) -> FixedRegions:
     spread = cv2.blur(frames.std(axis=0), (7, 7))
     change = cv2.blur(np.mean(np.abs(frames[1::2] - frames[0::2]), axis=0), (7, 7))
     fixed = spread < FIXED_SPREAD
+    pattern_spread, contrast = _pattern_stability(frames)
+    structure = (pattern_spread < FIXED_PATTERN) & (contrast >= MIN_CONTRAST)
     ratio = change / np.maximum(spread, 1e-3)
     # Through a disc the ground still shows, so the disc is told by how much more it changes
     # from one frame to the next than the ground does (the frame's typical ratio).
@@ -134,7 +170,12 @@ def fixed_regions(pairs: Sequence[tuple[GreyImage, GreyImage]]) -> FixedRegions:
         return cv2.morphologyEx(closed, cv2.MORPH_OPEN, kernel).astype(bool)
 
     # Fixed parts come in from the frame's edge; a disc may sit inside it (a spinner higher up).
-    fixed = _regions(cleaned(fixed), at_border=True, min_share=MIN_REGION_SHARE)
+    # A part is anchored by its edges and marks, which keep their place whatever the exposure
+    # (a sky or a calm sea keeps its look too, but has no edge to keep); what keeps its look
+    # and joins an anchor (a cowling's plain paint) belongs to it.
+    edges = cv2.dilate(structure.astype(np.uint8), kernel)
+    anchors = _regions(edges.astype(bool), at_border=True, min_share=MIN_REGION_SHARE)
+    fixed = _joined(cleaned(fixed) | anchors, anchors)
     propeller = _regions(cleaned(propeller), at_border=False, min_share=MIN_DISC_SHARE)
     mask = cv2.dilate((fixed | propeller).astype(np.uint8), kernel).astype(
         bool

@@ -38,6 +38,7 @@ EpsMode = Literal["normalised", "literal"]
 SpreadName = Literal["intensity", "cumulative", "peak"]
 RuleSet = Literal["paper", "motion"]
 Contrast = Literal["none", "clahe"]
+AircraftMask = Literal["auto", "off"]
 LensName = Literal["pinhole", "fisheye"]  # as pipeline.cues.lens (method/ imports no cue)
 
 
@@ -67,6 +68,13 @@ class Params:
         "-",
         "rectangles (x0, y0, x1, y1) in [0, 1] where keypoints are ignored "
         "(aircraft parts, burned-in timestamps)",
+    )
+    aircraft_mask: AircraftMask = _p(
+        "auto",
+        "-",
+        "-",
+        "auto: with no static_mask given, the aircraft in view (cowling, spinner, propeller disc, "
+        "struts) is found from pairs sampled across the video and masked; off: never",
     )
     # Step 1: keypoints and matching.
     contrast: Contrast = _p(
@@ -406,6 +414,7 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "rules": ("paper", "motion"),
     "contrast": ("none", "clahe"),
     "camera_lens": ("pinhole", "fisheye"),
+    "aircraft_mask": ("auto", "off"),
 }
 
 
@@ -479,6 +488,7 @@ def describe() -> list[dict[str, Any]]:
 #: The paper's Table 3 selection. SURF is mapped to SIFT (the nearest scale-invariant float
 #: descriptor), matched by FLANN with SSD, the 'intensity' reading of HS on a frame-sized A_R.
 PAPER = Params(
+    aircraft_mask="off",  # the paper's clips had no aircraft in view
     contrast="none",
     detector="sift",
     matcher="flann",

@@ -35,6 +35,7 @@ import numpy.typing as npt
 from pipeline.analysis.ahead import opencv_on_one_thread
 from pipeline.analysis.detector import measure_pair
 from pipeline.analysis.evaluation import jaccard
+from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.executor import Executor, TaskFailedError
 from pipeline.cues.profile import DRIFT_CUES, ProfileTrack
 from pipeline.flight.episodes import final_timeline, phase_segments, spin_rates
@@ -47,16 +48,17 @@ from pipeline.method.types import Matches, Phase
 from pipeline.method.voting import grid_for
 
 FEATURE_FIELDS = (
-    "process_width", "process_height", "static_mask", "contrast", "detector", "matcher", "metric_threshold",
-    "fast_threshold_first", "num_octaves", "num_scale_levels", "feature_size", "match_threshold_pct",
-    "metric", "ratio", "max_keypoints", "klt_window_px", "klt_fb_max_px", "klt_min_distance_px",
+    "process_width", "process_height", "static_mask", "aircraft_mask", "contrast", "detector", "matcher",
+    "metric_threshold", "fast_threshold_first", "num_octaves", "num_scale_levels", "feature_size",
+    "match_threshold_pct", "metric", "ratio", "max_keypoints", "klt_window_px", "klt_fb_max_px",
+    "klt_min_distance_px",
 )  # fmt: skip
 MEASURE_FIELDS = (
     "k_sigma", "ar_eps_px", "ar_eps_mode", "ar_eps_literal", "ar_cell_px", "ar_coverage", "spread",
     "spread_levels", "peak_radius_cells", "peak_radius_deg", "camera_hfov_deg", "camera_lens",
 )  # fmt: skip
 #: The row-brightness drift (pipeline/cues/profile.py) depends only on the decoded frames.
-PROFILE_FIELDS = ("process_width", "process_height", "profile_window_s", "static_mask")
+PROFILE_FIELDS = ("process_width", "process_height", "profile_window_s", "static_mask", "aircraft_mask")
 RULE_FIELDS = tuple(
     f.name for f in fields(Params) if f.name not in (*FEATURE_FIELDS, *MEASURE_FIELDS, *PROFILE_FIELDS)
 )
@@ -129,12 +131,12 @@ def source_digest(*modules: str) -> str:
 
 #: The code each cached stage runs, so editing it invalidates that stage's cache by itself
 #: (the measures' columns are the fields of ``Evidence``, in method/rules.py).
-FEATURE_CODE = ("method/features.py", "io/video.py")
+FEATURE_CODE = ("method/features.py", "io/video.py", "cues/aircraft.py", "app/aircraft.py")
 MEASURE_CODE = (
     "analysis/detector.py", "method/filtering.py", "method/voting.py", "method/spread.py", "cues/camera.py",
     "cues/lens.py", "method/rules.py",
 )  # fmt: skip
-PROFILE_CODE = ("cues/profile.py", "cues/flow.py", "io/video.py")
+PROFILE_CODE = ("cues/profile.py", "cues/flow.py", "io/video.py", "cues/aircraft.py", "app/aircraft.py")
 
 
 def stage_key(params: Params, names: Sequence[str], code: str = "") -> str:
@@ -158,7 +160,7 @@ class FeatureJob:
 
 def extract_features(job: FeatureJob) -> Path:
     """Decode, detect and match every frame; save pairs and keypoint counts as ``.npz``."""
-    params = Params.from_dict(job.params)
+    params = with_aircraft_masked(job.video, Params.from_dict(job.params))
     opencv_on_one_thread()  # the executor's processes are the parallelism
     info = probe(job.video)
     prev = None
@@ -197,7 +199,7 @@ class ProfileJob:
 
 def extract_profiles(job: ProfileJob) -> Path:
     """Decode every frame and save both drift rates of frames 1 onwards (NaN: none) as ``.npz``."""
-    params = Params.from_dict(job.params)
+    params = with_aircraft_masked(job.video, Params.from_dict(job.params))
     opencv_on_one_thread()
     track = ProfileTrack(float(probe(job.video).fps), params.profile_window_s, params.static_mask)
     drifts = [

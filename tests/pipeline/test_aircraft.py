@@ -3,11 +3,15 @@ moving ground are masked, the ground is not, and the mask becomes detection rect
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import cv2
 import numpy as np
 import pytest
 
+from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.cues.aircraft import fixed_regions, mask_rectangles
+from pipeline.io.video import write_video
 from pipeline.method.features import detect, static_mask_image
 from pipeline.method.params import Params
 from pipeline.synth.textures import procedural_texture
@@ -79,12 +83,13 @@ def test_a_cowling_and_a_propeller_are_masked_and_the_ground_is_not() -> None:
     assert drawn is not None and (drawn[truth] == 0).mean() >= 0.9
 
 
-def test_ground_alone_gives_no_mask_and_a_uniform_view_is_refused() -> None:
+def test_ground_alone_gives_no_mask_and_a_uniform_view_masks_nothing() -> None:
     pairs, _ = sortie_pairs(with_parts=False)
     assert fixed_regions(pairs).share < 0.01
+    # A view that keeps its look but has no edge to keep (fog, a calm sea, the sky of a long
+    # level flight) gives no keypoints that stay put: nothing there to mask.
     flat = [(np.full((H, W), 90, np.uint8), np.full((H, W), 90, np.uint8))] * 6
-    refused = fixed_regions(flat)
-    assert refused.share == 0 and refused.refused is not None and "cannot tell" in refused.refused
+    assert fixed_regions(flat).share == 0
     with pytest.raises(ValueError, match="at least 4"):
         fixed_regions(flat[:2])
 
@@ -95,3 +100,35 @@ def test_rectangles_cover_runs_and_grow_downward() -> None:
     mask[:40, :60] = True  # a strut in the top-left corner
     rects = mask_rectangles(mask, cols=16, rows=9)
     assert (0.0, 0.0, 0.1875, 0.2222) in rects and (0.0, 0.6667, 1.0, 1.0) in rects and len(rects) == 2
+
+
+def flight_video(path: Path, with_parts: bool, frames: int = 150) -> None:
+    """A video of the drifting, turning ground, with or without the aircraft in view."""
+    texture = cv2.cvtColor(procedural_texture("fields", 4, 1024), cv2.COLOR_BGR2GRAY)
+    rng = np.random.default_rng(6)
+    out = []
+    for k in range(frames):
+        view = ground_view(texture, k * 0.2)
+        if with_parts:
+            view, _ = with_aircraft(view, rng)
+        out.append(cv2.cvtColor(view, cv2.COLOR_GRAY2BGR))
+    write_video(path, out, 30.0)
+
+
+def test_an_analysis_finds_the_aircraft_itself_unless_told_otherwise(tmp_path: Path) -> None:
+    parts, ground = tmp_path / "parts.mp4", tmp_path / "ground.mp4"
+    flight_video(parts, with_parts=True)
+    flight_video(ground, with_parts=False)
+    params = Params(process_width=W, process_height=H)
+    found = with_aircraft_masked(parts, params)
+    assert found.static_mask and 0.15 < static_mask_share(found.static_mask) < 0.4  # cowling and disc
+    assert with_aircraft_masked(ground, params) == params  # nothing in view: nothing masked
+    given = params.with_(static_mask=((0.0, 0.9, 1.0, 1.0),))
+    assert with_aircraft_masked(parts, given) is given  # a mask given is used as it is
+    off = params.with_(aircraft_mask="off")
+    assert with_aircraft_masked(parts, off) is off
+
+
+def static_mask_share(rects: tuple[tuple[float, float, float, float], ...]) -> float:
+    image = static_mask_image(W, H, rects)
+    return 0.0 if image is None else float((image == 0).mean())
