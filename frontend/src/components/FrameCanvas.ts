@@ -12,6 +12,8 @@ export interface Overlays {
   readonly rejected: boolean;
   readonly peak: boolean;
   readonly blend: boolean;
+  /** The aircraft masked out of detection (the analysis's static_mask). */
+  readonly aircraft: boolean;
 }
 
 export const DEFAULT_OVERLAYS: Overlays = {
@@ -21,7 +23,20 @@ export const DEFAULT_OVERLAYS: Overlays = {
   rejected: true,
   peak: true,
   blend: false,
+  aircraft: true,
 };
+
+/** A rectangle of the frame (x0, y0, x1, y1), fractions of its width and height. */
+export type MaskRect = readonly [number, number, number, number];
+
+/** An analysis's static_mask from its parameters; anything that is not rectangles is none. */
+export function maskRects(params: { readonly [key: string]: unknown } | null | undefined): readonly MaskRect[] {
+  const raw = params?.static_mask;
+  if (!Array.isArray(raw)) return [];
+  return raw.filter(
+    (r): r is MaskRect => Array.isArray(r) && r.length === 4 && r.every((v) => typeof v === "number" && v >= 0 && v <= 1),
+  );
+}
 
 export const OVERLAY_COLOURS = {
   previous: "#38bdf8",
@@ -29,6 +44,7 @@ export const OVERLAY_COLOURS = {
   kept: "#4ade80",
   rejected: "#f87171",
   peak: "#f472b6",
+  aircraft: "rgba(148, 163, 184, 0.45)",
 };
 
 /** What was drawn, for tests and the status line. */
@@ -36,6 +52,8 @@ export interface Drawn {
   readonly kept: number;
   readonly rejected: number;
   readonly peak: boolean;
+  /** Rectangles of the aircraft mask drawn. */
+  readonly masked: number;
 }
 
 export class FrameCanvas {
@@ -46,11 +64,12 @@ export class FrameCanvas {
     previous: ImageBitmap | null,
     detail: FrameDetail | null,
     overlays: Overlays,
+    mask: readonly MaskRect[] = [],
   ): Drawn {
     const { ctx, width, height } = prepare(this.canvas);
     ctx.fillStyle = "#0b0f14";
     ctx.fillRect(0, 0, width, height);
-    if (!image) return { kept: 0, rejected: 0, peak: false };
+    if (!image) return { kept: 0, rejected: 0, peak: false, masked: 0 };
     const fit = fitRect(image.width, image.height, width, height);
     if (overlays.blend && previous) {
       ctx.globalAlpha = 1;
@@ -61,7 +80,15 @@ export class FrameCanvas {
     } else {
       ctx.drawImage(image, fit.dx, fit.dy, fit.width, fit.height);
     }
-    if (!detail) return { kept: 0, rejected: 0, peak: false };
+    // Where keypoints were never looked for: the aircraft, found or given.
+    const masked = overlays.aircraft ? mask.length : 0;
+    if (masked > 0) {
+      ctx.fillStyle = OVERLAY_COLOURS.aircraft;
+      for (const [x0, y0, x1, y1] of mask) {
+        ctx.fillRect(fit.dx + x0 * fit.width, fit.dy + y0 * fit.height, (x1 - x0) * fit.width, (y1 - y0) * fit.height);
+      }
+    }
+    if (!detail) return { kept: 0, rejected: 0, peak: false, masked };
     // Pairs are in the analysed frame's pixels (process size), not the preview's.
     const axes = detail.a_r_axes;
     const place = { ...fit, scale: fit.width / axes.frame_width };
@@ -116,6 +143,6 @@ export class FrameCanvas {
       ctx.stroke();
       peak = true;
     }
-    return { kept, rejected, peak };
+    return { kept, rejected, peak, masked };
   }
 }

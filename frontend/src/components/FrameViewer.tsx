@@ -4,7 +4,7 @@ import { useEffect, useLayoutEffect, useRef, useState } from "react";
 import type { FrameDetail } from "../api/client";
 import { urls } from "../api/client";
 import { prefetchOrder } from "../lib/cache";
-import { type Drawn, FrameCanvas, OVERLAY_COLOURS, type Overlays } from "./FrameCanvas";
+import { type Drawn, FrameCanvas, type MaskRect, OVERLAY_COLOURS, type Overlays } from "./FrameCanvas";
 import type { FrameStore } from "./frameStore";
 import { metrics, record } from "./metrics";
 
@@ -22,14 +22,16 @@ export function FrameViewer(props: {
   total: number;
   direction: 1 | -1;
   overlays: Overlays;
+  /** The analysis's aircraft mask, drawn with the "aircraft mask" overlay. */
+  mask: readonly MaskRect[];
   play: PlayControl;
   onDetail: (detail: FrameDetail | null) => void;
 }): React.JSX.Element {
-  const { store, frame, overlays, play } = props;
+  const { store, frame, overlays, play, mask } = props;
   const canvasRef = useRef<HTMLCanvasElement>(null);
   const videoRef = useRef<HTMLVideoElement>(null);
   const painter = useRef<FrameCanvas | null>(null);
-  const [drawn, setDrawn] = useState<Drawn & { frame: number }>({ frame: -1, kept: 0, rejected: 0, peak: false });
+  const [drawn, setDrawn] = useState<Drawn & { frame: number }>({ frame: -1, kept: 0, rejected: 0, peak: false, masked: 0 });
   const onDetail = useRef(props.onDetail);
   onDetail.current = props.onDetail;
 
@@ -46,7 +48,7 @@ export function FrameViewer(props: {
     const paint = (image: ImageBitmap, detail: FrameDetail | null): void => {
       if (!live || !painter.current) return;
       const previous = overlays.blend ? store.peekImage(frame - 1) ?? null : null;
-      const result = painter.current.draw(image, previous, detail, overlays);
+      const result = painter.current.draw(image, previous, detail, overlays, mask);
       setDrawn({ ...result, frame });
       onDetail.current(detail);
       if (metrics.requestedFrame === frame && metrics.requestedAt > 0) {
@@ -66,7 +68,7 @@ export function FrameViewer(props: {
     return () => {
       live = false;
     };
-  }, [store, frame, overlays, play.playing, play.proxyReady, props.direction, props.total]);
+  }, [store, frame, overlays, mask, play.playing, play.proxyReady, props.direction, props.total]);
 
   // Playback through the proxy: the playhead follows the presented video frame.
   // biome-ignore lint/correctness/useExhaustiveDependencies: started once per play (see the comment at its end)
@@ -103,6 +105,7 @@ export function FrameViewer(props: {
         data-kept={drawn.kept}
         data-rejected={drawn.rejected}
         data-peak={drawn.peak ? "1" : "0"}
+        data-masked={drawn.masked}
         style={{ visibility: showVideo ? "hidden" : "visible" }}
       />
       {play.proxyReady && (

@@ -14,7 +14,7 @@ import { ExportDialog } from "../components/annotate/ExportDialog";
 import { HistoryPanel } from "../components/annotate/HistoryPanel";
 import { NewTierDialog } from "../components/annotate/NewTierDialog";
 import { type Columns, Curves, type Gyro } from "../components/Curves";
-import { DEFAULT_OVERLAYS, type Overlays } from "../components/FrameCanvas";
+import { DEFAULT_OVERLAYS, maskRects, type Overlays } from "../components/FrameCanvas";
 import { FrameViewer } from "../components/FrameViewer";
 import { FrameStore } from "../components/frameStore";
 import { HelpOverlay } from "../components/HelpOverlay";
@@ -48,6 +48,7 @@ const OVERLAY_NAMES: readonly [keyof Overlays, string][] = [
   ["rejected", "rejected matches"],
   ["peak", "A_R peak"],
   ["blend", "blend t−1 / t"],
+  ["aircraft", "aircraft mask"],
 ];
 
 export function ReviewPage(props: { videoId: number; initialFrame: number | null; initialAnalysis: number | null }): React.JSX.Element {
@@ -110,6 +111,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
 
   const analysis = analyses.find((a) => a.id === analysisId) ?? null;
   const summary = useSummary(analysis?.id ?? null, analysis?.status === "done");
+  const mask = useMemo(() => maskRects(analysis?.params), [analysis?.params]);
   const episodes = useMemo(() => summary?.episodes ?? [], [summary]);
   const store = useMemo(() => new FrameStore(videoId, analysis?.status === "done" ? analysis.id : null), [videoId, analysis?.id, analysis?.status]);
   useEffect(() => () => store.dispose(), [store]);
@@ -359,7 +361,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         ))}
       </div>
       <div className="review-grid">
-        <FrameViewer store={store} frame={frame} total={total} direction={direction} overlays={overlays} play={play} onDetail={setDetail} />
+        <FrameViewer store={store} frame={frame} total={total} direction={direction} overlays={overlays} mask={mask} play={play} onDetail={setDetail} />
         <div className="side">
           <EpisodesPanel summary={summary} playhead={frame} onJump={jumpTo} />
           <Accumulators detail={detail} />
