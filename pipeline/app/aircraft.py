@@ -32,9 +32,9 @@ def with_aircraft_masked(video: str | Path, params: Params) -> Params:
     """
     if params.aircraft_mask != "auto" or params.static_mask:
         return params
+    # The pairs start at distinct frames, so a clip of a few frames gives fewer than four.
     pairs = sample_pairs(video, SAMPLED_PAIRS, params.process_width, params.process_height)
-    distinct = {p[0].tobytes()[:4096] for p in pairs}
-    if len(pairs) < 4 or len(distinct) < 4:  # a clip of a few frames: nothing to tell apart
+    if len(pairs) < 4:  # too few views to tell the aircraft from the ground
         return params
     found = fixed_regions(pairs)
     return params if found.refused else params.with_(static_mask=mask_rectangles(found.mask))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Annotated
 
@@ -38,4 +39,5 @@ def lens(
     err.print(
         f"from {found.frames} frames of {video.name}'s spins (frames {used[0]}-{used[-1]})", highlight=False
     )
-    out.print(f'{{"camera_lens": "{found.lens}", "camera_hfov_deg": {found.hfov_deg:g}}}', highlight=False)
+    text = json.dumps({"camera_lens": found.lens, "camera_hfov_deg": found.hfov_deg})
+    out.print(text, highlight=False, soft_wrap=True)  # one line: JSON for analyze --params

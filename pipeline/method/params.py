@@ -374,9 +374,7 @@ class Params:
         unknown = sorted(set(values) - known)
         if unknown:
             raise ValueError(f"unknown parameter(s): {', '.join(unknown)}")
-        if "static_mask" in values:
-            values["static_mask"] = tuple(tuple(float(v) for v in r) for r in values["static_mask"])
-        return cls(**values)
+        return cls(**values)  # a mask from JSON lists is made tuples in __post_init__
 
 
 #: Thresholds that shared their names with the measures they test, by their former names.

@@ -119,11 +119,14 @@ def test_the_lens_is_found_from_a_spin(lens: str, hfov: float) -> None:
     assert found is not None and found.frames == 24
     assert found.lens == lens
     assert found.hfov_deg == pytest.approx(hfov, abs=6)
-    # Every candidate was scored, and the truth's neighbourhood is where the cost is lowest.
-    assert {name for name in found.cost_px2} == {"pinhole", "fisheye"}
+    # The cost rises away from the truth: 20 deg off, every candidate fits worse (the floor
+    # is the capped cost of the wrong matches, a tenth of the pairs, so the rise is a few %).
+    costs = dict(found.cost_px2[lens])
+    best = min(costs.values())
+    assert all(c > 1.05 * best for h, c in costs.items() if abs(h - hfov) >= 20)
 
 
-def test_a_turn_about_the_optical_axis_alone_cannot_name_a_lens_but_still_answers() -> None:
+def test_too_few_pairs_give_no_lens_and_a_still_view_fits_every_lens() -> None:
     rng = np.random.default_rng(3)
     points = np.column_stack([rng.uniform(5, W - 5, 100), rng.uniform(5, H - 5, 100)]).astype(np.float32)
     assert fit_lens([(points[:5], points[:5])], W, H) is None  # too few pairs to fit anything
