@@ -3,7 +3,9 @@
 Measures, in one run:
 - frame stepping on an analysed 1080p video: key press -> new frame drawn with overlays
   (the app's own ``window.spinphaseMetrics.stepMs``), at a reviewer's tapping pace and at
-  key-repeat pace, and after jumps along the timeline;
+  key-repeat pace (also with an analysis running on the same machine, and how many of the
+  steps were drawn: frames the playhead left before they arrived are skipped), and after
+  jumps along the timeline;
 - a 20-minute video: curves and timeline draw times, and the frame rate while panning;
 - the script bytes the first page load transfers.
 
@@ -54,6 +56,20 @@ def upload_and_analyse(base: Server, path: Path) -> tuple[int, int]:
                 assert row["status"] == "done", row
                 return vid, int(analysis["id"])
             time.sleep(1)
+
+
+def start_analysis(base: Server, video_id: int) -> int:
+    """Start an analysis and return once the server is working on it."""
+    with httpx.Client(base_url=base, headers=bearer(base.token), timeout=60) as client:
+        aid = int(client.post(f"/api/videos/{video_id}/analyses").json()["id"])
+        while client.get(f"/api/analyses/{aid}").json()["status"] == "queued":
+            time.sleep(0.2)
+    return aid
+
+
+def analysis_status(base: Server, analysis_id: int) -> str:
+    with httpx.Client(base_url=base, headers=bearer(base.token), timeout=60) as client:
+        return str(client.get(f"/api/analyses/{analysis_id}").json()["status"])
 
 
 def long_video(folder: Path, minutes: float) -> Path:
@@ -144,13 +160,17 @@ def main() -> None:
             page.wait_for_selector(".uplot")
             tapping = step_run(page, 120, 120)
             repeat = step_run(page, 120, 33)
+            # The same at key-repeat pace while the server analyses a video on the same cores.
+            busy = start_analysis(base, hd_id)
+            loaded = step_run(page, 120, 33)
+            still_running = analysis_status(base, busy) == "running"
             # Jumps along the timeline: the frame is not prefetched.
             clear(page)
             page.get_by_test_id("timeline").scroll_into_view_if_needed()
             box = page.get_by_test_id("timeline").bounding_box()
             assert box
             for k in range(30):
-                x = box["x"] + 170 + (box["width"] - 170) * ((k * 0.37) % 1)
+                x = box["x"] + 170 + (box["width"] - 170 - 56) * ((k * 0.37) % 1)
                 page.mouse.click(x, box["y"] + 32)
                 page.wait_for_timeout(150)
             jumps = metrics(page)["step"]
@@ -166,7 +186,7 @@ def main() -> None:
             page.get_by_test_id("timeline").scroll_into_view_if_needed()
             box = page.get_by_test_id("timeline").bounding_box()
             assert box
-            page.mouse.move(box["x"] + 170 + (box["width"] - 170) / 2, box["y"] + 32)
+            page.mouse.move(box["x"] + 170 + (box["width"] - 170 - 56) / 2, box["y"] + 32)
             for _ in range(12):  # zoom to about a minute
                 page.mouse.wheel(0, -200)
             clear(page)
@@ -198,7 +218,9 @@ def main() -> None:
         server.wait(timeout=20)
     print()
     print(describe("step, 1080p, tapping (120 ms)", tapping))
-    print(describe("step, 1080p, key repeat (33 ms)", repeat))
+    print(describe("step, 1080p, key repeat (33 ms)", repeat) + f"  drawn {len(repeat)} of 120")
+    ended = "" if still_running else " (the analysis ended before the steps did)"
+    print(describe("  the same, an analysis running", loaded) + f"  drawn {len(loaded)} of 120{ended}")
     print(describe("jump along the timeline", jumps))
     print(f"{args.minutes:g}-minute video ({int(args.minutes * 60 * 30)} frames):")
     print(f"  curves built and drawn            {first['curves'][-1]:6.1f} ms")

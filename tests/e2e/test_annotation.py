@@ -15,7 +15,7 @@ from pipeline.method.timeline import frame_to_ms
 from pipeline.synth.dataset import Written
 from tests.accounts import seed_user
 from tests.e2e.conftest import Server, csp_violations, signed_in, signed_in_page
-from tests.e2e.test_browser import LABEL_W, LANE_H, RULER_H, shown_frame
+from tests.e2e.test_browser import LABEL_W, LANE_H, RIGHT_W, RULER_H, shown_frame
 
 pytestmark = pytest.mark.e2e
 
@@ -86,7 +86,7 @@ def boundary_x(page: Page, frame: float, total: int) -> float:
     """The page x of a frame on the timeline while it shows the whole video."""
     box = page.get_by_test_id("timeline").bounding_box()
     assert box is not None
-    return box["x"] + LABEL_W + (frame / total) * (box["width"] - LABEL_W)
+    return box["x"] + LABEL_W + (frame / total) * (box["width"] - LABEL_W - RIGHT_W)
 
 
 def test_segment_drag_nudge_undo_reload_export_reimport(

@@ -15,6 +15,7 @@ from tests.e2e.conftest import Server, csp_violations, signed_in_page
 pytestmark = pytest.mark.e2e
 
 LABEL_W = 170  # the timeline's name column (frontend/src/components/TimelineCanvas.ts)
+RIGHT_W = 56  # and its right gutter, the curves' right axis
 RULER_H = 20
 LANE_H = 24
 
@@ -107,7 +108,7 @@ def test_upload_analyse_step_seek_and_read_agreement(
     box = page.get_by_test_id("timeline").bounding_box()
     assert box is not None
     target = 150
-    lane_w = box["width"] - LABEL_W
+    lane_w = box["width"] - LABEL_W - RIGHT_W
     page.mouse.click(box["x"] + LABEL_W + lane_w * (target + 0.5) / total, box["y"] + RULER_H + LANE_H / 2)
     wait_drawn(page, target)
     assert shown_frame(page) == target

@@ -91,7 +91,7 @@ def test_two_spins_are_listed_and_jumped_between(
     )
     assert at, "no curves drawn"
     for width, x in at:
-        assert abs(x - (second - start_v) / (end_v - start_v) * width) < 2.0, (x, width, start_v, end_v)
+        assert abs(x - (second + 0.5 - start_v) / (end_v - start_v) * width) < 2.0, (x, width, start_v, end_v)
     page.keyboard.press("z")  # back to the whole flight via the spin view
     page.keyboard.press("z")
     # The address follows the playhead, and the playhead the address: typed, then gone back.

@@ -6,6 +6,8 @@ import { fitRect, inDownwardBand } from "../lib/geometry";
 import { prepare } from "./canvas";
 
 const BAR_W = 12;
+/** Room for the heatmap's axis labels: image y on the left, image x below. */
+const AXIS_PAD = 14;
 
 export function drawRotationAccumulator(canvas: HTMLCanvasElement, detail: FrameDetail | null): void {
   const { ctx, width, height } = prepare(canvas);
@@ -22,15 +24,16 @@ export function drawRotationAccumulator(canvas: HTMLCanvasElement, detail: Frame
   const sctx = source.getContext("2d");
   if (!sctx) return;
   sctx.putImageData(new ImageData(pixels, axes.cols, axes.rows), 0, 0);
-  const fit = fitRect(axes.cols, axes.rows, width - BAR_W - 44, height - 4);
+  const fit = fitRect(axes.cols, axes.rows, width - BAR_W - 44 - AXIS_PAD, height - 4 - AXIS_PAD);
+  const ox = fit.dx + AXIS_PAD;
   ctx.imageSmoothingEnabled = false;
-  ctx.drawImage(source, fit.dx, fit.dy + 2, fit.width, fit.height);
+  ctx.drawImage(source, ox, fit.dy + 2, fit.width, fit.height);
   // The frame's own rectangle inside the (possibly larger) voting area.
   const cell = fit.scale / axes.cell_px;
   ctx.strokeStyle = "rgba(255,255,255,0.5)";
   ctx.setLineDash([4, 3]);
   ctx.strokeRect(
-    fit.dx - axes.origin_x * cell,
+    ox - axes.origin_x * cell,
     fit.dy + 2 - axes.origin_y * cell,
     axes.frame_width * cell,
     axes.frame_height * cell,
@@ -39,7 +42,7 @@ export function drawRotationAccumulator(canvas: HTMLCanvasElement, detail: Frame
   let top = 0;
   for (const row of values) for (const v of row) if (v > top) top = v;
   if (detail.a_r_peak) {
-    const x = fit.dx + ((detail.a_r_peak[0] as number) - axes.origin_x) * cell;
+    const x = ox + ((detail.a_r_peak[0] as number) - axes.origin_x) * cell;
     const y = fit.dy + 2 + ((detail.a_r_peak[1] as number) - axes.origin_y) * cell;
     ctx.strokeStyle = "#22d3ee";
     ctx.lineWidth = 2;
@@ -62,6 +65,18 @@ export function drawRotationAccumulator(canvas: HTMLCanvasElement, detail: Frame
   ctx.fillText("0", bx + BAR_W + 4, height - 4);
   ctx.textBaseline = "middle";
   ctx.fillText("votes", bx + BAR_W + 4, height / 2);
+  // Axis labels: the voting grid is the image plane (the dashed box is the frame itself).
+  ctx.fillStyle = "#94a3b8";
+  ctx.textAlign = "center";
+  ctx.textBaseline = "bottom";
+  ctx.fillText("rotation centre, image x →", ox + fit.width / 2, height);
+  ctx.save();
+  ctx.translate(AXIS_PAD / 2 + 1, fit.dy + 2 + fit.height / 2);
+  ctx.rotate(-Math.PI / 2);
+  ctx.textBaseline = "middle";
+  ctx.fillText("image y ↓", 0, 0);
+  ctx.restore();
+  ctx.textAlign = "left";
 }
 
 export function drawDirectionAccumulator(canvas: HTMLCanvasElement, detail: FrameDetail | null): void {
@@ -73,9 +88,10 @@ export function drawDirectionAccumulator(canvas: HTMLCanvasElement, detail: Fram
     return;
   }
   const eps = detail.thresholds.eps_f_deg ?? 40;
-  const left = 28;
-  const bottom = height - 16;
-  const plotW = width - left - 6;
+  const left = 40;
+  const right = 14; // the last tick's label ("360") centred on the axis end needs this
+  const bottom = height - 28;
+  const plotW = width - left - right;
   const plotH = bottom - 6;
   const top = Math.max(1, ...detail.a_t);
   // The downward band F +- eps (Eq. 4: beta 270 is straight down in the image).
@@ -105,6 +121,18 @@ export function drawDirectionAccumulator(canvas: HTMLCanvasElement, detail: Fram
   }
   ctx.textAlign = "right";
   ctx.fillText(String(top), left - 4, 6);
+  ctx.fillText("0", left - 4, bottom - 11);
+  // Axis labels.
+  ctx.fillStyle = "#94a3b8";
+  ctx.textAlign = "center";
+  ctx.textBaseline = "bottom";
+  ctx.fillText("displacement direction β (°)", left + plotW / 2, height);
+  ctx.save();
+  ctx.translate(9, 6 + plotH / 2);
+  ctx.rotate(-Math.PI / 2);
+  ctx.textBaseline = "middle";
+  ctx.fillText("votes", 0, 0);
+  ctx.restore();
   ctx.textAlign = "left";
 }
 

@@ -16,6 +16,9 @@ export interface Gyro {
   readonly rates: readonly (number | null)[];
 }
 
+/** Each chart's height: with its legend line below, one chart fills the curves panel's default height. */
+const CHART_PX = 124;
+
 const num = (values: Columns[RecordField] | undefined): (number | null)[] =>
   (values ?? []).map((v) => (typeof v === "number" && Number.isFinite(v) ? v : null));
 
@@ -30,7 +33,7 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
   const gyroRates = gyro && num(columns.frame).map((f) => (f === null ? null : (gyro.rates[f - gyro.start] ?? null)));
   return [
     {
-      axes: [{ scale: "hs", label: "histogram spread", side: "left" }],
+      axes: [{ scale: "hs", label: "spread HS", side: "left" }],
       series: [
         { label: "HS(A_R)", values: num(columns.hs_r), colour: "#f97316", scale: "hs" },
         { label: "HS(A_T)", values: num(columns.hs_t), colour: "#60a5fa", scale: "hs" },
@@ -45,7 +48,7 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
     {
       axes: [
         { scale: "rate", label: "rotation °/s", side: "left" },
-        { scale: "down", label: "down frame-h/s", side: "right" },
+        { scale: "down", label: "down fh/s", side: "right" },
       ],
       series: [
         { label: "|image rotation| °/s", values: rate.values, colour: "#e4572e", scale: "rate" },
@@ -64,14 +67,14 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
     {
       // The low-texture cues, read where no ground moves measurably (pipeline/profile.py, flow.py).
       axes: [
-        { scale: "drift", label: "drift frame-h/s", side: "left" },
-        { scale: "turn", label: "flow turn °/s", side: "right" },
+        { scale: "drift", label: "drift fh/s", side: "left" },
+        { scale: "turn", label: "turn °/s", side: "right" },
       ],
       series: [
         { label: "rows sliding down fh/s", values: num(columns.profile_down_fh_s), colour: "#2dd4bf", scale: "drift" },
         { label: "columns swaying fh/s", values: num(columns.profile_sway_fh_s), colour: "#f472b6", scale: "drift" },
         { label: "flow sliding down fh/s", values: num(columns.flow_down_fh_s), colour: "#38bdf8", scale: "drift" },
-        { label: "flow turn °/s", values: num(columns.flow_turn_deg_s), colour: "#fb923c", scale: "turn" },
+        { label: "turn °/s", values: num(columns.flow_turn_deg_s), colour: "#fb923c", scale: "turn" },
       ],
       thresholds: [
         { value: p("min_profile_down_fh_s"), label: "recovery ≥", colour: "#2dd4bf", dashed: false, scale: "drift" },
@@ -119,7 +122,7 @@ export function Curves(props: {
       const box = document.createElement("div");
       box.className = "curve";
       element.appendChild(box);
-      return new CurvesChart(box, frames, spec, 150, (f) => onSeek.current(f));
+      return new CurvesChart(box, frames, spec, CHART_PX, (f) => onSeek.current(f));
     });
     record(metrics.curvesMs, performance.now() - began);
     return () => {

@@ -1,9 +1,12 @@
-// Curves over the whole video with uPlot: values on hover (the legend), thresholds and dead
-// bands as lines, a playhead that moves without redrawing the data, click to seek, and an x
-// range that follows the timeline's view.
+// Curves over the whole video with uPlot: the legend shows the values at the playhead (or
+// under the pointer while it hovers), thresholds and dead bands as lines labelled at the axis
+// edge, a playhead that moves without redrawing the data, click to seek, and an x range that
+// follows the timeline's view. The plot spans the same pixel columns as the timeline's lanes.
 import uPlot from "uplot";
 import "uplot/dist/uPlot.min.css";
+import { spreadLabels } from "../lib/labels";
 import type { View } from "../lib/timeline-math";
+import { LABEL_W, RIGHT_W } from "./TimelineCanvas";
 
 export interface CurveSeries {
   readonly label: string;
@@ -26,10 +29,15 @@ export interface CurvesSpec {
   readonly axes: readonly { scale: string; label: string; side: "left" | "right" }[];
 }
 
+/** The room a y axis's title takes beside its tick values, px. */
+const AXIS_LABEL_PX = 18;
+
 export class CurvesChart {
   private readonly plot: uPlot;
   private readonly playhead: HTMLDivElement;
   private frame = 0;
+  private hovering = false;
+  private readonly frames: readonly number[];
   private readonly disposers: (() => void)[] = [];
 
   constructor(
@@ -40,15 +48,19 @@ export class CurvesChart {
     onSeek: (frame: number) => void,
   ) {
     const thresholds = spec.thresholds;
+    this.frames = frames;
     const options: uPlot.Options = {
       width: Math.max(element.clientWidth, 200),
       height,
       pxAlign: false,
+      // No side padding: the axes' sizes alone set where the plot starts and ends (the lanes').
+      padding: [10, 0, 0, 0],
       cursor: { drag: { x: false, y: false }, points: { size: 5 } },
       legend: { live: true },
       scales: { x: { time: false } },
       axes: [
-        { stroke: "#9ca3af", grid: { stroke: "#1f2937" }, ticks: { stroke: "#374151" }, label: "frame", labelSize: 14, size: 32 },
+        // Frames along x, as on the timeline's ruler just below (no title: the room goes to the data).
+        { stroke: "#9ca3af", grid: { stroke: "#1f2937" }, ticks: { stroke: "#374151" }, size: 26 },
         ...spec.axes.map((a) => ({
           scale: a.scale,
           side: a.side === "left" ? 3 : 1,
@@ -56,15 +68,18 @@ export class CurvesChart {
           stroke: "#9ca3af",
           grid: { show: a.side === "left", stroke: "#1f2937" },
           ticks: { stroke: "#374151" },
-          size: 56,
+          // uPlot adds the label's room to the size: the two together are the lanes' gutters.
+          labelSize: AXIS_LABEL_PX,
+          labelGap: 0,
+          size: (a.side === "left" ? LABEL_W : RIGHT_W) - AXIS_LABEL_PX,
         })),
         // Charts without a right axis get an empty one, so every chart's x axis lines up.
         ...(spec.axes.some((a) => a.side === "right")
           ? []
-          : [{ scale: spec.axes[0]?.scale ?? "y", side: 1, size: 56, values: () => [], grid: { show: false }, ticks: { show: false } }]),
+          : [{ scale: spec.axes[0]?.scale ?? "y", side: 1, size: RIGHT_W, values: () => [], grid: { show: false }, ticks: { show: false } }]),
       ],
       series: [
-        { label: "frame", value: (_u, v) => (v === null ? "–" : String(v)) },
+        { label: "frame", value: (_u, v) => (v === null ? "–" : String(Math.floor(v))) },
         ...spec.series.map((s) => ({
           label: s.label,
           stroke: s.colour,
@@ -82,41 +97,40 @@ export class CurvesChart {
             if (key === "x" && this.playhead !== undefined) this.placePlayhead();
           },
         ],
-        draw: [
+        draw: [(u) => drawThresholds(u, thresholds, spec.axes)],
+        // Off the chart, the legend goes back to the playhead's values.
+        setCursor: [
           (u) => {
-            const ctx = u.ctx;
-            ctx.save();
-            thresholds.forEach((t, index) => {
-              const y = u.valToPos(t.value, t.scale ?? spec.axes[0]?.scale ?? "y", true);
-              if (!Number.isFinite(y) || y < u.bbox.top || y > u.bbox.top + u.bbox.height) return;
-              ctx.strokeStyle = t.colour;
-              ctx.lineWidth = window.devicePixelRatio || 1;
-              ctx.setLineDash(t.dashed ? [6, 4] : []);
-              ctx.beginPath();
-              ctx.moveTo(u.bbox.left, y);
-              ctx.lineTo(u.bbox.left + u.bbox.width, y);
-              ctx.stroke();
-              ctx.fillStyle = t.colour;
-              ctx.font = `${11 * (window.devicePixelRatio || 1)}px system-ui, sans-serif`;
-              // Labels side by side, so thresholds close in value stay readable.
-              ctx.fillText(t.label, u.bbox.left + 6 + index * 90 * (window.devicePixelRatio || 1), y - 3);
-            });
-            ctx.restore();
+            if (u.cursor.idx === null && !this.hovering && this.frames !== undefined) this.showPlayheadValues();
           },
         ],
       },
     };
-    const data = [Float64Array.from(frames), ...spec.series.map((s) => s.values as (number | null)[])] as uPlot.AlignedData;
+    // Each record at its frame's centre, where the timeline's lanes have it ([f, f + 1)).
+    const data = [Float64Array.from(frames, (f) => f + 0.5), ...spec.series.map((s) => s.values as (number | null)[])] as uPlot.AlignedData;
     this.plot = new uPlot(options, data, element);
     this.playhead = document.createElement("div");
     this.playhead.className = "curve-playhead";
     this.plot.over.appendChild(this.playhead);
     const click = (e: MouseEvent): void => {
       const value = this.plot.posToVal(e.offsetX, "x");
-      if (Number.isFinite(value)) onSeek(Math.max(0, Math.round(value)));
+      if (Number.isFinite(value)) onSeek(Math.max(0, Math.floor(value)));
+    };
+    const enter = (): void => {
+      this.hovering = true;
+    };
+    const leave = (): void => {
+      this.hovering = false;
+      this.showPlayheadValues();
     };
     this.plot.over.addEventListener("click", click);
-    this.disposers.push(() => this.plot.over.removeEventListener("click", click));
+    this.plot.over.addEventListener("mouseenter", enter);
+    this.plot.over.addEventListener("mouseleave", leave);
+    this.disposers.push(() => {
+      this.plot.over.removeEventListener("click", click);
+      this.plot.over.removeEventListener("mouseenter", enter);
+      this.plot.over.removeEventListener("mouseleave", leave);
+    });
     const observer = new ResizeObserver(() => {
       this.plot.setSize({ width: Math.max(element.clientWidth, 200), height });
       this.placePlayhead();
@@ -128,6 +142,14 @@ export class CurvesChart {
   setPlayhead(frame: number): void {
     this.frame = frame;
     this.placePlayhead();
+    if (!this.hovering) this.showPlayheadValues();
+  }
+
+  /** The legend at the playhead's record (the nearest one at or before it). */
+  private showPlayheadValues(): void {
+    if (!this.plot) return; // a hook while uPlot is still being built
+    const idx = recordIndex(this.frames, this.frame);
+    if (idx !== null) this.plot.setLegend({ idx }, false);
   }
 
   setView(view: View): void {
@@ -135,7 +157,7 @@ export class CurvesChart {
   }
 
   private placePlayhead(): void {
-    const x = this.plot.valToPos(this.frame, "x");
+    const x = this.plot.valToPos(this.frame + 0.5, "x");
     const visible = Number.isFinite(x) && x >= 0 && x <= this.plot.over.clientWidth;
     this.playhead.style.display = visible ? "block" : "none";
     this.playhead.style.transform = `translateX(${x}px)`;
@@ -145,4 +167,54 @@ export class CurvesChart {
     for (const dispose of this.disposers.splice(0)) dispose();
     this.plot.destroy();
   }
+}
+
+/** The index of the record of `frame` (or of the last one before it), by bisection; null if none. */
+export function recordIndex(frames: readonly number[], frame: number): number | null {
+  let lo = 0;
+  let hi = frames.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >> 1;
+    if ((frames[mid] as number) <= frame) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo === 0 ? null : lo - 1;
+}
+
+/** Threshold lines across the plot, each labelled at its own axis's edge, clear of the others. */
+function drawThresholds(u: uPlot, thresholds: readonly Threshold[], axes: CurvesSpec["axes"]): void {
+  const ctx = u.ctx;
+  const dpr = window.devicePixelRatio || 1;
+  const { left, top, width, height } = u.bbox;
+  const shown = thresholds
+    .map((t) => ({ t, scale: t.scale ?? axes[0]?.scale ?? "y" }))
+    .map((x) => ({ ...x, y: u.valToPos(x.t.value, x.scale, true) }))
+    .filter((x) => Number.isFinite(x.y) && x.y >= top && x.y <= top + height);
+  ctx.save();
+  for (const { t, y } of shown) {
+    ctx.strokeStyle = t.colour;
+    ctx.lineWidth = dpr;
+    ctx.setLineDash(t.dashed ? [6, 4] : []);
+    ctx.beginPath();
+    ctx.moveTo(left, y);
+    ctx.lineTo(left + width, y);
+    ctx.stroke();
+  }
+  ctx.setLineDash([]);
+  ctx.font = `${10 * dpr}px system-ui, sans-serif`;
+  ctx.textBaseline = "middle";
+  for (const side of ["left", "right"] as const) {
+    const here = shown.filter((x) => (axes.find((a) => a.scale === x.scale)?.side ?? "left") === side);
+    const ys = spreadLabels(here.map((x) => x.y), 12 * dpr, top + 6 * dpr, top + height - 6 * dpr);
+    here.forEach(({ t }, k) => {
+      const y = ys[k] as number;
+      const textW = ctx.measureText(t.label).width;
+      const x = side === "left" ? left + 3 * dpr : left + width - textW - 3 * dpr;
+      ctx.fillStyle = "rgba(11,15,20,0.85)";
+      ctx.fillRect(x - 2 * dpr, y - 6 * dpr, textW + 4 * dpr, 12 * dpr);
+      ctx.fillStyle = t.colour;
+      ctx.fillText(t.label, x, y);
+    });
+  }
+  ctx.restore();
 }

@@ -26,6 +26,8 @@ export function FrameViewer(props: {
   mask: readonly MaskRect[];
   play: PlayControl;
   onDetail: (detail: FrameDetail | null) => void;
+  /** An overlay switched on or off from the legend (its items are the switches). */
+  onOverlay: (name: keyof Overlays, on: boolean) => void;
 }): React.JSX.Element {
   const { store, frame, overlays, play, mask } = props;
   const canvasRef = useRef<HTMLCanvasElement>(null);
@@ -120,13 +122,27 @@ export function FrameViewer(props: {
           style={{ visibility: showVideo ? "visible" : "hidden" }}
         />
       )}
-      <div className="legend small">
-        <span style={{ color: OVERLAY_COLOURS.previous }}>■ keypoints t−1</span>
-        <span style={{ color: OVERLAY_COLOURS.current }}>○ keypoints t</span>
-        <span style={{ color: OVERLAY_COLOURS.kept }}>— kept {drawn.kept}</span>
-        <span style={{ color: OVERLAY_COLOURS.rejected }}>— rejected {drawn.rejected}</span>
-        <span style={{ color: OVERLAY_COLOURS.peak }}>✛ A_R peak (rotation axis)</span>
+      {/* The legend is also the overlays' switches: one line under the frame, not a row of its own. */}
+      <div className="legend small" data-testid="overlays">
+        {legendItems(drawn, mask.length > 0).map(([name, text, colour]) => (
+          <label key={name} style={{ color: colour }}>
+            <input type="checkbox" checked={overlays[name]} onChange={(e) => props.onOverlay(name, e.target.checked)} /> {text}
+          </label>
+        ))}
       </div>
     </div>
   );
+}
+
+/** Each overlay's switch: its name, its legend text (with what the frame shows of it), its colour. */
+function legendItems(drawn: Drawn, masked: boolean): readonly (readonly [keyof Overlays, string, string])[] {
+  return [
+    ["previous", "■ keypoints t−1", OVERLAY_COLOURS.previous],
+    ["current", "○ keypoints t", OVERLAY_COLOURS.current],
+    ["displacements", `— displacements (${drawn.kept} kept)`, OVERLAY_COLOURS.kept],
+    ["rejected", `— rejected matches (${drawn.rejected})`, OVERLAY_COLOURS.rejected],
+    ["peak", "✛ A_R peak (rotation axis)", OVERLAY_COLOURS.peak],
+    ["blend", "blend t−1 / t", "#cbd5e1"],
+    ["aircraft", `▨ aircraft mask${masked ? "" : " (none found)"}`, "#cbd5e1"],
+  ];
 }

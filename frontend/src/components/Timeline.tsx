@@ -1,7 +1,8 @@
 // The timeline panel: lanes for every tier, the disagreement lane, a legend, zoom buttons.
-import { useEffect, useLayoutEffect, useRef } from "react";
+import { type ReactNode, useEffect, useLayoutEffect, useRef } from "react";
 import { PHASE_COLOURS } from "../lib/colormap";
 import type { Rate } from "../lib/format";
+import type { Motion } from "../lib/motion";
 import type { View } from "../lib/timeline-math";
 import { metrics, record } from "./metrics";
 import { type Lane, type Mark, TimelineCanvas, timelineHeight } from "./TimelineCanvas";
@@ -12,6 +13,8 @@ export function Timeline(props: {
   episodes?: readonly { start_frame: number; end_frame: number }[];
   /** Named moments (an instructor's marks), flagged on the ruler and the overview. */
   marks?: readonly Mark[];
+  /** The motion lane's rates (none before the analysis's records are loaded). */
+  motion?: Motion | null;
   total: number;
   rate: Rate;
   view: View;
@@ -21,6 +24,8 @@ export function Timeline(props: {
   onSeek: (frame: number) => void;
   onView: (view: View) => void;
   onZoom: (factor: number) => void;
+  /** Shown at the start of the timeline's own bar (the annotation editor's), to save a row. */
+  toolbar?: ReactNode;
 }): React.JSX.Element {
   const canvasRef = useRef<HTMLCanvasElement>(null);
   const timeline = useRef<TimelineCanvas | null>(null);
@@ -42,13 +47,14 @@ export function Timeline(props: {
   useLayoutEffect(() => {
     const t = timeline.current;
     if (!t) return;
-    t.set({ lanes: props.lanes, episodes: props.episodes ?? [], marks: props.marks ?? [], total: props.total, rate: props.rate, view: props.view, playhead: props.playhead, selected: props.selected ?? null });
+    t.set({ lanes: props.lanes, episodes: props.episodes ?? [], marks: props.marks ?? [], motion: props.motion ?? null, total: props.total, rate: props.rate, view: props.view, playhead: props.playhead, selected: props.selected ?? null });
     record(metrics.timelineMs, t.lastDrawMs);
-  }, [props.lanes, props.episodes, props.marks, props.total, props.rate, props.view, props.playhead, props.selected]);
+  }, [props.lanes, props.episodes, props.marks, props.motion, props.total, props.rate, props.view, props.playhead, props.selected]);
 
   return (
     <div className="timeline">
       <div className="timeline-bar">
+        {props.toolbar}
         <span className="legend">
           {Object.entries(PHASE_COLOURS).map(([phase, colour]) => (
             <span key={phase}>
@@ -77,7 +83,8 @@ export function Timeline(props: {
         data-testid="timeline"
         data-view={`${Math.round(props.view.start)}-${Math.round(props.view.end)}`}
         data-lanes={props.lanes.length}
-        style={{ height: timelineHeight(props.lanes.length) }} />
+        data-motion={props.motion ? "1" : "0"}
+        style={{ height: timelineHeight(props.lanes.length, Boolean(props.motion)) }} />
     </div>
   );
 }

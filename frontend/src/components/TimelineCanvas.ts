@@ -5,6 +5,7 @@
 import { labelColour } from "../lib/colormap";
 import { boundariesOf } from "../lib/edit";
 import { formatClock, frameToMs, type Rate } from "../lib/format";
+import { columnPeaks, type Motion } from "../lib/motion";
 import type { Seg } from "../lib/segments";
 import { frameToX, hitBoundary, pan, tickStep, type View, visibleRange, xToFrame, xToFrameIndex, zoom } from "../lib/timeline-math";
 import { onResize, prepare } from "./canvas";
@@ -29,6 +30,8 @@ export interface TimelineState {
   /** Spin episodes (frames half-open), bracketed and numbered on the overview. */
   readonly episodes?: readonly { readonly start_frame: number; readonly end_frame: number }[];
   readonly marks?: readonly Mark[];
+  /** The motion lane's rates (none before the analysis's records arrive). */
+  readonly motion?: Motion | null;
   readonly total: number;
   readonly rate: Rate;
   readonly view: View;
@@ -48,13 +51,16 @@ export interface TimelineEvents {
 export const GRAB_PX = 6;
 
 export const LABEL_W = 170;
+/** Right of the lanes: the width of the curves' right axis, so a frame has one x in both. */
+export const RIGHT_W = 56;
 export const RULER_H = 20;
 export const LANE_H = 24;
+export const MOTION_H = 34;
 export const OVERVIEW_H = 18;
 
-/** The canvas height the lanes need. */
-export function timelineHeight(lanes: number): number {
-  return RULER_H + lanes * LANE_H + OVERVIEW_H + 6;
+/** The canvas height the lanes (and the motion lane, when shown) need. */
+export function timelineHeight(lanes: number, motion = false): number {
+  return RULER_H + lanes * LANE_H + (motion ? MOTION_H : 0) + OVERVIEW_H + 6;
 }
 
 export class TimelineCanvas {
@@ -91,11 +97,15 @@ export class TimelineCanvas {
   }
 
   private laneWidth(): number {
-    return Math.max(this.canvas.clientWidth - LABEL_W, 1);
+    return Math.max(this.canvas.clientWidth - LABEL_W - RIGHT_W, 1);
+  }
+
+  private motionTop(): number {
+    return RULER_H + (this.state?.lanes.length ?? 0) * LANE_H;
   }
 
   private overviewTop(): number {
-    return RULER_H + (this.state?.lanes.length ?? 0) * LANE_H + 4;
+    return this.motionTop() + (this.state?.motion ? MOTION_H : 0) + 4;
   }
 
   draw(): void {
@@ -103,7 +113,7 @@ export class TimelineCanvas {
     if (!state) return;
     const began = performance.now();
     const { ctx, width, height } = prepare(this.canvas);
-    const laneW = width - LABEL_W;
+    const laneW = Math.max(width - LABEL_W - RIGHT_W, 1);
     const { view, total, rate } = state;
     ctx.fillStyle = "#111827";
     ctx.fillRect(0, 0, width, height);
@@ -118,9 +128,14 @@ export class TimelineCanvas {
       const x = LABEL_W + frameToX(f, view, laneW);
       ctx.beginPath();
       ctx.moveTo(x + 0.5, RULER_H - 6);
-      ctx.lineTo(x + 0.5, RULER_H + state.lanes.length * LANE_H);
+      ctx.lineTo(x + 0.5, this.overviewTop() - 4);
       ctx.stroke();
-      ctx.fillText(step < rate.num / rate.den ? `f ${f}` : formatClock(frameToMs(f, rate)), x + 3, RULER_H / 2 - 1);
+      // A label that would run past the lanes' end is set to the left of its tick instead.
+      const text = step < rate.num / rate.den ? `f ${f}` : formatClock(frameToMs(f, rate));
+      const fits = x + 3 + ctx.measureText(text).width <= LABEL_W + laneW;
+      ctx.textAlign = fits ? "left" : "right";
+      ctx.fillText(text, fits ? x + 3 : x - 3, RULER_H / 2 - 1);
+      ctx.textAlign = "left";
     }
     // Lanes.
     state.lanes.forEach((lane, index) => {
@@ -166,6 +181,7 @@ export class TimelineCanvas {
         }
       }
     });
+    if (state.motion) this.drawMotion(ctx, state.motion, view, laneW, width);
     // Overview: the whole video, the first lane's phases, the visible window.
     const oy = this.overviewTop();
     const whole: View = { start: 0, end: Math.max(total, 1) };
@@ -207,14 +223,69 @@ export class TimelineCanvas {
     ctx.fillText("overview", 6, oy + OVERVIEW_H / 2);
     // Playhead: across the lanes, and on the overview.
     const px = LABEL_W + frameToX(state.playhead + 0.5, view, laneW);
-    if (px >= LABEL_W && px <= width) {
+    if (px >= LABEL_W && px <= LABEL_W + laneW) {
       ctx.fillStyle = "#f8fafc";
-      ctx.fillRect(px - 0.75, 0, 1.5, RULER_H + state.lanes.length * LANE_H);
+      ctx.fillRect(px - 0.75, 0, 1.5, this.overviewTop() - 4);
     }
+    this.canvas.dataset.playheadX = px.toFixed(1);
     ctx.fillStyle = "#f8fafc";
     ctx.fillRect(LABEL_W + frameToX(state.playhead, whole, laneW) - 0.5, oy, 1, OVERVIEW_H);
     void height;
     this.lastDrawMs = performance.now() - began;
+  }
+
+  /** Rotation rate up from the centre line, downward rate down from it, per pixel column. */
+  private drawMotion(ctx: CanvasRenderingContext2D, motion: Motion, view: View, laneW: number, width: number): void {
+    const top = this.motionTop();
+    const mid = top + MOTION_H / 2;
+    const half = MOTION_H / 2 - 2;
+    ctx.fillStyle = "#0b0f14";
+    ctx.fillRect(0, top, width, MOTION_H);
+    const columns = Math.ceil(laneW);
+    const rotation = columnPeaks(motion.rotationDegS, view, columns);
+    const down = columnPeaks(motion.downFhS, view, columns);
+    for (let c = 0; c < columns; c += 1) {
+      const r = rotation[c] as number;
+      const d = down[c] as number;
+      if (Number.isFinite(r)) {
+        const h = Math.min(r / motion.rotationScale, 1) * half;
+        ctx.fillStyle = "#e4572e";
+        ctx.fillRect(LABEL_W + c, mid - h, 1, Math.max(h, 0.5));
+      }
+      if (Number.isFinite(d)) {
+        const h = Math.min(d / motion.downScale, 1) * half;
+        ctx.fillStyle = "#35b779";
+        ctx.fillRect(LABEL_W + c, mid, 1, Math.max(h, 0.5));
+      }
+    }
+    // The rules' thresholds, faint: a bar past its line is a reading the rules count.
+    ctx.setLineDash([3, 3]);
+    for (const [value, scale, sign, colour] of [
+      [motion.rotationThreshold, motion.rotationScale, -1, "rgba(228,87,46,0.7)"],
+      [motion.downThreshold, motion.downScale, 1, "rgba(53,183,121,0.7)"],
+    ] as const) {
+      if (!(value > 0)) continue;
+      const y = Math.round(mid + sign * Math.min(value / scale, 1) * half) + 0.5;
+      ctx.strokeStyle = colour;
+      ctx.beginPath();
+      ctx.moveTo(LABEL_W, y);
+      ctx.lineTo(LABEL_W + laneW, y);
+      ctx.stroke();
+    }
+    ctx.setLineDash([]);
+    ctx.strokeStyle = "#374151";
+    ctx.beginPath();
+    ctx.moveTo(LABEL_W, mid + 0.5);
+    ctx.lineTo(LABEL_W + laneW, mid + 0.5);
+    ctx.stroke();
+    ctx.fillStyle = "#9ca3af";
+    ctx.fillText("motion", 6, mid - 7);
+    ctx.font = "10px system-ui, sans-serif";
+    ctx.fillStyle = "#e4572e";
+    ctx.fillText("▲ rotation", 50, mid - 7);
+    ctx.fillStyle = "#35b779";
+    ctx.fillText("▼ downward", 50, mid + 8);
+    ctx.font = "11px system-ui, sans-serif";
   }
 
   private localX(e: PointerEvent | WheelEvent): number {

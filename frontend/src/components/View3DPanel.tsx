@@ -15,6 +15,11 @@ export function View3DPanel(props: { analysisId: number; frame: number; onSeek: 
   const seek = useRef(props.onSeek);
   seek.current = props.onSeek;
   const startFrame = useRef(props.frame);
+  const box = useRef<HTMLElement>(null);
+  // Opened where the side panels may be scrolled away: brought into view, never opened unseen.
+  useEffect(() => {
+    box.current?.scrollIntoView({ block: "nearest" }); // (a promise in newer browsers: not a cleanup)
+  }, []);
 
   useEffect(() => {
     let live = true;
@@ -69,7 +74,7 @@ export function View3DPanel(props: { analysisId: number; frame: number; onSeek: 
   }, [scene, props.frame]);
 
   return (
-    <section className={`panel view3d${large ? " large" : ""}`} aria-label="3D view">
+    <section ref={box} className={`panel view3d${large ? " large" : ""}`} aria-label="3D view">
       <div className="view3d-bar">
         <strong>3D</strong>
         <span className="muted small">A_R over space-time, the rotation-axis track, the camera's attitude</span>

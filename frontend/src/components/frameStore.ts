@@ -7,11 +7,19 @@ import { LruCache } from "../lib/cache";
 const MAX_IN_FLIGHT = 4;
 const MAX_QUEUED = 24;
 
+interface Task {
+  readonly key: string;
+  readonly frame: number;
+  readonly run: () => Promise<unknown>;
+  readonly drop: () => void;
+  readonly urgent: boolean;
+}
+
 export class FrameStore {
   private readonly images = new LruCache<number, ImageBitmap>(160, (b) => b.close());
   private readonly details = new LruCache<number, FrameDetail | null>(320);
   private readonly pending = new Map<string, Promise<unknown>>();
-  private queue: { key: string; run: () => Promise<unknown>; drop: () => void; urgent: boolean }[] = [];
+  private queue: Task[] = [];
   private inFlight = 0;
   private disposed = false;
 
@@ -33,7 +41,7 @@ export class FrameStore {
   image(frame: number, urgent = true): Promise<ImageBitmap> {
     const have = this.images.get(frame);
     if (have) return Promise.resolve(have);
-    return this.once(`i${frame}`, urgent, async () => {
+    return this.once(`i${frame}`, frame, urgent, async () => {
       const response = await fetch(urls.frame(this.videoId, frame));
       if (!response.ok) throw new Error(`frame ${frame}: ${response.status}`);
       const bitmap = await createImageBitmap(await response.blob());
@@ -47,7 +55,7 @@ export class FrameStore {
     const analysisId = this.analysisId;
     if (analysisId === null) return Promise.resolve(null);
     if (this.details.has(frame)) return Promise.resolve(this.details.get(frame) ?? null);
-    return this.once(`d${frame}`, urgent, async () => {
+    return this.once(`d${frame}`, frame, urgent, async () => {
       const { data, response } = await api.GET("/api/analyses/{analysis_id}/frames/{frame}", {
         params: { path: { analysis_id: analysisId, frame } },
       });
@@ -72,7 +80,8 @@ export class FrameStore {
     this.details.clear();
   }
 
-  private once(key: string, urgent: boolean, load: () => Promise<unknown>): Promise<unknown> {
+  private once(key: string, frame: number, urgent: boolean, load: () => Promise<unknown>): Promise<unknown> {
+    if (urgent) this.dropStaleBut(frame);
     const existing = this.pending.get(key);
     if (existing) {
       const queued = this.queue.findIndex((t) => t.key === key);
@@ -83,7 +92,7 @@ export class FrameStore {
       return existing;
     }
     const run = new Promise<unknown>((resolve, reject) => {
-      const task = { key, run: (): Promise<unknown> => load().then(resolve, reject), drop: () => reject(new Error("dropped")), urgent };
+      const task: Task = { key, frame, run: (): Promise<unknown> => load().then(resolve, reject), drop: () => reject(new Error("dropped")), urgent };
       // Urgent loads (the frame on screen) jump the prefetch queue; after a jump, prefetches
       // for where the playhead was are dropped rather than delaying where it is.
       if (urgent) this.queue.unshift(task);
@@ -97,6 +106,15 @@ export class FrameStore {
     }).finally(() => this.pending.delete(key));
     this.pending.set(key, run);
     return run;
+  }
+
+  /** Only the newest requested frame is urgent: loads for frames the playhead has already
+   * left (a key held down) and that have not started are dropped, not made to wait in front. */
+  private dropStaleBut(frame: number): void {
+    const stale = this.queue.filter((t) => t.urgent && t.frame !== frame);
+    if (!stale.length) return;
+    this.queue = this.queue.filter((t) => !stale.includes(t));
+    for (const task of stale) task.drop();
   }
 
   private pump(): void {

@@ -14,6 +14,7 @@ import { ExportDialog } from "../components/annotate/ExportDialog";
 import { HistoryPanel } from "../components/annotate/HistoryPanel";
 import { NewTierDialog } from "../components/annotate/NewTierDialog";
 import { type Columns, Curves, type Gyro } from "../components/Curves";
+import { CurvesDock } from "../components/CurvesDock";
 import { DEFAULT_OVERLAYS, maskRects, type Overlays } from "../components/FrameCanvas";
 import { FrameViewer } from "../components/FrameViewer";
 import { FrameStore } from "../components/frameStore";
@@ -28,6 +29,7 @@ import { defaultTruth, parseRemembered, phaseTiers, truthKey } from "../lib/agre
 import { boundariesOf, moveBoundary } from "../lib/edit";
 import { can } from "../lib/perms";
 import { frameLabel, type Rate } from "../lib/format";
+import { motionStrip } from "../lib/motion";
 import { clampFrame, initialPlayhead, playheadReducer } from "../lib/playhead";
 import { debriefHref, parseRoute, reviewHref } from "../lib/route";
 import { boundaryFrames, disagreement } from "../lib/segments";
@@ -39,16 +41,6 @@ import { type ReviewDialog, useReviewKeys } from "./review/useReviewKeys";
 const FIELDS: readonly RecordField[] = [
   "frame", "keypoints", "matches", "kept", "hs_r", "hs_t", "rotation_deg_s", "shift_down_px", "camera_rate_deg_s",
   "profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow_down_fh_s",
-];
-
-const OVERLAY_NAMES: readonly [keyof Overlays, string][] = [
-  ["previous", "keypoints t−1"],
-  ["current", "keypoints t"],
-  ["displacements", "displacements"],
-  ["rejected", "rejected matches"],
-  ["peak", "A_R peak"],
-  ["blend", "blend t−1 / t"],
-  ["aircraft", "aircraft mask"],
 ];
 
 export function ReviewPage(props: { videoId: number; initialFrame: number | null; initialAnalysis: number | null }): React.JSX.Element {
@@ -190,6 +182,19 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   useEffect(() => {
     setSelected((chosen) => (chosen !== null && !boundariesOf(editor.present).includes(chosen) ? null : chosen));
   }, [editor.present]);
+  const motion = useMemo(() => {
+    if (!columns || !analysis) return null;
+    const p = analysis.params as Record<string, unknown>;
+    const num = (v: unknown): number => (typeof v === "number" ? v : Number.NaN);
+    const values = (name: RecordField): (number | null)[] => (columns[name] ?? []).map((v) => (typeof v === "number" ? v : null));
+    return motionStrip(values("frame"), values("rotation_deg_s"), values("shift_down_px"), {
+      total,
+      fps: rate.num / rate.den,
+      processHeight: num(p.process_height),
+      rotationThreshold: num(p.rot_rate_deg_s),
+      downThreshold: num(p.min_down_rate_fh_s),
+    });
+  }, [columns, analysis, total, rate]);
   const boundaries = useMemo(() => boundaryFrames(lanes.filter((l) => l.kind !== "disagreement").map((l) => l.segments)), [lanes]);
 
   const seek = useCallback(
@@ -296,7 +301,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const done = analyses.filter((a) => a.status === "done");
   return (
     <section
-      className={`review${dropping ? " dragging" : ""}`}
+      className={`review workspace${dropping ? " dragging" : ""}`}
       onDragOver={(e) => {
         if (!e.dataTransfer.types.includes("Files")) return;
         e.preventDefault();
@@ -353,16 +358,17 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           ?
         </button>
       </div>
-      <div className="overlay-toggles">
-        {OVERLAY_NAMES.map(([key, label]) => (
-          <label key={key}>
-            <input type="checkbox" checked={overlays[key]} onChange={(e) => setOverlays((o) => ({ ...o, [key]: e.target.checked }))} /> {label}
-          </label>
-        ))}
-      </div>
-      <div className="review-grid">
-        <FrameViewer store={store} frame={frame} total={total} direction={direction} overlays={overlays} mask={mask} play={play} onDetail={setDetail} />
-        <div className="side">
+      {/* One screen, as ELAN lays it out: the frame and its panels above, the curves and the
+          timeline lanes below, always in view together (stacked on narrow screens). */}
+      <div className="review-main">
+        <div className="stage">
+          <FrameViewer store={store} frame={frame} total={total} direction={direction} overlays={overlays} mask={mask} play={play} onDetail={setDetail}
+            onOverlay={(name, on) => setOverlays((o) => ({ ...o, [name]: on }))} />
+        </div>
+        <div className="side" data-testid="side">
+          {show3d && analysis?.status === "done" && (
+            <View3DPanel key={analysis.id} analysisId={analysis.id} frame={frame} onSeek={(f) => seek(f)} onClose={() => setShow3d(false)} />
+          )}
           <EpisodesPanel summary={summary} playhead={frame} onJump={jumpTo} />
           <Accumulators detail={detail} />
           <AgreementPanel videoId={videoId} tiers={comparable} truth={truth} pred={pred} onTruth={chooseTruth} onPred={setPred} onSeek={seek} />
@@ -370,46 +376,50 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           <TiersPanel tiers={tiers} hidden={hiddenTiers} mayEdit={can(me, "annotate")} onHide={hideTier} onChanged={() => void reloadTiers()} />
         </div>
       </div>
-      {show3d && analysis?.status === "done" && (
-        <View3DPanel key={analysis.id} analysisId={analysis.id} frame={frame} onSeek={(f) => seek(f)} onClose={() => setShow3d(false)} />
-      )}
-      {analysis === null ? (
-        <p className="muted">Not analysed yet: start an analysis from the library to see curves and overlays.</p>
-      ) : columns === null ? (
-        <p className="muted">Loading curves…</p>
-      ) : (
-        <Curves columns={columns} gyro={gyro} params={analysis.params} fps={rate.num / rate.den} frame={frame} view={view} onSeek={seek} />
-      )}
-      <EditorBar
-        tiers={tiers}
-        editor={editor}
-        editId={editTier?.id ?? null}
-        selected={selected}
-        rate={rate}
-        message={message}
-        onEdit={(id) => {
-          setEditId(id);
-          setSelected(null);
-        }}
-        onTool={(tool) => (tool === "import" ? filePicker.current?.click() : setDialog(tool))}
-      />
-      <Timeline
-        lanes={lanes}
-        episodes={episodes}
-        marks={marks}
-        total={total}
-        rate={rate}
-        view={view}
-        playhead={frame}
-        selected={selected}
-        onBoundary={editTier ? onBoundary : undefined}
-        onSeek={(f) => {
-          setSelected(null);
-          seek(f);
-        }}
-        onView={setView}
-        onZoom={zoomAtPlayhead}
-      />
+      <div className="review-dock">
+        <CurvesDock>
+          {analysis === null ? (
+            <p className="muted">Not analysed yet: start an analysis from the library to see curves and overlays.</p>
+          ) : columns === null ? (
+            <p className="muted">Loading curves…</p>
+          ) : (
+            <Curves columns={columns} gyro={gyro} params={analysis.params} fps={rate.num / rate.den} frame={frame} view={view} onSeek={seek} />
+          )}
+        </CurvesDock>
+        <Timeline
+          lanes={lanes}
+          motion={motion}
+          episodes={episodes}
+          marks={marks}
+          total={total}
+          rate={rate}
+          view={view}
+          playhead={frame}
+          selected={selected}
+          onBoundary={editTier ? onBoundary : undefined}
+          onSeek={(f) => {
+            setSelected(null);
+            seek(f);
+          }}
+          onView={setView}
+          onZoom={zoomAtPlayhead}
+          toolbar={
+            <EditorBar
+              tiers={tiers}
+              editor={editor}
+              editId={editTier?.id ?? null}
+              selected={selected}
+              rate={rate}
+              message={message}
+              onEdit={(id) => {
+                setEditId(id);
+                setSelected(null);
+              }}
+              onTool={(tool) => (tool === "import" ? filePicker.current?.click() : setDialog(tool))}
+            />
+          }
+        />
+      </div>
       {help && <HelpOverlay onClose={() => setHelp(false)} />}
       {dialog === "new" && (
         <NewTierDialog
