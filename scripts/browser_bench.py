@@ -72,15 +72,79 @@ def analysis_status(base: Server, analysis_id: int) -> str:
         return str(client.get(f"/api/analyses/{analysis_id}").json()["status"])
 
 
-def long_video(folder: Path, minutes: float) -> Path:
-    """A spin clip looped to ``minutes`` of 320x180 video (the timeline cost is in its length)."""
+def long_video(folder: Path, minutes: float, fps: int) -> Path:
+    """A spin clip looped to ``minutes`` of 320x180 video at ``fps`` (the app's cost is in its
+    length in frames)."""
     clip = write_synthetic(folder, SynthSpec(seed=3, width=320, height=180, rotation_s=4, diving_s=2))
     with av.open(str(clip.video)) as container:
         frames = [f.to_ndarray(format="bgr24") for f in container.decode(video=0)]
-    repeats = int(np.ceil(minutes * 60 * 30 / len(frames)))
-    out = folder / f"long_{minutes:g}min.mp4"
-    write_video(out, (f for _ in range(repeats) for f in frames), 30, crf=28, preset="ultrafast")
+    repeats = int(np.ceil(minutes * 60 * fps / len(frames)))
+    out = folder / f"long_{minutes:g}min_{fps}fps.mp4"
+    write_video(out, (f for _ in range(repeats) for f in frames), fps, crf=28, preset="ultrafast")
     return out
+
+
+OPEN_JS = """async (hash) => {
+  // From the address changing to the first animation frame showing the frame and the curves.
+  const t0 = performance.now();
+  location.hash = hash;
+  let frameAt = null, curvesAt = null;
+  await new Promise(done => {
+    const check = () => {
+      const now = performance.now() - t0;
+      const canvas = document.querySelector('[data-testid=frame-canvas]');
+      if (frameAt === null && canvas?.dataset.frame === '0') frameAt = now;
+      const charts = document.querySelector('[data-testid=curves][data-points] .uplot');
+      if (curvesAt === null && charts) curvesAt = now;
+      if (frameAt !== null && curvesAt !== null) done();
+      else requestAnimationFrame(check);
+    };
+    check();
+  });
+  const m = window.spinphaseMetrics;
+  return {shown: Math.max(frameAt, curvesAt), frame: frameAt, curves: curvesAt,
+          data: m.overviewAt - t0, charts: m.chartsAt - t0};
+}"""
+
+
+TRANSFER_JS = """async (analysisId) => {
+  // The curves' fields for the whole video: as JSON records (how the page read them before),
+  // and as typed arrays (the overview it reads now), each fetched and made ready to plot.
+  const fields = 'keypoints,matches,kept,hs_r,hs_t,rotation_deg_s,shift_down_px,camera_rate_deg_s,'
+    + 'profile_down_fh_s,profile_sway_fh_s,flow_turn_deg_s,flow_down_fh_s';
+  const t0 = performance.now();
+  const json = await (await fetch(`/api/analyses/${analysisId}/frames?fields=frame,${fields}`)).json();
+  const t1 = performance.now();
+  const total = json.end;
+  const bins = total <= 20000 ? '' : '&bins=4096';
+  const typed = await fetch(`/api/analyses/${analysisId}/columns?fields=${fields}${bins}`);
+  const buffer = await typed.arrayBuffer();
+  const t2 = performance.now();
+  return {json_ms: t1 - t0, json_rows: json.columns.frame.length,
+          typed_ms: t2 - t1, typed_bytes: buffer.byteLength};
+}"""
+
+
+ZOOM_JS = """async () => {
+  // Wheel steps at the middle of the lanes, one per animation frame, from the whole video
+  // down to a few frames across: the frame rate the page keeps while the view changes.
+  const canvas = document.querySelector('[data-testid=timeline]');
+  const r = canvas.getBoundingClientRect();
+  const stamps = [];
+  await new Promise(done => {
+    const tick = (t) => {
+      stamps.push(t);
+      canvas.dispatchEvent(new WheelEvent('wheel', {deltaY: -40, clientX: r.left + 170 + (r.width - 226) / 2,
+        clientY: r.top + 30, bubbles: true, cancelable: true}));
+      if (stamps.length < 240) requestAnimationFrame(tick); else done();
+    };
+    requestAnimationFrame(tick);
+  });
+  const gaps = stamps.slice(1).map((t, i) => t - stamps[i]);
+  gaps.sort((a, b) => a - b);
+  return {fps: 1000 * gaps.length / (stamps[stamps.length - 1] - stamps[0]),
+          p95_gap: gaps[Math.floor(gaps.length * 0.95)], view: canvas.dataset.view};
+}"""
 
 
 def metrics(page: Page) -> dict[str, list[float]]:
@@ -118,6 +182,7 @@ def step_run(page: Page, presses: int, pause_ms: int) -> list[float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=20.0, help="length of the long video")
+    parser.add_argument("--fps", type=int, default=30, help="frame rate of the long video")
     parser.add_argument("--keep", type=Path, help="data folder to keep (default: a temporary one)")
     args = parser.parse_args()
     root = Path(args.keep or tempfile.mkdtemp(prefix="spinphase-bench-"))
@@ -130,17 +195,17 @@ def main() -> None:
         hd = write_synthetic(
             root / "src", SynthSpec(seed=5, width=1920, height=1080, rotation_s=4, diving_s=2)
         )
-        longer = long_video(root / "src", args.minutes)
+        longer = long_video(root / "src", args.minutes, args.fps)
         print(f"rendered in {time.monotonic() - t0:.0f} s")
     server, base = start_server(root / "data", root / "server.log")
     out: dict[str, Any] = {}
     try:
         if reuse:
-            hd_id, long_id = 1, 2
+            hd_id, long_id, long_analysis = 1, 2, 2
         else:
             t0 = time.monotonic()
             hd_id, _ = upload_and_analyse(base, hd.video)
-            long_id, _ = upload_and_analyse(base, longer)
+            long_id, long_analysis = upload_and_analyse(base, longer)
             print(f"uploaded and analysed in {time.monotonic() - t0:.0f} s")
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
@@ -161,9 +226,13 @@ def main() -> None:
             tapping = step_run(page, 120, 120)
             repeat = step_run(page, 120, 33)
             # The same at key-repeat pace while the server analyses a video on the same cores.
+            page.keyboard.press("Home")  # back to the start: the clip is under 300 frames
+            wait_frame(page, 0)
             busy = start_analysis(base, hd_id)
             loaded = step_run(page, 120, 33)
             still_running = analysis_status(base, busy) == "running"
+            while analysis_status(base, busy) in ("queued", "running"):  # the rest measured on idle cores
+                time.sleep(0.5)
             # Jumps along the timeline: the frame is not prefetched.
             clear(page)
             page.get_by_test_id("timeline").scroll_into_view_if_needed()
@@ -177,12 +246,16 @@ def main() -> None:
 
             # The long video: curves and timeline draw, then pan.
             page.goto(base + "/")
-            t_nav = time.monotonic()
-            page.goto(f"{base}/#/videos/{long_id}?frame=0")
-            page.wait_for_selector(".uplot")
-            page.wait_for_timeout(500)
-            load_s = time.monotonic() - t_nav
+            page.wait_for_selector("[data-testid=video-row]")
+            opened = page.evaluate(OPEN_JS, f"#/videos/{long_id}?frame=0")
             first = metrics(page)
+            transfer = page.evaluate(TRANSFER_JS, long_analysis)
+            # Whole flight to a few frames, then the per-frame records of that range arriving.
+            zoom = page.evaluate(ZOOM_JS)
+            t_zoomed = time.monotonic()
+            page.wait_for_selector("[data-testid=curves][data-per-frame='1']", timeout=30_000)
+            detail_s = time.monotonic() - t_zoomed
+            page.get_by_role("button", name="all").click()
             page.get_by_test_id("timeline").scroll_into_view_if_needed()
             box = page.get_by_test_id("timeline").bounding_box()
             assert box
@@ -222,10 +295,23 @@ def main() -> None:
     ended = "" if still_running else " (the analysis ended before the steps did)"
     print(describe("  the same, an analysis running", loaded) + f"  drawn {len(loaded)} of 120{ended}")
     print(describe("jump along the timeline", jumps))
-    print(f"{args.minutes:g}-minute video ({int(args.minutes * 60 * 30)} frames):")
+    print(f"{args.minutes:g}-minute video at {args.fps} fps ({int(args.minutes * 60 * args.fps)} frames):")
     print(f"  curves built and drawn            {first['curves'][-1]:6.1f} ms")
     print(f"  timeline first draw               {first['timeline'][0]:6.1f} ms")
-    print(f"  page to curves (incl. fetch)      {load_s * 1000:6.0f} ms")
+    print(
+        f"  page to frame and curves          {opened['shown']:6.0f} ms from navigation (frame shown at"
+        f" {opened['frame']:.0f} ms; columns in at {opened['data']:.0f}, charts built at"
+        f" {opened['charts']:.0f}, on screen at {opened['curves']:.0f})"
+    )
+    print(
+        f"  whole video's curve fields: JSON records {transfer['json_ms']:.0f} ms"
+        f" ({transfer['json_rows']} rows),"
+        f" typed-array overview {transfer['typed_ms']:.0f} ms ({transfer['typed_bytes'] / 1e6:.2f} MB)"
+    )
+    print(
+        f"  zoom, whole flight to {zoom['view']}: {zoom['fps']:.1f} fps over 240 animation frames,"
+        f" p95 frame gap {zoom['p95_gap']:.1f} ms; that range's records in {detail_s * 1000:.0f} ms"
+    )
     print(f"  pan: {fps['fps']:.1f} fps over 240 animation frames, p95 frame gap {fps['p95_gap']:.1f} ms")
     print("  " + describe("timeline draw while panning", pan["timeline"]))
     print(

@@ -340,3 +340,51 @@ def with_episodes(summary: dict[str, Any], segments: list[dict[str, Any]], fps: 
         "rotation_rate_deg_s": summary.get("rotation_rate_deg_s") if one else None,
         "direction": None,
     }
+
+
+def read_float_columns(
+    folder: Path, start: int, end: int, names: tuple[str, ...]
+) -> tuple[npt.NDArray[np.int32], dict[str, npt.NDArray[np.float32]]]:
+    """The frames of ``start <= frame < end`` and each named column there as float32, NaN where
+    a measure is missing (states as their codes, flags as 0 and 1)."""
+    frame = np.load(folder / "columns" / "frame.npy", mmap_mode="r")
+    lo, hi = int(np.searchsorted(frame, start)), int(np.searchsorted(frame, end))
+    out: dict[str, npt.NDArray[np.float32]] = {}
+    for name in names:
+        path = folder / "columns" / f"{name}.npy"
+        if not path.is_file():  # a measure added after this analysis was made
+            out[name] = np.full(hi - lo, np.nan, np.float32)
+            continue
+        values = np.asarray(np.load(path, mmap_mode="r")[lo:hi])
+        floats = values.astype(np.float32)
+        if name in NULLABLE_INTS or name in STATE_COLUMNS:
+            floats[values < 0] = np.nan
+        out[name] = floats
+    return np.asarray(frame[lo:hi], np.int32), out
+
+
+def bin_columns(
+    frames: npt.NDArray[np.int32],
+    columns: dict[str, npt.NDArray[np.float32]],
+    start: int,
+    end: int,
+    bins: int,
+) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], dict[str, npt.NDArray[np.float32]]]:
+    """``[start, end)`` cut into ``bins`` equal runs of frames; for each run that holds a record,
+    its first frame, the frame after it, and each column's smallest and largest finite value
+    (``name.min``, ``name.max``; NaN where the run measured none). An overview's columns."""
+    span = max(end - start, 1)
+    which = ((frames.astype(np.int64) - start) * bins) // span
+    held, first = np.unique(which, return_index=True)
+    lows = start + (held * span + bins - 1) // bins  # the first frame of each run (ceil)
+    highs = start + ((held + 1) * span + bins - 1) // bins
+    out: dict[str, npt.NDArray[np.float32]] = {}
+    with np.errstate(invalid="ignore"):
+        for name, values in columns.items():
+            if len(first) == 0:
+                out[f"{name}.min"] = out[f"{name}.max"] = np.empty(0, np.float32)
+                continue
+            # fmin/fmax skip NaN unless a whole run is NaN, which stays NaN: nothing measured.
+            out[f"{name}.min"] = np.fmin.reduceat(values, first).astype(np.float32)
+            out[f"{name}.max"] = np.fmax.reduceat(values, first).astype(np.float32)
+    return lows.astype(np.int32), np.minimum(highs, end).astype(np.int32), out

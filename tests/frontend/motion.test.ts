@@ -1,5 +1,6 @@
 import fc from "fast-check";
 import { describe, expect, it } from "vitest";
+import type { Plotted } from "../../frontend/src/lib/envelope";
 import { columnPeaks, motionStrip, scaleFor } from "../../frontend/src/lib/motion";
 
 /** Frame by frame: the largest finite value among the frames whose extent touches each column. */
@@ -44,18 +45,45 @@ describe("columnPeaks", () => {
   });
 });
 
+const records = (frames: number[], rotation: (number | null)[], down: (number | null)[]): Plotted => ({
+  x: Float64Array.from(frames, (f) => f + 0.5),
+  values: new Map([
+    ["rotation_deg_s", Float32Array.from(rotation, (v) => v ?? Number.NaN)],
+    ["shift_down_px", Float32Array.from(down, (v) => v ?? Number.NaN)],
+  ]),
+  perFrame: true,
+  start: 0,
+  end: 5,
+  framesPerPoint: 1,
+  runs: null,
+});
+const opts = { total: 5, fps: 30, processHeight: 270, rotationThreshold: 50, downThreshold: 0.1 };
+
 describe("motionStrip", () => {
   it("places each record at its frame, in the rules' units, with failed fits capped", () => {
-    const m = motionStrip([0, 2, 3], [-100, 9000, null], [3, -2, 1.5], {
-      total: 5,
-      fps: 30,
-      processHeight: 270,
-      rotationThreshold: 50,
-      downThreshold: 0.1,
-    });
+    const m = motionStrip([records([0, 2, 3], [-100, 9000, null], [3, -2, 1.5])], opts);
     expect(Array.from(m.rotationDegS)).toEqual([100, Number.NaN, 720, Number.NaN, Number.NaN]);
     expect(m.downFhS[0]).toBeCloseTo((3 * 30) / 270);
     expect(m.downFhS[2]).toBe(0); // the ground moving up is no downward rate
+    expect(Number.isNaN(m.downFhS[1] as number)).toBe(true);
+  });
+
+  it("spreads a run's strongest reading over its frames, and finer data wins where it is", () => {
+    const overview: Plotted = {
+      x: Float64Array.from([0.5, 1.5, 3, 4]),
+      values: new Map([
+        ["rotation_deg_s", Float32Array.from([-200, 50, Number.NaN, Number.NaN])],
+        ["shift_down_px", Float32Array.from([0, 9, Number.NaN, Number.NaN])],
+      ]),
+      perFrame: false,
+      start: 0,
+      end: 5,
+      framesPerPoint: 1,
+      runs: { lo: Int32Array.from([0, 2]), hi: Int32Array.from([2, 5]) },
+    };
+    const m = motionStrip([overview, records([1], [10], [null])], opts);
+    expect(Array.from(m.rotationDegS)).toEqual([200, 10, Number.NaN, Number.NaN, Number.NaN]);
+    expect(m.downFhS[0]).toBeCloseTo((9 * 30) / 270);
     expect(Number.isNaN(m.downFhS[1] as number)).toBe(true);
   });
 

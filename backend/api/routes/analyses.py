@@ -34,7 +34,16 @@ from backend.api.models import (
     SummaryOut,
 )
 from backend.db import Connection, connect
-from backend.files.results import COLUMNS, read_columns, read_json, read_pairs, with_episodes
+from backend.files import wire
+from backend.files.results import (
+    COLUMNS,
+    bin_columns,
+    read_columns,
+    read_float_columns,
+    read_json,
+    read_pairs,
+    with_episodes,
+)
 from backend.roles import Perm
 from backend.services.jobs import results_dir
 from backend.services.offload import off_loop
@@ -174,13 +183,77 @@ async def frame_records(
 ) -> FrameColumns:
     """Per-frame records of ``[start, end)``, columnar (one list per field)."""
     _row, video = done_results(settings, conn, analysis_id)
+    names = requested_fields(fields)
+    stop = video.frame_count if end is None else end
+    columns = read_columns(results_dir(settings, analysis_id), start, stop, names)
+    return FrameColumns(start=start, end=stop, columns=columns)
+
+
+#: The most runs an overview may be cut into (a screen is a few thousand pixels wide).
+MAX_BINS = 16_384
+COLUMNS_LIMIT_S = 20.0
+
+
+def requested_fields(fields: str | None) -> tuple[str, ...]:
+    """The named record fields (all when none are named); 422 naming any unknown one."""
     names = tuple(f.strip() for f in fields.split(",")) if fields else COLUMNS
     unknown = sorted(set(names) - set(COLUMNS))
     if unknown:
         raise HTTPException(422, f"unknown field(s) {', '.join(unknown)}; known: {', '.join(COLUMNS)}")
-    stop = video.frame_count if end is None else end
-    columns = read_columns(results_dir(settings, analysis_id), start, stop, names)
-    return FrameColumns(start=start, end=stop, columns=columns)
+    return names
+
+
+@router.get(
+    "/api/analyses/{analysis_id}/columns",
+    response_class=Response,
+    responses={
+        200: {"content": {wire.MEDIA_TYPE: {}}},
+        404: {"model": ErrorOut},
+        409: {"model": ErrorOut},
+        422: {"model": ErrorOut},
+    },
+    **allow(Perm.READ),
+)
+async def frame_columns(
+    settings: LoopSettings,
+    conn: LoopDb,
+    analysis_id: int,
+    start: Annotated[int, Query(ge=0)] = 0,
+    end: Annotated[int | None, Query(ge=1)] = None,
+    fields: Annotated[str | None, Query(description="comma-separated column names")] = None,
+    bins: Annotated[
+        int | None,
+        Query(ge=1, le=MAX_BINS, description="cut the range into this many runs: each run's min and max"),
+    ] = None,
+) -> Response:
+    """Per-frame records of ``[start, end)`` as typed arrays the browser reads without parsing.
+
+    The body is ``b"SPC1"``, a uint32 header length, a JSON header naming each array's dtype
+    (``f4`` or ``i4``), offset and length, then the arrays, 8-aligned and little-endian
+    (``backend/files/wire.py``). Without ``bins``: ``frame`` and one float32 array per field
+    (NaN where nothing was measured). With ``bins``: the range cut into that many equal runs
+    of frames, and for each run holding records, ``frame`` (its first frame), ``frame_end``
+    and ``<field>.min`` / ``<field>.max``: an overview at the resolution of a screen.
+    """
+    _row, video = done_results(settings, conn, analysis_id)
+    names = requested_fields(fields)
+    stop = video.frame_count if end is None else min(end, video.frame_count)
+    if start >= stop:
+        raise HTTPException(
+            422, f"an empty range: start {start}, end {stop} (the video has {video.frame_count} frames)"
+        )
+    folder = results_dir(settings, analysis_id)
+
+    def build() -> bytes:
+        frames, columns = read_float_columns(folder, start, stop, names)
+        meta = {"start": start, "end": stop, "bins": bins, "total": video.frame_count}
+        if bins is None:
+            return wire.pack({"frame": frames, **columns}, meta)
+        lows, highs, ranges = bin_columns(frames, columns, start, stop, bins)
+        return wire.pack({"frame": lows, "frame_end": highs, **ranges}, meta)
+
+    body = await off_loop("reading the columns", COLUMNS_LIMIT_S, build)
+    return Response(body, media_type=wire.MEDIA_TYPE, headers={"Cache-Control": "private, max-age=3600"})
 
 
 #: A frame detail whose A_R has at most this many cells is built on the event loop (a few

@@ -64,6 +64,33 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/analyses/{analysis_id}/columns": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Frame Columns
+         * @description Per-frame records of ``[start, end)`` as typed arrays the browser reads without parsing.
+         *
+         *     The body is ``b"SPC1"``, a uint32 header length, a JSON header naming each array's dtype
+         *     (``f4`` or ``i4``), offset and length, then the arrays, 8-aligned and little-endian
+         *     (``backend/files/wire.py``). Without ``bins``: ``frame`` and one float32 array per field
+         *     (NaN where nothing was measured). With ``bins``: the range cut into that many equal runs
+         *     of frames, and for each run holding records, ``frame`` (its first frame), ``frame_end``
+         *     and ``<field>.min`` / ``<field>.max``: an overview at the resolution of a screen.
+         */
+        get: operations["frame_columns_api_analyses__analysis_id__columns_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/analyses/{analysis_id}/events": {
         parameters: {
             query?: never;
@@ -2748,6 +2775,80 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    frame_columns_api_analyses__analysis_id__columns_get: {
+        parameters: {
+            query?: {
+                start?: number;
+                end?: number | null;
+                /** @description comma-separated column names */
+                fields?: string | null;
+                /** @description cut the range into this many runs: each run's min and max */
+                bins?: number | null;
+            };
+            header?: never;
+            path: {
+                analysis_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/vnd.spinphase.columns": unknown;
+                };
+            };
+            /** @description not signed in, or the token or session is no longer valid */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the role may not do this, or a cookie request without its CSRF token */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };

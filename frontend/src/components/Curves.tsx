@@ -2,14 +2,14 @@
 // HS(A_R), HS(A_T) with T and T + dead band (Figure 14); the image rotation rate and downward
 // rate with their thresholds (the default 'motion' rules) beside the camera's own spin rate;
 // the brightness drift and sway with theirs; matched and kept keypoints (Figure 15).
-import { useEffect, useRef } from "react";
+import { useEffect, useMemo, useRef } from "react";
 import type { RecordField } from "../api/client";
 import { clipAt, MAX_RATE_DEG_S } from "../lib/clip";
+import type { Plotted } from "../lib/envelope";
 import type { View } from "../lib/timeline-math";
 import { CurvesChart, type CurvesSpec } from "./CurvesChart";
 import { metrics, record } from "./metrics";
 
-export type Columns = Partial<Record<RecordField, (number | boolean | string | null)[]>>;
 /** The camera's own gyroscope rate per frame from `start` (the file's motion track). */
 export interface Gyro {
   readonly start: number;
@@ -19,24 +19,37 @@ export interface Gyro {
 /** Each chart's height: with its legend line below, one chart fills the curves panel's default height. */
 const CHART_PX = 124;
 
-const num = (values: Columns[RecordField] | undefined): (number | null)[] =>
-  (values ?? []).map((v) => (typeof v === "number" && Number.isFinite(v) ? v : null));
-
-/** The three charts' series and thresholds from the per-frame columns and the analysis params. */
-export function curveSpecs(columns: Columns, params: Record<string, unknown>, fps: number, gyro: Gyro | null = null): CurvesSpec[] {
+/** The charts' series and thresholds from the plotted columns and the analysis params. */
+export function curveSpecs(data: Plotted, params: Record<string, unknown>, fps: number, gyro: Gyro | null = null): CurvesSpec[] {
   const p = (name: string): number => Number(params[name] ?? Number.NaN);
   const height = p("process_height");
-  const downRate = num(columns.shift_down_px).map((v) => (v === null ? null : (v * fps) / height));
-  const rate = clipAt(num(columns.rotation_deg_s).map((v) => (v === null ? null : Math.abs(v))), MAX_RATE_DEG_S);
-  const camera = clipAt(num(columns.camera_rate_deg_s), MAX_RATE_DEG_S);
+  // uPlot draws a gap at null (NaN is no gap to it).
+  const num = (name: RecordField): (number | null)[] => Array.from(data.values.get(name) ?? new Float32Array(data.x.length).fill(Number.NaN), (v) => (Number.isFinite(v) ? v : null));
+  const columns = {
+    shift_down_px: num("shift_down_px"),
+    rotation_deg_s: num("rotation_deg_s"),
+    camera_rate_deg_s: num("camera_rate_deg_s"),
+    hs_r: num("hs_r"),
+    hs_t: num("hs_t"),
+    profile_down_fh_s: num("profile_down_fh_s"),
+    profile_sway_fh_s: num("profile_sway_fh_s"),
+    flow_down_fh_s: num("flow_down_fh_s"),
+    flow_turn_deg_s: num("flow_turn_deg_s"),
+    keypoints: num("keypoints"),
+    matches: num("matches"),
+    kept: num("kept"),
+  };
+  const downRate = columns.shift_down_px.map((v) => (v === null ? null : (v * fps) / height));
+  const rate = clipAt(columns.rotation_deg_s.map((v) => (v === null ? null : Math.abs(v))), MAX_RATE_DEG_S);
+  const camera = clipAt(columns.camera_rate_deg_s, MAX_RATE_DEG_S);
   const clipped = rate.clipped.map((v, i) => v ?? camera.clipped[i] ?? null);
-  const gyroRates = gyro && num(columns.frame).map((f) => (f === null ? null : (gyro.rates[f - gyro.start] ?? null)));
+  const gyroRates = gyro && Array.from(data.x, (x) => gyro.rates[Math.floor(x) - gyro.start] ?? null);
   return [
     {
       axes: [{ scale: "hs", label: "spread HS", side: "left" }],
       series: [
-        { label: "HS(A_R)", values: num(columns.hs_r), colour: "#f97316", scale: "hs" },
-        { label: "HS(A_T)", values: num(columns.hs_t), colour: "#60a5fa", scale: "hs" },
+        { label: "HS(A_R)", values: columns.hs_r, colour: "#f97316", scale: "hs" },
+        { label: "HS(A_T)", values: columns.hs_t, colour: "#60a5fa", scale: "hs" },
       ],
       thresholds: [
         { value: p("t_r"), label: "T_R", colour: "#f97316", dashed: false, scale: "hs" },
@@ -71,10 +84,10 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
         { scale: "turn", label: "turn °/s", side: "right" },
       ],
       series: [
-        { label: "rows sliding down fh/s", values: num(columns.profile_down_fh_s), colour: "#2dd4bf", scale: "drift" },
-        { label: "columns swaying fh/s", values: num(columns.profile_sway_fh_s), colour: "#f472b6", scale: "drift" },
-        { label: "flow sliding down fh/s", values: num(columns.flow_down_fh_s), colour: "#38bdf8", scale: "drift" },
-        { label: "turn °/s", values: num(columns.flow_turn_deg_s), colour: "#fb923c", scale: "turn" },
+        { label: "rows sliding down fh/s", values: columns.profile_down_fh_s, colour: "#2dd4bf", scale: "drift" },
+        { label: "columns swaying fh/s", values: columns.profile_sway_fh_s, colour: "#f472b6", scale: "drift" },
+        { label: "flow sliding down fh/s", values: columns.flow_down_fh_s, colour: "#38bdf8", scale: "drift" },
+        { label: "turn °/s", values: columns.flow_turn_deg_s, colour: "#fb923c", scale: "turn" },
       ],
       thresholds: [
         { value: p("min_profile_down_fh_s"), label: "recovery ≥", colour: "#2dd4bf", dashed: false, scale: "drift" },
@@ -88,9 +101,9 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
     {
       axes: [{ scale: "count", label: "keypoints", side: "left" }],
       series: [
-        { label: "keypoints", values: num(columns.keypoints), colour: "#a78bfa", scale: "count" },
-        { label: "matches", values: num(columns.matches), colour: "#94a3b8", scale: "count" },
-        { label: "kept", values: num(columns.kept), colour: "#4ade80", scale: "count" },
+        { label: "keypoints", values: columns.keypoints, colour: "#a78bfa", scale: "count" },
+        { label: "matches", values: columns.matches, colour: "#94a3b8", scale: "count" },
+        { label: "kept", values: columns.kept, colour: "#4ade80", scale: "count" },
       ],
       thresholds: [],
     },
@@ -98,7 +111,7 @@ export function curveSpecs(columns: Columns, params: Record<string, unknown>, fp
 }
 
 export function Curves(props: {
-  columns: Columns;
+  data: Plotted;
   gyro?: Gyro | null;
   params: Record<string, unknown>;
   fps: number;
@@ -110,37 +123,51 @@ export function Curves(props: {
   const charts = useRef<CurvesChart[]>([]);
   const onSeek = useRef(props.onSeek);
   onSeek.current = props.onSeek;
-  const { columns, params, fps } = props;
+  const { data, params, fps } = props;
   const gyro = props.gyro ?? null;
+  const specs = useMemo(() => curveSpecs(data, params, fps, gyro), [data, params, fps, gyro]);
+  const latest = useRef({ specs, data, view: props.view, frame: props.frame });
+  latest.current = { specs, data, view: props.view, frame: props.frame };
 
+  // The charts are built when what they show changes (the params' thresholds, a gyroscope),
+  // and given new data in place when the range in view is fetched.
+  // biome-ignore lint/correctness/useExhaustiveDependencies: rebuilt on what shapes the charts; data and view come through `latest`
   useEffect(() => {
     const element = host.current;
     if (!element) return;
     const began = performance.now();
-    const frames = num(columns.frame).map((v) => v ?? 0);
-    charts.current = curveSpecs(columns, params, fps, gyro).map((spec) => {
+    const now = latest.current;
+    charts.current = now.specs.map((spec) => {
       const box = document.createElement("div");
       box.className = "curve";
       element.appendChild(box);
-      return new CurvesChart(box, frames, spec, CHART_PX, (f) => onSeek.current(f));
+      const chart = new CurvesChart(box, now.data.x, spec, CHART_PX, (f) => onSeek.current(f));
+      chart.setView(now.view);
+      chart.setPlayhead(now.frame);
+      return chart;
     });
     record(metrics.curvesMs, performance.now() - began);
+    metrics.chartsAt = performance.now();
     return () => {
       for (const chart of charts.current) chart.dispose();
       charts.current = [];
       element.replaceChildren();
     };
-  }, [columns, params, fps, gyro]);
+  }, [params, fps, gyro]);
 
-  // biome-ignore lint/correctness/useExhaustiveDependencies: new charts (new columns) take the view too
+  useEffect(() => {
+    specs.forEach((spec, i) => {
+      charts.current[i]?.setData(data.x, spec);
+    });
+  }, [specs, data]);
+
   useEffect(() => {
     for (const chart of charts.current) chart.setView(props.view);
-  }, [props.view, columns]);
+  }, [props.view]);
 
-  // biome-ignore lint/correctness/useExhaustiveDependencies: new charts (new columns) take the playhead too
   useEffect(() => {
     for (const chart of charts.current) chart.setPlayhead(props.frame);
-  }, [props.frame, columns]);
+  }, [props.frame]);
 
-  return <div className="curves" ref={host} data-testid="curves" />;
+  return <div className="curves" ref={host} data-testid="curves" data-per-frame={data.perFrame ? "1" : "0"} data-points={data.x.length} />;
 }

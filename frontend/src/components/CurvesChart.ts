@@ -37,12 +37,14 @@ export class CurvesChart {
   private readonly playhead: HTMLDivElement;
   private frame = 0;
   private hovering = false;
-  private readonly frames: readonly number[];
+  /** Each point's x (frames; a record at its frame's centre). */
+  private frames: ArrayLike<number>;
+  private view: View | null = null;
   private readonly disposers: (() => void)[] = [];
 
   constructor(
     element: HTMLElement,
-    frames: readonly number[],
+    frames: ArrayLike<number>,
     spec: CurvesSpec,
     height: number,
     onSeek: (frame: number) => void,
@@ -106,8 +108,7 @@ export class CurvesChart {
         ],
       },
     };
-    // Each record at its frame's centre, where the timeline's lanes have it ([f, f + 1)).
-    const data = [Float64Array.from(frames, (f) => f + 0.5), ...spec.series.map((s) => s.values as (number | null)[])] as uPlot.AlignedData;
+    const data = [Float64Array.from(frames), ...spec.series.map((s) => s.values as (number | null)[])] as uPlot.AlignedData;
     this.plot = new uPlot(options, data, element);
     this.playhead = document.createElement("div");
     this.playhead.className = "curve-playhead";
@@ -148,12 +149,21 @@ export class CurvesChart {
   /** The legend at the playhead's record (the nearest one at or before it). */
   private showPlayheadValues(): void {
     if (!this.plot) return; // a hook while uPlot is still being built
-    const idx = recordIndex(this.frames, this.frame);
+    const idx = recordIndex(this.frames, this.frame + 0.5);
     if (idx !== null) this.plot.setLegend({ idx }, false);
   }
 
   setView(view: View): void {
+    this.view = view;
     this.plot.setScale("x", { min: view.start, max: view.end }); // the setScale hook places the playhead
+  }
+
+  /** New points for the same series (a range fetched for the view); the view stays. */
+  setData(x: ArrayLike<number>, spec: CurvesSpec): void {
+    this.frames = x;
+    this.plot.setData([Float64Array.from(x), ...spec.series.map((s) => s.values as (number | null)[])] as uPlot.AlignedData);
+    if (this.view) this.setView(this.view);
+    if (!this.hovering) this.showPlayheadValues();
   }
 
   private placePlayhead(): void {
@@ -170,7 +180,7 @@ export class CurvesChart {
 }
 
 /** The index of the record of `frame` (or of the last one before it), by bisection; null if none. */
-export function recordIndex(frames: readonly number[], frame: number): number | null {
+export function recordIndex(frames: ArrayLike<number>, frame: number): number | null {
   let lo = 0;
   let hi = frames.length;
   while (lo < hi) {

@@ -12,9 +12,12 @@ export interface Metrics {
   readonly timelineMs: number[];
   /** Milliseconds from data in to curves drawn. */
   readonly curvesMs: number[];
+  /** performance.now() when the curves' whole-video columns arrived, and when charts were built. */
+  overviewAt: number;
+  chartsAt: number;
 }
 
-export const metrics: Metrics = { requestedAt: 0, requestedFrame: -1, stepMs: [], timelineMs: [], curvesMs: [] };
+export const metrics: Metrics = { requestedAt: 0, requestedFrame: -1, stepMs: [], timelineMs: [], curvesMs: [], overviewAt: 0, chartsAt: 0 };
 
 (window as unknown as { spinphaseMetrics: Metrics }).spinphaseMetrics = metrics;
 

@@ -2,6 +2,7 @@
 // ground's downward rate below it, as an audio editor draws a waveform, so a boundary can be
 // placed by eye. Per pixel column the strongest reading in its frames is drawn. Pure.
 import { MAX_RATE_DEG_S } from "./clip";
+import type { Plotted } from "./envelope";
 import type { View } from "./timeline-math";
 
 /** Per-frame rates over the whole video (NaN where nothing was measured) and their scales. */
@@ -18,22 +19,40 @@ export interface Motion {
   readonly downThreshold: number;
 }
 
-/** The motion lane's data from the per-frame columns (frames need not be contiguous). */
+/** The motion lane's data over the whole video from what has been fetched: a whole-flight
+ * overview (runs' extremes spread over their frames), then finer data over it where there is. */
 export function motionStrip(
-  frames: readonly (number | null)[],
-  rotationDegS: readonly (number | null)[],
-  shiftDownPx: readonly (number | null)[],
+  sources: readonly Plotted[],
   opts: { total: number; fps: number; processHeight: number; rotationThreshold: number; downThreshold: number },
 ): Motion {
   const rotation = new Float32Array(opts.total).fill(Number.NaN);
   const down = new Float32Array(opts.total).fill(Number.NaN);
-  frames.forEach((frame, i) => {
-    if (frame === null || frame < 0 || frame >= opts.total) return;
-    const r = rotationDegS[i];
-    const d = shiftDownPx[i];
-    if (typeof r === "number" && Number.isFinite(r)) rotation[frame] = Math.min(Math.abs(r), MAX_RATE_DEG_S);
-    if (typeof d === "number" && Number.isFinite(d) && opts.processHeight > 0) down[frame] = Math.max((d * opts.fps) / opts.processHeight, 0);
-  });
+  const toDown = (px: number): number => (opts.processHeight > 0 ? Math.max((px * opts.fps) / opts.processHeight, 0) : Number.NaN);
+  for (const source of sources) {
+    const r = source.values.get("rotation_deg_s");
+    const d = source.values.get("shift_down_px");
+    const runs = source.runs;
+    if (runs) {
+      for (let k = 0; k < runs.lo.length; k += 1) {
+        // A run's strongest reading either way (its min may be the larger magnitude).
+        const rk = Math.max(Math.abs(r?.[2 * k] ?? Number.NaN), Math.abs(r?.[2 * k + 1] ?? Number.NaN));
+        const dk = toDown(d?.[2 * k + 1] ?? Number.NaN);
+        const lo = Math.max(runs.lo[k] as number, 0);
+        const hi = Math.min(runs.hi[k] as number, opts.total);
+        if (Number.isFinite(rk)) rotation.fill(Math.min(rk, MAX_RATE_DEG_S), lo, hi);
+        if (Number.isFinite(dk)) down.fill(dk, lo, hi);
+      }
+      continue;
+    }
+    source.x.forEach((x, i) => {
+      const frame = Math.floor(x);
+      if (frame < 0 || frame >= opts.total) return;
+      const rv = r?.[i] ?? Number.NaN;
+      const dv = d?.[i] ?? Number.NaN;
+      rotation[frame] = Number.isFinite(rv) ? Math.min(Math.abs(rv), MAX_RATE_DEG_S) : Number.NaN;
+      down[frame] = Number.isFinite(dv) ? toDown(dv) : Number.NaN;
+    });
+  }
   return {
     rotationDegS: rotation,
     downFhS: down,

@@ -13,7 +13,8 @@ import { EditorBar } from "../components/annotate/EditorBar";
 import { ExportDialog } from "../components/annotate/ExportDialog";
 import { HistoryPanel } from "../components/annotate/HistoryPanel";
 import { NewTierDialog } from "../components/annotate/NewTierDialog";
-import { type Columns, Curves, type Gyro } from "../components/Curves";
+import { useCurveData } from "../components/curveData";
+import { Curves, type Gyro } from "../components/Curves";
 import { CurvesDock } from "../components/CurvesDock";
 import { DEFAULT_OVERLAYS, maskRects, type Overlays } from "../components/FrameCanvas";
 import { FrameViewer } from "../components/FrameViewer";
@@ -37,9 +38,9 @@ import type { View } from "../lib/timeline-math";
 import { GoTo } from "./review/GoTo";
 import { type ReviewDialog, useReviewKeys } from "./review/useReviewKeys";
 
-// The fields the curves and the frame panel read: names typed by the server's schema.
+// The fields the curves and the motion lane read: names typed by the server's schema.
 const FIELDS: readonly RecordField[] = [
-  "frame", "keypoints", "matches", "kept", "hs_r", "hs_t", "rotation_deg_s", "shift_down_px", "camera_rate_deg_s",
+  "keypoints", "matches", "kept", "hs_r", "hs_t", "rotation_deg_s", "shift_down_px", "camera_rate_deg_s",
   "profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow_down_fh_s",
 ];
 
@@ -49,7 +50,6 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [analyses, setAnalyses] = useState<Analysis[]>([]);
   const [analysisId, setAnalysisId] = useState<number | null>(props.initialAnalysis);
   const [tiers, setTiers] = useState<Tier[]>([]);
-  const [columns, setColumns] = useState<Columns | null>(null);
   const [gyro, setGyro] = useState<Gyro | null>(null);
   const [error, setError] = useState<string | null>(null);
   const [playhead, dispatch] = useReducer(playheadReducer, props.initialFrame, initialPlayhead);
@@ -108,14 +108,13 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const store = useMemo(() => new FrameStore(videoId, analysis?.status === "done" ? analysis.id : null), [videoId, analysis?.id, analysis?.status]);
   useEffect(() => () => store.dispose(), [store]);
 
+  // The curves' columns as typed arrays: an overview of the whole video, and the range in view
+  // when zoomed in further than the overview resolves (window width: the finest a chart draws).
+  const curves = useCurveData(analysis?.status === "done" ? analysis.id : null, FIELDS, total, view, window.innerWidth);
+
   useEffect(() => {
-    setColumns(null);
     if (analysis?.status !== "done") return;
     let live = true;
-    must(api.GET("/api/analyses/{analysis_id}/frames", { params: { path: { analysis_id: analysis.id }, query: { fields: FIELDS.join(",") } } })).then(
-      (c) => live && setColumns(c.columns as Columns),
-      (e: Error) => live && setError(e.message),
-    );
     // The camera's own gyroscope, when its file has one (a 404 otherwise: nothing to show).
     api.GET("/api/analyses/{analysis_id}/motion", { params: { path: { analysis_id: analysis.id } } }).then(
       ({ data }) => live && setGyro(data ? { start: data.start, rates: data.gyro_rate_deg_s } : null),
@@ -183,18 +182,18 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     setSelected((chosen) => (chosen !== null && !boundariesOf(editor.present).includes(chosen) ? null : chosen));
   }, [editor.present]);
   const motion = useMemo(() => {
-    if (!columns || !analysis) return null;
+    if (!curves.overview || !analysis) return null;
     const p = analysis.params as Record<string, unknown>;
     const num = (v: unknown): number => (typeof v === "number" ? v : Number.NaN);
-    const values = (name: RecordField): (number | null)[] => (columns[name] ?? []).map((v) => (typeof v === "number" ? v : null));
-    return motionStrip(values("frame"), values("rotation_deg_s"), values("shift_down_px"), {
+    const sources = curves.detail ? [curves.overview, curves.detail] : [curves.overview];
+    return motionStrip(sources, {
       total,
       fps: rate.num / rate.den,
       processHeight: num(p.process_height),
       rotationThreshold: num(p.rot_rate_deg_s),
       downThreshold: num(p.min_down_rate_fh_s),
     });
-  }, [columns, analysis, total, rate]);
+  }, [curves.overview, curves.detail, analysis, total, rate]);
   const boundaries = useMemo(() => boundaryFrames(lanes.filter((l) => l.kind !== "disagreement").map((l) => l.segments)), [lanes]);
 
   const seek = useCallback(
@@ -380,10 +379,12 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         <CurvesDock>
           {analysis === null ? (
             <p className="muted">Not analysed yet: start an analysis from the library to see curves and overlays.</p>
-          ) : columns === null ? (
+          ) : curves.error ? (
+            <p className="error">{curves.error}</p>
+          ) : curves.shown === null ? (
             <p className="muted">Loading curves…</p>
           ) : (
-            <Curves columns={columns} gyro={gyro} params={analysis.params} fps={rate.num / rate.den} frame={frame} view={view} onSeek={seek} />
+            <Curves data={curves.shown} gyro={gyro} params={analysis.params} fps={rate.num / rate.den} frame={frame} view={view} onSeek={seek} />
           )}
         </CurvesDock>
         <Timeline
