@@ -83,15 +83,31 @@ def test_two_spins_are_listed_and_jumped_between(
     page.mouse.wheel(0, -400)
     expect(timeline).not_to_have_attribute("data-view", f"0-{video['frame_count']}")
     start_v, end_v = (int(v) for v in (timeline.get_attribute("data-view") or "").split("-"))
-    at = page.evaluate(
-        """() => [...document.querySelectorAll('[data-testid=curves] .u-over')].map((over) => {
-            const line = over.querySelector('.curve-playhead');
-            return [over.clientWidth, new DOMMatrix(getComputedStyle(line).transform).m41];
-        })"""
+    # Every chart in the curves panel's visible part has the playhead at its frame's x.
+    in_sight_at_playhead = """(fraction) => {
+        const panel = document.querySelector('#curves-body').getBoundingClientRect();
+        const shown = [...document.querySelectorAll('[data-testid=curves] .u-over')].filter((over) => {
+            const r = over.getBoundingClientRect();
+            return r.bottom > panel.top && r.top < panel.bottom;
+        });
+        return shown.length > 0 && shown.every((over) => {
+            const x = new DOMMatrix(getComputedStyle(over.querySelector('.curve-playhead')).transform).m41;
+            return Math.abs(x - fraction * over.clientWidth) < 2;
+        });
+    }"""
+    fraction = (second + 0.5 - start_v) / (end_v - start_v)
+    page.wait_for_function(in_sight_at_playhead, arg=fraction, timeout=10_000)
+    # A chart scrolled out of sight skipped the zoom's redraws; scrolled back, it catches up.
+    page.locator("[data-testid=curves] .curve").last.scroll_into_view_if_needed()
+    page.wait_for_function(
+        """() => {
+            const panel = document.querySelector('#curves-body').getBoundingClientRect();
+            const overs = [...document.querySelectorAll('[data-testid=curves] .u-over')];
+            const last = overs[overs.length - 1].getBoundingClientRect();
+            return last.bottom > panel.top && last.top < panel.bottom;
+        }"""
     )
-    assert at, "no curves drawn"
-    for width, x in at:
-        assert abs(x - (second + 0.5 - start_v) / (end_v - start_v) * width) < 2.0, (x, width, start_v, end_v)
+    page.wait_for_function(in_sight_at_playhead, arg=fraction, timeout=10_000)
     page.keyboard.press("z")  # back to the whole flight via the spin view
     page.keyboard.press("z")
     # The address follows the playhead, and the playhead the address: typed, then gone back.

@@ -40,6 +40,9 @@ export class CurvesChart {
   /** Each point's x (frames; a record at its frame's centre). */
   private frames: ArrayLike<number>;
   private view: View | null = null;
+  /** On screen (in the curves panel's scrolled-to part): charts out of sight do not redraw. */
+  private visible = true;
+  private stale = false;
   private readonly disposers: (() => void)[] = [];
 
   constructor(
@@ -54,7 +57,9 @@ export class CurvesChart {
     const options: uPlot.Options = {
       width: Math.max(element.clientWidth, 200),
       height,
-      pxAlign: false,
+      // Points rounded to pixels: uPlot then draws one min-max stroke per pixel column, so a
+      // whole flight costs what the chart is wide, not what it holds.
+      pxAlign: 1,
       // No side padding: the axes' sizes alone set where the plot starts and ends (the lanes').
       padding: [10, 0, 0, 0],
       cursor: { drag: { x: false, y: false }, points: { size: 5 } },
@@ -132,6 +137,14 @@ export class CurvesChart {
       this.plot.over.removeEventListener("mouseenter", enter);
       this.plot.over.removeEventListener("mouseleave", leave);
     });
+    // A chart scrolled out of the panel skips the view's changes and catches up when it is back:
+    // redrawing every chart on each wheel step is what held a zoom to 30 frames a second.
+    const sight = new IntersectionObserver((entries) => {
+      this.visible = entries.some((e) => e.isIntersecting);
+      if (this.visible && this.stale && this.view) this.setView(this.view);
+    });
+    sight.observe(element);
+    this.disposers.push(() => sight.disconnect());
     const observer = new ResizeObserver(() => {
       this.plot.setSize({ width: Math.max(element.clientWidth, 200), height });
       this.placePlayhead();
@@ -155,6 +168,8 @@ export class CurvesChart {
 
   setView(view: View): void {
     this.view = view;
+    this.stale = !this.visible;
+    if (this.stale) return;
     this.plot.setScale("x", { min: view.start, max: view.end }); // the setScale hook places the playhead
   }
 
