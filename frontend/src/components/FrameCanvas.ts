@@ -57,6 +57,9 @@ export interface Drawn {
 }
 
 export class FrameCanvas {
+  /** Where the last frame was drawn in the canvas, CSS px (for pointing at the frame). */
+  lastFit: { dx: number; dy: number; width: number; height: number } | null = null;
+
   constructor(private readonly canvas: HTMLCanvasElement) {}
 
   draw(
@@ -71,6 +74,7 @@ export class FrameCanvas {
     ctx.fillRect(0, 0, width, height);
     if (!image) return { kept: 0, rejected: 0, peak: false, masked: 0 };
     const fit = fitRect(image.width, image.height, width, height);
+    this.lastFit = fit;
     if (overlays.blend && previous) {
       ctx.globalAlpha = 1;
       ctx.drawImage(previous, fit.dx, fit.dy, fit.width, fit.height);

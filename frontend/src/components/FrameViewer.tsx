@@ -4,6 +4,7 @@ import { useEffect, useLayoutEffect, useRef, useState } from "react";
 import type { FrameDetail } from "../api/client";
 import { urls } from "../api/client";
 import { prefetchOrder } from "../lib/cache";
+import { type FramePoint, onFrame, regionFrom } from "../lib/maskEdit";
 import { type Drawn, FrameCanvas, type MaskRect, OVERLAY_COLOURS, type Overlays } from "./FrameCanvas";
 import type { FrameStore } from "./frameStore";
 import { metrics, record } from "./metrics";
@@ -28,6 +29,8 @@ export function FrameViewer(props: {
   onDetail: (detail: FrameDetail | null) => void;
   /** An overlay switched on or off from the legend (its items are the switches). */
   onOverlay: (name: keyof Overlays, on: boolean) => void;
+  /** While the mask is edited by hand: a drag on the frame adds a region, a click erases one. */
+  maskEdit?: { onAdd: (region: readonly [number, number, number, number]) => void; onErase: (at: FramePoint) => void } | null;
 }): React.JSX.Element {
   const { store, frame, overlays, play, mask } = props;
   const canvasRef = useRef<HTMLCanvasElement>(null);
@@ -36,6 +39,15 @@ export function FrameViewer(props: {
   const [drawn, setDrawn] = useState<Drawn & { frame: number }>({ frame: -1, kept: 0, rejected: 0, peak: false, masked: 0 });
   const onDetail = useRef(props.onDetail);
   onDetail.current = props.onDetail;
+  const [dragged, setDragged] = useState<{ from: FramePoint; to: FramePoint } | null>(null);
+  const maskEdit = props.maskEdit ?? null;
+  /** The pointer's place on the drawn frame, as fractions (null off the frame). */
+  const pointAt = (e: React.PointerEvent<HTMLCanvasElement>): FramePoint | null => {
+    const fit = painter.current?.lastFit;
+    const box = e.currentTarget.getBoundingClientRect();
+    return fit ? onFrame(e.clientX - box.left, e.clientY - box.top, fit) : null;
+  };
+  const fit = painter.current?.lastFit ?? null;
 
   useLayoutEffect(() => {
     const canvas = canvasRef.current;
@@ -108,8 +120,42 @@ export function FrameViewer(props: {
         data-rejected={drawn.rejected}
         data-peak={drawn.peak ? "1" : "0"}
         data-masked={drawn.masked}
-        style={{ visibility: showVideo ? "hidden" : "visible" }}
+        data-mask-edit={maskEdit ? "1" : "0"}
+        style={{ visibility: showVideo ? "hidden" : "visible", cursor: maskEdit ? "crosshair" : undefined, touchAction: maskEdit ? "none" : undefined }}
+        onPointerDown={(e) => {
+          const at = maskEdit && pointAt(e);
+          if (!at) return;
+          e.currentTarget.setPointerCapture(e.pointerId);
+          setDragged({ from: at, to: at });
+        }}
+        onPointerMove={(e) => {
+          const box = e.currentTarget.getBoundingClientRect();
+          const f = painter.current?.lastFit;
+          if (!dragged || !f) return;
+          // Clamped to the frame's edges, so a drag past them still reaches them.
+          const x = Math.min(Math.max((e.clientX - box.left - f.dx) / f.width, 0), 1);
+          const y = Math.min(Math.max((e.clientY - box.top - f.dy) / f.height, 0), 1);
+          setDragged({ from: dragged.from, to: { x, y } });
+        }}
+        onPointerUp={() => {
+          if (!dragged || !maskEdit) return;
+          const region = regionFrom(dragged.from, dragged.to);
+          if (region) maskEdit.onAdd(region);
+          else maskEdit.onErase(dragged.from);
+          setDragged(null);
+        }}
       />
+      {dragged && fit && (
+        <div
+          className="mask-drag"
+          style={{
+            left: fit.dx + Math.min(dragged.from.x, dragged.to.x) * fit.width,
+            top: fit.dy + Math.min(dragged.from.y, dragged.to.y) * fit.height,
+            width: Math.abs(dragged.to.x - dragged.from.x) * fit.width,
+            height: Math.abs(dragged.to.y - dragged.from.y) * fit.height,
+          }}
+        />
+      )}
       {play.proxyReady && (
         <video
           ref={videoRef}
