@@ -70,6 +70,7 @@ export function FrameViewer(props: {
         metrics.requestedAt = 0;
       }
     };
+    store.focus(overlays.blend && frame > 0 ? [frame, frame - 1] : [frame]);
     const image = store.peekImage(frame);
     const detail = store.peekDetail(frame);
     if (image && detail !== undefined) paint(image, detail);

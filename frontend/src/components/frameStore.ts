@@ -80,8 +80,17 @@ export class FrameStore {
     this.details.clear();
   }
 
+  /** The frames now on screen (the playhead's, and the one before it when blended): queued
+   * loads of frames the playhead has already left (a key held down) that have not started
+   * are dropped, so they do not wait in front of these. */
+  focus(frames: readonly number[]): void {
+    const stale = this.queue.filter((t) => t.urgent && !frames.includes(t.frame));
+    if (!stale.length) return;
+    this.queue = this.queue.filter((t) => !stale.includes(t));
+    for (const task of stale) task.drop();
+  }
+
   private once(key: string, frame: number, urgent: boolean, load: () => Promise<unknown>): Promise<unknown> {
-    if (urgent) this.dropStaleBut(frame);
     const existing = this.pending.get(key);
     if (existing) {
       const queued = this.queue.findIndex((t) => t.key === key);
@@ -106,15 +115,6 @@ export class FrameStore {
     }).finally(() => this.pending.delete(key));
     this.pending.set(key, run);
     return run;
-  }
-
-  /** Only the newest requested frame is urgent: loads for frames the playhead has already
-   * left (a key held down) and that have not started are dropped, not made to wait in front. */
-  private dropStaleBut(frame: number): void {
-    const stale = this.queue.filter((t) => t.urgent && t.frame !== frame);
-    if (!stale.length) return;
-    this.queue = this.queue.filter((t) => !stale.includes(t));
-    for (const task of stale) task.drop();
   }
 
   private pump(): void {

@@ -183,6 +183,9 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         } else setMessage(`Analysis #${maskAnalysis} with the drawn mask ended ${row?.status ?? "unknown"}${row?.error ? `: ${row.error}` : ""}.`);
         setMaskAnalysis(null);
         void reloadTiers();
+      }, (e: Error) => {
+        setMaskAnalysis(null);
+        setMessage(`Analysis #${maskAnalysis}: ${e.message}`);
       });
     };
     source.addEventListener("end", ended);
