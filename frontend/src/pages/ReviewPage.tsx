@@ -30,13 +30,13 @@ import { defaultTruth, parseRemembered, phaseTiers, truthKey } from "../lib/agre
 import { boundariesOf, moveBoundary } from "../lib/edit";
 import { can } from "../lib/perms";
 import { frameLabel, type Rate } from "../lib/format";
-import { eraseAt, type MaskRegion, paramsWithMask } from "../lib/maskEdit";
 import { motionStrip } from "../lib/motion";
 import { clampFrame, initialPlayhead, playheadReducer } from "../lib/playhead";
 import { debriefHref, parseRoute, reviewHref } from "../lib/route";
 import { boundaryFrames, disagreement } from "../lib/segments";
 import type { View } from "../lib/timeline-math";
 import { GoTo } from "./review/GoTo";
+import { MaskBar, useMaskEditor } from "./review/useMaskEditor";
 import { type ReviewDialog, useReviewKeys } from "./review/useReviewKeys";
 
 // The fields the curves and the motion lane read: names typed by the server's schema.
@@ -73,9 +73,6 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [marks, setMarks] = useState<readonly Mark[]>([]);
   const [dropping, setDropping] = useState(false);
   const [show3d, setShow3d] = useState(false);
-  // The aircraft mask being corrected by hand (null: not editing).
-  const [maskDraft, setMaskDraft] = useState<readonly MaskRegion[] | null>(null);
-  const [maskAnalysis, setMaskAnalysis] = useState<number | null>(null);
   const filePicker = useRef<HTMLInputElement>(null);
 
   const total = video?.frame_count ?? 1;
@@ -108,18 +105,6 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const analysis = analyses.find((a) => a.id === analysisId) ?? null;
   const summary = useSummary(analysis?.id ?? null, analysis?.status === "done");
   const mask = useMemo(() => maskRects(analysis?.params), [analysis?.params]);
-  const shownMask = maskDraft ?? mask;
-  const shownOverlays = useMemo(() => (maskDraft ? { ...overlays, aircraft: true } : overlays), [maskDraft, overlays]);
-  const maskEdit = useMemo(
-    () =>
-      maskDraft === null
-        ? null
-        : {
-            onAdd: (region: MaskRegion) => setMaskDraft((m) => [...(m ?? []), region]),
-            onErase: (at: { x: number; y: number }) => setMaskDraft((m) => eraseAt(m ?? [], at)),
-          },
-    [maskDraft],
-  );
   const episodes = useMemo(() => summary?.episodes ?? [], [summary]);
   const store = useMemo(() => new FrameStore(videoId, analysis?.status === "done" ? analysis.id : null), [videoId, analysis?.id, analysis?.status]);
   useEffect(() => () => store.dispose(), [store]);
@@ -165,49 +150,15 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     () => must(api.GET("/api/videos/{video_id}/tiers", { params: { path: { video_id: videoId } } })).then(setTiers, (e: Error) => setMessage(e.message)),
     [videoId],
   );
-  // An analysis started with a mask drawn here: its events, until it is done and shown.
-  useEffect(() => {
-    if (maskAnalysis === null) return;
-    const source = new EventSource(urls.events(maskAnalysis));
-    let finished = false;
-    const ended = (): void => {
-      if (finished) return;
-      finished = true;
-      source.close();
-      void must(api.GET("/api/videos/{video_id}/analyses", { params: { path: { video_id: videoId } } })).then((list) => {
-        setAnalyses(list);
-        const row = list.find((a) => a.id === maskAnalysis);
-        if (row?.status === "done") {
-          setAnalysisId(row.id);
-          setMessage(`Analysis #${row.id}, with the mask as drawn, is done and shown.`);
-        } else setMessage(`Analysis #${maskAnalysis} with the drawn mask ended ${row?.status ?? "unknown"}${row?.error ? `: ${row.error}` : ""}.`);
-        setMaskAnalysis(null);
-        void reloadTiers();
-      }, (e: Error) => {
-        setMaskAnalysis(null);
-        setMessage(`Analysis #${maskAnalysis}: ${e.message}`);
-      });
-    };
-    source.addEventListener("end", ended);
-    source.addEventListener("progress", (e) => {
-      const row = JSON.parse((e as MessageEvent<string>).data) as Analysis;
-      if (row.status === "done" || row.status === "failed" || row.status === "cancelled") ended();
-    });
-    return () => source.close();
-  }, [maskAnalysis, videoId, reloadTiers]);
-  const saveMask = async (): Promise<void> => {
-    if (!analysis || maskDraft === null) return;
-    try {
-      const started = await must(
-        api.POST("/api/videos/{video_id}/analyses", { params: { path: { video_id: videoId } }, body: { preset: null, params: paramsWithMask(analysis.params, maskDraft) } }),
-      );
-      setMaskDraft(null);
-      setMaskAnalysis(started.id);
-      setMessage(`Analysis #${started.id} started with the mask as drawn (${maskDraft.length} region${maskDraft.length === 1 ? "" : "s"}); it is shown here when done.`);
-    } catch (e) {
-      setMessage(`The analysis did not start: ${(e as Error).message}`);
-    }
-  };
+  const maskEnded = useCallback(
+    (list: Analysis[], done: Analysis | null) => {
+      setAnalyses(list);
+      if (done) setAnalysisId(done.id);
+      void reloadTiers(); // its method tier
+    },
+    [reloadTiers],
+  );
+  const maskEditor = useMaskEditor({ videoId, analysis, mask, overlays, say: setMessage, onEnded: maskEnded });
 
   const hideTier = useCallback(
     (id: number, hide: boolean) =>
@@ -412,9 +363,9 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         {can(me, "analyse") && (
           <button
             type="button"
-            onClick={() => setMaskDraft((d) => (d === null ? mask : null))}
-            disabled={analysis?.status !== "done" || maskAnalysis !== null}
-            aria-pressed={maskDraft !== null}
+            onClick={maskEditor.toggle}
+            disabled={analysis?.status !== "done" || maskEditor.pending}
+            aria-pressed={maskEditor.draft !== null}
             title="correct the aircraft mask by hand, then analyse with it"
           >
             Mask
@@ -427,33 +378,13 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           ?
         </button>
       </div>
-      {maskDraft !== null && (
-        <section className="mask-bar" aria-label="mask editor">
-          <strong>Aircraft mask</strong>
-          <span>drag on the frame to add a region, click a region to erase it</span>
-          <span className="muted" data-testid="mask-count">
-            {maskDraft.length} region{maskDraft.length === 1 ? "" : "s"}
-            {maskDraft.length === 0 ? " (nothing masked: the finder is switched off too)" : ""}
-          </span>
-          <span className="buttons">
-            <button type="button" onClick={() => setMaskDraft(mask)} title="back to the mask this analysis ran with">
-              Reset
-            </button>
-            <button type="button" onClick={() => setMaskDraft(null)}>
-              Cancel
-            </button>
-            <button type="button" className="primary" onClick={() => void saveMask()}>
-              Analyse with this mask
-            </button>
-          </span>
-        </section>
-      )}
+      <MaskBar editor={maskEditor} />
       {/* One screen, as ELAN lays it out: the frame and its panels above, the curves and the
           timeline lanes below, always in view together (stacked on narrow screens). */}
       <div className="review-main">
         <div className="stage">
-          <FrameViewer store={store} frame={frame} total={total} direction={direction} overlays={shownOverlays} mask={shownMask} play={play} onDetail={setDetail}
-            maskEdit={maskEdit}
+          <FrameViewer store={store} frame={frame} total={total} direction={direction} overlays={maskEditor.shownOverlays} mask={maskEditor.shownMask} play={play} onDetail={setDetail}
+            maskEdit={maskEditor.onFrame}
             onOverlay={(name, on) => setOverlays((o) => ({ ...o, [name]: on }))} />
         </div>
         <div className="side" data-testid="side">
