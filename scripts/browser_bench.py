@@ -125,17 +125,18 @@ TRANSFER_JS = """async (analysisId) => {
 }"""
 
 
-ZOOM_JS = """async () => {
-  // Wheel steps at the middle of the lanes, one per animation frame, from the whole video
-  // down to a few frames across: the frame rate the page keeps while the view changes.
+WHEEL_JS = """async ({deltaY, shiftKey}) => {
+  // Wheel steps at the middle of the lanes, one per animation frame: a zoom (from the whole
+  // video down to a few frames across) or, with Shift, a pan. The frame rate the page keeps
+  // while the view changes.
   const canvas = document.querySelector('[data-testid=timeline]');
   const r = canvas.getBoundingClientRect();
   const stamps = [];
   await new Promise(done => {
     const tick = (t) => {
       stamps.push(t);
-      canvas.dispatchEvent(new WheelEvent('wheel', {deltaY: -40, clientX: r.left + 170 + (r.width - 226) / 2,
-        clientY: r.top + 30, bubbles: true, cancelable: true}));
+      canvas.dispatchEvent(new WheelEvent('wheel', {deltaY, shiftKey,
+        clientX: r.left + 170 + (r.width - 226) / 2, clientY: r.top + 30, bubbles: true, cancelable: true}));
       if (stamps.length < 240) requestAnimationFrame(tick); else done();
     };
     requestAnimationFrame(tick);
@@ -145,6 +146,10 @@ ZOOM_JS = """async () => {
   return {fps: 1000 * gaps.length / (stamps[stamps.length - 1] - stamps[0]),
           p95_gap: gaps[Math.floor(gaps.length * 0.95)], view: canvas.dataset.view};
 }"""
+
+
+#: The zoom: wheel steps in, one per animation frame.
+ZOOM_IN = {"deltaY": -40, "shiftKey": False}
 
 
 def metrics(page: Page) -> dict[str, list[float]]:
@@ -251,10 +256,16 @@ def main() -> None:
             first = metrics(page)
             transfer = page.evaluate(TRANSFER_JS, long_analysis)
             # Whole flight to a few frames, then the per-frame records of that range arriving.
-            zoom = page.evaluate(ZOOM_JS)
+            zoom = page.evaluate(WHEEL_JS, ZOOM_IN)
             t_zoomed = time.monotonic()
             page.wait_for_selector("[data-testid=curves][data-per-frame='1']", timeout=30_000)
             detail_s = time.monotonic() - t_zoomed
+            # The same zoom with the curves panel collapsed: what drawing the charts costs it.
+            page.get_by_role("button", name="all").click()
+            page.get_by_role("button", name="Curves").click()
+            page.wait_for_selector("#curves-body", state="hidden")
+            zoom_collapsed = page.evaluate(WHEEL_JS, ZOOM_IN)
+            page.get_by_role("button", name="Curves").click()
             page.get_by_role("button", name="all").click()
             page.get_by_test_id("timeline").scroll_into_view_if_needed()
             box = page.get_by_test_id("timeline").bounding_box()
@@ -263,27 +274,7 @@ def main() -> None:
             for _ in range(12):  # zoom to about a minute
                 page.mouse.wheel(0, -200)
             clear(page)
-            fps = page.evaluate(
-                """async () => {
-                  const canvas = document.querySelector('[data-testid=timeline]');
-                  const r = canvas.getBoundingClientRect();
-                  const stamps = [];
-                  await new Promise(done => {
-                    const tick = (t) => {
-                      stamps.push(t);
-                      canvas.dispatchEvent(new WheelEvent('wheel', {deltaY: 30, shiftKey: true,
-                        clientX: r.left + r.width / 2, clientY: r.top + 30,
-                        bubbles: true, cancelable: true}));
-                      if (stamps.length < 240) requestAnimationFrame(tick); else done();
-                    };
-                    requestAnimationFrame(tick);
-                  });
-                  const gaps = stamps.slice(1).map((t, i) => t - stamps[i]);
-                  gaps.sort((a, b) => a - b);
-                  return {fps: 1000 * gaps.length / (stamps[stamps.length - 1] - stamps[0]),
-                          p95_gap: gaps[Math.floor(gaps.length * 0.95)]};
-                }"""
-            )
+            fps = page.evaluate(WHEEL_JS, {"deltaY": 30, "shiftKey": True})
             pan = metrics(page)
             browser.close()
     finally:
@@ -312,6 +303,7 @@ def main() -> None:
         f"  zoom, whole flight to {zoom['view']}: {zoom['fps']:.1f} fps over 240 animation frames,"
         f" p95 frame gap {zoom['p95_gap']:.1f} ms; that range's records in {detail_s * 1000:.0f} ms"
     )
+    print(f"  the same zoom, curves collapsed: {zoom_collapsed['fps']:.1f} fps")
     print(f"  pan: {fps['fps']:.1f} fps over 240 animation frames, p95 frame gap {fps['p95_gap']:.1f} ms")
     print("  " + describe("timeline draw while panning", pan["timeline"]))
     print(

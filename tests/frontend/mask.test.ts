@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { maskRects } from "../../frontend/src/components/FrameCanvas";
+import { maskRects } from "../../frontend/src/lib/maskEdit";
 
 describe("maskRects", () => {
   it("reads an analysis's static_mask as rectangles of the frame", () => {

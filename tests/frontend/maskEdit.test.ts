@@ -37,5 +37,6 @@ describe("onFrame", () => {
   it("maps the canvas to the frame's fractions, and the letterbox to nothing", () => {
     expect(onFrame(110, 50, fit)).toEqual({ x: 0.5, y: 0.5 });
     expect(onFrame(5, 50, fit)).toBeNull();
+    expect(onFrame(5, 150, fit, true)).toEqual({ x: 0, y: 1 }); // a drag past the edge stops at it
   });
 });

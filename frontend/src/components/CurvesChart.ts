@@ -40,6 +40,8 @@ export class CurvesChart {
   /** Each point's x (frames; a record at its frame's centre). */
   private frames: ArrayLike<number>;
   private view: View | null = null;
+  /** The series last drawn (new data comes as a new spec). */
+  private spec: CurvesSpec;
   /** On screen (in the curves panel's scrolled-to part): charts out of sight do not redraw. */
   private visible = true;
   private stale = false;
@@ -54,6 +56,7 @@ export class CurvesChart {
   ) {
     const thresholds = spec.thresholds;
     this.frames = frames;
+    this.spec = spec;
     const options: uPlot.Options = {
       width: Math.max(element.clientWidth, 200),
       height,
@@ -108,7 +111,7 @@ export class CurvesChart {
         // Off the chart, the legend goes back to the playhead's values.
         setCursor: [
           (u) => {
-            if (u.cursor.idx === null && !this.hovering && this.frames !== undefined) this.showPlayheadValues();
+            if (u.cursor.idx === null && !this.hovering) this.showPlayheadValues();
           },
         ],
       },
@@ -141,7 +144,9 @@ export class CurvesChart {
     // redrawing every chart on each wheel step is what held a zoom to 30 frames a second.
     const sight = new IntersectionObserver((entries) => {
       this.visible = entries.some((e) => e.isIntersecting);
-      if (this.visible && this.stale && this.view) this.setView(this.view);
+      if (!this.visible || !this.stale) return;
+      if (this.view) this.setView(this.view);
+      this.showPlayheadValues();
     });
     sight.observe(element);
     this.disposers.push(() => sight.disconnect());
@@ -156,7 +161,9 @@ export class CurvesChart {
   setPlayhead(frame: number): void {
     this.frame = frame;
     this.placePlayhead();
-    if (!this.hovering) this.showPlayheadValues();
+    // The legend's text of a chart out of sight waits until it is back (playback moves this 30+ times a second).
+    if (!this.visible) this.stale = true;
+    else if (!this.hovering) this.showPlayheadValues();
   }
 
   /** The legend at the playhead's record (the nearest one at or before it). */
@@ -175,6 +182,8 @@ export class CurvesChart {
 
   /** New points for the same series (a range fetched for the view); the view stays. */
   setData(x: ArrayLike<number>, spec: CurvesSpec): void {
+    if (spec === this.spec) return; // what the chart was built with, or last given
+    this.spec = spec;
     this.frames = x;
     this.plot.setData([Float64Array.from(x), ...spec.series.map((s) => s.values as (number | null)[])] as uPlot.AlignedData);
     if (this.view) this.setView(this.view);

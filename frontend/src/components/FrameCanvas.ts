@@ -2,6 +2,7 @@
 // Figure 3/4 overlays (keypoints of both frames, displacements kept and rejected, the A_R peak).
 import type { FrameDetail } from "../api/client";
 import { fitRect, toCanvas } from "../lib/geometry";
+import type { MaskRect } from "../lib/maskEdit";
 import { prepare } from "./canvas";
 
 /** Which overlays are drawn. */
@@ -26,17 +27,6 @@ export const DEFAULT_OVERLAYS: Overlays = {
   aircraft: true,
 };
 
-/** A rectangle of the frame (x0, y0, x1, y1), fractions of its width and height. */
-export type MaskRect = readonly [number, number, number, number];
-
-/** An analysis's static_mask from its parameters; anything that is not rectangles is none. */
-export function maskRects(params: { readonly [key: string]: unknown } | null | undefined): readonly MaskRect[] {
-  const raw = params?.static_mask;
-  if (!Array.isArray(raw)) return [];
-  return raw.filter(
-    (r): r is MaskRect => Array.isArray(r) && r.length === 4 && r.every((v) => typeof v === "number" && v >= 0 && v <= 1),
-  );
-}
 
 export const OVERLAY_COLOURS = {
   previous: "#38bdf8",

@@ -4,8 +4,8 @@ import { useEffect, useLayoutEffect, useRef, useState } from "react";
 import type { FrameDetail } from "../api/client";
 import { urls } from "../api/client";
 import { prefetchOrder } from "../lib/cache";
-import { type FramePoint, onFrame, regionFrom } from "../lib/maskEdit";
-import { type Drawn, FrameCanvas, type MaskRect, OVERLAY_COLOURS, type Overlays } from "./FrameCanvas";
+import { type FramePoint, type MaskRect, onFrame, regionFrom } from "../lib/maskEdit";
+import { type Drawn, FrameCanvas, OVERLAY_COLOURS, type Overlays } from "./FrameCanvas";
 import type { FrameStore } from "./frameStore";
 import { metrics, record } from "./metrics";
 
@@ -30,7 +30,7 @@ export function FrameViewer(props: {
   /** An overlay switched on or off from the legend (its items are the switches). */
   onOverlay: (name: keyof Overlays, on: boolean) => void;
   /** While the mask is edited by hand: a drag on the frame adds a region, a click erases one. */
-  maskEdit?: { onAdd: (region: readonly [number, number, number, number]) => void; onErase: (at: FramePoint) => void } | null;
+  maskEdit?: { onAdd: (region: MaskRect) => void; onErase: (at: FramePoint) => void } | null;
 }): React.JSX.Element {
   const { store, frame, overlays, play, mask } = props;
   const canvasRef = useRef<HTMLCanvasElement>(null);
@@ -39,13 +39,16 @@ export function FrameViewer(props: {
   const [drawn, setDrawn] = useState<Drawn & { frame: number }>({ frame: -1, kept: 0, rejected: 0, peak: false, masked: 0 });
   const onDetail = useRef(props.onDetail);
   onDetail.current = props.onDetail;
+  // The drag in a ref, read by the next pointer event whether or not a render came between
+  // (a quick click's up follows its down at once); the state only draws its outline.
+  const drag = useRef<{ from: FramePoint; to: FramePoint } | null>(null);
   const [dragged, setDragged] = useState<{ from: FramePoint; to: FramePoint } | null>(null);
   const maskEdit = props.maskEdit ?? null;
-  /** The pointer's place on the drawn frame, as fractions (null off the frame). */
-  const pointAt = (e: React.PointerEvent<HTMLCanvasElement>): FramePoint | null => {
+  /** The pointer's place on the drawn frame, as fractions (null off it, unless clamped to its edge). */
+  const pointAt = (e: React.PointerEvent<HTMLCanvasElement>, clamp = false): FramePoint | null => {
     const fit = painter.current?.lastFit;
     const box = e.currentTarget.getBoundingClientRect();
-    return fit ? onFrame(e.clientX - box.left, e.clientY - box.top, fit) : null;
+    return fit ? onFrame(e.clientX - box.left, e.clientY - box.top, fit, clamp) : null;
   };
   const fit = painter.current?.lastFit ?? null;
 
@@ -127,23 +130,24 @@ export function FrameViewer(props: {
           const at = maskEdit && pointAt(e);
           if (!at) return;
           e.currentTarget.setPointerCapture(e.pointerId);
-          setDragged({ from: at, to: at });
+          drag.current = { from: at, to: at };
+          setDragged(drag.current);
         }}
         onPointerMove={(e) => {
-          const box = e.currentTarget.getBoundingClientRect();
-          const f = painter.current?.lastFit;
-          if (!dragged || !f) return;
           // Clamped to the frame's edges, so a drag past them still reaches them.
-          const x = Math.min(Math.max((e.clientX - box.left - f.dx) / f.width, 0), 1);
-          const y = Math.min(Math.max((e.clientY - box.top - f.dy) / f.height, 0), 1);
-          setDragged({ from: dragged.from, to: { x, y } });
+          const to = drag.current && pointAt(e, true);
+          if (!drag.current || !to) return;
+          drag.current = { from: drag.current.from, to };
+          setDragged(drag.current);
         }}
         onPointerUp={() => {
-          if (!dragged || !maskEdit) return;
-          const region = regionFrom(dragged.from, dragged.to);
-          if (region) maskEdit.onAdd(region);
-          else maskEdit.onErase(dragged.from);
+          const done = drag.current;
+          drag.current = null;
           setDragged(null);
+          if (!done || !maskEdit) return;
+          const region = regionFrom(done.from, done.to);
+          if (region) maskEdit.onAdd(region);
+          else maskEdit.onErase(done.from);
         }}
       />
       {dragged && fit && (

@@ -71,6 +71,9 @@ export class TimelineCanvas {
   private readonly disposers: (() => void)[] = [];
   /** Milliseconds the last draw took (shown to the speed benchmark). */
   lastDrawMs = 0;
+  /** The motion lane's column peaks for the last (motion, view, width): a playhead step redraws
+   * the lanes but does not move the view, and the peaks read every frame in view. */
+  private peaks: { motion: Motion; start: number; end: number; columns: number; rotation: Float32Array; down: Float32Array } | null = null;
 
   constructor(
     private readonly canvas: HTMLCanvasElement,
@@ -242,8 +245,12 @@ export class TimelineCanvas {
     ctx.fillStyle = "#0b0f14";
     ctx.fillRect(0, top, width, MOTION_H);
     const columns = Math.ceil(laneW);
-    const rotation = columnPeaks(motion.rotationDegS, view, columns);
-    const down = columnPeaks(motion.downFhS, view, columns);
+    let p = this.peaks;
+    if (!p || p.motion !== motion || p.start !== view.start || p.end !== view.end || p.columns !== columns) {
+      p = { motion, start: view.start, end: view.end, columns, rotation: columnPeaks(motion.rotationDegS, view, columns), down: columnPeaks(motion.downFhS, view, columns) };
+      this.peaks = p;
+    }
+    const { rotation, down } = p;
     for (let c = 0; c < columns; c += 1) {
       const r = rotation[c] as number;
       const d = down[c] as number;

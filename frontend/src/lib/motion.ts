@@ -65,7 +65,7 @@ export function motionStrip(
 
 /** The 98th percentile of the finite values, and never under twice the threshold (or 1). */
 export function scaleFor(values: Float32Array, threshold: number): number {
-  const finite = Array.from(values).filter(Number.isFinite).sort((a, b) => a - b);
+  const finite = values.filter(Number.isFinite).sort(); // a typed array sorts by value
   const high = finite.length ? (finite[Math.min(finite.length - 1, Math.floor(finite.length * 0.98))] as number) : 0;
   const floor = Number.isFinite(threshold) && threshold > 0 ? 2 * threshold : 1;
   return Math.max(high, floor);

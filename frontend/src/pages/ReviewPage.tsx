@@ -16,7 +16,7 @@ import { NewTierDialog } from "../components/annotate/NewTierDialog";
 import { useCurveData } from "../components/curveData";
 import { Curves, type Gyro } from "../components/Curves";
 import { CurvesDock } from "../components/CurvesDock";
-import { DEFAULT_OVERLAYS, maskRects, type Overlays } from "../components/FrameCanvas";
+import { DEFAULT_OVERLAYS, type Overlays } from "../components/FrameCanvas";
 import { FrameViewer } from "../components/FrameViewer";
 import { FrameStore } from "../components/frameStore";
 import { HelpOverlay } from "../components/HelpOverlay";
@@ -30,6 +30,7 @@ import { defaultTruth, parseRemembered, phaseTiers, truthKey } from "../lib/agre
 import { boundariesOf, moveBoundary } from "../lib/edit";
 import { can } from "../lib/perms";
 import { frameLabel, type Rate } from "../lib/format";
+import { maskRects } from "../lib/maskEdit";
 import { motionStrip } from "../lib/motion";
 import { clampFrame, initialPlayhead, playheadReducer } from "../lib/playhead";
 import { debriefHref, parseRoute, reviewHref } from "../lib/route";

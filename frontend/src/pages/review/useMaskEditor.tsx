@@ -2,17 +2,17 @@
 // analysis started with it, and that analysis followed until it is done and shown.
 import { useCallback, useEffect, useMemo, useState } from "react";
 import { type Analysis, api, must, urls } from "../../api/client";
-import type { MaskRect, Overlays } from "../../components/FrameCanvas";
-import { eraseAt, type FramePoint, type MaskRegion, paramsWithMask } from "../../lib/maskEdit";
+import type { Overlays } from "../../components/FrameCanvas";
+import { eraseAt, type FramePoint, type MaskRect, paramsWithMask } from "../../lib/maskEdit";
 
 export interface MaskEditor {
   /** The regions being drawn, or null when not editing. */
-  readonly draft: readonly MaskRegion[] | null;
+  readonly draft: readonly MaskRect[] | null;
   /** What the frame shows: the draft while editing, else the analysis's own mask. */
   readonly shownMask: readonly MaskRect[];
   readonly shownOverlays: Overlays;
   /** The frame's drawing handlers while editing. */
-  readonly onFrame: { onAdd: (region: MaskRegion) => void; onErase: (at: FramePoint) => void } | null;
+  readonly onFrame: { onAdd: (region: MaskRect) => void; onErase: (at: FramePoint) => void } | null;
   /** An analysis started with a drawn mask is running. */
   readonly pending: boolean;
   toggle(): void;
@@ -31,7 +31,7 @@ export function useMaskEditor(opts: {
   onEnded: (analyses: Analysis[], done: Analysis | null) => void;
 }): MaskEditor {
   const { videoId, analysis, mask, overlays, say, onEnded } = opts;
-  const [draft, setDraft] = useState<readonly MaskRegion[] | null>(null);
+  const [draft, setDraft] = useState<readonly MaskRect[] | null>(null);
   const [running, setRunning] = useState<number | null>(null);
 
   // The analysis started with a drawn mask: its events, until it ends.
@@ -73,7 +73,7 @@ export function useMaskEditor(opts: {
       draft === null
         ? null
         : {
-            onAdd: (region: MaskRegion) => setDraft((m) => [...(m ?? []), region]),
+            onAdd: (region: MaskRect) => setDraft((m) => [...(m ?? []), region]),
             onErase: (at: FramePoint) => setDraft((m) => eraseAt(m ?? [], at)),
           },
     [draft],
