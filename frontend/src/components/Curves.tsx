@@ -6,6 +6,7 @@ import { useEffect, useMemo, useRef } from "react";
 import type { RecordField } from "../api/client";
 import { clipAt, MAX_RATE_DEG_S } from "../lib/clip";
 import type { Plotted } from "../lib/envelope";
+import type { Source } from "../lib/playheadStore";
 import type { View } from "../lib/timeline-math";
 import { CurvesChart, type CurvesSpec } from "./CurvesChart";
 import { metrics, record } from "./metrics";
@@ -116,7 +117,8 @@ export function Curves(props: {
   params: Record<string, unknown>;
   fps: number;
   frame: number;
-  view: View;
+  /** The timeline's window: the charts follow it as it moves, without a render of the page. */
+  view: Source<View>;
   onSeek: (frame: number) => void;
 }): React.JSX.Element {
   const host = useRef<HTMLDivElement>(null);
@@ -142,7 +144,7 @@ export function Curves(props: {
       box.className = "curve";
       element.appendChild(box);
       const chart = new CurvesChart(box, now.data.x, spec, CHART_PX, (f) => onSeek.current(f));
-      chart.setView(now.view);
+      chart.setView(now.view.get());
       chart.setPlayhead(now.frame);
       return chart;
     });
@@ -162,7 +164,12 @@ export function Curves(props: {
   }, [specs, data]);
 
   useEffect(() => {
-    for (const chart of charts.current) chart.setView(props.view);
+    const source = props.view;
+    const follow = (): void => {
+      for (const chart of charts.current) chart.setView(source.get());
+    };
+    follow();
+    return source.subscribe(follow);
   }, [props.view]);
 
   useEffect(() => {

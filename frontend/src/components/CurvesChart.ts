@@ -5,6 +5,7 @@
 import uPlot from "uplot";
 import "uplot/dist/uPlot.min.css";
 import { spreadLabels } from "../lib/labels";
+import { strokeColumns } from "../lib/stroke";
 import type { View } from "../lib/timeline-math";
 import { LABEL_W, RIGHT_W } from "./TimelineCanvas";
 
@@ -27,6 +28,21 @@ export interface CurvesSpec {
   readonly series: readonly CurveSeries[];
   readonly thresholds: readonly Threshold[];
   readonly axes: readonly { scale: string; label: string; side: "left" | "right" }[];
+}
+
+/** A series' path: gaps as breaks rather than uPlot's clip region, a band where the points are
+ * denser than the pixels, a line of four vertices a column at most elsewhere (lib/stroke): a
+ * zoom costs what the chart is wide, not what it holds. */
+function columnsPath(colour: string): uPlot.Series.PathBuilder {
+  return (u, seriesIdx, idx0, idx1) => {
+    const scale = u.series[seriesIdx]?.scale ?? "y";
+    const stroke = new Path2D();
+    const fill = new Path2D();
+    const xs = u.data[0] as ArrayLike<number>;
+    const ys = u.data[seriesIdx] as ArrayLike<number | null | undefined>;
+    strokeColumns(xs, ys, idx0, idx1, (v) => u.valToPos(v, "x", true), (v) => u.valToPos(v, scale, true), stroke, fill);
+    return { stroke, fill, _fill: colour, clip: null, band: null, flags: 0 };
+  };
 }
 
 /** The room a y axis's title takes beside its tick values, px. */
@@ -60,8 +76,6 @@ export class CurvesChart {
     const options: uPlot.Options = {
       width: Math.max(element.clientWidth, 200),
       height,
-      // Points rounded to pixels: uPlot then draws one min-max stroke per pixel column, so a
-      // whole flight costs what the chart is wide, not what it holds.
       pxAlign: 1,
       // No side padding: the axes' sizes alone set where the plot starts and ends (the lanes').
       padding: [10, 0, 0, 0],
@@ -93,9 +107,11 @@ export class CurvesChart {
         ...spec.series.map((s) => ({
           label: s.label,
           stroke: s.colour,
-          width: 1.25,
+          // One pixel: a hairline, which the canvas rasterises several times faster than a
+          // wider stroke (zoom 52 against 39 frames a second on a 20-minute flight, measured).
+          width: 1,
           scale: s.scale ?? spec.axes[0]?.scale ?? "y",
-          spanGaps: false,
+          paths: columnsPath(s.colour),
           value: (_u: uPlot, v: number | null) => (v === null ? "–" : Math.abs(v) >= 100 ? v.toFixed(0) : v.toFixed(3)),
         })),
       ],

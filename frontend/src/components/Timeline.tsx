@@ -3,6 +3,7 @@ import { type ReactNode, useEffect, useLayoutEffect, useRef } from "react";
 import { PHASE_COLOURS } from "../lib/colormap";
 import type { Rate } from "../lib/format";
 import type { Motion } from "../lib/motion";
+import type { Source } from "../lib/playheadStore";
 import type { View } from "../lib/timeline-math";
 import { metrics, record } from "./metrics";
 import { type Lane, type Mark, TimelineCanvas, timelineHeight } from "./TimelineCanvas";
@@ -17,7 +18,8 @@ export function Timeline(props: {
   motion?: Motion | null;
   total: number;
   rate: Rate;
-  view: View;
+  /** The window in frames: drawn as it moves, without a render of the page (a zoom's steps). */
+  view: Source<View>;
   playhead: number;
   selected?: number | null;
   onBoundary?: (from: number, to: number, done: boolean) => void;
@@ -47,9 +49,28 @@ export function Timeline(props: {
   useLayoutEffect(() => {
     const t = timeline.current;
     if (!t) return;
-    t.set({ lanes: props.lanes, episodes: props.episodes ?? [], marks: props.marks ?? [], motion: props.motion ?? null, total: props.total, rate: props.rate, view: props.view, playhead: props.playhead, selected: props.selected ?? null });
+    t.set({ lanes: props.lanes, episodes: props.episodes ?? [], marks: props.marks ?? [], motion: props.motion ?? null, total: props.total, rate: props.rate, view: props.view.get(), playhead: props.playhead, selected: props.selected ?? null });
     record(metrics.timelineMs, t.lastDrawMs);
   }, [props.lanes, props.episodes, props.marks, props.motion, props.total, props.rate, props.view, props.playhead, props.selected]);
+
+  // The view's own changes: the canvas redraws and says which window it shows (for tests).
+  useLayoutEffect(() => {
+    const canvas = canvasRef.current;
+    const source = props.view;
+    if (!canvas) return;
+    const shown = (): void => {
+      const view = source.get();
+      canvas.dataset.view = `${Math.round(view.start)}-${Math.round(view.end)}`;
+    };
+    shown();
+    return source.subscribe(() => {
+      shown();
+      const t = timeline.current;
+      if (!t) return;
+      t.setView(source.get());
+      record(metrics.timelineMs, t.lastDrawMs);
+    });
+  }, [props.view]);
 
   return (
     <div className="timeline">
@@ -81,7 +102,6 @@ export function Timeline(props: {
         ref={canvasRef}
         className="timeline-canvas"
         data-testid="timeline"
-        data-view={`${Math.round(props.view.start)}-${Math.round(props.view.end)}`}
         data-lanes={props.lanes.length}
         data-motion={props.motion ? "1" : "0"}
         style={{ height: timelineHeight(props.lanes.length, Boolean(props.motion)) }} />

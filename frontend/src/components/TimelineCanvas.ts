@@ -99,6 +99,13 @@ export class TimelineCanvas {
     this.draw();
   }
 
+  /** A new window on the same lanes (a zoom or pan step). */
+  setView(view: View): void {
+    if (!this.state || this.state.view === view) return;
+    this.state = { ...this.state, view };
+    this.draw();
+  }
+
   private laneWidth(): number {
     return Math.max(this.canvas.clientWidth - LABEL_W - RIGHT_W, 1);
   }

@@ -1,6 +1,7 @@
 // The curves' data for the range in view: a whole-video overview fetched once (runs' extremes
 // for a long video, every record for a short one), and for a zoomed view the records of that
-// range (or finer runs), fetched when the view settles. Typed arrays throughout (lib/wire).
+// range (or finer runs), fetched for the view it is given: the view once it has rested
+// (`useSettled`), since a zoom is many wheel steps. Typed arrays throughout (lib/wire).
 import { useEffect, useMemo, useState } from "react";
 import { covers, type Plotted, plotted } from "../lib/envelope";
 import type { View } from "../lib/timeline-math";
@@ -12,7 +13,7 @@ const OVERVIEW_BINS = 4096;
 /** Up to this many frames are fetched record by record (a dozen fields: about 1 MB). */
 const MAX_RECORDS = 20_000;
 /** How long the view must rest before its range is fetched (a zoom is many wheel steps). */
-const SETTLE_MS = 120;
+export const SETTLE_MS = 120;
 
 export async function fetchPlotted(
   analysisId: number,
@@ -68,22 +69,17 @@ export function useCurveData(
     return () => abort.abort();
   }, [analysisId, total, key]);
 
-  // A zoomed view the overview is too coarse for: its own range, once the view settles.
+  // A zoomed view the overview is too coarse for: its own range.
   const needsDetail = overview !== null && !covers(overview, view, widthPx) && !(detail && covers(detail, view, widthPx));
   useEffect(() => {
     if (!needsDetail || analysisId === null) return;
     const abort = new AbortController();
-    const handle = window.setTimeout(() => {
-      const range = detailRange(view, total);
-      const bins = range.end - range.start <= MAX_RECORDS ? null : Math.max(2048, 2 * Math.ceil(widthPx));
-      fetchPlotted(analysisId, key.split(","), range, bins, abort.signal).then(setDetail, (e: Error) => {
-        if (!abort.signal.aborted) setError(e.message);
-      });
-    }, SETTLE_MS);
-    return () => {
-      window.clearTimeout(handle);
-      abort.abort();
-    };
+    const range = detailRange(view, total);
+    const bins = range.end - range.start <= MAX_RECORDS ? null : Math.max(2048, 2 * Math.ceil(widthPx));
+    fetchPlotted(analysisId, key.split(","), range, bins, abort.signal).then(setDetail, (e: Error) => {
+      if (!abort.signal.aborted) setError(e.message);
+    });
+    return () => abort.abort();
   }, [needsDetail, analysisId, view, total, widthPx, key]);
 
   const shown = useMemo(() => (detail && covers(detail, view, widthPx) ? detail : overview), [detail, overview, view, widthPx]);

@@ -1,6 +1,6 @@
 // The review page: frame viewer, accumulators, curves, timeline and agreement, all on one
 // playhead, driven by the keyboard.
-import { useCallback, useEffect, useMemo, useReducer, useRef, useState } from "react";
+import { useCallback, useEffect, useMemo, useRef, useState, useSyncExternalStore } from "react";
 import { type Analysis, api, type FrameDetail, must, type RecordField, type Tier, urls, type VideoDetail } from "../api/client";
 import { Accumulators } from "../components/Accumulators";
 import { AgreementPanel } from "../components/AgreementPanel";
@@ -13,7 +13,7 @@ import { EditorBar } from "../components/annotate/EditorBar";
 import { ExportDialog } from "../components/annotate/ExportDialog";
 import { HistoryPanel } from "../components/annotate/HistoryPanel";
 import { NewTierDialog } from "../components/annotate/NewTierDialog";
-import { useCurveData } from "../components/curveData";
+import { SETTLE_MS, useCurveData } from "../components/curveData";
 import { Curves, type Gyro } from "../components/Curves";
 import { CurvesDock } from "../components/CurvesDock";
 import { DEFAULT_OVERLAYS, type Overlays } from "../components/FrameCanvas";
@@ -24,6 +24,7 @@ import { metrics } from "../components/metrics";
 import { TiersPanel } from "../components/TiersPanel";
 import { Timeline } from "../components/Timeline";
 import type { Lane, Mark } from "../components/TimelineCanvas";
+import { useSettled } from "../components/useSettled";
 import { useTierEditor } from "../components/useTierEditor";
 import { View3DPanel } from "../components/View3DPanel";
 import { defaultTruth, parseRemembered, phaseTiers, truthKey } from "../lib/agreement";
@@ -32,7 +33,8 @@ import { can } from "../lib/perms";
 import { frameLabel, type Rate } from "../lib/format";
 import { maskRects } from "../lib/maskEdit";
 import { motionStrip } from "../lib/motion";
-import { clampFrame, initialPlayhead, playheadReducer } from "../lib/playhead";
+import { clampFrame, initialPlayhead } from "../lib/playhead";
+import { PlayheadStore } from "../lib/playheadStore";
 import { debriefHref, parseRoute, reviewHref } from "../lib/route";
 import { boundaryFrames, disagreement } from "../lib/segments";
 import type { View } from "../lib/timeline-math";
@@ -54,8 +56,14 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [tiers, setTiers] = useState<Tier[]>([]);
   const [gyro, setGyro] = useState<Gyro | null>(null);
   const [error, setError] = useState<string | null>(null);
-  const [playhead, dispatch] = useReducer(playheadReducer, props.initialFrame, initialPlayhead);
-  const { frame, direction, view, playing } = playhead;
+  // The playhead outside React: the page renders on the frame and playback, while the view's
+  // steps (a wheel zoom) go straight to the timeline and the curves that draw them.
+  const [playhead] = useState(() => new PlayheadStore(initialPlayhead(props.initialFrame)));
+  const dispatch = playhead.dispatch;
+  const frame = useSyncExternalStore(playhead.subscribe, () => playhead.get().frame);
+  const direction = useSyncExternalStore(playhead.subscribe, () => playhead.get().direction);
+  const playing = useSyncExternalStore(playhead.subscribe, () => playhead.get().playing);
+  const settledView = useSettled(playhead.view, SETTLE_MS);
   const [proxyReady, setProxyReady] = useState(false);
   const [overlays, setOverlays] = useState<Overlays>(DEFAULT_OVERLAYS);
   const [help, setHelp] = useState(false);
@@ -101,7 +109,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     return () => {
       live = false;
     };
-  }, [videoId]);
+  }, [videoId, dispatch]);
 
   const analysis = analyses.find((a) => a.id === analysisId) ?? null;
   const summary = useSummary(analysis?.id ?? null, analysis?.status === "done");
@@ -112,7 +120,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
 
   // The curves' columns as typed arrays: an overview of the whole video, and the range in view
   // when zoomed in further than the overview resolves (window width: the finest a chart draws).
-  const curves = useCurveData(analysis?.status === "done" ? analysis.id : null, FIELDS, total, view, window.innerWidth);
+  const curves = useCurveData(analysis?.status === "done" ? analysis.id : null, FIELDS, total, settledView, window.innerWidth);
 
   useEffect(() => {
     if (analysis?.status !== "done") return;
@@ -215,11 +223,11 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       }
       dispatch({ kind: "seek", target, total, user });
     },
-    [total],
+    [dispatch, total],
   );
-  const setView = useCallback((view: View) => dispatch({ kind: "view", view }), []);
-  const zoomAtPlayhead = useCallback((factor: number) => dispatch({ kind: "zoom", factor, total }), [total]);
-  const setPlaying = useCallback((playing: boolean | "toggle") => dispatch({ kind: "play", playing }), []);
+  const setView = useCallback((view: View) => dispatch({ kind: "view", view }), [dispatch]);
+  const zoomAtPlayhead = useCallback((factor: number) => dispatch({ kind: "zoom", factor, total }), [dispatch, total]);
+  const setPlaying = useCallback((playing: boolean | "toggle") => dispatch({ kind: "play", playing }), [dispatch]);
 
   // The frame in the address, so a review position can be shared (no history entry per step).
   useEffect(() => {
@@ -246,7 +254,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     { frame, total, rate, me, tiers, editId, editor, selected, boundaries, episodes, analysisDone: analysis?.status === "done", help, dialog },
     {
       seek,
-      setView: (change) => setView(change(view)),
+      setView: (change) => setView(change(playhead.view.get())),
       zoomAtPlayhead,
       togglePlay: () => setPlaying("toggle"),
       say: setMessage,
@@ -408,7 +416,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           ) : curves.shown === null ? (
             <p className="muted">Loading curves…</p>
           ) : (
-            <Curves data={curves.shown} gyro={gyro} params={analysis.params} fps={rate.num / rate.den} frame={frame} view={view} onSeek={seek} />
+            <Curves data={curves.shown} gyro={gyro} params={analysis.params} fps={rate.num / rate.den} frame={frame} view={playhead.view} onSeek={seek} />
           )}
         </CurvesDock>
         <Timeline
@@ -418,7 +426,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           marks={marks}
           total={total}
           rate={rate}
-          view={view}
+          view={playhead.view}
           playhead={frame}
           selected={selected}
           onBoundary={editTier ? onBoundary : undefined}
