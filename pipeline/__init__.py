@@ -48,6 +48,7 @@ from pipeline.io.eaf import (
 )
 from pipeline.io.motion import MotionTrack, frame_times_s, read_motion
 from pipeline.io.stretches import FrameIndex, index_video
+from pipeline.io.timeseries import TimeSeriesFiles, link_time_series, time_series_files
 from pipeline.io.video import FrameReader, VideoError, VideoInfo, iter_grey, probe, write_proxy
 from pipeline.method.detail import RevotedFrame, revote_frame
 from pipeline.method.params import PRESETS, Params, ar_cells, current_names, describe, preset
@@ -98,6 +99,7 @@ __all__ = [
     "StageTimes",
     "Task",
     "Tier",
+    "TimeSeriesFiles",
     "Timeline",
     "VideoError",
     "VideoInfo",
@@ -124,6 +126,7 @@ __all__ = [
     "iter_grey",
     "join_chapters",
     "key_moments",
+    "link_time_series",
     "make_executor",
     "new_document",
     "parse_bytes",
@@ -143,6 +146,7 @@ __all__ = [
     "spin_summary",
     "states_to_segments",
     "summary_of",
+    "time_series_files",
     "to_bytes",
     "vote_rotation",
     "with_aircraft_masked",

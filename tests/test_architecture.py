@@ -8,8 +8,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PIPELINE = ROOT / "pipeline"
 FORBIDDEN_IN_PIPELINE = {"fastapi", "starlette", "sqlite3", "viser", "backend", "uvicorn"}
-# Codec and file-format libraries belong to pipeline/io (synth writes through it too).
-IO_ONLY = {"av": "pipeline/io", "lxml": "pipeline/io/eaf.py", "pympi": "pipeline/io/eaf.py"}
+# Codec and file-format libraries belong to pipeline/io (synth writes through it too); XML to
+# ELAN's formats (the document, and the time series it links).
+ELAN_FORMATS = ("pipeline/io/eaf.py", "pipeline/io/timeseries.py")
+IO_ONLY = {"av": ("pipeline/io",), "lxml": ELAN_FORMATS, "pympi": ("pipeline/io/eaf.py",)}
 
 
 def imports(path: Path) -> set[str]:

@@ -13,6 +13,7 @@ from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from backend.db import Connection
 from backend.store import VideoRow, documents, tiers
@@ -31,6 +32,9 @@ from pipeline import (
     segments_to_ms,
     to_bytes,
 )
+
+if TYPE_CHECKING:
+    from lxml import etree
 
 # Words experts write for each phase (lower case, punctuation folded to spaces).
 _PHASE_WORDS: dict[str, tuple[str, ...]] = {
@@ -297,6 +301,11 @@ def _reverse(mapping: Mapping[str, str]) -> dict[str, str]:
 
 def export_eaf(conn: Connection, video: VideoRow, chosen: list[tiers.TierRow]) -> bytes:
     """EAF with the ``chosen`` tiers, on top of the last imported document when there is one."""
+    return to_bytes(export_tree(conn, video, chosen))
+
+
+def export_tree(conn: Connection, video: VideoRow, chosen: list[tiers.TierRow]) -> etree._ElementTree:
+    """The document :func:`export_eaf` writes, to add to before it is written."""
     row = documents.last_document(conn, video.id)
     if row is None:
         tree = new_document(None, media_name=video.original_name)
@@ -330,4 +339,4 @@ def export_eaf(conn: Connection, video: VideoRow, chosen: list[tiers.TierRow]) -
         ]
         add_tier(tree, name, segments_ms, replace=True, annotator=tier.annotator)
         written.add(name)
-    return to_bytes(tree)
+    return tree

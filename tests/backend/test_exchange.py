@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import pytest
@@ -159,3 +160,53 @@ def test_a_flight_with_two_spins_over_http(client: TestClient, short_sortie, tmp
     theirs = pympi.Elan.Eaf(str(path))
     assert len(theirs.get_annotation_data_for_tier(truth["name"])) == 6
     assert len(theirs.get_annotation_data_for_tier(method["name"])) == len(method["segments"])
+
+
+def test_export_with_the_curves_as_elan_time_series(client: TestClient, short_spin, tmp_path: Path) -> None:
+    import zipfile
+
+    import pympi
+
+    video = upload(client, short_spin.video).json()
+    aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
+    wait_for(client, aid)
+    response = client.get(f"/api/videos/{video['id']}/eaf", params={"curves": aid})
+    assert response.status_code == 200 and response.headers["content-type"] == "application/zip"
+    stem = short_spin.video.stem
+    with zipfile.ZipFile(io.BytesIO(response.content)) as bundle:
+        assert sorted(bundle.namelist()) == sorted(
+            [f"{stem}.eaf", f"{stem}_curves.csv", f"{stem}_tsconf.xml", f"{stem}.pfsx"]
+        )
+        bundle.extractall(tmp_path)
+    theirs = pympi.Elan.Eaf(str(tmp_path / f"{stem}.eaf"))  # an independent reader
+    links = [d["LINK_URL"] for d in theirs.get_secondary_linked_files()]
+    source = etree.parse(str(tmp_path / f"{stem}_tsconf.xml")).find("tracksource")
+    assert source.get("source-url") in links and f"file:///{stem}_tsconf.xml" in links
+    # Each analysed frame's rates, at its start time, as the records have them.
+    rows = [
+        line.split(",")
+        for line in (tmp_path / f"{stem}_curves.csv").read_text().splitlines()
+        if not line.startswith("#")
+    ]
+    records = client.get(
+        f"/api/analyses/{aid}/frames", params={"fields": "frame,rotation_deg_s,camera_rate_deg_s"}
+    ).json()["columns"]
+    assert len(rows) == len(records["frame"]) == video["frame_count"]
+    fps = video["fps"]
+    for row, frame, rotation in zip(rows, records["frame"], records["rotation_deg_s"], strict=True):
+        assert float(row[0]) == pytest.approx(frame / fps, abs=5e-4)
+        want = None if rotation is None else abs(rotation)
+        assert (row[1] == "NaN") if want is None else float(row[1]) == pytest.approx(want, rel=1e-3)
+    # What the export cannot do is said, and leaves the plain export as it was.
+    other = upload(client, short_spin.video).json()
+    assert client.get(f"/api/videos/{other['id']}/eaf", params={"curves": aid}).status_code == 404
+    assert client.get(f"/api/videos/{video['id']}/eaf", params={"curves": 999}).status_code == 404
+    assert client.get(f"/api/videos/{video['id']}/eaf").headers["content-type"].startswith("application/xml")
+
+
+def test_export_with_the_curves_of_an_unfinished_analysis_is_refused(short_spin, tmp_path: Path) -> None:
+    with make_client(tmp_path / "data", worker=False) as client:  # no worker: the analysis stays queued
+        video = upload(client, short_spin.video).json()
+        aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
+        response = client.get(f"/api/videos/{video['id']}/eaf", params={"curves": aid})
+        assert response.status_code == 409 and "queued" in response.json()["detail"]

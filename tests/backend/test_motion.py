@@ -3,10 +3,13 @@ frame and with its agreement; a file without one says so."""
 
 from __future__ import annotations
 
+import io
+import zipfile
 from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
+from lxml import etree
 
 from tests.backend.conftest import upload, wait_for
 
@@ -26,6 +29,19 @@ def test_an_analysis_of_the_gopro_clip_keeps_its_gyroscope_per_frame(
     assert all(r is not None and 0 <= r < 90 for r in rates[1:])
     window = client.get(f"/api/analyses/{aid}/motion", params={"start": 100, "end": 110}).json()
     assert window["gyro_rate_deg_s"] == rates[100:110]
+    # Exported for ELAN, the gyroscope is a track of its own beside the vision rates.
+    bundle = client.get(f"/api/videos/{video['id']}/eaf", params={"curves": aid})
+    with zipfile.ZipFile(io.BytesIO(bundle.content)) as files:
+        text = files.read("gpmf_karma_curves.csv").decode()
+        tracks = [t.get("name") for t in etree.fromstring(files.read("gpmf_karma_tsconf.xml")).iter("track")]
+    assert "camera rate (gyroscope)" in tracks
+    header, *lines = text.splitlines()
+    column = header.lstrip("#").split(",").index("gyro_rate_deg_s")
+    exported = [None if (v := line.split(",")[column]) == "NaN" else float(v) for line in lines]
+    assert len(exported) == len(rates)
+    assert all((a is None) == (b is None) for a, b in zip(exported, rates, strict=True))
+    pairs = [(a, b) for a, b in zip(exported, rates, strict=True) if a is not None]
+    assert all(a == pytest.approx(b, rel=1e-3, abs=0.01) for a, b in pairs)
 
 
 def test_a_video_without_a_motion_track_says_so(client: TestClient, tiny_video: Path) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import re
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -137,6 +138,19 @@ def test_upload_analyse_step_seek_and_read_agreement(
     expect(page.get_by_role("dialog", name="keyboard help")).to_be_visible()
     page.keyboard.press("Escape")
     expect(page.get_by_role("dialog", name="keyboard help")).to_have_count(0)
+
+    # Export with the analysis's curves for ELAN: a zip of the .eaf and the time series it links.
+    page.keyboard.press("x")
+    page.get_by_test_id("export-curves").check()
+    expect(page.get_by_test_id("export-eaf")).to_contain_text("Download .zip")
+    with page.expect_download() as download:
+        page.get_by_test_id("export-eaf").click()
+    with zipfile.ZipFile(download.value.path()) as bundle:
+        names = sorted(bundle.namelist())
+        csv_rows = bundle.read(next(n for n in names if n.endswith("_curves.csv"))).splitlines()
+    assert sorted(n.rsplit(".", 1)[-1] for n in names) == ["csv", "eaf", "pfsx", "xml"]
+    assert len([r for r in csv_rows if not r.startswith(b"#")]) == total
+    page.keyboard.press("Escape")
 
     page.screenshot(path=str(tmp_path / "review.png"), full_page=True)
     assert (tmp_path / "review.png").stat().st_size > 50_000

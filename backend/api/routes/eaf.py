@@ -10,12 +10,14 @@ from fastapi import APIRouter, Form, HTTPException, Query, Request, Response, Up
 from pydantic import BaseModel, Field
 
 from backend.api.auth import User, allow
-from backend.api.deps import Db, video_or_404
+from backend.api.deps import AppSettings, Db, analysis_or_404, video_or_404
 from backend.api.models import ErrorOut, TierOut
 from backend.api.routes.tiers import tier_out
 from backend.files.downloads import attachment
 from backend.roles import Perm
+from backend.services.curves_export import export_with_curves
 from backend.services.exchange import export_eaf, prepare_import, preview_eaf, store_import
+from backend.services.jobs import results_dir
 from backend.services.offload import Isolated, off_loop
 from backend.store import VideoRow, tiers
 from pipeline import MAX_EAF_BYTES, EafError
@@ -169,15 +171,28 @@ async def import_tiers(
 @router.get(
     "/api/videos/{video_id}/eaf",
     response_class=Response,
-    responses={200: {"content": {"application/xml": {}}}, 404: {"model": ErrorOut}},
+    responses={
+        200: {"content": {"application/xml": {}, "application/zip": {}}},
+        404: {"model": ErrorOut},
+        409: {"model": ErrorOut},
+    },
     **allow(Perm.EXPORT),
 )
 def export_tiers(
     conn: Db,
+    settings: AppSettings,
     video_id: int,
     tier_ids: Annotated[str | None, Query(alias="tiers", description="comma-separated ids")] = None,
+    curves: Annotated[
+        int | None,
+        Query(description="an analysis of this video whose curves go along as ELAN time series (a zip)"),
+    ] = None,
 ) -> Response:
-    """EAF 3.0 with the chosen tiers (default: all), linking the video by its file name."""
+    """EAF 3.0 with the chosen tiers (default: all), linking the video by its file name.
+
+    With ``curves``, a zip of the ``.eaf`` and the files it links for ELAN's Timeseries Viewer:
+    the analysis's per-frame rates as CSV, their track configuration and the viewer's panels.
+    """
     video = video_or_404(conn, video_id)
     live = {t.id: t for t in tiers.list_tiers(conn, video_id)}
     if tier_ids:
@@ -191,10 +206,21 @@ def export_tiers(
         chosen = [live[t] for t in wanted]
     else:
         chosen = list(live.values())
-    body = export_eaf(conn, video, chosen)
     stem = video.original_name.rsplit(".", 1)[0] or f"video-{video_id}"
+    if curves is None:
+        return Response(
+            export_eaf(conn, video, chosen),
+            media_type="application/xml",
+            headers={"Content-Disposition": attachment(f"{stem}.eaf")},
+        )
+    analysis = analysis_or_404(conn, curves)
+    if analysis.video_id != video_id:
+        raise HTTPException(404, f"analysis {curves} is not of video {video_id}")
+    folder = results_dir(settings, curves)
+    if analysis.status != "done" or not folder.is_dir():
+        raise HTTPException(409, f"analysis {curves} is {analysis.status}: it has no curves yet")
     return Response(
-        body,
-        media_type="application/xml",
-        headers={"Content-Disposition": attachment(f"{stem}.eaf")},
+        export_with_curves(conn, folder, video, chosen, analysis, stem),
+        media_type="application/zip",
+        headers={"Content-Disposition": attachment(f"{stem}.zip")},
     )

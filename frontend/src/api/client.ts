@@ -126,7 +126,9 @@ export const urls = {
   frame: (videoId: number, frame: number, width = 640): string => `/api/videos/${videoId}/frames/${frame}.jpg?width=${width}`,
   proxy: (videoId: number): string => `/api/videos/${videoId}/proxy.mp4`,
   events: (analysisId: number): string => `/api/analyses/${analysisId}/events`,
-  eaf: (videoId: number, tierIds: readonly number[]): string => `/api/videos/${videoId}/eaf?tiers=${tierIds.join(",")}`,
+  /** The .eaf with the chosen tiers; with `curves` (an analysis), a zip with its curves as ELAN time series. */
+  eaf: (videoId: number, tierIds: readonly number[], curves: number | null = null): string =>
+    `/api/videos/${videoId}/eaf?tiers=${tierIds.join(",")}${curves === null ? "" : `&curves=${curves}`}`,
   tierExport: (tierId: number, format: "csv" | "json"): string => `/api/tiers/${tierId}/export?format=${format}`,
   agreementCsv: (truth: string, pred: string | null, tag: string | null): string => {
     const q = new URLSearchParams({ format: "csv", truth });

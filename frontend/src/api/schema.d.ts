@@ -978,6 +978,9 @@ export interface paths {
         /**
          * Export Tiers
          * @description EAF 3.0 with the chosen tiers (default: all), linking the video by its file name.
+         *
+         *     With ``curves``, a zip of the ``.eaf`` and the files it links for ELAN's Timeseries Viewer:
+         *     the analysis's per-frame rates as CSV, their track configuration and the viewer's panels.
          */
         get: operations["export_tiers_api_videos__video_id__eaf_get"];
         put?: never;
@@ -6316,6 +6319,8 @@ export interface operations {
             query?: {
                 /** @description comma-separated ids */
                 tiers?: string | null;
+                /** @description an analysis of this video whose curves go along as ELAN time series (a zip) */
+                curves?: number | null;
             };
             header?: never;
             path: {
@@ -6332,6 +6337,7 @@ export interface operations {
                 };
                 content: {
                     "application/xml": unknown;
+                    "application/zip": unknown;
                 };
             };
             /** @description not signed in, or the token or session is no longer valid */
@@ -6354,6 +6360,15 @@ export interface operations {
             };
             /** @description Not Found */
             404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Conflict */
+            409: {
                 headers: {
                     [name: string]: unknown;
                 };

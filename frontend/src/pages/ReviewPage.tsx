@@ -497,7 +497,9 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           }}
         />
       )}
-      {dialog === "export" && <ExportDialog videoId={videoId} tiers={tiers} onClose={() => setDialog(null)} />}
+      {dialog === "export" && (
+        <ExportDialog videoId={videoId} tiers={tiers} analysisId={analysis?.status === "done" ? analysis.id : null} onClose={() => setDialog(null)} />
+      )}
       {editor.conflict && (
         <ConflictDialog
           conflict={editor.conflict}

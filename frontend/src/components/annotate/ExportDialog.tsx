@@ -1,14 +1,17 @@
 // Export: an ELAN file with the chosen tiers (on top of the imported document, so nothing of it
-// is lost), or one tier as CSV or JSON with frame and millisecond columns.
+// is lost), with the analysis's curves as ELAN time series if wanted (a zip of the .eaf and the
+// files it links), or one tier as CSV or JSON with frame and millisecond columns.
 import { useState } from "react";
 import { type Tier, urls } from "../../api/client";
 import { toggled } from "../../lib/sets";
 
-export function ExportDialog(props: { videoId: number; tiers: readonly Tier[]; onClose: () => void }): React.JSX.Element {
+export function ExportDialog(props: { videoId: number; tiers: readonly Tier[]; analysisId: number | null; onClose: () => void }): React.JSX.Element {
   const [chosen, setChosen] = useState<Set<number>>(() => new Set(props.tiers.filter((t) => t.kind === "expert").map((t) => t.id)));
   const toggle = (id: number): void =>
     setChosen((c) => toggled(c, id));
   const ids = props.tiers.filter((t) => chosen.has(t.id)).map((t) => t.id);
+  const [withCurves, setWithCurves] = useState(false);
+  const curves = withCurves ? props.analysisId : null;
   return (
     <div className="modal" role="dialog" aria-label="export tiers" onClick={props.onClose}>
       <div className="panel export" onClick={(e) => e.stopPropagation()}>
@@ -35,13 +38,20 @@ export function ExportDialog(props: { videoId: number; tiers: readonly Tier[]; o
             ))}
           </tbody>
         </table>
+        {props.analysisId !== null && (
+          <label className="small">
+            <input type="checkbox" checked={withCurves} onChange={(e) => setWithCurves(e.target.checked)} data-testid="export-curves" /> with analysis #
+            {props.analysisId}'s curves for ELAN's timeseries viewer (rotation, camera and downward rates; a .zip of the .eaf and the files it links)
+          </label>
+        )}
         <div className="buttons">
           <button type="button" onClick={props.onClose}>
             Close
           </button>
           {ids.length > 0 ? (
-            <a className="button primary" href={urls.eaf(props.videoId, ids)} download data-testid="export-eaf" autoFocus>
-              Download .eaf ({ids.length} tier{ids.length === 1 ? "" : "s"})
+            <a className="button primary" href={urls.eaf(props.videoId, ids, curves)} download data-testid="export-eaf" autoFocus>
+              Download {curves === null ? ".eaf" : ".zip"} ({ids.length} tier{ids.length === 1 ? "" : "s"}
+              {curves === null ? "" : " and the curves"})
             </a>
           ) : (
             <span className="muted small">choose at least one tier</span>
