@@ -75,15 +75,19 @@ describe("strokeColumns", () => {
           expect(ops.filter((o) => !columns.has(o.x)).length).toBe(lone ? 1 : 0);
         });
         bands.forEach((ops, r) => {
-          const { columns } = dense[r] as Run;
-          expect(ops.length).toBe(4 * columns.size);
-          for (const [x, [lo, hi]] of columns) {
-            // The band's edges at this column (x +- 0.5): top at or above its lowest, bottom at or below its highest.
-            const ysAt = ops.filter((o) => Math.abs(o.x - x) === 0.5).map((o) => o.y);
-            expect(Math.min(...ysAt)).toBeLessThanOrEqual(lo);
-            expect(Math.max(...ysAt)).toBeGreaterThanOrEqual(hi);
-            expect(Math.max(...ysAt) - Math.min(...ysAt)).toBeLessThanOrEqual(Math.max(hi - lo, 1.2) + 1e-9); // no taller than it must be
-          }
+          // Along the top left to right, two vertices a column, then back along the bottom.
+          const columns = [...(dense[r] as Run).columns].sort((a, b) => a[0] - b[0]);
+          const n = columns.length;
+          expect(ops.length).toBe(4 * n);
+          columns.forEach(([x, [lo, hi]], k) => {
+            const [t0, t1, b1, b0] = [ops[2 * k], ops[2 * k + 1], ops[4 * n - 2 - 2 * k], ops[4 * n - 1 - 2 * k]] as Op[];
+            expect([t0.x, t1.x, b1.x, b0.x]).toEqual([x - 0.5, x + 0.5, x + 0.5, x - 0.5]);
+            expect(t0.y).toBe(t1.y);
+            expect(b0.y).toBe(b1.y);
+            expect(t0.y).toBeLessThanOrEqual(lo);
+            expect(b0.y).toBeGreaterThanOrEqual(hi);
+            expect(b0.y - t0.y).toBeLessThanOrEqual(Math.max(hi - lo, 1.2) + 1e-9); // no taller than it must be
+          });
         });
       }),
     );
