@@ -4,6 +4,7 @@ and the pure method. Reads and writes through :mod:`pipeline.io` only.
 
 from __future__ import annotations
 
+import datetime as dt
 import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -31,12 +32,14 @@ from pipeline.io.eaf import (
     parse_tree,
     read_eaf,
     write_method_eaf,
+    write_tree,
 )
 from pipeline.io.stretches import index_video
+from pipeline.io.timeseries import link_time_series, time_series_files
 from pipeline.io.video import VideoError, VideoInfo, iter_grey, probe
 from pipeline.method.params import Params
 from pipeline.method.record import FrameRecord
-from pipeline.method.timeline import FpsLike, Segment, segments_to_frames, segments_to_ms
+from pipeline.method.timeline import FpsLike, Segment, frame_to_ms, segments_to_frames, segments_to_ms
 from pipeline.method.types import PHASES, Phase
 
 
@@ -173,6 +176,43 @@ def write_analysis(
         tmp = json_out.with_name(f".{json_out.name}.tmp")
         tmp.write_text(json.dumps(analysis.to_json()), encoding="utf-8")
         tmp.replace(json_out)
+
+
+def curves_paths(eaf_out: Path) -> list[Path]:
+    """Where :func:`write_curves` writes, beside ``eaf_out``."""
+    stem = eaf_out.name.removesuffix(".eaf")
+    return [eaf_out.with_name(n) for n in (f"{stem}_curves.csv", f"{stem}_tsconf.xml", f"{stem}.pfsx")]
+
+
+def write_curves(analysis: Analysis, eaf_out: Path) -> list[Path]:
+    """The analysis's rates as ELAN time series beside ``eaf_out``, linked from it
+    (``pipeline.io.timeseries``); returns the files written."""
+    nan = float("nan")
+
+    def column(values: list[float | None]) -> list[float]:
+        return [nan if v is None else v for v in values]
+
+    evidence = [r.evidence for r in analysis.records]
+    rotation = [None if e.rotation_deg_s is None else abs(e.rotation_deg_s) for e in evidence]
+    columns = {
+        "rotation_deg_s": column(rotation),
+        "camera_rate_deg_s": column([e.camera_rate_deg_s for e in evidence]),
+        "down_rate_fh_s": column([e.down_rate_fh_s for e in evidence]),
+    }
+    times_ms = [frame_to_ms(r.counts.frame, analysis.info.fps) for r in analysis.records]
+    now = dt.datetime.now(dt.UTC).replace(microsecond=0).isoformat()
+    files = time_series_files(eaf_out.name.removesuffix(".eaf"), times_ms, columns, now)
+    written = []
+    for name, content in files.items():
+        path = eaf_out.with_name(name)
+        tmp = path.with_name(f".{name}.tmp")
+        tmp.write_bytes(content)
+        tmp.replace(path)
+        written.append(path)
+    tree = parse_tree(eaf_out)
+    link_time_series(tree, files.csv_name, files.tsconf_name)
+    write_tree(tree, eaf_out)
+    return written
 
 
 def preflight_into(into: Path, replace: bool) -> None:

@@ -24,6 +24,14 @@ def analyze(
     json_out: Annotated[
         Path | None, typer.Option("--json", help="Also write the per-frame records as JSON.")
     ] = None,
+    curves: Annotated[
+        bool,
+        typer.Option(
+            "--curves",
+            help="Also write the rates as ELAN time series beside the .eaf (a CSV, its "
+            "_tsconf.xml and the .pfsx panels), linked from it.",
+        ),
+    ] = False,
     params_file: Annotated[
         Path | None, typer.Option("--params", help="JSON file of parameters (over the preset).")
     ] = None,
@@ -50,7 +58,15 @@ def analyze(
     ] = None,
 ) -> None:
     """Label every frame of VIDEO as rotation, diving or recovery; write an ELAN tier."""
-    from pipeline.app.run import analyze_video, check_outputs, default_output, preflight_into, write_analysis
+    from pipeline.app.run import (
+        analyze_video,
+        check_outputs,
+        curves_paths,
+        default_output,
+        preflight_into,
+        write_analysis,
+        write_curves,
+    )
 
     params = load_params(params_file, preset_name)
     if camera is not None:
@@ -62,7 +78,9 @@ def analyze(
     try:
         info = probe(video)
         inputs = [video] + ([into] if into else []) + ([params_file] if params_file else [])
-        check_outputs(inputs, [eaf_out] + ([json_out] if json_out else []))
+        check_outputs(
+            inputs, [eaf_out] + ([json_out] if json_out else []) + (curves_paths(eaf_out) if curves else [])
+        )
         if into is not None:
             preflight_into(into, replace)
         end = info.frame_count if end_frame is None else min(end_frame, info.frame_count)
@@ -78,6 +96,8 @@ def analyze(
                 end_frame=end,
             )
         write_analysis(result, eaf_out, json_out, into=into, replace=replace)
+        if curves:
+            write_curves(result, eaf_out)
     except (VideoError, EafError, ValueError) as exc:
         fail(str(exc))
     from pipeline.flight.summary import describe, spin_summary

@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from pipeline.cli import build_app
-from pipeline.io.eaf import METHOD_TIER, TRUTH_TIER, read_eaf
+from pipeline.io.eaf import METHOD_TIER, TRUTH_TIER, parse_tree, read_eaf
 
 runner = CliRunner()
 
@@ -58,6 +58,33 @@ def test_analyze_then_evaluate_agrees_with_the_truth(workdir: Path, short_spin) 
 
     code, table, _ = run("evaluate", workdir, workdir)  # folders, paired by name
     assert code == 0 and "mean" in table and short_spin.video.stem in table
+
+
+def test_analyze_with_the_curves_as_elan_time_series(workdir: Path, short_spin) -> None:
+    from lxml import etree
+
+    video = workdir / short_spin.video.name
+    code, _, err = run("analyze", video, "--curves", "--json", workdir / "frames.json")
+    assert code == 0, err
+    stem = f"{video.stem}.spinphase"
+    eaf = parse_tree(workdir / f"{stem}.eaf")
+    links = [e.get("LINK_URL") for e in eaf.getroot().iterfind("HEADER/LINKED_FILE_DESCRIPTOR")]
+    assert links == [f"file:///{stem}_curves.csv", f"file:///{stem}_tsconf.xml"]
+    source = etree.parse(str(workdir / f"{stem}_tsconf.xml")).find("tracksource")
+    assert source.get("source-url") == links[0]
+    assert (workdir / f"{stem}.pfsx").is_file()
+    rows = [r.split(",") for r in (workdir / f"{stem}_curves.csv").read_text().splitlines()[1:]]
+    frames = json.loads((workdir / "frames.json").read_text())["frames"]
+    assert len(rows) == len(frames)
+    for row, frame in zip(rows, frames, strict=True):
+        rate = frame["rotation_deg_s"]
+        assert (row[1] == "NaN") if rate is None else float(row[1]) == pytest.approx(abs(rate), rel=1e-3)
+    # Nothing is overwritten: an input where a curve file would go is refused, before any work.
+    params = workdir / "out_curves.csv"
+    params.write_text("{}")
+    code, _, err = run("analyze", video, "-o", workdir / "out.eaf", "--curves", "--params", params)
+    assert code == 2 and "refusing to overwrite an input file" in err
+    assert params.read_text() == "{}" and not (workdir / "out.eaf").exists()
 
 
 def test_analyze_into_keeps_the_expert_tier_and_never_touches_the_input(workdir: Path, short_spin) -> None:
