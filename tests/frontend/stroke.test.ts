@@ -80,7 +80,8 @@ describe("strokeColumns", () => {
           const n = columns.length;
           expect(ops.length).toBe(4 * n);
           columns.forEach(([x, [lo, hi]], k) => {
-            const [t0, t1, b1, b0] = [ops[2 * k], ops[2 * k + 1], ops[4 * n - 2 - 2 * k], ops[4 * n - 1 - 2 * k]] as Op[];
+            const at = (i: number): Op => ops[i] as Op;
+            const [t0, t1, b1, b0] = [at(2 * k), at(2 * k + 1), at(4 * n - 2 - 2 * k), at(4 * n - 1 - 2 * k)];
             expect([t0.x, t1.x, b1.x, b0.x]).toEqual([x - 0.5, x + 0.5, x + 0.5, x - 0.5]);
             expect(t0.y).toBe(t1.y);
             expect(b0.y).toBe(b1.y);
