@@ -8,8 +8,9 @@ import type { View } from "../lib/timeline-math";
 import { readWire } from "../lib/wire";
 import { metrics } from "./metrics";
 
-/** Runs of the whole-video overview: finer than any screen is wide. */
-const OVERVIEW_BINS = 4096;
+/** Runs of the whole-video overview: one per pixel of the window (at least this many). Finer
+ * would only be drawn as bands of several runs a pixel column, at the cost of the zoom. */
+const OVERVIEW_MIN_BINS = 1024;
 /** Up to this many frames are fetched record by record (a dozen fields: about 1 MB). */
 const MAX_RECORDS = 20_000;
 /** How long the view must rest before its range is fetched (a zoom is many wheel steps). */
@@ -56,7 +57,7 @@ export function useCurveData(
     setError(null);
     if (analysisId === null || total < 1) return;
     const abort = new AbortController();
-    const bins = total <= MAX_RECORDS ? null : OVERVIEW_BINS;
+    const bins = total <= MAX_RECORDS ? null : Math.max(OVERVIEW_MIN_BINS, Math.ceil(widthPx));
     fetchPlotted(analysisId, key.split(","), { start: 0, end: total }, bins, abort.signal).then(
       (p) => {
         metrics.overviewAt = performance.now();
@@ -67,6 +68,7 @@ export function useCurveData(
       },
     );
     return () => abort.abort();
+    // biome-ignore lint/correctness/useExhaustiveDependencies: the overview is fetched once per analysis; a wider window later fetches detail
   }, [analysisId, total, key]);
 
   // A zoomed view the overview is too coarse for: its own range.
