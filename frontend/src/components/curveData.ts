@@ -51,6 +51,7 @@ export function useCurveData(
   const [error, setError] = useState<string | null>(null);
   const key = fields.join(",");
 
+  // biome-ignore lint/correctness/useExhaustiveDependencies: fetched once per analysis (a wider window later fetches its own detail)
   useEffect(() => {
     setOverview(null);
     setDetail(null);
@@ -68,7 +69,6 @@ export function useCurveData(
       },
     );
     return () => abort.abort();
-    // biome-ignore lint/correctness/useExhaustiveDependencies: the overview is fetched once per analysis; a wider window later fetches detail
   }, [analysisId, total, key]);
 
   // A zoomed view the overview is too coarse for: its own range.
