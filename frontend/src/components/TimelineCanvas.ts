@@ -258,20 +258,26 @@ export class TimelineCanvas {
       this.peaks = p;
     }
     const { rotation, down } = p;
+    // One path a colour, filled once: a fill style set and a rect drawn per column cost a
+    // zoom's wheel step 2 ms (measured).
+    const up = new Path2D();
+    const under = new Path2D();
     for (let c = 0; c < columns; c += 1) {
       const r = rotation[c] as number;
       const d = down[c] as number;
       if (Number.isFinite(r)) {
         const h = Math.min(r / motion.rotationScale, 1) * half;
-        ctx.fillStyle = "#e4572e";
-        ctx.fillRect(LABEL_W + c, mid - h, 1, Math.max(h, 0.5));
+        up.rect(LABEL_W + c, mid - h, 1, Math.max(h, 0.5));
       }
       if (Number.isFinite(d)) {
         const h = Math.min(d / motion.downScale, 1) * half;
-        ctx.fillStyle = "#35b779";
-        ctx.fillRect(LABEL_W + c, mid, 1, Math.max(h, 0.5));
+        under.rect(LABEL_W + c, mid, 1, Math.max(h, 0.5));
       }
     }
+    ctx.fillStyle = "#e4572e";
+    ctx.fill(up);
+    ctx.fillStyle = "#35b779";
+    ctx.fill(under);
     // The rules' thresholds, faint: a bar past its line is a reading the rules count.
     ctx.setLineDash([3, 3]);
     for (const [value, scale, sign, colour] of [
