@@ -46,6 +46,13 @@ def curve_columns(
     return [int(f) for f in frames], columns
 
 
+def member_stem(name: str) -> str:
+    """A file name's stem as the zip's members may carry it: never a path (an upload's name is
+    the sender's to choose), never hidden."""
+    flat = name.replace("/", "_").replace("\\", "_").lstrip(".")
+    return flat or "video"
+
+
 def export_with_curves(
     conn: Connection,
     folder: Path,
@@ -55,6 +62,7 @@ def export_with_curves(
     stem: str,
 ) -> bytes:
     """The zip: ``<stem>.eaf`` with the ``chosen`` tiers and the time-series files it links."""
+    stem = member_stem(stem)
     frames, columns = curve_columns(folder, analysis, video)
     times_ms = [frame_to_ms(f, video.fps) for f in frames]
     now = dt.datetime.now(dt.UTC).replace(microsecond=0).isoformat()

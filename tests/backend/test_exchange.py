@@ -204,6 +204,14 @@ def test_export_with_the_curves_as_elan_time_series(client: TestClient, short_sp
     assert client.get(f"/api/videos/{video['id']}/eaf").headers["content-type"].startswith("application/xml")
 
 
+def test_the_zips_members_are_names_never_paths() -> None:
+    from backend.services.curves_export import member_stem
+
+    assert member_stem("../../etc/clip") == "_.._etc_clip"
+    assert member_stem("..\\x") == "_x" and member_stem("...") == "video"
+    assert member_stem("flight 3") == "flight 3"
+
+
 def test_export_with_the_curves_of_an_unfinished_analysis_is_refused(short_spin, tmp_path: Path) -> None:
     with make_client(tmp_path / "data", worker=False) as client:  # no worker: the analysis stays queued
         video = upload(client, short_spin.video).json()
