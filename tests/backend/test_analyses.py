@@ -92,13 +92,17 @@ def test_an_analysis_runs_and_its_results_are_served(client: TestClient, short_s
 
 def test_progress_events_stream_to_the_end(client: TestClient, short_spin) -> None:
     video = upload(client, short_spin.video).json()
-    aid = client.post(f"/api/videos/{video['id']}/analyses", json={"preset": "paper"}).json()["id"]
+    # The paper's preset (SIFT) at a quarter of its size, with the params over the preset: SIFT
+    # at full size took this test two minutes on a loaded machine, for nothing it checks.
+    small = {"preset": "paper", "params": {"process_width": 240, "process_height": 135}}
+    aid = client.post(f"/api/videos/{video['id']}/analyses", json=small).json()["id"]
     with client.stream("GET", f"/api/analyses/{aid}/events") as stream:
         text = "".join(stream.iter_text())
     events = [block for block in text.split("\n\n") if block.strip()]
     assert events[0].startswith("event: progress") and events[-1].startswith("event: end")
     last = json.loads(events[-2].split("data: ", 1)[1])
     assert last["status"] == "done" and last["params"]["detector"] == "sift"
+    assert last["params"]["process_width"] == 240
 
 
 def test_bad_requests_are_named(client: TestClient, short_spin) -> None:
