@@ -45,17 +45,24 @@ def test_the_mask_is_corrected_by_hand_and_analysed_with(
     page.goto(f"{server}/#/videos/{video['id']}?frame=3")
     wait_drawn(page, 3)
     canvas = page.get_by_test_id("frame-canvas")
+    # The frame takes the room the curves leave it: once they are in, the layout stays put
+    # (a canvas measured before they came was 9 % narrower than the one dragged across).
+    expect(page.locator("[data-testid=curves][data-points] .uplot").first).to_be_visible()
     page.get_by_role("button", name="Mask", exact=True).click()
     count = page.get_by_test_id("mask-count")
     expect(count).to_contain_text("0 regions")
-    box = canvas.bounding_box()
-    assert box is not None
+
+    def at(x: float, y: float) -> tuple[float, float]:
+        """A point of the canvas as it is now, from fractions of it."""
+        box = canvas.bounding_box()
+        assert box is not None
+        return box["x"] + x * box["width"], box["y"] + y * box["height"]
 
     def drag(x0: float, y0: float, x1: float, y1: float) -> None:
         """A drag across the frame, from and to fractions of the canvas."""
-        page.mouse.move(box["x"] + x0 * box["width"], box["y"] + y0 * box["height"])
+        page.mouse.move(*at(x0, y0))
         page.mouse.down()
-        page.mouse.move(box["x"] + x1 * box["width"], box["y"] + y1 * box["height"], steps=4)
+        page.mouse.move(*at(x1, y1), steps=4)
         page.mouse.up()
 
     drag(0.1, 0.8, 0.9, 0.98)  # the cowling along the bottom
@@ -63,7 +70,7 @@ def test_the_mask_is_corrected_by_hand_and_analysed_with(
     expect(canvas).to_have_attribute("data-masked", "1")
     drag(0.4, 0.1, 0.6, 0.3)
     expect(count).to_contain_text("2 regions")
-    page.mouse.click(box["x"] + 0.5 * box["width"], box["y"] + 0.2 * box["height"])  # a click erases
+    page.mouse.click(*at(0.5, 0.2))  # a click erases
     expect(count).to_contain_text("1 region")
     page.get_by_role("button", name="Analyse with this mask").click()
     expect(page.get_by_test_id("editor-message")).to_contain_text("is done and shown", timeout=120_000)
