@@ -16,7 +16,7 @@ import numpy.typing as npt
 from backend.db import Connection
 from backend.files.results import read_float_columns
 from backend.services.exchange import export_tree
-from backend.services.motion import GYRO_RATES, read_motion_about
+from backend.services.motion import GYRO_RATES, gyro_at, read_motion_about
 from backend.store import AnalysisRow, VideoRow, tiers
 from pipeline import frame_to_ms, link_time_series, time_series_files, to_bytes
 
@@ -37,12 +37,7 @@ def curve_columns(
     }
     about = read_motion_about(folder)
     if about is not None and "error" not in about and (folder / GYRO_RATES).is_file():
-        gyro = np.load(folder / GYRO_RATES, mmap_mode="r")
-        at = frames.astype(np.int64) - int(about.get("first_frame", 0))
-        inside = (at >= 0) & (at < len(gyro))
-        rates = np.full(len(frames), np.nan)
-        rates[inside] = gyro[at[inside]]
-        columns["gyro_rate_deg_s"] = rates
+        columns["gyro_rate_deg_s"] = gyro_at(folder, frames, int(about.get("first_frame", 0)))
     return [int(f) for f in frames], columns
 
 

@@ -65,8 +65,19 @@ def read_motion_about(folder: Path) -> dict[str, Any] | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
+def gyro_at(folder: Path, frames: npt.ArrayLike, first_frame: int) -> npt.NDArray[np.float64]:
+    """The gyroscope's rate at each of ``frames`` (video frames; NaN where there is no sample).
+
+    The stored rates start at the analysis's first frame (``first_frame``: a trimmed video's)."""
+    values = np.load(folder / GYRO_RATES, mmap_mode="r")
+    at = np.asarray(frames, np.int64) - first_frame
+    inside = (at >= 0) & (at < len(values))
+    out = np.full(at.shape, np.nan)
+    out[inside] = values[at[inside]]
+    return out
+
+
 def read_gyro_rates(folder: Path, start: int, end: int, first_frame: int) -> list[float | None]:
     """The gyroscope's rate of frames ``start <= frame < end`` (None: no sample there)."""
-    values = np.load(folder / GYRO_RATES, mmap_mode="r")
-    lo, hi = max(0, start - first_frame), max(0, end - first_frame)
-    return [None if v != v else round(float(v), 3) for v in values[lo:hi].tolist()]
+    rates = gyro_at(folder, np.arange(start, max(start, end)), first_frame)
+    return [None if v != v else round(float(v), 3) for v in rates.tolist()]

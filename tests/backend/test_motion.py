@@ -7,6 +7,7 @@ import io
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 from lxml import etree
@@ -50,3 +51,14 @@ def test_a_video_without_a_motion_track_says_so(client: TestClient, tiny_video: 
     assert wait_for(client, aid)["status"] == "done"
     missing = client.get(f"/api/analyses/{aid}/motion")
     assert missing.status_code == 404 and "carries no motion track" in missing.json()["detail"]
+
+
+def test_the_gyroscope_of_a_trimmed_video_is_read_at_its_own_frames(tmp_path: Path) -> None:
+    # The stored rates start at the analysis's first frame: frame 10 of a video trimmed there.
+    from backend.services.motion import GYRO_RATES, gyro_at, read_gyro_rates
+
+    (tmp_path / GYRO_RATES).parent.mkdir(parents=True)
+    np.save(tmp_path / GYRO_RATES, np.array([1.0, 2.0, np.nan, 4.0]))
+    assert read_gyro_rates(tmp_path, 8, 15, first_frame=10) == [None, None, 1.0, 2.0, None, 4.0, None]
+    assert read_gyro_rates(tmp_path, 11, 13, first_frame=10) == [2.0, None]
+    assert np.array_equal(gyro_at(tmp_path, [13, 10, 99], first_frame=10), [4.0, 1.0, np.nan], equal_nan=True)
