@@ -45,7 +45,7 @@ def small_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("dataset")
     rows = []
     for k, (terrain, split) in enumerate((("fields", "train"), ("forest", "train"), ("desert", "test"))):
-        spec = SynthSpec(seed=500 + k, width=320, height=180, terrain=terrain, rotation_s=2.5, diving_s=1.5)
+        spec = SynthSpec(seed=500 + k, width=320, height=180, terrain=terrain, rotation_s=1.5, diving_s=1.0)
         rows.append(
             render_designed((out, DesignedVideo(f"terrain_1_{k + 1}", "terrain", terrain, split, spec, 22)))
         )  # type: ignore[arg-type]
