@@ -122,7 +122,7 @@ def measure_pair(
         rotation_deg_s=rotation_deg_s,
         shift_down_px=shift_down,
         down_rate_fh_s=down_rate,
-        static=no_ground_motion(median_motion, int(kept.sum()), params),
+        static=no_ground_motion(median_motion, int(kept.sum()), params, turn is not None),
         camera_rate_deg_s=camera_rate,
         yaw_rate_deg_s=yaw_rate,
     )

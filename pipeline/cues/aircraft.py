@@ -48,8 +48,12 @@ FIXED_PATTERN = 0.18
 MIN_CONTRAST = 4.0
 #: Consecutive frames at least this uncorrelated (``d / s``) may show something new every frame,
 NEW_EVERY_FRAME = 0.15
-#: when they are also this many times the frame's typical ratio (the ground's).
+#: when they are also this many times the frame's typical ratio (the ground's),
 PROPELLER_OVER_GROUND = 2.5
+#: and change by at least this much between them (mean absolute, grey levels): blades differ
+#: from what they cross by tens of levels, while fog or a calm sea changes by the noise's one
+#: level, whose ratio to a spread just over ``FIXED_SPREAD`` reads as new every frame.
+MIN_NEW_CHANGE = 2.5
 #: Each frame's median grey level is brought here before the measures.
 EXPOSURE_LEVEL = 128.0
 #: A finding larger than this share of the frame says the video cannot tell parts apart.
@@ -162,7 +166,7 @@ def fixed_regions(pairs: Sequence[tuple[GreyImage, GreyImage]]) -> FixedRegions:
     new_every_frame = max(
         NEW_EVERY_FRAME, PROPELLER_OVER_GROUND * float(np.median(ratio[~fixed])) if (~fixed).any() else 1.0
     )
-    propeller = ~fixed & (ratio >= new_every_frame)
+    propeller = ~fixed & (ratio >= new_every_frame) & (change >= MIN_NEW_CHANGE)
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (9, 9))
 
     def cleaned(raw: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:

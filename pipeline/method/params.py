@@ -260,6 +260,14 @@ class Params:
         "a frame without a single kept pair (blank snow, sea, blur) is read by the low-texture "
         "cues, as where no ground moves measurably, instead of holding the previous state",
     )
+    incoherent_as_static: bool = _p(
+        True,
+        "-",
+        "-",
+        "a frame whose kept pairs agree on no camera rotation (random matches on a blank sky, "
+        "snow or sea, or in blur) is read by the low-texture cues, as one keeping no pair: its "
+        "similarity fit is noise",
+    )
     min_kept_pairs: int = _p(
         6,
         "pairs",
@@ -513,6 +521,7 @@ PAPER = Params(
     min_flow_turn_deg_s=0.0,
     min_flow_down_fh_s=0.0,
     unmatched_as_static=False,
+    incoherent_as_static=False,
     min_kept_pairs=0,
     ordered=False,
     episodes=False,

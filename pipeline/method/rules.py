@@ -114,12 +114,19 @@ def hysteresis_high(value: float | None, on_at: float, off_at: float, prev: bool
     return prev
 
 
-def no_ground_motion(median_motion_px: float | None, kept: int, params: Params) -> bool:
+def no_ground_motion(
+    median_motion_px: float | None, kept: int, params: Params, camera_fitted: bool = True
+) -> bool:
     """Whether the rules read a frame by its low-texture cues: its kept pairs moved less than
-    ``min_motion_px`` (median), or, with ``unmatched_as_static``, it kept no pair at all or
-    fewer than ``min_kept_pairs`` (too few for the fits to be trusted)."""
+    ``min_motion_px`` (median); or, with ``unmatched_as_static``, it kept no pair at all or
+    fewer than ``min_kept_pairs`` (too few for the fits to be trusted); or, with
+    ``incoherent_as_static``, no camera rotation agrees with its pairs (``camera_fitted``
+    False): matches that agree on no motion are noise, and so is the rotation fitted to them.
+    """
     if median_motion_px is None or kept < params.min_kept_pairs:
         return params.unmatched_as_static
+    if params.incoherent_as_static and not camera_fitted:
+        return True
     return median_motion_px < params.min_motion_px
 
 

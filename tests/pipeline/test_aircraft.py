@@ -94,6 +94,31 @@ def test_ground_alone_gives_no_mask_and_a_uniform_view_masks_nothing() -> None:
         fixed_regions(flat[:2])
 
 
+def test_a_patch_changing_by_its_noise_alone_is_no_propeller() -> None:
+    # Fog or a calm sea in a spin: the view changes a lot over the video (spread ~20 grey
+    # levels) and by its noise between consecutive frames. A patch whose look varies less over
+    # the video (spread ~5) has a higher ratio of the two than the rest, as a disc does, but it
+    # changes by one grey level from frame to frame where blades change it by tens.
+    rng = np.random.default_rng(8)
+    disc = np.zeros((H, W), np.uint8)
+    cv2.circle(disc, (300, 120), 45, 255, -1)
+    patch = disc > 0
+    pairs = []
+    for _ in range(24):
+        field = cv2.GaussianBlur(rng.normal(0, 1, (H, W)).astype(np.float32), (0, 0), 12)
+        view = 120 + 25 * field / field.std()
+        view[patch] = 120 + rng.normal(0, 5)
+        pair = tuple(np.clip(view + rng.normal(0, 1.0, (H, W)), 0, 255).astype(np.uint8) for _ in range(2))
+        pairs.append(pair)
+    found = fixed_regions(pairs)  # type: ignore[arg-type]
+    assert found.refused is None and found.propeller[patch].mean() < 0.05
+    # The same patch with blades through it: new every frame by tens of grey levels.
+    spun = [(a, b.copy()) for a, b in pairs]
+    for _, b in spun:
+        b[patch] = rng.integers(40, 200)
+    assert fixed_regions(spun).propeller[patch].mean() > 0.7  # type: ignore[arg-type]
+
+
 def test_rectangles_cover_runs_and_grow_downward() -> None:
     mask = np.zeros((180, 320), bool)
     mask[120:, :] = True  # a cowling across the bottom third

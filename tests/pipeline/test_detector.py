@@ -141,3 +141,28 @@ def test_one_opencv_thread_finds_what_two_find() -> None:
     finally:
         cv2.setNumThreads(before)
     assert got[0] == got[1]
+
+
+def test_matches_that_agree_on_no_rotation_are_read_by_the_low_texture_cues() -> None:
+    # A blank sky or snow: ORB pairs keypoints on noise at random, tens of pixels apart. Their
+    # similarity fit reads hundreds of deg/s, which the motion rules would take for a spin.
+    from pipeline.analysis.detector import measure_pair
+    from pipeline.method.types import Matches
+    from pipeline.method.voting import grid_for
+
+    rng = np.random.default_rng(5)
+    prev = rng.uniform(20, 460, (60, 2)).astype(np.float32)
+    cur = rng.uniform(20, 460, (60, 2)).astype(np.float32)  # no motion relates the two
+    turn = np.radians(6.0)  # the same points turned 6 deg a frame about the centre: a spin
+    rot = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
+    spun = ((prev - (240.0, 135.0)) @ rot.T + (240.0, 135.0)).astype(np.float32)
+    params = Params(k_sigma=10.0)  # keep every pair, so only the fit decides
+    grid = grid_for(params)
+    random_pairs = measure_pair(Matches(prev, cur, 60, 60), params, grid, 30.0).evidence
+    assert random_pairs.camera_rate_deg_s is None and random_pairs.static is True
+    trusted = params.with_(incoherent_as_static=False)
+    read_by_its_median = measure_pair(Matches(prev, cur, 60, 60), trusted, grid, 30.0).evidence
+    assert read_by_its_median.static is False
+    turning = measure_pair(Matches(prev, spun, 60, 60), params, grid, 30.0).evidence
+    assert turning.static is False and turning.camera_rate_deg_s is not None
+    assert abs(turning.camera_rate_deg_s - 180.0) < 20.0

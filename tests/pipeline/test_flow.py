@@ -127,6 +127,15 @@ def test_a_frame_without_kept_pairs_is_read_by_the_low_texture_cues() -> None:
     assert no_ground_motion(None, 0, DEFAULT.with_(unmatched_as_static=False)) is False
 
 
+def test_a_frame_whose_pairs_agree_on_no_rotation_is_read_by_the_low_texture_cues() -> None:
+    many, fast = 50, DEFAULT.min_motion_px * 40  # random pairs on a blank sky: far apart
+    assert no_ground_motion(fast, many, DEFAULT, camera_fitted=False) is True
+    assert no_ground_motion(fast, many, DEFAULT, camera_fitted=True) is False
+    trusting = DEFAULT.with_(incoherent_as_static=False)
+    assert no_ground_motion(fast, many, trusting, camera_fitted=False) is False
+    assert no_ground_motion(fast, many, PAPER, camera_fitted=False) is False  # the paper trusts the fit
+
+
 def test_a_frame_keeping_a_handful_of_pairs_is_read_as_one_keeping_none() -> None:
     # Dusk over a photograph: 1-7 kept pairs moving 20 px, whose similarity fit is noise.
     fast = DEFAULT.min_motion_px * 20
