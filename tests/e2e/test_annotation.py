@@ -17,6 +17,10 @@ from tests.accounts import seed_user
 from tests.e2e.conftest import Server, csp_violations, signed_in, signed_in_page
 from tests.e2e.test_browser import LABEL_W, LANE_H, RIGHT_W, RULER_H, shown_frame
 
+#: The import preview is parsed in the server's worker for untrusted input, a niced process
+#: started on first use: on a loaded machine starting it took over 10 s.
+PREVIEW_MS = 60_000
+
 pytestmark = pytest.mark.e2e
 
 Span = tuple[int, int, str]
@@ -195,7 +199,7 @@ def test_segment_drag_nudge_undo_reload_export_reimport(
         [eaf.read_text(), "exported.eaf"],
     )
     dialog = page.get_by_role("dialog", name="import ELAN file")
-    expect(dialog.get_by_label("import tier expert A")).to_be_checked(timeout=10_000)
+    expect(dialog.get_by_label("import tier expert A")).to_be_checked(timeout=PREVIEW_MS)
     expect(dialog.get_by_label("map rotation")).to_have_value("(keep)")
     dialog.get_by_role("button", name="Import 1 tier").click()
     expect(page.get_by_test_id("editor-message")).to_contain_text("Imported 1 tier")
@@ -314,7 +318,7 @@ def test_an_import_ticks_phase_tiers_only_and_says_what_falls_outside_the_video(
     before = page.get_by_label("tier to edit").input_value()
     page.get_by_test_id("eaf-picker").set_input_files(str(corpus))
     dialog = page.get_by_role("dialog", name="import ELAN file")
-    expect(dialog.get_by_label("import tier phases")).to_be_checked(timeout=10_000)
+    expect(dialog.get_by_label("import tier phases")).to_be_checked(timeout=PREVIEW_MS)
     expect(dialog.get_by_label("import tier notes")).not_to_be_checked()
     expect(dialog.get_by_test_id("outside")).to_have_text("(1 outside the video: left out)")
     dialog.get_by_role("button", name="Import 1 tier").click()
