@@ -18,6 +18,7 @@ import math
 import statistics
 from collections import deque
 from dataclasses import dataclass, fields, replace
+from functools import cache
 from typing import Any
 
 import cv2
@@ -113,6 +114,68 @@ class Drift:
 DRIFT_CUES = ("profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow_down_fh_s")
 
 
+#: A frame at least this much one brightness gradient is sky (level flight, a climb, the top of
+#: a wing-over: the camera sees no ground). In the datasets the sky reads 0.99, a spin's ground
+#: 0.06 over snow, 0.46-0.62 in fog and over the sea, and 0.77 at dusk (medians).
+SKY_SHARE = 0.95
+_FINE = 48  # directions every 3.75 deg: a banked horizon is one gradient too, at any bank
+_COARSE = 4  # the search looks at every 4th, then halves the step twice about the best
+_BINS = 45  # positions along a direction, each a band of the small frame
+#: Frames between two readings of the sky (1 ms each): a sky does not come or go in 0.1 s.
+SKY_EVERY = 3
+
+
+@cache
+def _bands(
+    h: int, w: int, directions: tuple[int, ...]
+) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
+    """Each pixel's band along each of ``directions`` (of ``_FINE``), numbered on from one
+    direction to the next so that one bincount sums them all, and the bands' pixel counts."""
+    ys, xs = np.mgrid[0:h, 0:w].astype(np.float64)
+    bands = []
+    for i, k in enumerate(directions):
+        angle = math.radians(k * 180 / _FINE)
+        along = ((xs - w / 2) * math.sin(angle) + (ys - h / 2) * math.cos(angle)).ravel()
+        span = float(along.max() - along.min()) or 1.0
+        band = np.minimum(((along - along.min()) / span * _BINS).astype(np.intp), _BINS - 1)
+        bands.append(band + i * _BINS)
+    index = np.concatenate(bands)
+    return index, np.bincount(index, minlength=len(directions) * _BINS).astype(np.float64)
+
+
+def _between(
+    values: npt.NDArray[np.float64], shape: tuple[int, int], directions: tuple[int, ...]
+) -> list[float]:
+    """Per direction, the sum over its bands of (band sum)^2 / band count, in one bincount."""
+    index, counts = _bands(*shape, directions)
+    sums = np.bincount(index, weights=np.tile(values, len(directions)), minlength=len(counts))
+    per_band = (sums**2 / np.maximum(counts, 1.0)).reshape(len(directions), _BINS)
+    return [float(v) for v in per_band.sum(axis=1)]
+
+
+def gradient_share(image: GreyImage) -> float:
+    """The share of ``image``'s brightness variance that position along one direction explains
+    (the best direction to 3.75 deg): 1 for a pure gradient such as a clear or hazy sky, near 0
+    for textured ground. A uniform image reads 0 (nothing to explain)."""
+    values = np.asarray(image, np.float64).ravel()
+    n = len(values)
+    total = float(values.var()) * n
+    if total < 1e-9 * n:
+        return 0.0
+    shape = (int(image.shape[0]), int(image.shape[1]))
+    coarse = tuple(range(0, _FINE, _COARSE))
+    scores = _between(values, shape, coarse)
+    best = coarse[int(np.argmax(scores))]
+    score = max(scores)
+    for step in (_COARSE // 2, _COARSE // 4):  # halve the step about the best, twice
+        ks = ((best - step) % _FINE, (best + step) % _FINE)
+        around = _between(values, shape, ks)
+        if max(around) > score:
+            best, score = ks[int(np.argmax(around))], max(around)
+    # Between-band variance over the whole: the band sums' part less the mean's.
+    return (score - float(values.sum()) ** 2 / n) / total
+
+
 Rect = tuple[float, float, float, float]
 #: A clear band narrower than this share of the frame is too little to read: the whole frame is.
 MIN_BAND_SHARE = 0.2
@@ -163,6 +226,7 @@ class ProfileTrack:
         self._band: tuple[int, int, int] | None = None  # (top, bottom, frame height)
         self._prev: tuple[Profile, Profile, GreyImage] | None = None
         self._flow = make_flow()
+        self._ground, self._since_sky = True, SKY_EVERY  # read on the first pair
         size = max(1, round(window_s * fps))
         self._cues: tuple[deque[float], ...] = tuple(deque(maxlen=size) for _ in fields(Drift))
 
@@ -179,12 +243,19 @@ class ProfileTrack:
             return None
         per_s = self.fps / height  # rows and columns both in frame heights
         motion = dense_motion(prev[2], small, self._flow)
+        # A spin's camera looks at the ground; on sky the sway is the horizon sweeping by and the
+        # flow's turn is its noise (10-30 deg/s), so neither reads as turning there. The slides
+        # down still count: a pull-up ends with the sky coming into view.
+        if self._since_sky >= SKY_EVERY:
+            self._ground, self._since_sky = gradient_share(small) < SKY_SHARE, 0
+        self._since_sky += 1
+        ground = self._ground
         now = (
             profile_shift_px(prev[0], rows, height) * per_s,
-            abs(profile_shift_px(prev[1], cols, height)) * per_s,
+            abs(profile_shift_px(prev[1], cols, height)) * per_s if ground else 0.0,
             # Signed: a spin turns the image one way for seconds, while the flow of a uniform
             # sky (level flight) turns it by noise either way, whose median is about 0.
-            math.degrees(motion.turn_rad) * self.fps,
+            math.degrees(motion.turn_rad) * self.fps if ground else 0.0,
             down_fh_s(motion, self.fps) * (bottom - top) / height,  # in heights of the whole frame
         )
         for cue, value in zip(self._cues, now, strict=True):

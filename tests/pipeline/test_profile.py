@@ -9,7 +9,16 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.cues.profile import ProfileTrack, clear_band, column_profile, profile_shift_px, row_profile
+from pipeline.cues.flow import small_frame
+from pipeline.cues.profile import (
+    SKY_SHARE,
+    ProfileTrack,
+    clear_band,
+    column_profile,
+    gradient_share,
+    profile_shift_px,
+    row_profile,
+)
 from pipeline.method.params import DEFAULT
 from pipeline.method.rules import Evidence, decide
 from pipeline.method.types import Phase
@@ -81,7 +90,9 @@ def test_a_view_turning_sways_the_column_profile_either_way() -> None:
     h, w = 240, 428
     x = np.arange(w, dtype=np.float64)[None, :]
     lit = 100 + 40 * np.tanh((x - w / 2) / 60)  # brighter towards the low sun, to the right
-    frame = np.clip(np.broadcast_to(lit, (h, w)) + rng.normal(0, 2, (h, w)), 0, 255).astype(np.uint8)
+    fields = cv2.GaussianBlur(rng.normal(0, 1, (h, w)), (0, 0), 8)  # faint ground, not a sky
+    ground = np.broadcast_to(lit, (h, w)) + 12 * fields / fields.std() + rng.normal(0, 2, (h, w))
+    frame = np.clip(ground, 0, 255).astype(np.uint8)
     track, fps = ProfileTrack(30.0, window_s=0.1), 30.0
     track.step(frame)
     sways = []
@@ -93,6 +104,38 @@ def test_a_view_turning_sways_the_column_profile_either_way() -> None:
         assert drift is not None and abs(drift.down_fh_s) < 0.02
         sways.append(drift.sway_fh_s)
     assert min(sways[2:]) == pytest.approx(3.0 / h * fps, rel=0.2)  # 3 columns a frame, both ways
+
+
+def test_a_sky_is_one_gradient_and_ground_is_not() -> None:
+    sky = small_frame(hazy_frame())
+    assert gradient_share(sky) > 0.97
+    banked = cv2.warpAffine(
+        hazy_frame(480, 480),
+        cv2.getRotationMatrix2D((240.0, 240.0), 40, 1.0),
+        (480, 480),
+        borderMode=cv2.BORDER_REPLICATE,
+    )[120:360, 26:454]  # a 40 deg bank: the horizon tilted, still one gradient
+    assert gradient_share(small_frame(banked)) > SKY_SHARE
+    rng = np.random.default_rng(4)
+    fields = cv2.GaussianBlur(rng.normal(0, 1, (240, 428)), (0, 0), 6)
+    ground = np.clip(120 + 20 * fields / fields.std(), 0, 255).astype(np.uint8)
+    assert gradient_share(small_frame(ground)) < 0.5
+    assert gradient_share(np.full((90, 160), 77, np.uint8)) == 0.0  # nothing to explain
+
+
+def test_on_sky_nothing_reads_as_turning_but_a_slide_still_does() -> None:
+    # Level flight or a climb: the sway is the horizon sweeping by and the flow's turn its noise.
+    h, w = 240, 428
+    sky = hazy_frame(h, w)
+    track, fps = ProfileTrack(30.0, window_s=0.1), 30.0
+    track.step(sky)
+    for dx in (4.0, 8.0, 12.0):  # the horizon sweeping sideways, turning a little
+        m = cv2.getRotationMatrix2D((w / 2, h / 2), dx / 2, 1.0)
+        m[0, 2] += dx
+        drift = track.step(cv2.warpAffine(sky, m, (w, h), borderMode=cv2.BORDER_REPLICATE))
+        assert drift is not None and drift.sway_fh_s == 0.0 and drift.flow_turn_deg_s == 0.0
+    slid = [track.step(moved(sky, 2.0 * k)) for k in range(1, 5)]  # the pull-up ends on the sky
+    assert slid[-1] is not None and slid[-1].down_fh_s == pytest.approx(2.0 / h * fps, rel=0.3)
 
 
 def evidence(drift: float | None, static: bool, down: float | None = None) -> Evidence:
