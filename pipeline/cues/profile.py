@@ -91,8 +91,8 @@ class Drift:
     """The brightness profiles' motion up to a frame, frame heights per second (running medians)."""
 
     down_fh_s: float  # the row profile's slide down the frame (+: down): the pull-up
-    sway_fh_s: float  # how far the column profile moves side to side, either way: a turn
-    flow_turn_deg_s: float  # the dense flow's turn about the optical axis, either way: the spin
+    sway_fh_s: float  # how far the column profile moves side to side, either way: a turn (0 on sky)
+    flow_turn_deg_s: float  # the dense flow's turn about the optical axis, either way: the spin (0 on sky)
     flow_down_fh_s: float  # the dense flow's slide down the frame (+: down): the pull-up
 
     def cues(self) -> dict[str, float]:
@@ -249,13 +249,12 @@ class ProfileTrack:
         if self._since_sky >= SKY_EVERY:
             self._ground, self._since_sky = gradient_share(small) < SKY_SHARE, 0
         self._since_sky += 1
-        ground = self._ground
         now = (
             profile_shift_px(prev[0], rows, height) * per_s,
-            abs(profile_shift_px(prev[1], cols, height)) * per_s if ground else 0.0,
+            abs(profile_shift_px(prev[1], cols, height)) * per_s if self._ground else 0.0,
             # Signed: a spin turns the image one way for seconds, while the flow of a uniform
             # sky (level flight) turns it by noise either way, whose median is about 0.
-            math.degrees(motion.turn_rad) * self.fps if ground else 0.0,
+            math.degrees(motion.turn_rad) * self.fps if self._ground else 0.0,
             down_fh_s(motion, self.fps) * (bottom - top) / height,  # in heights of the whole frame
         )
         for cue, value in zip(self._cues, now, strict=True):

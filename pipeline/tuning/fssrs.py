@@ -277,7 +277,7 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
         values: dict[str, Any] = {name: _value(column, i) for name, column in present.items()}
         for name in _INT_EVIDENCE & values.keys():
             values[name] = None if values[name] is None else int(values[name])
-        fitted = _value(evidence["camera_rate_deg_s"], i) is not None
+        fitted = values["camera_rate_deg_s"] is not None
         static = no_ground_motion(_value(evidence["median_motion_px"], i), kept[i], params, fitted)
         items.append(Evidence(**values, static=static))
     raw = decide_sequence(items, params)
