@@ -85,7 +85,7 @@ typecheck: setup
 	$(BIN)/mypy
 
 pytest: setup
-	$(BIN)/pytest -n 2
+	$(BIN)/pytest -n 2 --durations=25
 
 test: lint typecheck frontend-test frontend chromium pytest
 

@@ -4,8 +4,9 @@
 
 Times, on a real SQLite file with one user: parsing the session cookie, looking the session
 up, looking an API token up (the middleware's work on every request), and one step of the
-low-texture cues on a frame at the default processing size (brightness profiles and dense
-flow, then the dense flow alone: the detector's extra work per frame).
+low-texture cues on a frame at the default processing size (brightness profiles, dense flow
+and the turn search, which runs every ``SEARCH_EVERY`` frames; then the dense flow and the
+search alone: the detector's extra work per frame).
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ from backend.db import connect
 from backend.http.identity import SESSION_COOKIE, session_secret
 from backend.store import accounts
 from pipeline.cues.flow import dense_motion, make_flow, small_frame
-from pipeline.cues.profile import ProfileTrack
+from pipeline.cues.profile import SEARCH_EVERY, ProfileTrack
+from pipeline.cues.turn import detail, turn_between
 from pipeline.method.params import DEFAULT
 from tests.accounts import seed_user
 
@@ -55,28 +57,37 @@ def main() -> None:
         for _ in range(50)
     ]
     smalls = [small_frame(f) for f in frames]
+    details = [detail(s) for s in smalls]
     flow = make_flow()
     track = ProfileTrack(30.0, DEFAULT.profile_window_s)
     state = {"i": 0}
 
-    def cue_step() -> None:
-        state["i"] += 1
-        track.step(frames[state["i"] % len(frames)])
+    def cue_steps() -> None:  # a whole cycle of the search, so the median is of whole cycles
+        for _ in range(SEARCH_EVERY):
+            state["i"] += 1
+            track.step(frames[state["i"] % len(frames)])
 
     def flow_step() -> None:
         state["i"] += 1
         i = state["i"] % len(frames)
         dense_motion(smalls[i - 1], small_frame(frames[i]), flow)
 
+    def search_step() -> None:
+        state["i"] += 1
+        i = state["i"] % len(frames)
+        turn_between(details[i - 1], details[i])
+
+    size = f"{DEFAULT.process_width}x{DEFAULT.process_height}"
     rows = (
         ("cookie parse", lambda: session_secret(headers)),
         ("session lookup", lambda: accounts.session_identity(conn, secret)),
         ("token lookup", lambda: accounts.token_identity(conn, token)),
-        (f"low-texture cues, one frame at {DEFAULT.process_width}x{DEFAULT.process_height}", cue_step),
-        ("  of which the dense flow", flow_step),
+        (f"low-texture cues, {SEARCH_EVERY} frames at {size}", cue_steps),
+        ("  of which the dense flow, one frame", flow_step),
+        ("  and the turn search, one search", search_step),
     )
     for name, fn in rows:
-        print(f"{name:44s} {median_us(fn, calls):8.1f} us (median of {calls})")
+        print(f"{name:48s} {median_us(fn, calls):8.1f} us (median of {calls})")
     conn.close()
 
 

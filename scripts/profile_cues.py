@@ -1,6 +1,6 @@
 """The low-texture cues per phase of every video of a dataset: how much the row profile slides
-and the column profile sways, how fast the dense flow turns and slides down (per-frame rates,
-no running median), median over each truth phase.
+and the column profile sways, how fast the dense flow turns and slides down, and the searched
+turn (per-frame rates, no running median), median over each truth phase.
 
     python scripts/profile_cues.py DATASET [--split train|test|all]
 
@@ -19,28 +19,33 @@ import numpy as np
 from pipeline.app.executor import LocalExecutor, TaskFailedError
 from pipeline.cues.flow import dense_motion, down_fh_s, make_flow, small_frame, turn_deg_s
 from pipeline.cues.profile import column_profile, profile_shift_px, row_profile
+from pipeline.cues.turn import detail, turn_between
 from pipeline.io.manifest import load_dataset
 from pipeline.io.video import iter_grey, probe
 from pipeline.method.params import DEFAULT
 
-CUES = ("slide", "sway", "turn", "fdown")  # fh/s, fh/s, deg/s, fh/s
+CUES = ("slide", "sway", "turn", "fdown", "search")  # fh/s, fh/s, deg/s, fh/s, deg/s
 
 
 def rates(video: Path) -> np.ndarray:
     """Per frame pair: |row slide|, |column sway| (frame heights per second), the flow's
-    |turn| (degrees per second) and its slide down (frame heights per second)."""
+    |turn| (degrees per second), its slide down (frame heights per second) and the searched
+    |turn| (degrees per second, 0 where nothing aligns)."""
     fps = float(probe(video).fps)
     flow = make_flow()
     prev = None
     out = []
     for image in iter_grey(video, DEFAULT.process_width, DEFAULT.process_height):
-        now = row_profile(image), column_profile(image), small_frame(image)
+        small = small_frame(image)
+        now = row_profile(image), column_profile(image), small, detail(small)
         if prev is not None:
             per_s = fps / len(now[0])  # both in frame heights, searched as far (as the detector does)
             slide = abs(profile_shift_px(prev[0], now[0])) * per_s
             sway = abs(profile_shift_px(prev[1], now[1], len(now[0]))) * per_s
             motion = dense_motion(prev[2], now[2], flow)
-            out.append((slide, sway, turn_deg_s(motion, fps), down_fh_s(motion, fps)))
+            found = turn_between(prev[3], now[3])
+            searched = 0.0 if found is None else abs(found.turn_deg) * fps
+            out.append((slide, sway, turn_deg_s(motion, fps), down_fh_s(motion, fps), searched))
         prev = now
     return np.array(out)
 

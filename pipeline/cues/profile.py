@@ -26,6 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pipeline.cues.flow import dense_motion, down_fh_s, make_flow, small_frame
+from pipeline.cues.turn import DetailImage, detail, turn_between
 from pipeline.method.rules import Evidence
 from pipeline.method.types import GreyImage
 
@@ -92,7 +93,9 @@ class Drift:
 
     down_fh_s: float  # the row profile's slide down the frame (+: down): the pull-up
     sway_fh_s: float  # how far the column profile moves side to side, either way: a turn (0 on sky)
-    flow_turn_deg_s: float  # the dense flow's turn about the optical axis, either way: the spin (0 on sky)
+    #: the image's turn about the optical axis, either way: the spin (0 on sky); the dense
+    #: flow's or the searched turn (pipeline.cues.turn), whichever is faster
+    flow_turn_deg_s: float
     flow_down_fh_s: float  # the dense flow's slide down the frame (+: down): the pull-up
 
     def cues(self) -> dict[str, float]:
@@ -123,6 +126,8 @@ _COARSE = 4  # the search looks at every 4th, then halves the step twice about t
 _BINS = 45  # positions along a direction, each a band of the small frame
 #: Frames between two readings of the sky (1 ms each): a sky does not come or go in 0.1 s.
 SKY_EVERY = 3
+#: Frames between two turn searches (3 ms each); the frames between keep the last reading.
+SEARCH_EVERY = 2
 
 
 @cache
@@ -224,9 +229,10 @@ class ProfileTrack:
         self.fps = fps
         self._mask = static_mask
         self._band: tuple[int, int, int] | None = None  # (top, bottom, frame height)
-        self._prev: tuple[Profile, Profile, GreyImage] | None = None
+        self._prev: tuple[Profile, Profile, GreyImage, DetailImage] | None = None
         self._flow = make_flow()
         self._ground, self._since_sky = True, SKY_EVERY  # read on the first pair
+        self._searched_deg, self._since_search = 0.0, SEARCH_EVERY  # degrees per frame
         size = max(1, round(window_s * fps))
         self._cues: tuple[deque[float], ...] = tuple(deque(maxlen=size) for _ in fields(Drift))
 
@@ -238,7 +244,8 @@ class ProfileTrack:
         top, bottom, _ = self._band
         seen = image if (top, bottom) == (0, height) else image[top:bottom]
         rows, cols, small = row_profile(seen), column_profile(seen), small_frame(seen)
-        prev, self._prev = self._prev, (rows, cols, small)
+        fine = detail(small)
+        prev, self._prev = self._prev, (rows, cols, small, fine)
         if prev is None or prev[0].shape != rows.shape or prev[1].shape != cols.shape:  # a new size
             return None
         per_s = self.fps / height  # rows and columns both in frame heights
@@ -249,12 +256,13 @@ class ProfileTrack:
         if self._since_sky >= SKY_EVERY:
             self._ground, self._since_sky = gradient_share(small) < SKY_SHARE, 0
         self._since_sky += 1
+        turn_deg = self._turn_deg(math.degrees(motion.turn_rad), prev[3], fine)
         now = (
             profile_shift_px(prev[0], rows, height) * per_s,
             abs(profile_shift_px(prev[1], cols, height)) * per_s if self._ground else 0.0,
             # Signed: a spin turns the image one way for seconds, while the flow of a uniform
             # sky (level flight) turns it by noise either way, whose median is about 0.
-            math.degrees(motion.turn_rad) * self.fps if self._ground else 0.0,
+            turn_deg * self.fps if self._ground else 0.0,
             down_fh_s(motion, self.fps) * (bottom - top) / height,  # in heights of the whole frame
         )
         for cue, value in zip(self._cues, now, strict=True):
@@ -262,3 +270,16 @@ class ProfileTrack:
         # statistics.median: a window of a few floats costs 1 us there against 30 us in numpy
         down, sway, turn, slide = (statistics.median(cue) for cue in self._cues)
         return Drift(down, sway, abs(turn), slide)
+
+    def _turn_deg(self, flow_deg: float, prev: DetailImage, cur: DetailImage) -> float:
+        """The frame's turn in degrees: the dense flow's or the searched one, whichever is
+        faster. Each under-reads where it fails (the flow a fast turn of sparse detail, the
+        search shading with no detail, where the codec's fixed blocks align at 0); neither
+        makes up a turn."""
+        if not self._ground:
+            return 0.0  # the sky: no search (the flow's noise is dropped as well)
+        if self._since_search >= SEARCH_EVERY:
+            found = turn_between(prev, cur) if prev.shape == cur.shape else None
+            self._searched_deg, self._since_search = (0.0 if found is None else found.turn_deg), 0
+        self._since_search += 1
+        return self._searched_deg if abs(self._searched_deg) > abs(flow_deg) else flow_deg

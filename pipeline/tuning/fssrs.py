@@ -136,7 +136,9 @@ MEASURE_CODE = (
     "analysis/detector.py", "method/filtering.py", "method/voting.py", "method/spread.py", "cues/camera.py",
     "cues/lens.py", "method/rules.py",
 )  # fmt: skip
-PROFILE_CODE = ("cues/profile.py", "cues/flow.py", "io/video.py", "cues/aircraft.py", "app/aircraft.py")
+PROFILE_CODE = (
+    "cues/profile.py", "cues/flow.py", "cues/turn.py", "io/video.py", "cues/aircraft.py", "app/aircraft.py",
+)  # fmt: skip
 
 
 def stage_key(params: Params, names: Sequence[str], code: str = "") -> str:

@@ -3,6 +3,7 @@ report on a small dataset."""
 
 from __future__ import annotations
 
+import ast
 import json
 import shutil
 import subprocess
@@ -12,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import pipeline.cues.profile as profile_module
 from pipeline.analysis.detector import analyze, final_states
 from pipeline.app.executor import LocalExecutor
 from pipeline.io.manifest import DatasetError, load_dataset
@@ -23,6 +25,7 @@ from pipeline.synth.scenario import SynthSpec
 from pipeline.tuning.fssrs import (
     FEATURE_FIELDS,
     MOTION_AXES,
+    PROFILE_CODE,
     Axis,
     FeatureJob,
     MeasureJob,
@@ -224,3 +227,14 @@ def test_tune_then_report(small_dataset: Path, tmp_path: Path) -> None:
     pngs = sorted(p.name for p in (tmp_path / "r" / "figures").iterdir())
     assert len(pngs) == 6 and all((tmp_path / "r" / "figures" / p).stat().st_size > 10_000 for p in pngs)
     assert np.isfinite(report["seconds"])
+
+
+def test_the_profile_stages_digest_covers_every_cue_module_the_track_reads() -> None:
+    """A cue module left out of the digest would let a cache made by its older code be read."""
+    tree = ast.parse(Path(profile_module.__file__).read_text())
+    cues = {
+        node.module.removeprefix("pipeline.").replace(".", "/") + ".py"
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("pipeline.cues.")
+    }
+    assert cues and cues <= set(PROFILE_CODE), f"not in PROFILE_CODE: {sorted(cues - set(PROFILE_CODE))}"
