@@ -93,8 +93,8 @@ class Drift:
 
     down_fh_s: float  # the row profile's slide down the frame (+: down): the pull-up
     sway_fh_s: float  # how far the column profile moves side to side, either way: a turn (0 on sky)
-    #: the image's turn about the optical axis, either way: the spin (0 on sky); the dense
-    #: flow's or the searched turn (pipeline.cues.turn), whichever is faster
+    #: the image's turn about the optical axis, either way: the spin (0 on sky); the faster of
+    #: the dense flow's and the searched turn's (pipeline.cues.turn), each its own median
     flow_turn_deg_s: float
     flow_down_fh_s: float  # the dense flow's slide down the frame (+: down): the pull-up
 
@@ -126,8 +126,13 @@ _COARSE = 4  # the search looks at every 4th, then halves the step twice about t
 _BINS = 45  # positions along a direction, each a band of the small frame
 #: Frames between two readings of the sky (1 ms each): a sky does not come or go in 0.1 s.
 SKY_EVERY = 3
-#: Frames between two turn searches (3 ms each); the frames between keep the last reading.
+#: Frames between two turn searches (about 1 ms each); the frames between keep the last reading.
 SEARCH_EVERY = 2
+#: The searched turn's running median is this share of ``window_s``: the search follows the
+#: spin's stop closely, and a median's lag (half its length) would hold the rotation on into the
+#: dive. The dense flow's turn keeps the whole window: its noise on a hazy climb (10-30 deg/s
+#: either way) needs the longer median to cancel.
+SEARCH_WINDOW_SHARE = 0.5
 
 
 @cache
@@ -220,7 +225,8 @@ class ProfileTrack:
     fps : float
         Frame rate, for frame heights per second.
     window_s : float
-        Length of the running medians; a phase lasts seconds, single-frame jitter does not.
+        Length of the running medians (the searched turn's is ``SEARCH_WINDOW_SHARE`` of it);
+        a phase lasts seconds, single-frame jitter does not.
     static_mask : tuple of rectangles
         The aircraft in view (``Params.static_mask``, frame fractions): left out (:func:`clear_band`).
     """
@@ -235,6 +241,7 @@ class ProfileTrack:
         self._searched_deg, self._since_search = 0.0, SEARCH_EVERY  # degrees per frame
         size = max(1, round(window_s * fps))
         self._cues: tuple[deque[float], ...] = tuple(deque(maxlen=size) for _ in fields(Drift))
+        self._searched: deque[float] = deque(maxlen=max(1, round(window_s * SEARCH_WINDOW_SHARE * fps)))
 
     def step(self, image: GreyImage) -> Drift | None:
         """The drift up to this frame; None for the first (it has no predecessor)."""
@@ -256,30 +263,32 @@ class ProfileTrack:
         if self._since_sky >= SKY_EVERY:
             self._ground, self._since_sky = gradient_share(small) < SKY_SHARE, 0
         self._since_sky += 1
-        turn_deg = self._turn_deg(math.degrees(motion.turn_rad), prev[3], fine)
         now = (
             profile_shift_px(prev[0], rows, height) * per_s,
             abs(profile_shift_px(prev[1], cols, height)) * per_s if self._ground else 0.0,
             # Signed: a spin turns the image one way for seconds, while the flow of a uniform
             # sky (level flight) turns it by noise either way, whose median is about 0.
-            turn_deg * self.fps if self._ground else 0.0,
+            math.degrees(motion.turn_rad) * self.fps if self._ground else 0.0,
             down_fh_s(motion, self.fps) * (bottom - top) / height,  # in heights of the whole frame
         )
         for cue, value in zip(self._cues, now, strict=True):
             cue.append(value)
+        self._searched.append(self._searched_deg_s(prev[3], fine))
         # statistics.median: a window of a few floats costs 1 us there against 30 us in numpy
-        down, sway, turn, slide = (statistics.median(cue) for cue in self._cues)
-        return Drift(down, sway, abs(turn), slide)
+        down, sway, flow_turn, slide = (statistics.median(cue) for cue in self._cues)
+        # The faster of the two turns. Each under-reads where it fails (the flow a fast turn of
+        # sparse detail, the search shading with no detail, where the codec's fixed blocks
+        # align at 0); neither makes up a turn.
+        turn = max(abs(flow_turn), abs(statistics.median(self._searched)))
+        return Drift(down, sway, turn, slide)
 
-    def _turn_deg(self, flow_deg: float, prev: DetailImage, cur: DetailImage) -> float:
-        """The frame's turn in degrees: the dense flow's or the searched one, whichever is
-        faster. Each under-reads where it fails (the flow a fast turn of sparse detail, the
-        search shading with no detail, where the codec's fixed blocks align at 0); neither
-        makes up a turn."""
+    def _searched_deg_s(self, prev: DetailImage, cur: DetailImage) -> float:
+        """The searched turn (signed, deg/s) of this frame, or the last one between searches;
+        0 on sky (not searched) and where nothing aligns."""
         if not self._ground:
-            return 0.0  # the sky: no search (the flow's noise is dropped as well)
-        if self._since_search >= SEARCH_EVERY:
+            self._searched_deg = 0.0
+        elif self._since_search >= SEARCH_EVERY:
             found = turn_between(prev, cur) if prev.shape == cur.shape else None
             self._searched_deg, self._since_search = (0.0 if found is None else found.turn_deg), 0
         self._since_search += 1
-        return self._searched_deg if abs(self._searched_deg) > abs(flow_deg) else flow_deg
+        return self._searched_deg * self.fps

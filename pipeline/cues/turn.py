@@ -34,6 +34,7 @@ _SHIFT_SHARE = 1 / 8
 _DETAIL_SIGMA_SHARE = 1 / 40  # the shading removed: blurred over this share of the width
 _NOISE_SIGMA_PX = 1.0  # the pixel noise removed
 _FINE_REACH_PX = 4  # the fine steps look this far about the shift the coarse scan found
+_HALF_PIXEL = 0.5
 
 DetailImage = npt.NDArray[np.float32]
 
@@ -58,8 +59,7 @@ class SearchedTurn:
 def detail(small: GreyImage) -> DetailImage:
     """``small`` (a :func:`pipeline.cues.flow.small_frame`) less its shading and its pixel
     noise: what the search aligns. The sky's gradient and the haze's shading turn too little to
-    tell a turn; noise left in would favour every angle but 0, whose copy alone is not
-    smoothed by the interpolation of turning it."""
+    tell a turn; pixel noise aligns with nothing."""
     image = np.asarray(small, np.float32)
     sigma = max(1.0, image.shape[1] * _DETAIL_SIGMA_SHARE)
     return np.asarray(
@@ -81,7 +81,8 @@ def _score(
     """How well ``prev`` turned by ``angle_deg`` (counter-clockwise) and shifted matches ``cur``,
     and the shift it matches best at; ``near``: only shifts within ``_FINE_REACH_PX`` of that."""
     h, w = prev.shape
-    turning = cv2.getRotationMatrix2D((w / 2, h / 2), angle_deg, 1.0)
+    turning = np.asarray(cv2.getRotationMatrix2D((w / 2, h / 2), angle_deg, 1.0), np.float64)
+    turning[:, 2] += _HALF_PIXEL  # see _half_shifted: ``cur`` is shifted as far
     turned = cv2.warpAffine(prev, turning, (w, h), flags=cv2.INTER_LINEAR)
     mx, my = _margins(prev.shape)
     part = turned[my : h - my, mx : w - mx]
@@ -93,6 +94,15 @@ def _score(
         region = cur[y0 : y1 + part.shape[0], x0 : x1 + part.shape[1]]
     _, best, _, (x, y) = cv2.minMaxLoc(cv2.matchTemplate(region, part, cv2.TM_CCOEFF_NORMED))
     return float(best), (x + x0, y + y0)
+
+
+def _half_shifted(image: DetailImage) -> DetailImage:
+    """``image`` moved half a pixel right and down. Turned copies of the previous frame are
+    moved as far, so the interpolation averages neighbours at every angle, 0 included:
+    unsmoothed, the noise left at 0 alone scored lower and pushed a flat peak off it."""
+    shift = np.array([[1.0, 0.0, _HALF_PIXEL], [0.0, 1.0, _HALF_PIXEL]])
+    h, w = image.shape
+    return np.asarray(cv2.warpAffine(image, shift, (w, h), flags=cv2.INTER_LINEAR), np.float32)
 
 
 def _vertex(left: float, mid: float, right: float) -> float:
@@ -130,6 +140,7 @@ def turn_between(prev: DetailImage, cur: DetailImage) -> SearchedTurn | None:
         return None
     steps = round(SPAN_DEG / COARSE_STEP_DEG)
     prev_half, cur_half = (np.asarray(cv2.pyrDown(image), np.float32) for image in (prev, cur))
+    cur, cur_half = _half_shifted(cur), _half_shifted(cur_half)
     coarse = [_score(prev_half, cur_half, k * COARSE_STEP_DEG) for k in range(-steps, steps + 1)]
     k = max(range(len(coarse)), key=lambda i: coarse[i][0])
     centre = (k - steps) * COARSE_STEP_DEG

@@ -45,16 +45,22 @@ def upload(client: TestClient, path: Path, **form: str) -> Any:
         return client.post("/api/videos", files={"file": (path.name, f, "video/mp4")}, data=form)
 
 
-def wait_for(client: TestClient, analysis_id: int, timeout_s: float = 90.0) -> dict[str, Any]:
-    """The analysis once it has ended: run here when the app has no job loop, else waited for."""
+def wait_for(client: TestClient, analysis_id: int, stall_s: float = 300.0) -> dict[str, Any]:
+    """The analysis once it has ended: run here when the app has no job loop, else waited for
+    for as long as it makes progress. A loaded machine analyses a few frames a second, so only
+    ``stall_s`` without a new frame done (or a queued analysis not started) fails the wait."""
     runner = client.app.state.runner  # type: ignore[attr-defined]
     if not runner.started:
         runner.run_queued()
         return dict(client.get(f"/api/analyses/{analysis_id}").json())
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
+    seen, since = None, time.monotonic()
+    while True:
         body = client.get(f"/api/analyses/{analysis_id}").json()
         if body["status"] in ("done", "failed", "cancelled"):
-            return body
+            return dict(body)
+        progress = (body["status"], body["frames_done"])
+        if progress != seen:
+            seen, since = progress, time.monotonic()
+        elif time.monotonic() - since > stall_s:
+            raise AssertionError(f"analysis {analysis_id} made no progress in {stall_s} s: {body}")
         time.sleep(0.2)
-    raise AssertionError(f"analysis {analysis_id} did not finish in {timeout_s} s: {body}")

@@ -83,3 +83,17 @@ def test_the_track_reads_a_sea_spin_at_its_rate() -> None:
         if drift is not None:
             turns.append(drift.flow_turn_deg_s)
     assert np.median(turns[5:]) == pytest.approx(per_frame * fps, rel=0.1)
+
+
+def test_the_turn_stops_reading_soon_after_the_view_stops_turning() -> None:
+    """The turn's running median is half the others': its lag would hold the rotation on."""
+    scene, fps = sea(), 25.0
+    track = ProfileTrack(fps, window_s=0.4)  # 10 frames; the turn's median 5
+    turns = []
+    for i in range(30):
+        drift = track.step(view(scene, 6.0 * min(i, 20), seed=i))  # still from frame 20 on
+        if drift is not None:
+            turns.append(drift.flow_turn_deg_s)
+    first_still = next(i for i, turn in enumerate(turns, start=1) if turn < 20.0)
+    assert turns[18] == pytest.approx(150.0, rel=0.1)
+    assert 20 <= first_still <= 23  # at most 3 frames late; the full median takes 5
