@@ -27,12 +27,17 @@ from tests.backend.conftest import make_client, upload, wait_for
 
 
 def fingerprint(settings: Settings) -> tuple[str, tuple[tuple[str, str], ...]]:
-    """Every row and every file (by content) of the data folder."""
-    conn = sqlite3.connect(settings.db_path)
+    """Every row and every file (by content) of the data folder, but for when the test's API
+    token was last used: the server stamps that at most once a minute on any request, so on a
+    loaded machine one of the cases may be the request that does."""
+    stored, copy = sqlite3.connect(settings.db_path), sqlite3.connect(":memory:")
     try:
-        rows = "\n".join(conn.iterdump())
+        stored.backup(copy)
+        copy.execute("UPDATE api_tokens SET last_used_at = NULL")
+        rows = "\n".join(copy.iterdump())
     finally:
-        conn.close()
+        stored.close()
+        copy.close()
     files = tuple(
         sorted(
             (str(p.relative_to(settings.data_dir)), hashlib.sha256(p.read_bytes()).hexdigest())
