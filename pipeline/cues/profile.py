@@ -126,7 +126,7 @@ _COARSE = 4  # the search looks at every 4th, then halves the step twice about t
 _BINS = 45  # positions along a direction, each a band of the small frame
 #: Frames between two readings of the sky (1 ms each): a sky does not come or go in 0.1 s.
 SKY_EVERY = 3
-#: Frames between two turn searches (about 1 ms each); the frames between keep the last reading.
+#: Frames between two turn searches (about 2.4 ms each); the frames between keep the last reading.
 SEARCH_EVERY = 2
 #: The searched turn's running median is this share of ``window_s``: the search follows the
 #: spin's stop closely, and a median's lag (half its length) would hold the rotation on into the

@@ -131,8 +131,8 @@ def turn_between(prev: DetailImage, cur: DetailImage) -> SearchedTurn | None:
     Coarse to fine: the angles ``-SPAN_DEG..SPAN_DEG`` every ``COARSE_STEP_DEG`` on copies of
     half the size and a parabola through the best three; then at full size that angle and
     ``FINE_STEP_DEG`` either side (moving on while a side scores best) and a parabola again.
-    The fine steps look only about the shift the coarse scan found. 14-15 correlations: about
-    1 ms on a 160x90 frame.
+    The fine steps look only about the shift the coarse scan found. 14-17 correlations: about
+    2.4 ms on a 160x90 frame (``scripts/overhead_bench.py``).
     """
     if prev.shape != cur.shape:
         raise ValueError(f"frames of different sizes: {prev.shape} and {cur.shape}")
