@@ -277,8 +277,8 @@ class ProfileTrack:
         # statistics.median: a window of a few floats costs 1 us there against 30 us in numpy
         down, sway, flow_turn, slide = (statistics.median(cue) for cue in self._cues)
         # The faster of the two turns. Each under-reads where it fails (the flow a fast turn of
-        # sparse detail, the search shading with no detail, where the codec's fixed blocks
-        # align at 0); neither makes up a turn.
+        # sparse detail, the search shading with no detail, where what stays fixed in the frame
+        # aligns at 0); neither makes up a turn.
         turn = max(abs(flow_turn), abs(statistics.median(self._searched)))
         return Drift(down, sway, turn, slide)
 
@@ -288,7 +288,7 @@ class ProfileTrack:
         if not self._ground:
             self._searched_deg = 0.0
         elif self._since_search >= SEARCH_EVERY:
-            found = turn_between(prev, cur) if prev.shape == cur.shape else None
+            found = turn_between(prev, cur)  # the same size: step starts over on a new one
             self._searched_deg, self._since_search = (0.0 if found is None else found.turn_deg), 0
         self._since_search += 1
         return self._searched_deg * self.fps
