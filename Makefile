@@ -27,9 +27,11 @@ $(UV):
 	$(PYTHON) -m venv $(TOOLS)
 	$(TOOLS)/bin/pip install --quiet "uv==$(UV_VERSION)"
 
-# Re-sync whenever the lock or the project definition changes.
-$(VENV)/.synced: $(UV) uv.lock pyproject.toml
-	$(UV) sync --locked --python $(PYTHON)
+# Re-sync whenever the lock, the project definition or this file changes. The packages are
+# compiled to bytecode once here: where PYTHONDONTWRITEBYTECODE is set, every process (a CLI
+# run, a server, each spawned task) would otherwise compile them again, 3-4 s apiece.
+$(VENV)/.synced: $(UV) uv.lock pyproject.toml Makefile
+	$(UV) sync --locked --compile-bytecode --python $(PYTHON)
 	@touch $@
 
 HOST ?= 127.0.0.1

@@ -4,9 +4,9 @@
 
 Times, on a real SQLite file with one user: parsing the session cookie, looking the session
 up, looking an API token up (the middleware's work on every request), and one step of the
-low-texture cues on a frame at the default processing size (brightness profiles, dense flow
-and the turn search, which runs every ``SEARCH_EVERY`` frames; then the dense flow and the
-search alone: the detector's extra work per frame).
+low-texture cues on a frame at the default processing size (brightness profiles and dense
+flow; then with the turn search, which runs every ``SEARCH_EVERY`` frames where no ground
+moves; then the dense flow and the search alone: the detector's extra work per frame).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from backend.db import connect
 from backend.http.identity import SESSION_COOKIE, session_secret
 from backend.store import accounts
 from pipeline.cues.flow import dense_motion, make_flow, small_frame
-from pipeline.cues.profile import SEARCH_EVERY, ProfileTrack
+from pipeline.cues.profile import SEARCH_EVERY, ProfileTrack, SearchedTurns
 from pipeline.cues.turn import detail, turn_between
 from pipeline.method.params import DEFAULT
 from tests.accounts import seed_user
@@ -60,12 +60,20 @@ def main() -> None:
     details = [detail(s) for s in smalls]
     flow = make_flow()
     track = ProfileTrack(30.0, DEFAULT.profile_window_s)
+    turns = SearchedTurns(30.0, DEFAULT.profile_window_s)
     state = {"i": 0}
 
     def cue_steps() -> None:  # a whole cycle of the search, so the median is of whole cycles
         for _ in range(SEARCH_EVERY):
             state["i"] += 1
             track.step(frames[state["i"] % len(frames)])
+
+    def still_cue_steps() -> None:  # the same where no ground moves: the search runs when due
+        for _ in range(SEARCH_EVERY):
+            state["i"] += 1
+            drift = track.step(frames[state["i"] % len(frames)])
+            if drift is not None:
+                turns.read(drift, static=True)
 
     def flow_step() -> None:
         state["i"] += 1
@@ -83,6 +91,7 @@ def main() -> None:
         ("session lookup", lambda: accounts.session_identity(conn, secret)),
         ("token lookup", lambda: accounts.token_identity(conn, token)),
         (f"low-texture cues, {SEARCH_EVERY} frames at {size}", cue_steps),
+        ("  the same where no ground moves (searched)", still_cue_steps),
         ("  of which the dense flow, one frame", flow_step),
         ("  and the turn search, one search", search_step),
     )

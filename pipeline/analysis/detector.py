@@ -18,7 +18,7 @@ import numpy as np
 
 from pipeline.analysis.ahead import opencv_on_one_thread, read_ahead
 from pipeline.cues.camera import rotation_between
-from pipeline.cues.profile import Drift, ProfileTrack
+from pipeline.cues.profile import Drift, ProfileTrack, SearchedTurns
 from pipeline.flight.episodes import Episode, final_timeline, phase_segments, spin_rates
 from pipeline.method.features import FrameFeatures, detect, match
 from pipeline.method.filtering import reject_faulty
@@ -38,7 +38,7 @@ from pipeline.method.types import (
 )
 from pipeline.method.voting import grid_for, median_motion_px, revote, under_motion_gate
 
-STAGES = ("detect", "match", "filter", "vote", "spread", "camera", "rules")
+STAGES = ("detect", "match", "filter", "vote", "spread", "camera", "search", "rules")
 
 
 @dataclass(frozen=True, slots=True)
@@ -208,6 +208,7 @@ def analyze(
     flags: Flags | None = None
     first_keypoints = 0
     index = -1
+    turns = SearchedTurns(fps, params.profile_window_s)
     # Detection (and the frame-wide cues) runs a few frames ahead in a thread of its own, so
     # on two cores it overlaps both the decoder and the rest of each frame's analysis.
     detected = read_ahead(lambda: _detected(frames, params, fps, times), depth=4, name="spinphase-detect")
@@ -226,7 +227,7 @@ def analyze(
             assert grid is not None
             measure = measure_pair(pairs, params, grid, fps, times)
             if drifted is not None:
-                measure = replace(measure, evidence=drifted.onto(measure.evidence))
+                measure = replace(measure, evidence=_with_drift(measure.evidence, drifted, turns, times))
             if on_measure:
                 on_measure(first_frame + index, measure)
             t0 = times.start() if times else 0
@@ -244,6 +245,15 @@ def analyze(
         detected.close()  # the detection thread ends here, not when the frame is collected
     if index == 0:
         yield _unmeasured(first_frame, first_keypoints, Flags(rotation=False, recovery=False))
+
+
+def _with_drift(evidence: Evidence, drift: Drift, turns: SearchedTurns, times: StageTimer | None) -> Evidence:
+    """``evidence`` with the frame-wide cues, the turn searched where no ground moves."""
+    t0 = times.start() if times else 0
+    searched = turns.read(drift, evidence.static)
+    if times:
+        times.add("search", t0)
+    return drift.onto(evidence, searched)
 
 
 def _detected(

@@ -15,7 +15,7 @@ from typing import Any, Protocol
 from pipeline.analysis.ahead import opencv_on_one_thread
 from pipeline.analysis.detector import PairMeasure, Timeline, analyze, decide_timeline, measure_pair
 from pipeline.app.timing import StageTimes
-from pipeline.cues.profile import ProfileTrack
+from pipeline.cues.profile import ProfileTrack, SearchedTurns
 from pipeline.flight.coarse import might_be_spin, plan_samples, stretches
 from pipeline.flight.episodes import Episode, phase_segments
 from pipeline.flight.summary import episode_summary
@@ -64,7 +64,10 @@ def coarse_pass(
         )  # the brightness cues of this pair alone
         track.step(first)
         drift = track.step(second)
-        if might_be_spin(evidence if drift is None else drift.onto(evidence), params):
+        if drift is not None:
+            searched = SearchedTurns(fps, params.profile_window_s).read(drift, evidence.static)
+            evidence = drift.onto(evidence, searched)
+        if might_be_spin(evidence, params):
             candidates.append(s)
         if on_sample:
             on_sample(s)

@@ -17,7 +17,8 @@ from __future__ import annotations
 import math
 import statistics
 from collections import deque
-from dataclasses import dataclass, fields, replace
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from functools import cache
 from typing import Any
 
@@ -89,31 +90,47 @@ def profile_shift_px(prev: Profile, cur: Profile, frame_height: int | None = Non
 
 @dataclass(frozen=True, slots=True)
 class Drift:
-    """The brightness profiles' motion up to a frame, frame heights per second (running medians)."""
+    """The brightness profiles' motion up to a frame, frame heights per second (running medians),
+    the dense flow's, and what the turn search (:class:`SearchedTurns`) needs of the frame."""
 
     down_fh_s: float  # the row profile's slide down the frame (+: down): the pull-up
     sway_fh_s: float  # how far the column profile moves side to side, either way: a turn (0 on sky)
-    #: the image's turn about the optical axis, either way: the spin (0 on sky); the faster of
-    #: the dense flow's and the searched turn's (pipeline.cues.turn), each its own median
-    flow_turn_deg_s: float
+    dense_turn_deg_s: float  # the dense flow's turn about the optical axis, signed (0 on sky)
     flow_down_fh_s: float  # the dense flow's slide down the frame (+: down): the pull-up
+    ground: bool  # the frame shows ground (not a sky's gradient): a turn can be read
+    #: This pair's detail (:func:`pipeline.cues.turn.detail`) on the frames the search is due
+    #: (every ``SEARCH_EVERY`` ground frames); None on the others.
+    search_pair: tuple[DetailImage, DetailImage] | None = None
 
-    def cues(self) -> dict[str, float]:
-        """These rates by the names of the ``Evidence`` fields the rules read them as."""
+    @property
+    def search_due(self) -> bool:
+        """Whether this frame's turn is searched, where it shows no ground motion."""
+        return self.search_pair is not None
+
+    def cues(self, searched_deg_s: float = 0.0) -> dict[str, float]:
+        """These rates by the names of the ``Evidence`` fields the rules read them as, the turn
+        the faster of the dense flow's and ``searched_deg_s`` (:meth:`SearchedTurns.step`)."""
         return {
             "profile_down_fh_s": self.down_fh_s,
             "profile_sway_fh_s": self.sway_fh_s,
-            "flow_turn_deg_s": self.flow_turn_deg_s,
+            "flow_turn_deg_s": seen_turn_deg_s(self.dense_turn_deg_s, searched_deg_s),
             "flow_down_fh_s": self.flow_down_fh_s,
         }
 
-    def onto(self, evidence: Evidence) -> Evidence:
+    def onto(self, evidence: Evidence, searched_deg_s: float = 0.0) -> Evidence:
         """``evidence`` with these cues set."""
-        cues: dict[str, Any] = self.cues()
+        cues: dict[str, Any] = self.cues(searched_deg_s)
         return replace(evidence, **cues)
 
 
-#: The ``Evidence`` fields the profiles and the dense flow give (:meth:`Drift.cues`).
+def seen_turn_deg_s(dense_turn_deg_s: float, searched_deg_s: float) -> float:
+    """The turn the rules read: the faster of the two. Each under-reads where it fails (the
+    flow a fast turn of sparse detail, the search shading with no detail, where what stays
+    fixed in the frame aligns at 0); neither makes up a turn."""
+    return max(abs(dense_turn_deg_s), abs(searched_deg_s))
+
+
+#: The ``Evidence`` fields the profiles, the dense flow and the search give (:meth:`Drift.cues`).
 DRIFT_CUES = ("profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow_down_fh_s")
 
 
@@ -220,13 +237,16 @@ class ProfileTrack:
     """The profiles' drift and the dense flow (:mod:`pipeline.cues.flow`) frame by frame, as causal
     medians over ``window_s`` (streaming), read in the band of the frame clear of the aircraft.
 
+    The turn search is not run here: it costs more than the rest together and is read only
+    where the keypoints see no ground motion, which the keypoint stage decides. Each frame's
+    drift carries the detail the search needs on the frames it is due (:class:`SearchedTurns`).
+
     Parameters
     ----------
     fps : float
         Frame rate, for frame heights per second.
     window_s : float
-        Length of the running medians (the searched turn's is ``SEARCH_WINDOW_SHARE`` of it);
-        a phase lasts seconds, single-frame jitter does not.
+        Length of the running medians; a phase lasts seconds, single-frame jitter does not.
     static_mask : tuple of rectangles
         The aircraft in view (``Params.static_mask``, frame fractions): left out (:func:`clear_band`).
     """
@@ -238,10 +258,9 @@ class ProfileTrack:
         self._prev: tuple[Profile, Profile, GreyImage, DetailImage] | None = None
         self._flow = make_flow()
         self._ground, self._since_sky = True, SKY_EVERY  # read on the first pair
-        self._searched_deg, self._since_search = 0.0, SEARCH_EVERY  # degrees per frame
+        self._since_search = SEARCH_EVERY  # due on the first ground pair
         size = max(1, round(window_s * fps))
-        self._cues: tuple[deque[float], ...] = tuple(deque(maxlen=size) for _ in fields(Drift))
-        self._searched: deque[float] = deque(maxlen=max(1, round(window_s * SEARCH_WINDOW_SHARE * fps)))
+        self._cues: tuple[deque[float], ...] = tuple(deque(maxlen=size) for _ in range(4))
 
     def step(self, image: GreyImage) -> Drift | None:
         """The drift up to this frame; None for the first (it has no predecessor)."""
@@ -273,22 +292,70 @@ class ProfileTrack:
         )
         for cue, value in zip(self._cues, now, strict=True):
             cue.append(value)
-        self._searched.append(self._searched_deg_s(prev[3], fine))
+        due = self._ground and self._since_search >= SEARCH_EVERY
+        self._since_search = 1 if due else self._since_search + 1
         # statistics.median: a window of a few floats costs 1 us there against 30 us in numpy
-        down, sway, flow_turn, slide = (statistics.median(cue) for cue in self._cues)
-        # The faster of the two turns. Each under-reads where it fails (the flow a fast turn of
-        # sparse detail, the search shading with no detail, where what stays fixed in the frame
-        # aligns at 0); neither makes up a turn.
-        turn = max(abs(flow_turn), abs(statistics.median(self._searched)))
-        return Drift(down, sway, turn, slide)
+        down, sway, turn, slide = (statistics.median(cue) for cue in self._cues)
+        return Drift(down, sway, turn, slide, self._ground, (prev[3], fine) if due else None)
 
-    def _searched_deg_s(self, prev: DetailImage, cur: DetailImage) -> float:
-        """The searched turn (signed, deg/s) of this frame, or the last one between searches;
-        0 on sky (not searched) and where nothing aligns."""
-        if not self._ground:
-            self._searched_deg = 0.0
-        elif self._since_search >= SEARCH_EVERY:
-            found = turn_between(prev, cur)  # the same size: step starts over on a new one
-            self._searched_deg, self._since_search = (0.0 if found is None else found.turn_deg), 0
-        self._since_search += 1
-        return self._searched_deg * self.fps
+
+def search_pair(pair: tuple[DetailImage, DetailImage]) -> float | None:
+    """The searched turn of a drift's ``search_pair``, degrees per frame; None: nothing aligns."""
+    found = turn_between(*pair)
+    return None if found is None else found.turn_deg
+
+
+class SearchedTurns:
+    """The searched turn (:mod:`pipeline.cues.turn`) frame by frame, as a causal signed median
+    over ``SEARCH_WINDOW_SHARE`` of ``window_s``, of the frames it is read on.
+
+    It is searched where the keypoints see no ground motion (``Evidence.static``, the frames
+    the rules read the turn on), on the frames a drift says it is due; the frame after keeps
+    that reading. Sky reads 0, and so does a pair where nothing aligns. A frame with ground
+    motion adds no reading: the median is over the window's other frames (0 with none).
+
+    Parameters
+    ----------
+    fps : float
+        Frame rate, for degrees per second.
+    window_s : float
+        The other cues' window (``Params.profile_window_s``).
+    """
+
+    def __init__(self, fps: float, window_s: float) -> None:
+        self.fps = fps
+        self._held: float | None = None  # deg/s: the last due frame's reading, None if unread
+        size = max(1, round(window_s * SEARCH_WINDOW_SHARE * fps))
+        self._readings: deque[float | None] = deque(maxlen=size)
+
+    def step(self, ground: bool, due: bool, static: bool, search: Callable[[], float | None]) -> float:
+        """The median searched turn up to this frame, deg/s (signed, +: clockwise).
+
+        Parameters
+        ----------
+        ground, due : bool
+            The frame's :attr:`Drift.ground` and :attr:`Drift.search_due`.
+        static : bool
+            No ground motion on this frame (``Evidence.static``): the turn is read here.
+        search : callable
+            This frame's turn in degrees per frame (None: nothing aligns); called only where
+            it is read, so the search costs nothing elsewhere.
+        """
+        reading: float | None
+        if not ground:
+            reading = self._held = 0.0
+        elif due:
+            found = search() if static else None
+            reading = self._held = None if not static else (found or 0.0) * self.fps
+        else:
+            reading = self._held if static else None
+        self._readings.append(reading)
+        read = [r for r in self._readings if r is not None]
+        return statistics.median(read) if read else 0.0
+
+    def read(self, drift: Drift, static: bool) -> float:
+        """:meth:`step` for a drift of :class:`ProfileTrack`, searching its own pair."""
+        pair = drift.search_pair
+        return self.step(
+            drift.ground, pair is not None, static, lambda: None if pair is None else search_pair(pair)
+        )

@@ -81,7 +81,9 @@ class Evidence:
         "frame heights/s", "column-brightness profile moving sideways (running median): the texture-free turn"
     )
     flow_turn_deg_s: float | None = measure(
-        "deg/s", "dense flow of a small copy of the frame turning about the optical axis (running median)"
+        "deg/s",
+        "the image turning about the optical axis (running medians): the faster of the dense flow of a "
+        "small copy of the frame and, where no ground moves, the turn found by search",
     )
     flow_down_fh_s: float | None = measure("frame heights/s", "that dense flow sliding down (running median)")
 

@@ -37,7 +37,7 @@ from pipeline.analysis.detector import measure_pair
 from pipeline.analysis.evaluation import jaccard
 from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.executor import Executor, TaskFailedError
-from pipeline.cues.profile import DRIFT_CUES, ProfileTrack
+from pipeline.cues.profile import DRIFT_CUES, ProfileTrack, SearchedTurns, search_pair, seen_turn_deg_s
 from pipeline.flight.episodes import final_timeline, phase_segments, spin_rates
 from pipeline.io.video import iter_grey, probe
 from pipeline.method.features import detect, match
@@ -199,21 +199,39 @@ class ProfileJob:
     params: dict[str, Any]
 
 
+#: The profile stage's columns: the cues of :class:`pipeline.cues.profile.Drift` but the turn,
+#: which the rules stage reads from the dense flow's and the searched (it searches only where no
+#: ground moves, which depends on the measures), so this stage keeps the search's every due
+#: reading (deg/frame, NaN where nothing aligned) and when it was due.
+PROFILE_COLUMNS = (
+    "profile_down_fh_s", "profile_sway_fh_s", "flow_down_fh_s", "dense_turn_deg_s", "ground", "search_due",
+    "search_deg",
+)  # fmt: skip
+
+
 def extract_profiles(job: ProfileJob) -> Path:
-    """Decode every frame and save both drift rates of frames 1 onwards (NaN: none) as ``.npz``."""
+    """Decode every frame and save the drift of frames 1 onwards (NaN: none) as ``.npz``, with the
+    turn searched on every frame it is due (the rules stage picks those it reads)."""
     params = with_aircraft_masked(job.video, Params.from_dict(job.params))
     opencv_on_one_thread()
     track = ProfileTrack(float(probe(job.video).fps), params.profile_window_s, params.static_mask)
-    drifts = [
-        track.step(image) for image in iter_grey(job.video, params.process_width, params.process_height)
-    ]
-    columns = {
-        name: np.array([np.nan if d is None else d.cues()[name] for d in drifts[1:]], np.float64)
-        for name in DRIFT_CUES
-    }
+    rows: list[tuple[float, ...]] = []
+    for i, image in enumerate(iter_grey(job.video, params.process_width, params.process_height)):
+        d = track.step(image)
+        if i == 0:
+            continue
+        if d is None:
+            rows.append((math.nan,) * len(PROFILE_COLUMNS))
+            continue
+        searched = search_pair(d.search_pair) if d.search_pair is not None else None
+        rows.append((
+            d.down_fh_s, d.sway_fh_s, d.flow_down_fh_s, d.dense_turn_deg_s,
+            float(d.ground), float(d.search_due), math.nan if searched is None else searched,
+        ))  # fmt: skip
+    table = np.array(rows, np.float64).reshape(len(rows), len(PROFILE_COLUMNS))
     job.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = job.out.with_name(f".{job.out.stem}.tmp.npz")
-    np.savez(tmp, **columns)  # type: ignore[arg-type]
+    np.savez(tmp, **{name: table[:, k] for k, name in enumerate(PROFILE_COLUMNS)})  # type: ignore[arg-type]
     tmp.replace(job.out)
     return job.out
 
@@ -270,10 +288,15 @@ _READ_EVIDENCE = tuple(f.name for f in fields(Evidence) if f.name != "static")
 _INT_EVIDENCE = frozenset(f.name for f in fields(Evidence) if str(f.type).startswith("int"))
 
 
-def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) -> list[Phase]:
-    """The method's final per-frame states from stage-2 evidence (as :func:`analyze` decides)."""
+def evidence_of(evidence: dict[str, npt.NDArray[np.float64]], params: Params) -> list[Evidence]:
+    """Each frame's evidence (frame 1 onwards) from the cached stages' columns, as :func:`analyze`
+    gives it: ``static`` decided, and the turn searched where it is, from the search's readings."""
     present = {name: evidence[name] for name in _READ_EVIDENCE if name in evidence}
     kept = np.nan_to_num(evidence["kept"]).astype(int).tolist()  # once per video, not per frame
+    fps = float(evidence["fps"][0])
+    turns = SearchedTurns(fps, params.profile_window_s)
+    dense, searched = evidence["dense_turn_deg_s"], evidence["search_deg"]
+    ground, due = evidence["ground"], evidence["search_due"]
     items = []
     for i in range(len(evidence["hs_r"])):
         values: dict[str, Any] = {name: _value(column, i) for name, column in present.items()}
@@ -281,7 +304,16 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
             values[name] = None if values[name] is None else int(values[name])
         fitted = values["camera_rate_deg_s"] is not None
         static = no_ground_motion(_value(evidence["median_motion_px"], i), kept[i], params, fitted)
+        if not math.isnan(dense[i]):  # a frame with a drift (every one but a new size's first)
+            turn = turns.step(bool(ground[i]), bool(due[i]), static, functools.partial(_value, searched, i))
+            values["flow_turn_deg_s"] = seen_turn_deg_s(float(dense[i]), turn)
         items.append(Evidence(**values, static=static))
+    return items
+
+
+def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) -> list[Phase]:
+    """The method's final per-frame states from stage-2 evidence (as :func:`analyze` decides)."""
+    items = evidence_of(evidence, params)
     raw = decide_sequence(items, params)
     camera, yaw = spin_rates([None, *items], params)
     return final_timeline(raw, camera, yaw, float(evidence["fps"][0]), params)[0]

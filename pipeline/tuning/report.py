@@ -102,7 +102,7 @@ def write_figures(
     matplotlib.use("Agg")  # files only, no display
     import matplotlib.pyplot as plt
 
-    from pipeline.tuning.fssrs import states_from
+    from pipeline.tuning.fssrs import evidence_of, states_from
 
     out_dir.mkdir(parents=True, exist_ok=True)
     evidence = tuner.evidence(params)
@@ -156,7 +156,8 @@ def write_figures(
         ax.set_ylabel("frame heights/s")
         ax.legend(loc="upper left", fontsize=8)
         twin = ax.twinx()
-        twin.plot(frames, e["flow_turn_deg_s"], color="#ea580c", lw=1, label="flow turn deg/s")
+        turns = [np.nan if f.flow_turn_deg_s is None else f.flow_turn_deg_s for f in evidence_of(e, params)]
+        twin.plot(frames, turns, color="#ea580c", lw=1, label="flow turn deg/s")
         if params.min_flow_turn_deg_s > 0:
             twin.axhline(params.min_flow_turn_deg_s, color="#ea580c", lw=0.8)
         if params.sway_min_flow_turn_deg_s > 0:  # under it a sway is a sweep, not a spin

@@ -19,7 +19,7 @@ from fastapi.testclient import TestClient
 from backend.services.backup import integrity
 from tests.accounts import bearer
 from tests.backend.conftest import make_client, upload, wait_for
-from tests.e2e.conftest import start_server
+from tests.e2e.conftest import start_server, wait_ended
 
 
 def analysis_process(previews_dir: Path, analysis_id: int, timeout_s: float = 30) -> int:
@@ -193,10 +193,7 @@ def test_a_full_disk_while_writing_previews_fails_the_job_clearly_and_the_server
         with short_spin.video.open("rb") as f:
             video = base.api.post(f"{base}/api/videos", files={"file": ("spin.mp4", f)}, timeout=60).json()
         aid = base.api.post(f"{base}/api/videos/{video['id']}/analyses").json()["id"]
-        deadline = time.monotonic() + 120
-        while (row := base.api.get(f"{base}/api/analyses/{aid}").json())["status"] in ("queued", "running"):
-            assert time.monotonic() < deadline, row
-            time.sleep(0.3)
+        row = wait_ended(base, aid)
         assert row["status"] == "failed" and row["error"].startswith("the disk is full"), row
         assert "free space" in row["error"]
         # Nothing half-made is shown or kept; the server answers as before.

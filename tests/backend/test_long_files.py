@@ -15,7 +15,7 @@ import pytest
 from backend.files.results import CHECKPOINT, ResultsWriter, read_columns, read_json, read_pairs
 from pipeline import COLUMN_NAMES, PairMeasure, Params, analyse_stream, iter_grey, phase_segments
 from pipeline.synth.dataset import Written
-from tests.e2e.conftest import Server, start_server
+from tests.e2e.conftest import start_server, wait_ended
 
 
 def _analysed(video: Path, frames: int) -> tuple[list[Any], list[tuple[int, PairMeasure]]]:
@@ -114,15 +114,6 @@ def _checkpoint(partial: Path) -> dict[str, Any] | None:
         return None
 
 
-def _wait_done(base: Server, analysis_id: int, timeout_s: float = 300) -> dict[str, Any]:
-    deadline = time.monotonic() + timeout_s
-    url = f"{base}/api/analyses/{analysis_id}"
-    while (row := base.api.get(url).json())["status"] in ("queued", "running"):
-        assert time.monotonic() < deadline, row
-        time.sleep(0.2)
-    return dict(row)
-
-
 @pytest.mark.e2e
 def test_a_restart_resumes_a_whole_flight_from_its_last_stretch(
     tmp_path: Path, short_sortie: dict[str, Any]
@@ -152,13 +143,13 @@ def test_a_restart_resumes_a_whole_flight_from_its_last_stretch(
 
     process, base = start_server(data, tmp_path / "second.log")
     try:
-        row = _wait_done(base, first)
+        row = wait_ended(base, first)
         assert row["status"] == "done", row
         assert row["timings_ms"]["resumed_at_frame"] == cut_at  # the coarse pass and stretch 1 not redone
         assert row["frames_done"] == short_sortie["frames"]
         # The same analysis from the start, uninterrupted, gives the same results exactly.
         again = base.api.post(f"{base}/api/videos/{video['id']}/analyses").json()["id"]
-        assert _wait_done(base, again)["status"] == "done"
+        assert wait_ended(base, again)["status"] == "done"
         assert "resumed_at_frame" not in base.api.get(f"{base}/api/analyses/{again}").json()["timings_ms"]
         _same_folder(data / "analyses" / str(first), data / "analyses" / str(again))
         summary = base.api.get(f"{base}/api/analyses/{first}/summary").json()

@@ -71,8 +71,9 @@ def start_server(
         )
     base = Server(f"http://127.0.0.1:{port}")
     base.token, base.api, base.data = token, httpx.Client(headers=bearer(token), timeout=30), data
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
+    # As long as the process lives (a loaded machine imports the app slowly), up to 5 minutes.
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and process.poll() is None:
         try:
             if httpx.get(f"{base}/api/health", timeout=1).status_code == 200:
                 return process, base
@@ -80,6 +81,31 @@ def start_server(
             time.sleep(0.2)
     process.terminate()
     raise AssertionError("the server did not start: " + log_path.read_text())
+
+
+def wait_ended(base: Server, analysis_id: int, stall_s: float = 300.0) -> dict[str, Any]:
+    """The analysis's row once it has ended (done, failed or cancelled), waited for as long as
+    it makes progress: a loaded machine analyses a few frames a second, so only ``stall_s``
+    without a new frame done (or a queued analysis not started) fails the wait."""
+    url = f"{base}/api/analyses/{analysis_id}"
+    seen, since = None, time.monotonic()
+    while True:
+        row: dict[str, Any] = base.api.get(url).json()
+        if row["status"] not in ("queued", "running"):
+            return row
+        progress = (row["status"], row["frames_done"])
+        if progress != seen:
+            seen, since = progress, time.monotonic()
+        elif time.monotonic() - since > stall_s:
+            raise AssertionError(f"analysis {analysis_id} made no progress in {stall_s} s: {row}")
+        time.sleep(0.2)
+
+
+def wait_done(base: Server, analysis_id: int) -> dict[str, Any]:
+    """:func:`wait_ended`, for an analysis that must succeed."""
+    row = wait_ended(base, analysis_id)
+    assert row["status"] == "done", row
+    return row
 
 
 @pytest.fixture

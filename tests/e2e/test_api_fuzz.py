@@ -8,7 +8,6 @@ codes and bodies. Streams (server-sent events) never end by design and are left 
 from __future__ import annotations
 
 import os
-import time
 from collections.abc import Iterator
 from typing import Any
 
@@ -24,7 +23,7 @@ from schemathesis.specs.openapi.checks import (
 
 from pipeline.synth.dataset import Written
 from tests.accounts import bearer, seed_user
-from tests.e2e.conftest import Server, start_server
+from tests.e2e.conftest import Server, start_server, wait_done
 
 pytestmark = pytest.mark.e2e
 # Cases per operation: bounded for every `make test`; raise it for a longer hunt.
@@ -41,10 +40,7 @@ def live(tmp_path_factory: pytest.TempPathFactory, short_spin: Written) -> Itera
                 f"{base}/api/videos", files={"file": (short_spin.video.name, f)}, timeout=60
             ).json()
         aid = base.api.post(f"{base}/api/videos/{video['id']}/analyses", json={}).json()["id"]
-        deadline = time.monotonic() + 120
-        while base.api.get(f"{base}/api/analyses/{aid}").json()["status"] != "done":
-            assert time.monotonic() < deadline
-            time.sleep(0.3)
+        wait_done(base, aid)
         with short_spin.eaf.open("rb") as f:
             base.api.post(f"{base}/api/videos/{video['id']}/eaf", files={"file": (short_spin.eaf.name, f)})
         yield base

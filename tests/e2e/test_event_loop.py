@@ -23,7 +23,7 @@ import pytest
 
 from pipeline.io.eaf import MAX_ANNOTATIONS
 from pipeline.synth.dataset import Written
-from tests.e2e.conftest import Server, start_server
+from tests.e2e.conftest import Server, start_server, wait_done
 from tests.pipeline.test_eaf import document_of_references
 
 pytestmark = pytest.mark.e2e
@@ -87,10 +87,7 @@ def loaded(tmp_path: Path, short_spin: Written) -> Iterator[tuple[Server, int, i
             video = base.api.post(f"{base}/api/videos", files={"file": (short_spin.video.name, f)}).json()
         made = base.api.post(f"{base}/api/videos/{video['id']}/analyses", json={"params": LARGEST_GRID})
         assert made.status_code == 202, made.text
-        deadline = time.monotonic() + 180
-        while (status := base.api.get(f"{base}/api/analyses/{made.json()['id']}").json()["status"]) != "done":
-            assert status in ("queued", "running") and time.monotonic() < deadline, status
-            time.sleep(0.3)
+        wait_done(base, made.json()["id"])
         yield base, video["id"], made.json()["id"]
     finally:
         base.api.close()

@@ -4,29 +4,25 @@ between the spins with the keyboard and the mouse, in a real Chromium against a 
 from __future__ import annotations
 
 import re
-import time
 from pathlib import Path
 from typing import Any
 
 import pytest
 from playwright.sync_api import Browser, expect
 
-from tests.e2e.conftest import Server, signed_in_page
+from tests.e2e.conftest import Server, signed_in_page, wait_done
 from tests.e2e.test_annotation import upload
 from tests.e2e.test_browser import shown_frame, wait_drawn
 
 pytestmark = pytest.mark.e2e
 
 
-def analysed(server: Server, video_id: int, params: dict[str, Any], timeout_s: float = 240) -> dict[str, Any]:
+def analysed(server: Server, video_id: int, params: dict[str, Any]) -> dict[str, Any]:
     """Start an analysis and return its summary once it is done."""
     made = server.api.post(f"{server}/api/videos/{video_id}/analyses", json={"params": params})
     assert made.status_code == 202, made.text
     aid = made.json()["id"]
-    deadline = time.monotonic() + timeout_s
-    while (status := server.api.get(f"{server}/api/analyses/{aid}").json()["status"]) != "done":
-        assert status in ("queued", "running") and time.monotonic() < deadline, status
-        time.sleep(0.2)
+    wait_done(server, aid)
     summary: dict[str, Any] = server.api.get(f"{server}/api/analyses/{aid}/summary").json()
     return summary
 

@@ -11,7 +11,7 @@ import pytest
 
 from pipeline.synth.dataset import Written
 from tests.accounts import bearer
-from tests.e2e.conftest import Server, start_server
+from tests.e2e.conftest import Server, start_server, wait_done
 
 pytestmark = pytest.mark.e2e
 
@@ -24,10 +24,7 @@ def scene(tmp_path_factory: pytest.TempPathFactory, short_spin: Written) -> Iter
         with short_spin.video.open("rb") as f:
             video = base.api.post(f"{base}/api/videos", files={"file": (short_spin.video.name, f)}).json()
         aid = base.api.post(f"{base}/api/videos/{video['id']}/analyses", json={}).json()["id"]
-        deadline = time.monotonic() + 120
-        while base.api.get(f"{base}/api/analyses/{aid}").json()["status"] != "done":
-            assert time.monotonic() < deadline
-            time.sleep(0.3)
+        wait_done(base, aid)
         made = base.api.post(f"{base}/api/analyses/{aid}/scene", json={"frame": 0})
         assert made.status_code == 201, made.text
         yield base, made.json()["id"]

@@ -11,7 +11,7 @@ import pytest
 from playwright.sync_api import Browser, Page, expect
 
 from pipeline.synth.dataset import Written
-from tests.e2e.conftest import Server, csp_violations, signed_in_page
+from tests.e2e.conftest import Server, csp_violations, signed_in_page, wait_done
 from tests.e2e.test_annotation import upload
 from tests.e2e.test_browser import shown_frame, wait_drawn
 
@@ -25,10 +25,7 @@ NODES = {
 
 def analysed(server: Server, video_id: int) -> int:
     aid = int(server.api.post(f"{server}/api/videos/{video_id}/analyses", json={}).json()["id"])
-    deadline = time.monotonic() + 120
-    while server.api.get(f"{server}/api/analyses/{aid}").json()["status"] != "done":
-        assert time.monotonic() < deadline, "the analysis did not finish"
-        time.sleep(0.3)
+    wait_done(server, aid)
     return aid
 
 

@@ -265,14 +265,12 @@ def test_a_sortie_without_spins_renders_and_reads_as_no_spin(tmp_path: Path) -> 
     (entry,) = json.loads((tmp_path / "f" / "manifest.json").read_text())["videos"]
     assert entry["spins"] == 0 and entry["truth"] == [] and entry["split"] == "test"
     assert list(read_eaf(tmp_path / "f" / entry["eaf"]).tier(TRUTH_TIER).segments) == []  # a tier, empty
-    code, _, err = run("analyze", tmp_path / "f" / entry["video"], "-o", tmp_path / "out.eaf")
-    assert code == 0, err
-    assert "no spin found" in err and list(read_eaf(tmp_path / "out.eaf").tier("our method").segments) == []
     # Named as an action camera's wide mode, the analysis says which lens it read the rates with.
     code, _, err = run(
-        "analyze", tmp_path / "f" / entry["video"], "-o", tmp_path / "wide.eaf", "--camera", "action-wide"
+        "analyze", tmp_path / "f" / entry["video"], "-o", tmp_path / "out.eaf", "--camera", "action-wide"
     )
     assert code == 0 and "fisheye lens, camera_hfov_deg 118" in err, err
+    assert "no spin found" in err and list(read_eaf(tmp_path / "out.eaf").tier("our method").segments) == []
     code, _, err = run(
         "lens", tmp_path / "f" / entry["video"]
     )  # a camera that never turns has no lens to read

@@ -69,7 +69,7 @@ def test_the_track_carries_the_flow_cues_as_running_medians() -> None:
     assert track.step(frame) is None
     cues = [track.step(turned(frame, 2.0 * (i + 1))) for i in range(5)]  # 2 degrees a frame
     assert all(c is not None for c in cues)
-    assert [c.flow_turn_deg_s for c in cues if c] == pytest.approx([60.0] * 5, rel=0.25)
+    assert [abs(c.dense_turn_deg_s) for c in cues if c] == pytest.approx([60.0] * 5, rel=0.25)
 
 
 def test_the_rules_read_the_flow_only_where_nothing_moves() -> None:

@@ -133,7 +133,8 @@ def test_on_sky_nothing_reads_as_turning_but_a_slide_still_does() -> None:
         m = cv2.getRotationMatrix2D((w / 2, h / 2), dx / 2, 1.0)
         m[0, 2] += dx
         drift = track.step(cv2.warpAffine(sky, m, (w, h), borderMode=cv2.BORDER_REPLICATE))
-        assert drift is not None and drift.sway_fh_s == 0.0 and drift.flow_turn_deg_s == 0.0
+        assert drift is not None and drift.sway_fh_s == 0.0 and drift.dense_turn_deg_s == 0.0
+        assert not drift.ground and not drift.search_due  # nothing to search on a sky
     slid = [track.step(moved(sky, 2.0 * k)) for k in range(1, 5)]  # the pull-up ends on the sky
     assert slid[-1] is not None and slid[-1].down_fh_s == pytest.approx(2.0 / h * fps, rel=0.3)
 
@@ -226,6 +227,6 @@ def test_the_aircraft_in_view_is_left_out_of_the_profiles_and_the_flow() -> None
         last = drifts[-1]
         assert last is not None
         readings[name] = last
-    assert readings["whole frame"].sway_fh_s + readings["whole frame"].flow_turn_deg_s > 1.0
-    assert readings["masked"].sway_fh_s < 0.02 and readings["masked"].flow_turn_deg_s < 0.5
+    assert readings["whole frame"].sway_fh_s + abs(readings["whole frame"].dense_turn_deg_s) > 1.0
+    assert readings["masked"].sway_fh_s < 0.02 and abs(readings["masked"].dense_turn_deg_s) < 0.5
     assert abs(readings["masked"].down_fh_s) < 0.02

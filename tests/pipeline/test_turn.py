@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from pipeline.cues.flow import dense_motion, make_flow, small_frame
-from pipeline.cues.profile import ProfileTrack
+from pipeline.cues.profile import SEARCH_EVERY, ProfileTrack, SearchedTurns, seen_turn_deg_s
 from pipeline.cues.turn import MIN_SCORE, detail, turn_between
 
 WIDE = (720, 1280)  # the scene the 640x360 view is cut from, so turns never show an edge
@@ -74,26 +74,65 @@ def test_frames_of_two_sizes_are_refused() -> None:
         turn_between(np.zeros((90, 160), np.float32), np.zeros((45, 80), np.float32))
 
 
-def test_the_track_reads_a_sea_spin_at_its_rate() -> None:
-    scene, fps, per_frame = sea(), 25.0, 6.0
-    track = ProfileTrack(fps, window_s=0.4)
-    turns = []
-    for i in range(20):
-        drift = track.step(view(scene, per_frame * i, seed=i))
+def sea_turns(fps: float, window_s: float, angles_deg: list[float]) -> list[float]:
+    """The turn the rules read on each frame (but the first) of views of a sea turned by
+    ``angles_deg``: the dense flow's and the searched, no ground moving (static)."""
+    scene, track, turns = sea(), ProfileTrack(fps, window_s), SearchedTurns(fps, window_s)
+    out = []
+    for i, angle in enumerate(angles_deg):
+        drift = track.step(view(scene, angle, seed=i))
         if drift is not None:
-            turns.append(drift.flow_turn_deg_s)
+            out.append(seen_turn_deg_s(drift.dense_turn_deg_s, turns.read(drift, static=True)))
+    return out
+
+
+def test_the_track_reads_a_sea_spin_at_its_rate() -> None:
+    fps, per_frame = 25.0, 6.0
+    turns = sea_turns(fps, 0.4, [per_frame * i for i in range(20)])
     assert np.median(turns[5:]) == pytest.approx(per_frame * fps, rel=0.1)
 
 
 def test_the_turn_stops_reading_soon_after_the_view_stops_turning() -> None:
     """The turn's running median is half the others': its lag would hold the rotation on."""
-    scene, fps = sea(), 25.0
-    track = ProfileTrack(fps, window_s=0.4)  # 10 frames; the turn's median 5
-    turns = []
-    for i in range(30):
-        drift = track.step(view(scene, 6.0 * min(i, 20), seed=i))  # still from frame 20 on
-        if drift is not None:
-            turns.append(drift.flow_turn_deg_s)
+    turns = sea_turns(25.0, 0.4, [6.0 * min(i, 20) for i in range(30)])  # still from frame 20 on
     first_still = next(i for i, turn in enumerate(turns, start=1) if turn < 20.0)
     assert turns[18] == pytest.approx(150.0, rel=0.1)
     assert 20 <= first_still <= 23  # at most 3 frames late; the full median takes 5
+
+
+class Searches:
+    """A stand-in search with a fixed reading that counts its calls (the real one is above)."""
+
+    def __init__(self, deg_per_frame: float | None) -> None:
+        self.reading, self.calls = deg_per_frame, 0
+
+    def __call__(self) -> float | None:
+        self.calls += 1
+        return self.reading
+
+
+def test_the_turn_is_searched_only_where_no_ground_moves() -> None:
+    assert SEARCH_EVERY == 2  # the schedule below: due on every second ground frame
+    turns, search = SearchedTurns(10.0, window_s=2.0), Searches(3.0)  # a median of 10 readings
+    # Ground moving: the keypoints read the turn there, so nothing is searched or read.
+    assert [turns.step(True, due, False, search) for due in (True, False, True, False)] == [0.0] * 4
+    assert search.calls == 0
+    # No ground motion: searched where due, the frame after keeps that reading.
+    assert [turns.step(True, due, True, search) for due in (True, False, True, False)] == [30.0] * 4
+    assert search.calls == 2
+    # Nothing aligns: a reading of 0, so the median comes down.
+    nothing = Searches(None)
+    medians = [turns.step(True, due, True, nothing) for due in (True, False) * 2]
+    assert nothing.calls == 2 and medians == [30.0, 30.0, 30.0, 15.0]  # at last four of 30, four of 0
+
+
+def test_a_frame_after_an_unsearched_one_adds_no_reading_and_sky_reads_none() -> None:
+    turns, search = SearchedTurns(10.0, window_s=0.6), Searches(2.0)  # a median of 3 readings
+    assert turns.step(True, True, True, search) == 20.0
+    # Due while the ground moved: the next still frame has no reading to keep.
+    assert turns.step(True, True, False, search) == 20.0
+    assert turns.step(True, False, True, search) == 20.0
+    assert search.calls == 1
+    # A sky reads no turn (0), searched or not.
+    assert [turns.step(False, False, True, search) for _ in range(3)] == [0.0, 0.0, 0.0]
+    assert search.calls == 1
