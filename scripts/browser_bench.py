@@ -49,13 +49,17 @@ def upload_and_analyse(base: Server, path: Path) -> tuple[int, int]:
         video = client.post("/api/videos", files={"file": (path.name, f)})
         video.raise_for_status()
         vid = int(video.json()["id"])
-        analysis = client.post(f"/api/videos/{vid}/analyses").json()
-        while True:
-            row = client.get(f"/api/analyses/{analysis['id']}").json()
-            if row["status"] in ("done", "failed", "cancelled"):
-                assert row["status"] == "done", row
-                return vid, int(analysis["id"])
+        analysis = int(client.post(f"/api/videos/{vid}/analyses").json()["id"])
+    wait_analysed(base, analysis)
+    return vid, analysis
+
+
+def wait_analysed(base: Server, analysis_id: int) -> None:
+    """Until the analysis is done (an hour-long one takes most of an hour here)."""
+    with httpx.Client(base_url=base, headers=bearer(base.token), timeout=60) as client:
+        while (row := client.get(f"/api/analyses/{analysis_id}").json())["status"] in ("queued", "running"):
             time.sleep(1)
+    assert row["status"] == "done", row
 
 
 def start_analysis(base: Server, video_id: int) -> int:
@@ -80,7 +84,9 @@ def long_video(folder: Path, minutes: float, fps: int) -> Path:
         frames = [f.to_ndarray(format="bgr24") for f in container.decode(video=0)]
     repeats = int(np.ceil(minutes * 60 * fps / len(frames)))
     out = folder / f"long_{minutes:g}min_{fps}fps.mp4"
-    write_video(out, (f for _ in range(repeats) for f in frames), fps, crf=28, preset="ultrafast")
+    partial = out.with_name(f".{out.name}")
+    write_video(partial, (f for _ in range(repeats) for f in frames), fps, crf=28, preset="ultrafast")
+    partial.replace(out)  # whole or not at all, so a kept folder's video is never half written
     return out
 
 
@@ -200,13 +206,16 @@ def main() -> None:
         hd = write_synthetic(
             root / "src", SynthSpec(seed=5, width=1920, height=1080, rotation_s=4, diving_s=2)
         )
-        longer = long_video(root / "src", args.minutes, args.fps)
+        made = root / "src" / f"long_{args.minutes:g}min_{args.fps}fps.mp4"
+        longer = made if made.is_file() else long_video(root / "src", args.minutes, args.fps)
         print(f"rendered in {time.monotonic() - t0:.0f} s")
     server, base = start_server(root / "data", root / "server.log")
     out: dict[str, Any] = {}
     try:
-        if reuse:
+        if reuse:  # analysed by the run that made the folder; an unfinished one is resumed
             hd_id, long_id, long_analysis = 1, 2, 2
+            for analysis in (1, 2):
+                wait_analysed(base, analysis)
         else:
             t0 = time.monotonic()
             hd_id, _ = upload_and_analyse(base, hd.video)

@@ -88,7 +88,7 @@ def measure_pair(
     """
     t0 = times.start() if times else 0
     kept = reject_faulty(matches.prev_pts, matches.cur_pts, params.k_sigma)
-    moved0, moved1 = matches.prev_pts[kept], matches.cur_pts[kept]
+    moved0, moved1 = in_one_order(matches.prev_pts[kept], matches.cur_pts[kept])
     median_motion = median_motion_px(moved0, moved1)
     if times:
         t0 = times.add("filter", t0)
@@ -128,6 +128,18 @@ def measure_pair(
     )
     axis = None if turn is None else turn.axis
     return PairMeasure(matches, kept, a_r, a_t, evidence, median_motion, camera_rate, axis)
+
+
+def in_one_order(prev_pts: np.ndarray, cur_pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The pairs sorted by position, whatever order they came in.
+
+    The RANSAC fits draw their samples by index, so the same pairs listed in another order
+    (a detector that finds the same corners another way lists them so) would give another
+    fit; in one order they give one answer. Everything else measured of the pairs is a sum,
+    a count or a median, which no order changes.
+    """
+    order = np.lexsort((cur_pts[:, 1], cur_pts[:, 0], prev_pts[:, 1], prev_pts[:, 0]))
+    return prev_pts[order], cur_pts[order]
 
 
 def _similarity(p0: np.ndarray, p1: np.ndarray, fps: float) -> tuple[float | None, float | None]:

@@ -196,8 +196,9 @@ def _describe(image: GreyImage, mask: npt.NDArray[np.uint8] | None, params: Para
     anyway: where a frame holds enough corners of the stronger threshold on every pyramid
     level, ORB keeps the same ones (a corner's FAST score does not depend on the threshold),
     at a fraction of the cost; a faint frame (fog, sea, dusk, sky) is detected again at the
-    MetricThreshold's. Off by default: ORB may list the same corners in another order, and
-    the RANSAC fits after it sample by position, so the figures move (README, "Speed").
+    MetricThreshold's. ORB may list the same corners in another order; the fits after it
+    take the pairs in one order (:func:`pipeline.analysis.detector.in_one_order`), so that
+    changes no figure (README, "Speed").
     """
     if params.detector == "orb" and params.fast_threshold_first > fast_threshold(params):
         keypoints, descriptors = _detector(params, params.fast_threshold_first).detectAndCompute(image, mask)

@@ -91,7 +91,7 @@ class Params:
         high=10000,
     )
     fast_threshold_first: int = _p(
-        0,
+        3,
         "grey levels",
         "-",
         "ORB's FAST threshold tried first; a frame it gives fewer than max_keypoints is detected "

@@ -5,11 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.analysis.detector import analyze, final_states, frame_detail
+from pipeline.analysis.detector import analyze, final_states, frame_detail, measure_pair
 from pipeline.app.run import analyze_video, detail_at
 from pipeline.app.timing import StageTimes
+from pipeline.method.features import detect, match
 from pipeline.method.params import Params
-from pipeline.method.types import Phase
+from pipeline.method.types import Matches, Phase
+from pipeline.method.voting import grid_for
 from pipeline.synth.textures import procedural_texture
 
 
@@ -44,6 +46,28 @@ def test_a_rotating_scene_is_rotation_with_the_axis_found() -> None:
     assert abs(np.median([r.geometry.ar_peak_y for r in records[1:]]) - 135) < 8
     assert all(len(times.ns[s]) == 7 for s in ("match", "filter", "vote", "spread", "camera")), "one per pair"
     assert len(times.ns["detect"]) == 8 and len(times.ns["rules"]) > 0
+
+
+def test_the_same_pairs_in_another_order_measure_the_same() -> None:
+    """The RANSAC fits draw samples by index: listed in another order (a detector finding the
+    same corners another way), the same pairs must still give the same fits."""
+    a, b = rotating_frames(2, 3.0)
+    params = Params()
+    pairs = match(detect(a, params), detect(b, params), params)
+    # A few wrong pairs, so the fits have outliers for the sampling to meet.
+    wrong = np.random.default_rng(1).uniform((0, 0), (480, 270), (12, 2)).astype(np.float32)
+    prev = np.vstack([pairs.prev_pts, wrong])
+    cur = np.vstack([pairs.cur_pts, wrong[::-1]])
+    grid = grid_for(params, 480, 270)
+    measured = measure_pair(Matches(prev, cur, pairs.count + 12, pairs.count + 12), params, grid, 30.0)
+    assert measured.evidence.camera_rate_deg_s is not None and measured.evidence.rotation_deg_s is not None
+    for seed in range(3):
+        order = np.random.default_rng(seed).permutation(len(prev))
+        again = measure_pair(
+            Matches(prev[order], cur[order], pairs.count + 12, pairs.count + 12), params, grid, 30.0
+        )
+        assert again.evidence == measured.evidence
+        assert again.camera_axis == measured.camera_axis and int(again.kept.sum()) == int(measured.kept.sum())
 
 
 def test_a_still_scene_is_diving_and_one_frame_gives_one_record() -> None:

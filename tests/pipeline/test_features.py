@@ -102,8 +102,8 @@ def test_a_stronger_fast_threshold_first_finds_the_same_corners_where_the_frame_
     a, _ = frames
     from pipeline.method.features import fast_threshold
 
-    always_low = Params()  # the default: MetricThreshold's FAST threshold only
-    first_high = always_low.with_(fast_threshold_first=3)
+    always_low = Params(fast_threshold_first=0)  # MetricThreshold's FAST threshold only
+    first_high = always_low.with_(fast_threshold_first=3)  # the default
     assert first_high.fast_threshold_first > fast_threshold(first_high)
     low, high = _orb_points(a, always_low), _orb_points(a, first_high)
     assert len(high) == len(low) == always_low.max_keypoints
