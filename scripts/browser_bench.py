@@ -81,7 +81,7 @@ def long_video(folder: Path, minutes: float, fps: int) -> Path:
     length in frames)."""
     clip = write_synthetic(folder, SynthSpec(seed=3, width=320, height=180, rotation_s=4, diving_s=2))
     with av.open(str(clip.video)) as container:
-        frames = [f.to_ndarray(format="bgr24") for f in container.decode(video=0)]
+        frames = [np.asarray(f.to_ndarray(format="bgr24"), np.uint8) for f in container.decode(video=0)]
     repeats = int(np.ceil(minutes * 60 * fps / len(frames)))
     out = folder / f"long_{minutes:g}min_{fps}fps.mp4"
     partial = out.with_name(f".{out.name}")
