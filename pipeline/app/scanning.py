@@ -175,7 +175,8 @@ def analyse_flight(
         pass is not run again, nor any stretch before ``frames_done``.
     times : StageTimes, optional
     on_frame : callable, optional
-        Called with every frame once told (quiet frames included), for progress.
+        Called with every frame once analysed or ruled out (quiet frames included), in frame
+        order, for progress; the records of a stretch reach ``sink`` when it ends.
     on_sample : callable, optional
         As for :func:`coarse_pass`.
     """
@@ -198,10 +199,8 @@ def analyse_flight(
     while pending:
         a, b = pending.pop(0)
         tell_quiet(a)
-        part = _until_settled(path, index, params, fps, a, b, pending, times, sink.pairs)
+        part = _until_settled(path, index, params, fps, a, b, pending, times, sink.pairs, on_frame)
         sink.records(part.records)
-        for record in part.records if on_frame else ():
-            on_frame(record.frame)  # type: ignore[misc]
         episodes += part.episodes
         spins += [episode_summary(part.records, e, fps, a) for e in part.episodes]
         done = a + len(part.records)
@@ -282,10 +281,13 @@ def _until_settled(
     pending: list[tuple[int, int]],
     times: StageTimes | None,
     on_measure: Callable[[int, PairMeasure], None] | None,
+    on_frame: Callable[[int], None] | None = None,
 ) -> Timeline:
     """Analyse from ``start`` at full rate, as a video of its own, at least to ``end`` and on
     while a spin in it has not yet ended in level flight (checked each second). Stretches of
-    ``pending`` reached on the way are taken in (removed, their ends honoured)."""
+    ``pending`` reached on the way are taken in (removed, their ends honoured). ``on_frame``
+    is told each frame as its record comes: a stretch can be most of an hour-long video (a
+    sortie spinning from start to end), and progress must not wait for its end."""
     frames = iter_stretch(path, index, params.process_width, params.process_height, start, index.frame_count)
     # A frame's measure is told just before its record: a stop after a record leaves none over.
     stream = analyze(frames, params, fps, times, None, start, on_measure)
@@ -294,6 +296,8 @@ def _until_settled(
     try:
         for record in stream:
             records.append(record)
+            if on_frame:
+                on_frame(record.frame)
             reached = record.frame + 1
             while pending and pending[0][0] < reached:
                 end = max(end, pending.pop(0)[1])

@@ -55,17 +55,23 @@ def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any
     assert full.scan is None
     measured: list[int] = []
     sampled: list[int] = []
+    events: list[tuple[str, int]] = []  # measures and progress, in the order they came
     timeline, scan = analyse_scanned(
         video,
         index_video(video),
         params,
         float(full.info.fps),
-        on_measure=lambda f, _m: measured.append(f),
+        on_frame=lambda f: events.append(("told", f)),
+        on_measure=lambda f, _m: (measured.append(f), events.append(("measured", f))),
         on_sample=sampled.append,
     )
     assert sampled == scan.samples  # each told once, in order
     # Every analysed frame but each stretch's first (no predecessor) is measured, once, in order.
     assert measured == [f for a, b in scan.stretches for f in range(a + 1, b)]
+    # Every frame is told once, in order; inside a stretch as it is analysed, not at its end.
+    assert [f for kind, f in events if kind == "told"] == list(range(len(full.records)))
+    a, b = scan.stretches[0]
+    assert events.index(("told", a + 1)) < events.index(("measured", b - 1))
     assert [(e.start, e.end) for e in timeline.episodes] == [(e.start, e.end) for e in full.episodes]
     for e in full.episodes:  # inside each episode, the labels of a full-rate run
         inside = [s for s in timeline.segments if e.start <= s.start < e.end]
