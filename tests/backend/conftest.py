@@ -3,7 +3,6 @@ process loop, or its jobs run in the test's own thread where the process is not 
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -14,6 +13,7 @@ from fastapi.testclient import TestClient
 from backend.main import create_app
 from backend.settings import Settings
 from tests.accounts import bearer, seed_user
+from tests.waiting import until_ended
 
 
 def make_client(data: Path, role: str | None = "admin", worker: bool = True, **settings: Any) -> TestClient:
@@ -53,14 +53,4 @@ def wait_for(client: TestClient, analysis_id: int, stall_s: float = 300.0) -> di
     if not runner.started:
         runner.run_queued()
         return dict(client.get(f"/api/analyses/{analysis_id}").json())
-    seen, since = None, time.monotonic()
-    while True:
-        body = client.get(f"/api/analyses/{analysis_id}").json()
-        if body["status"] in ("done", "failed", "cancelled"):
-            return dict(body)
-        progress = (body["status"], body["frames_done"])
-        if progress != seen:
-            seen, since = progress, time.monotonic()
-        elif time.monotonic() - since > stall_s:
-            raise AssertionError(f"analysis {analysis_id} made no progress in {stall_s} s: {body}")
-        time.sleep(0.2)
+    return until_ended(lambda: client.get(f"/api/analyses/{analysis_id}").json(), analysis_id, stall_s)

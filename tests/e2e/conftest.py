@@ -18,6 +18,7 @@ from playwright.sync_api import Browser, BrowserContext, Page, expect, sync_play
 
 from backend.http.identity import SESSION_COOKIE
 from tests.accounts import TEST_PASSWORD, bearer, seed_user
+from tests.waiting import until_ended
 
 CHROMIUM = Path(os.environ.get("SPINPHASE_CHROMIUM", "/usr/bin/chromium"))
 # Expectations wait up to 15 s (Playwright's default is 5): a shared CI machine running an
@@ -85,20 +86,9 @@ def start_server(
 
 def wait_ended(base: Server, analysis_id: int, stall_s: float = 300.0) -> dict[str, Any]:
     """The analysis's row once it has ended (done, failed or cancelled), waited for as long as
-    it makes progress: a loaded machine analyses a few frames a second, so only ``stall_s``
-    without a new frame done (or a queued analysis not started) fails the wait."""
+    it makes progress (:func:`tests.waiting.until_ended`)."""
     url = f"{base}/api/analyses/{analysis_id}"
-    seen, since = None, time.monotonic()
-    while True:
-        row: dict[str, Any] = base.api.get(url).json()
-        if row["status"] not in ("queued", "running"):
-            return row
-        progress = (row["status"], row["frames_done"])
-        if progress != seen:
-            seen, since = progress, time.monotonic()
-        elif time.monotonic() - since > stall_s:
-            raise AssertionError(f"analysis {analysis_id} made no progress in {stall_s} s: {row}")
-        time.sleep(0.2)
+    return until_ended(lambda: base.api.get(url).json(), analysis_id, stall_s)
 
 
 def wait_done(base: Server, analysis_id: int) -> dict[str, Any]:
