@@ -2,7 +2,10 @@
 
 A tick on the loop every few milliseconds reads the loop thread's own CPU clock. The CPU
 time between two ticks is what the loop computed in between: a request handled on the loop
-instead of off it shows there as tenths of a second, whatever else the machine runs. The
+instead of off it shows there as tenths of a second or more. Other processes on the machine
+do not lengthen it, with one exception: in a virtual machine whose host caps its CPU time,
+the time the host holds a saturated guest back is charged to whichever thread was running,
+up to one host period (about 100 ms seen here, on a tick that computes microseconds). The
 wall time between ticks (the gap) is what a client waited; on a busy machine it also counts
 the time the loop thread waited for a core, which is no request's fault, so both are kept.
 """

@@ -2,7 +2,8 @@
 another against a real server, while ``/api/health`` is asked every 20 ms.
 
 What a request costs the event loop is read from the server's own loop watch: the loop
-thread's CPU time per turn, which other work on the machine does not lengthen. A health
+thread's CPU time per turn, which other work on the machine lengthens only by what the
+virtual machine's host withholds (see ``TURN_CPU_LIMIT_MS``). A health
 answer's round trip does lengthen on a busy machine (two cores shared with the client, the
 watcher and the server's worker threads), so it is only held against the heavy request it
 overlapped: work done on the loop would hold health up for as long as the request took.
@@ -27,9 +28,12 @@ from tests.e2e.conftest import Server, start_server, wait_done
 from tests.pipeline.test_eaf import document_of_references
 
 pytestmark = pytest.mark.e2e
-#: A turn of the loop longer than this is work that belongs off it (a health answer takes
-#: about 1 ms; a turn of routing, validation and a small rebuild about 5 ms).
-TURN_CPU_LIMIT_MS = 20.0
+#: A turn of the loop longer than this is work that belongs off it. A health answer takes
+#: about 1 ms and a turn of routing and validation about 5 ms; the heavy routes' own work is
+#: 0.2-0.6 s (the worst frame detail) to seconds (the .eaf). The margin is for this virtual
+#: machine: when both cores are saturated, the host's cap on its CPU time is charged to the
+#: thread that was running, up to about 100 ms on a turn that computed microseconds.
+TURN_CPU_LIMIT_MS = 150.0
 #: The largest A_R the parameter bounds allow is about a million cells (1344 x 756).
 LARGEST_GRID = {"ar_cell_px": 1.0, "ar_coverage": 2.8}
 
