@@ -36,9 +36,11 @@ def test_a_turn_spent_computing_counts_as_busy_and_as_a_gap() -> None:
 
 
 def test_a_turn_spent_waiting_is_a_gap_but_not_busy() -> None:
-    reading = asyncio.run(_watched(0.08, computing=False)).reading()
-    assert reading.longest_gap_ms >= 75
-    assert reading.busiest_turn_cpu_ms < 40  # the ordinary ticks and the sleep's call, not 80 ms
+    # Long enough that the most a saturated virtual machine's host charges to a turn (about
+    # 100 ms, see backend.http.loopwatch) is still well short of the time the loop was held.
+    reading = asyncio.run(_watched(0.4, computing=False)).reading()
+    assert reading.longest_gap_ms >= 390
+    assert reading.busiest_turn_cpu_ms < 200  # the ordinary ticks and the sleep's call, not 400 ms
 
 
 def test_a_stopped_watch_ticks_no_more() -> None:
