@@ -282,8 +282,9 @@ def _detected(
         yield image.shape[0], image.shape[1], drifted, feats
 
 
-def final_states(records: Sequence[FrameRecord], params: Params, fps: float = 30.0) -> list[Phase]:
-    """The analysed timeline's per-frame states (see :func:`decide_timeline`)."""
+def final_states(records: Sequence[FrameRecord], params: Params, fps: float) -> list[Phase]:
+    """The analysed timeline's per-frame states (see :func:`decide_timeline`); ``fps`` is the
+    video's own, since episodes are judged in seconds."""
     return decide_timeline(records, params, fps)[0]
 
 

@@ -258,9 +258,12 @@ def test_folders_pair_by_name(tmp_path: Path) -> None:
 
 
 def test_a_sortie_without_spins_renders_and_reads_as_no_spin(tmp_path: Path) -> None:
+    # A minute and more of cruise and turns, so the coarse pass runs; at 12 fps, since what
+    # is read here is the outcome of a whole sortie, not a frame rate.
     code, _, err = run(
-        "synth", tmp_path / "f", "--flight", "--spins", "0", "--seed", "3", "--width", "160", "--height", "90"
-    )
+        "synth", tmp_path / "f", "--flight", "--spins", "0", "--seed", "3",
+        "--width", "160", "--height", "90", "--fps", "12",
+    )  # fmt: skip
     assert code == 0, err
     (entry,) = json.loads((tmp_path / "f" / "manifest.json").read_text())["videos"]
     assert entry["spins"] == 0 and entry["truth"] == [] and entry["split"] == "test"

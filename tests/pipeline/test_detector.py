@@ -103,7 +103,9 @@ def test_detail_at_matches_the_streamed_record(tiny_video) -> None:
     with pytest.raises(ValueError, match="frame 0 has no predecessor"):
         detail_at(tiny_video, 0, params)
     unordered = params.with_(ordered=False, episodes=False)
-    assert final_states(analysis.records, unordered) == [r.state for r in analysis.records]
+    assert final_states(analysis.records, unordered, float(analysis.info.fps)) == [
+        r.state for r in analysis.records
+    ]
 
 
 def test_a_rebuilt_frame_under_the_motion_gate_has_no_spread_as_in_its_record() -> None:

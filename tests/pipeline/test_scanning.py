@@ -53,6 +53,10 @@ def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any
     params = DEFAULT.with_(camera_hfov_deg=short_sortie["camera_hfov_deg"])
     full = analyze_video(video, params.with_(scan_step_s=0))  # every frame
     assert full.scan is None
+    # The same params as the full run (its aircraft mask included), coarse to fine: what
+    # analyze_video runs for a video this long (the CLI's no-spin sortie goes through it).
+    params = full.params.with_(scan_step_s=params.scan_step_s)
+    assert worth_scanning(len(full.records), float(full.info.fps), params)
     measured: list[int] = []
     sampled: list[int] = []
     events: list[tuple[str, int]] = []  # measures and progress, in the order they came
@@ -78,8 +82,6 @@ def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any
         expected = [s for s in full.segments if e.start <= s.start < e.end]
         assert (jaccard(expected, inside) or 0) >= 0.99
     assert scan.analysed_frames < 0.75 * len(full.records)  # level flight, the spiral, the turn skipped
-    scanned = analyze_video(video, params)  # over a minute: coarse to fine
-    assert scanned.scan is not None and scanned.segments == timeline.segments
     assert len(timeline.records) == len(full.records) and timeline.records[0].outcome == "no spin"
 
 

@@ -44,11 +44,15 @@ from pipeline.tuning.fssrs import (
 
 @pytest.fixture(scope="module")
 def small_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """Three short spins laid out as a dataset (two train, one test)."""
+    """Three short spins laid out as a dataset (two train, one test): about 4 s at 20 fps
+    each, a brisk pull-up included, since every stage and both presets run on them."""
     out = tmp_path_factory.mktemp("dataset")
     rows = []
     for k, (terrain, split) in enumerate((("fields", "train"), ("forest", "train"), ("desert", "test"))):
-        spec = SynthSpec(seed=500 + k, width=320, height=180, terrain=terrain, rotation_s=1.5, diving_s=1.0)
+        spec = SynthSpec(
+            seed=500 + k, width=320, height=180, fps=20.0, terrain=terrain,
+            rotation_s=1.5, diving_s=1.0, pull_rate_deg_s=45.0,
+        )  # fmt: skip
         rows.append(
             render_designed((out, DesignedVideo(f"terrain_1_{k + 1}", "terrain", terrain, split, spec, 22)))
         )  # type: ignore[arg-type]
@@ -77,7 +81,7 @@ def test_the_cached_stages_decide_what_the_detector_decides(
     cached = states_from(evidence, params)
     fps = float(probe(video).fps)
     direct = final_states(
-        list(analyze(iter_grey(video, params.process_width, params.process_height), params, fps)), params
+        list(analyze(iter_grey(video, params.process_width, params.process_height), params, fps)), params, fps
     )
     assert cached == direct
 
