@@ -14,6 +14,7 @@ from pipeline.synth import sortie
 from pipeline.synth.dataset import Written, write_flight, write_synthetic
 from pipeline.synth.flights import FlightSpec, resolve_flight
 from pipeline.synth.scenario import SynthSpec
+from tests.once import once_per_run
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATA = Path(os.environ.get("SPINPHASE_SHARED_DATA", ROOT.parent / "shared" / "data"))
@@ -50,11 +51,10 @@ def shared_data() -> Path:
 @pytest.fixture(scope="session")
 def short_spin(tmp_path_factory: pytest.TempPathFactory) -> Written:
     """A complete synthetic spin at 320x180 (about 8 s at 30 fps) with its truth .eaf."""
-    out = tmp_path_factory.mktemp("spin")
     spec = SynthSpec(
         seed=21, width=320, height=180, terrain="fields", rotation_s=3.0, diving_s=2.0, pull_rate_deg_s=28
     )
-    return write_synthetic(out, spec)
+    return once_per_run(tmp_path_factory, "spin", lambda out: write_synthetic(out, spec))
 
 
 @pytest.fixture(scope="session")
@@ -67,7 +67,6 @@ def short_sortie(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     """A sortie of about 70 s at 320x180: level flight, a spin to the left, a spiral dive, a
     spin to the right, a steep turn, level flight; its manifest row (truth in frames) and
     folder. Over a minute, so analyses read it coarse to fine."""
-    out = tmp_path_factory.mktemp("sortie")
     spec = FlightSpec(seed=5, width=320, height=180, fps=25.0, terrain="fields", crf=20)
     parts = (
         sortie.level(3.0),
@@ -84,5 +83,8 @@ def short_sortie(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     flight = replace(
         drawn, sortie=replace(drawn.sortie, manoeuvres=parts), camera=replace(drawn.camera, hfov_deg=70.0)
     )
-    row = write_flight(out, spec, "sortie", flight)
-    return {**row, "folder": out, "camera_hfov_deg": 70.0}
+
+    def render(out: Path) -> dict[str, Any]:
+        return {**write_flight(out, spec, "sortie", flight), "folder": out, "camera_hfov_deg": 70.0}
+
+    return once_per_run(tmp_path_factory, "sortie", render)
