@@ -14,6 +14,7 @@ from pipeline.analysis.evaluation import boundary_offsets, episode_agreement, sc
 from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.batch import find_videos
 from pipeline.app.executor import Executor, LocalExecutor, Task, make_executor
+from pipeline.app.gyro import GYRO_TIER, GyroPhases, gyro_phases, phases_from_track
 from pipeline.app.scanning import RecordSink, ScanProgress, analyse_flight, analyse_scanned, quiet_record
 from pipeline.app.timing import StageTimes
 from pipeline.cues.gyro import RateAgreement
@@ -30,6 +31,7 @@ from pipeline.flight.debrief import (
     rotation_stop_s,
 )
 from pipeline.flight.episodes import Episode, episodes_of, phase_segments
+from pipeline.flight.gyro_rules import gyro_timeline
 from pipeline.flight.summary import spin_summary, summary_of
 from pipeline.io.chapters import Chapter, join_chapters
 from pipeline.io.eaf import (
@@ -66,6 +68,7 @@ from pipeline.method.voting import eps_for, grid_for, vote_rotation
 
 __all__ = [
     "COLUMN_NAMES",
+    "GYRO_TIER",
     "MAX_EAF_BYTES",
     "METHOD_TIER",
     "PHASES",
@@ -83,6 +86,7 @@ __all__ = [
     "FrameReader",
     "FrameRecord",
     "Grid",
+    "GyroPhases",
     "KeyMoment",
     "LocalExecutor",
     "MotionTrack",
@@ -121,7 +125,9 @@ __all__ = [
     "frame_to_ms",
     "grid_for",
     "gyro_agreement",
+    "gyro_phases",
     "gyro_rate_per_frame",
+    "gyro_timeline",
     "index_video",
     "iter_grey",
     "join_chapters",
@@ -131,6 +137,7 @@ __all__ = [
     "new_document",
     "parse_bytes",
     "phase_segments",
+    "phases_from_track",
     "preset",
     "probe",
     "quiet_record",

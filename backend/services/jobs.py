@@ -33,6 +33,7 @@ from backend.services.motion import write_motion
 from backend.settings import Settings
 from backend.store import tiers
 from pipeline import (
+    GYRO_TIER,
     METHOD_TIER,
     STAGES,
     Executor,
@@ -177,10 +178,11 @@ def run_job(job: JobSpec) -> None:
         writer = None
         # The camera's own gyroscope, where the file has one: beside the results, before the
         # row says done (nothing reads a folder whose analysis is not done).
-        write_motion(
-            job.results_dir, job.video_path, job.start_frame, job.start_frame + len(states),
+        motion = write_motion(
+            job.results_dir, job.video_path, states, job.start_frame, params,
             None if index is None else index.times_s,
         )  # fmt: skip
+        by_gyro = None if motion is None else motion[1]
         if previews is not None:
             previews.finish()
             previews = None
@@ -196,6 +198,11 @@ def run_job(job: JobSpec) -> None:
                 "spinphase",
                 analysis_id=job.analysis_id,
             )
+            if by_gyro is not None:  # the phases by the camera's gyroscope alone, to compare
+                tiers.create_tier(
+                    conn, row.video_id, f"{GYRO_TIER} #{job.analysis_id}", "method",
+                    by_gyro.segments, "spinphase", analysis_id=job.analysis_id,
+                )  # fmt: skip
         store.finish(conn, job.analysis_id, "done", timings=timings, frames_done=len(states))
     except CancelledError:
         _abandon(writer, previews)

@@ -1,18 +1,29 @@
 """The camera's gyroscope beside an analysis: read from the video file when the analysis
 ends, time-aligned to its frames, and kept in its results folder (``motion.json`` and
-``motion/gyro_rate_deg_s.npy``) with how well the vision camera rate agrees with it."""
+``motion/gyro_rate_deg_s.npy``) with how well the vision camera rate agrees with it, and
+the phases by the gyroscope alone beside the vision's."""
 
 from __future__ import annotations
 
 import json
 import logging
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from pipeline import frame_times_s, gyro_agreement, gyro_rate_per_frame, read_motion
+from pipeline import (
+    GyroPhases,
+    Params,
+    Phase,
+    frame_times_s,
+    gyro_agreement,
+    gyro_rate_per_frame,
+    phases_from_track,
+    read_motion,
+)
 
 log = logging.getLogger(__name__)
 MOTION_JSON = "motion.json"
@@ -22,24 +33,29 @@ GYRO_RATES = Path("motion") / "gyro_rate_deg_s.npy"
 def write_motion(
     folder: Path,
     video: Path,
+    states: Sequence[Phase],
     start_frame: int,
-    end_frame: int,
+    params: Params,
     times_s: npt.NDArray[np.float64] | None = None,
-) -> dict[str, Any] | None:
-    """Read the video's motion track into the analysis folder; its description, or None when
-    the file carries none. A track that cannot be read is noted, never an analysis' failure.
-    ``times_s``: the frames' times when the caller has indexed the video already."""
+) -> tuple[dict[str, Any], GyroPhases | None] | None:
+    """Read the video's motion track into the analysis folder: its description and the
+    phases by the gyroscope alone (compared with the vision's final ``states``, from
+    ``start_frame``), or None when the file carries none. A track that cannot be read is
+    noted, never an analysis' failure. ``times_s``: the frames' times when the caller has
+    indexed the video already."""
+    end_frame = start_frame + len(states)
     try:
         track = read_motion(video)
         if track is None:
             return None
         frames = frame_times_s(video) if times_s is None else times_s
         rates = gyro_rate_per_frame(track.times_s, track.gyro_deg_s, frames)[start_frame:end_frame]
+        by_gyro = phases_from_track(track, frames, params, start_frame, end_frame)
     except Exception as exc:  # a damaged telemetry track leaves the analysis as it is
         log.warning("motion track of %s not read: %s", video.name, exc)
         about: dict[str, Any] = {"error": f"the camera's motion track could not be read: {exc}"}
         (folder / MOTION_JSON).write_text(json.dumps(about))
-        return about
+        return about, None
     (folder / GYRO_RATES).parent.mkdir(exist_ok=True)
     np.save(folder / GYRO_RATES, rates.astype(np.float32))
     vision = np.load(folder / "columns" / "camera_rate_deg_s.npy").astype(np.float64)
@@ -54,9 +70,11 @@ def write_motion(
         "vision_share": agree.vision_share,
         "rms_deg_s": agree.rms_deg_s,
         "median_abs_deg_s": agree.median_abs_deg_s,
+        "gyro_spins": len(by_gyro.episodes),
+        "gyro_jaccard": by_gyro.agreement(states) if len(by_gyro.states) == len(states) else None,
     }
     (folder / MOTION_JSON).write_text(json.dumps(about))
-    return about
+    return about, by_gyro
 
 
 def read_motion_about(folder: Path) -> dict[str, Any] | None:

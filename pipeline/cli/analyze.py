@@ -56,6 +56,14 @@ def analyze(
             "camera_lens and camera_hfov_deg.",
         ),
     ] = None,
+    gyro: Annotated[
+        bool,
+        typer.Option(
+            "--gyro",
+            help="Also label the spins from the camera's own gyroscope alone (GoPro GPMF, CAMM and "
+            "others in the file): a second tier, 'gyroscope', and its agreement with the vision's.",
+        ),
+    ] = False,
 ) -> None:
     """Label every frame of VIDEO as rotation, diving or recovery; write an ELAN tier."""
     from pipeline.app.run import (
@@ -83,6 +91,13 @@ def analyze(
         )
         if into is not None:
             preflight_into(into, replace)
+        track = None
+        if gyro:
+            from pipeline.io.motion import read_motion
+
+            track = read_motion(video)
+            if track is None:
+                fail(f"{video.name} carries no motion track (GoPro GPMF, CAMM and others): --gyro needs one")
         end = info.frame_count if end_frame is None else min(end_frame, info.frame_count)
         if end <= start_frame:
             fail(f"empty frame range [{start_frame}, {end}) for a video of {info.frame_count} frames")
@@ -98,6 +113,15 @@ def analyze(
         write_analysis(result, eaf_out, json_out, into=into, replace=replace)
         if curves:
             write_curves(result, eaf_out)
+        if track is not None:
+            from pipeline.app.gyro import GYRO_TIER, phases_from_track
+            from pipeline.io.eaf import write_method_eaf
+            from pipeline.io.motion import frame_times_s
+            from pipeline.method.timeline import segments_to_ms
+
+            by_gyro = phases_from_track(track, frame_times_s(video), result.params, start_frame, end)
+            gyro_ms = segments_to_ms(by_gyro.segments, info.fps)
+            write_method_eaf(eaf_out, gyro_ms, video, GYRO_TIER, into=eaf_out, replace=True)
     except (VideoError, EafError, ValueError) as exc:
         fail(str(exc))
     from pipeline.flight.summary import describe, spin_summary
@@ -108,3 +132,12 @@ def analyze(
     err.print(f"{len(result.records)} frames: {parts} -> {eaf_out}", highlight=False)
     camera_note = f"{params.camera_lens} lens, camera_hfov_deg {params.camera_hfov_deg:g}"
     err.print(f"{describe(spin)} ({camera_note})", highlight=False)
+    if track is not None:
+        spins = len(by_gyro.episodes)
+        agree = by_gyro.agreement(result.states)
+        said = "both find no spin" if agree is None else f"Jaccard with the vision's {agree:.3f}"
+        err.print(
+            f"gyroscope ({track.camera}, {track.rate_hz:.0f} Hz): "
+            f"{spins} spin{'' if spins == 1 else 's'} found; {said}",
+            highlight=False,
+        )

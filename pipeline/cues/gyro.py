@@ -9,15 +9,15 @@ import numpy as np
 import numpy.typing as npt
 
 
-def rate_per_frame(
+def vectors_per_frame(
     times_s: npt.NDArray[np.float64],
     gyro_deg_s: npt.NDArray[np.float64],
     frame_times_s: npt.NDArray[np.float64],
 ) -> npt.NDArray[np.float64]:
-    """The gyroscope's rotation rate over each frame's interval, as vision measures it.
+    """The gyroscope's mean angular velocity over each frame's interval.
 
-    Frame ``i``'s rate is the magnitude of the mean angular velocity over ``[t[i-1], t[i])``,
-    the interval the inter-frame rotation of frame ``i`` spans (frame 0 has none: NaN).
+    Frame ``i``'s vector is the mean of the samples in ``[t[i-1], t[i])``, the interval the
+    inter-frame rotation of frame ``i`` spans (frame 0 has none: NaN).
 
     Parameters
     ----------
@@ -30,8 +30,8 @@ def rate_per_frame(
 
     Returns
     -------
-    ndarray of float64, shape (F,)
-        Deg/s; NaN where no sample falls in the interval.
+    ndarray of float64, shape (F, 3)
+        Deg/s in the gyroscope's axes; NaN rows where no sample falls in the interval.
     """
     times_s, frame_times_s = np.asarray(times_s, np.float64), np.asarray(frame_times_s, np.float64)
     gyro = np.asarray(gyro_deg_s, np.float64)
@@ -39,7 +39,7 @@ def rate_per_frame(
         raise ValueError(f"gyro_deg_s must be (N, 3) with N = {len(times_s)} samples, got {gyro.shape}")
     if len(times_s) > 1 and np.any(np.diff(times_s) < 0):
         raise ValueError("gyroscope sample times must increase")
-    out = np.full(len(frame_times_s), np.nan)
+    out = np.full((len(frame_times_s), 3), np.nan)
     if len(times_s) == 0 or len(frame_times_s) < 2:
         return out
     # Cumulative sums turn each interval's mean into two lookups: O(N + F).
@@ -48,9 +48,20 @@ def rate_per_frame(
     hi = np.searchsorted(times_s, frame_times_s[1:], side="left")
     count = hi - lo
     has = count > 0
-    means = (sums[hi[has]] - sums[lo[has]]) / count[has, None]
-    out[1:][has] = np.linalg.norm(means, axis=1)
+    out[1:][has] = (sums[hi[has]] - sums[lo[has]]) / count[has, None]
     return out
+
+
+def rate_per_frame(
+    times_s: npt.NDArray[np.float64],
+    gyro_deg_s: npt.NDArray[np.float64],
+    frame_times_s: npt.NDArray[np.float64],
+) -> npt.NDArray[np.float64]:
+    """The gyroscope's rotation rate over each frame's interval, as vision measures it: the
+    magnitude of :func:`vectors_per_frame` (deg/s, shape (F,); NaN where no sample falls)."""
+    return np.asarray(
+        np.linalg.norm(vectors_per_frame(times_s, gyro_deg_s, frame_times_s), axis=1), np.float64
+    )
 
 
 @dataclass(frozen=True, slots=True)

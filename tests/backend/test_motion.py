@@ -30,6 +30,11 @@ def test_an_analysis_of_the_gopro_clip_keeps_its_gyroscope_per_frame(
     assert all(r is not None and 0 <= r < 90 for r in rates[1:])
     window = client.get(f"/api/analyses/{aid}/motion", params={"start": 100, "end": 110}).json()
     assert window["gyro_rate_deg_s"] == rates[100:110]
+    # The drone's gentle turns are no spin by the gyroscope's rules either: a tier without a
+    # phase, beside the vision's, and nothing to compare.
+    assert body["gyro_spins"] == 0 and body["gyro_jaccard"] is None
+    listed = {t["name"]: t for t in client.get(f"/api/videos/{video['id']}/tiers").json()}
+    assert listed[f"gyroscope #{aid}"]["segments"] == [] and f"our method #{aid}" in listed
     # Exported for ELAN, the gyroscope is a track of its own beside the vision rates.
     bundle = client.get(f"/api/videos/{video['id']}/eaf", params={"curves": aid})
     with zipfile.ZipFile(io.BytesIO(bundle.content)) as files:

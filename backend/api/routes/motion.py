@@ -29,6 +29,12 @@ class MotionOut(BaseModel):
     vision_share: float = Field(description="share of those with a vision camera rate too")
     rms_deg_s: float | None = Field(description="vision minus gyroscope, root mean square, deg/s")
     median_abs_deg_s: float | None
+    gyro_spins: int | None = Field(
+        None, description="spins by the gyroscope alone (its tier 'gyroscope #ID'); None: not read then"
+    )
+    gyro_jaccard: float | None = Field(
+        None, description="the vision's phases against the gyroscope's (None: neither finds a spin)"
+    )
     start: int
     end: int
     gyro_rate_deg_s: list[float | None] = Field(description="per frame of [start, end), deg/s")

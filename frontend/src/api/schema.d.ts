@@ -1793,10 +1793,20 @@ export interface components {
              */
             frames: number;
             /**
+             * Gyro Jaccard
+             * @description the vision's phases against the gyroscope's (None: neither finds a spin)
+             */
+            gyro_jaccard?: number | null;
+            /**
              * Gyro Rate Deg S
              * @description per frame of [start, end), deg/s
              */
             gyro_rate_deg_s: (number | null)[];
+            /**
+             * Gyro Spins
+             * @description spins by the gyroscope alone (its tier 'gyroscope #ID'); None: not read then
+             */
+            gyro_spins?: number | null;
             /** Median Abs Deg S */
             median_abs_deg_s: number | null;
             /**
