@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { defaultTruth, holdsPhases, parseRemembered, phaseTiers } from "../../frontend/src/lib/agreement";
+import { defaultMethod, defaultTruth, holdsPhases, parseRemembered, phaseTiers } from "../../frontend/src/lib/agreement";
 
 const phases = [{ label: "rotation" }, { label: "diving" }, { label: "recovery" }];
 const tier = (id: number, name: string, kind: string, segments = phases) => ({ id, name, kind, segments });
@@ -31,5 +31,16 @@ describe("agreement tiers", () => {
     expect(parseRemembered("12")).toBe(12);
     expect(parseRemembered(null)).toBeNull();
     expect(parseRemembered("12abc")).toBeNull();
+  });
+
+  it("scores this analysis's vision tier, not the gyroscope's it made beside it", () => {
+    // The server lists an analysis's tiers by name: 'gyroscope #7' before 'our method #7'.
+    const gyro = { ...tier(7, "gyroscope #7", "method"), analysis_id: 7 };
+    const ours = { ...tier(8, "our method #7", "method"), analysis_id: 7 };
+    const older = { ...tier(9, "our method #3", "method"), analysis_id: 3 };
+    expect(defaultMethod([human, older, gyro, ours], 7)).toBe(8);
+    expect(defaultMethod([human, older, gyro], 7)).toBe(7); // its only tier with phases
+    expect(defaultMethod([human, older], 7)).toBe(9); // none of its own: the first method tier
+    expect(defaultMethod([human, { ...ours, segments: [] }], 7)).toBeNull(); // nothing to score
   });
 });

@@ -6,12 +6,16 @@
 export const PHASE_LABELS: ReadonlySet<string> = new Set(["rotation", "diving", "recovery"]);
 /** The expert tier the library and the dataset table score against. */
 export const TRUTH_TIER = "human expert";
+/** An analysis's own tier is named this and its id ('our method #12'); the camera's
+ * gyroscope, where the file has one, gives the same analysis a 'gyroscope #12' tier. */
+export const METHOD_TIER = "our method";
 
 interface TierLike {
   id: number;
   name: string;
   kind: string;
   segments: readonly { label: string }[];
+  analysis_id?: number | null;
 }
 
 /** Whether a tier has at least one phase label (an empty tier is not a truth to score). */
@@ -34,6 +38,17 @@ export function defaultTruth(tiers: readonly TierLike[], remembered: number | nu
   if (remembered !== null && offered.some((t) => t.id === remembered)) return remembered;
   const experts = offered.filter((t) => t.kind === "expert");
   return (experts.find((t) => t.name === TRUTH_TIER) ?? experts[0] ?? null)?.id ?? null;
+}
+
+/**
+ * The prediction to score: this analysis's method tier (its vision tier before any other tier
+ * it made, such as the gyroscope's), else any of its tiers, else the first method tier; only
+ * tiers with phases are offered. Null when none.
+ */
+export function defaultMethod(tiers: readonly TierLike[], analysisId: number | null): number | null {
+  const methods = phaseTiers(tiers).filter((t) => t.kind === "method");
+  const own = methods.filter((t) => analysisId !== null && t.analysis_id === analysisId);
+  return (own.find((t) => t.name.startsWith(METHOD_TIER)) ?? own[0] ?? methods[0] ?? null)?.id ?? null;
 }
 
 /** Where a video's truth choice is kept in the browser. */

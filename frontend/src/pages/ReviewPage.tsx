@@ -27,7 +27,7 @@ import type { Lane, Mark } from "../components/TimelineCanvas";
 import { useSettled } from "../components/useSettled";
 import { useTierEditor } from "../components/useTierEditor";
 import { View3DPanel } from "../components/View3DPanel";
-import { defaultTruth, parseRemembered, phaseTiers, truthKey } from "../lib/agreement";
+import { defaultMethod, defaultTruth, parseRemembered, phaseTiers, truthKey } from "../lib/agreement";
 import { boundariesOf, moveBoundary } from "../lib/edit";
 import { can } from "../lib/perms";
 import { frameLabel, type Rate } from "../lib/format";
@@ -139,9 +139,9 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   // against this analysis's method tier; only tiers with phase labels are ever compared.
   useEffect(() => {
     const offered = phaseTiers(tiers);
-    const method = offered.find((t) => t.kind === "method" && t.analysis_id === analysisId) ?? offered.find((t) => t.kind === "method");
+    const method = defaultMethod(tiers, analysisId);
     setTruth((id) => (id !== null && offered.some((t) => t.id === id) ? id : defaultTruth(tiers, parseRemembered(localStorage.getItem(truthKey(videoId))))));
-    setPred((id) => (id !== null && offered.some((t) => t.id === id) ? id : method?.id ?? null));
+    setPred((id) => (id !== null && offered.some((t) => t.id === id) ? id : method));
   }, [tiers, analysisId, videoId]);
   const comparable = useMemo(() => phaseTiers(tiers), [tiers]);
   const chooseTruth = useCallback(
