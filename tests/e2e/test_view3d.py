@@ -105,7 +105,7 @@ def test_the_scene_comes_through_the_app_and_follows_the_playhead_both_ways(
     expect(panel).to_have_class(re.compile(r"\blarge\b"))
     panel.get_by_role("button", name="Close").click()
     expect(page.get_by_test_id("view3d-frame")).to_have_count(0)
-    deadline = time.monotonic() + 5
+    deadline = time.monotonic() + 60  # a condition, not a pace: a loaded machine is slower
     while server.api.get(f"{server}/api/scenes/{state['id']}").status_code != 404:
         assert time.monotonic() < deadline, "the closed panel's scene is still open"
         time.sleep(0.1)
