@@ -64,10 +64,10 @@ def tiny_video(short_spin: Written) -> Path:
 
 @pytest.fixture(scope="session")
 def short_sortie(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    """A sortie of about 70 s at 320x180: level flight, a spin to the left, a spiral dive, a
+    """A sortie of about 70 s at 320x180 and 20 fps: level flight, a spin to the left, a spiral dive, a
     spin to the right, a steep turn, level flight; its manifest row (truth in frames) and
     folder. Over a minute, so analyses read it coarse to fine."""
-    spec = FlightSpec(seed=5, width=320, height=180, fps=25.0, terrain="fields", crf=20)
+    spec = FlightSpec(seed=5, width=320, height=180, fps=20.0, terrain="fields", crf=20)
     parts = (
         sortie.level(3.0),
         sortie.spin(180.0, turns=1.5, nose=60.0, dive_s=1.5, pull_deg_s=28.0),
