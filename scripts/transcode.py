@@ -47,7 +47,7 @@ def main() -> None:
         frames = 0
         for frame in src.decode(stream_in):
             scaled = frame.reformat(width=args.width, height=args.height, format=args.pix_fmt)
-            scaled.pts = None
+            scaled.pts, scaled.time_base = frames, 1 / rate  # one tick a frame, from 0
             for packet in stream.encode(scaled):
                 out.mux(packet)
             frames += 1
