@@ -12,7 +12,7 @@ from typing import Annotated, Any
 import typer
 
 from pipeline.cli.common import err, fail, progress_bar
-from pipeline.synth.effects import parse_effects
+from pipeline.synth.effects import EFFECTS, parse_effects
 from pipeline.synth.flights import FlightSpec
 from pipeline.synth.scenario import SynthSpec
 from pipeline.synth.textures import TERRAINS
@@ -92,7 +92,7 @@ def synth(
         typer.Option(
             "--effects",
             help="With --flight: action-camera effects, 'all' or a comma-separated list of "
-            "fisheye, vibration, cowling, propeller, exposure (their values drawn per sortie).",
+            f"{', '.join(EFFECTS)} (their values drawn per sortie).",
         ),
     ] = "",
     workers: Annotated[int, typer.Option("--workers", min=1, help="Videos rendered at a time.")] = max(

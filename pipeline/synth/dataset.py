@@ -14,7 +14,15 @@ from pipeline.io.images import read_texture
 from pipeline.io.video import write_video
 from pipeline.method.timeline import segments_to_ms
 from pipeline.synth.design import DesignedVideo
-from pipeline.synth.effects import fisheye_lens, through_lens, vibrate, with_aircraft, with_exposure
+from pipeline.synth.effects import (
+    fisheye_lens,
+    through_lens,
+    vibrate,
+    with_aircraft,
+    with_exposure,
+    with_rolling_shutter,
+    with_sun,
+)
 from pipeline.synth.flight import mount_rotation
 from pipeline.synth.flights import DesignedFlight, FlightSpec, ResolvedFlight, resolve_flight
 from pipeline.synth.render import render_poses, render_video
@@ -86,12 +94,21 @@ def write_flight(
         size = (flight.camera.width, flight.camera.height)
     fx, fx_rng = flight.effects, np.random.default_rng([spec.seed, 29])
     rotations = vibrate(rotations, spec.fps, fx, fx_rng)
-    if fx.fisheye_hfov_deg is None:
-        frames = render_poses(positions, rotations, camera, flight.look, texture, gsd)
-    else:  # drawn through a pinhole wide enough, then looked up through the lens
-        lens = fisheye_lens(camera.width, camera.height, fx.fisheye_hfov_deg)
-        drawn = render_poses(positions, rotations, lens.canvas, flight.look, texture, gsd)
-        frames = through_lens(drawn, lens)
+    # A fisheye is drawn through a pinhole wide enough (the canvas), then looked up through
+    # the lens; the shutter and the sun act on the canvas, so the lens bends them too.
+    lens = (
+        None
+        if fx.fisheye_hfov_deg is None
+        else fisheye_lens(camera.width, camera.height, fx.fisheye_hfov_deg)
+    )
+    canvas = camera if lens is None else lens.canvas
+    frames = render_poses(positions, rotations, canvas, flight.look, texture, gsd)
+    if fx.readout_s > 0:
+        frames = with_rolling_shutter(frames, rotations, canvas, spec.fps, fx.readout_s)
+    if fx.sun_elevation_deg is not None:
+        frames = with_sun(frames, rotations, canvas, fx)
+    if lens is not None:
+        frames = through_lens(frames, lens)
     if fx.cowling:
         frames = with_aircraft(frames, spec.fps, fx, fx_rng)
     if fx.exposure:

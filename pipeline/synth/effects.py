@@ -1,5 +1,6 @@
 """What an action camera adds to the picture: a fisheye lens, the aircraft in view (cowling,
-spinner, a turning propeller), auto-exposure that hunts and engine vibration.
+spinner, a turning propeller), auto-exposure that hunts, engine vibration, a rolling shutter
+and the sun with its flare.
 
 None of them changes what the aircraft does, so the truth of a sortie stays as it is. Each
 effect's values are drawn from the sortie's seed; :func:`draw_effects` says which were asked
@@ -23,7 +24,7 @@ Image = npt.NDArray[np.uint8]
 Matrix = npt.NDArray[np.float64]
 
 #: The effects ``spinphase synth --effects`` knows, in the order they are applied.
-EFFECTS = ("fisheye", "vibration", "cowling", "propeller", "exposure")
+EFFECTS = ("fisheye", "vibration", "rolling-shutter", "sun", "cowling", "propeller", "exposure")
 #: A fisheye is rendered through a pinhole; past this angle off the axis a pinhole cannot hold it.
 MAX_FISHEYE_HALF_ANGLE_DEG = 78.0
 
@@ -38,6 +39,9 @@ class CameraEffects:
     exposure: bool = False  # auto-exposure that follows the picture's brightness, late and overshooting
     cowling: bool = False  # cowling and spinner across the bottom of the frame
     propeller_rpm: float = 0.0  # a two-blade propeller disc in front of the spinner
+    readout_s: float = 0.0  # a rolling shutter: the time from the top row to the bottom one
+    sun_elevation_deg: float | None = None  # the sun in the sky (and its flare when in view)
+    sun_azimuth_deg: float = 0.0
 
     def describe(self) -> dict[str, object]:
         """The drawn values for a manifest row (only the effects that are there)."""
@@ -53,6 +57,11 @@ class CameraEffects:
             out["cowling"] = True
         if self.propeller_rpm > 0:
             out["propeller_rpm"] = round(self.propeller_rpm)
+        if self.readout_s > 0:
+            out["readout_ms"] = round(self.readout_s * 1000, 1)
+        if self.sun_elevation_deg is not None:
+            out["sun_elevation_deg"] = round(self.sun_elevation_deg, 1)
+            out["sun_azimuth_deg"] = round(self.sun_azimuth_deg, 1)
         return out
 
 
@@ -78,6 +87,10 @@ def draw_effects(names: Iterable[str], rng: np.random.Generator) -> CameraEffect
         exposure="exposure" in chosen,
         cowling="cowling" in chosen or "propeller" in chosen,  # a propeller turns in front of a spinner
         propeller_rpm=float(rng.uniform(2000, 2700)) if "propeller" in chosen else 0.0,
+        # Action cameras read a frame out top to bottom in 10-30 ms.
+        readout_s=float(rng.uniform(0.010, 0.030)) if "rolling-shutter" in chosen else 0.0,
+        sun_elevation_deg=float(rng.uniform(4, 18)) if "sun" in chosen else None,  # low: in view
+        sun_azimuth_deg=float(rng.uniform(0, 360)) if "sun" in chosen else 0.0,
     )
 
 
@@ -133,6 +146,84 @@ def vibrate(rotations: Matrix, fps: float, effects: CameraEffects, rng: np.rando
         shake, _ = cv2.Rodrigues(np.array([ax, ay, 0.0]))
         out[i] = rotations[i] @ shake
     return out
+
+
+def _rotations(rotvecs: Matrix) -> Matrix:
+    """Rotation matrices ``(N, 3, 3)`` of rotation vectors ``(N, 3)`` (Rodrigues' formula)."""
+    theta = np.linalg.norm(rotvecs, axis=1)
+    axis = rotvecs / np.maximum(theta, 1e-12)[:, None]
+    cross = np.zeros((len(rotvecs), 3, 3))
+    cross[:, 0, 1], cross[:, 0, 2], cross[:, 1, 2] = -axis[:, 2], axis[:, 1], -axis[:, 0]
+    cross -= cross.transpose(0, 2, 1)
+    sin, cos = np.sin(theta)[:, None, None], np.cos(theta)[:, None, None]
+    return np.asarray(np.eye(3) + sin * cross + (1 - cos) * cross @ cross, np.float64)
+
+
+def with_rolling_shutter(
+    frames: Iterable[Image], rotations: Matrix, camera: Camera, fps: float, readout_s: float
+) -> Iterator[Image]:
+    """Each frame as a rolling shutter takes it: row ``y`` exposed ``y / height * readout_s``
+    after the top one, while the camera turns on toward the next frame's attitude (the
+    ground is far, so the camera's turn is all that moves the picture in that time).
+
+    A pixel ``p`` of row ``y`` sees what the frame, taken all at once, shows at
+    ``K D_y K^-1 p``, where ``D_y`` is that share of the turn to the next frame.
+    """
+    k, k_inv = camera.intrinsics, np.linalg.inv(camera.intrinsics)
+    gx, gy = np.meshgrid(
+        np.arange(camera.width, dtype=np.float64), np.arange(camera.height, dtype=np.float64)
+    )
+    rays = np.stack([gx, gy, np.ones_like(gx)], axis=-1) @ k_inv.T  # (H, W, 3), camera axes
+    share = np.arange(camera.height) / camera.height * readout_s * fps  # of a frame's turn, per row
+    for i, frame in enumerate(frames):
+        j = min(i + 1, len(rotations) - 1)
+        a, b = (i, j) if j > i else (i - 1, i)
+        turn, _ = cv2.Rodrigues(rotations[a].T @ rotations[b])
+        per_row = _rotations(share[:, None] * turn.ravel()[None, :])  # (H, 3, 3)
+        seen = np.einsum("hij,hwj->hwi", per_row, rays) @ k.T
+        z = np.where(np.abs(seen[..., 2]) > 1e-9, seen[..., 2], 1e-9)
+        map_x = (seen[..., 0] / z).astype(np.float32)
+        map_y = (seen[..., 1] / z).astype(np.float32)
+        yield np.asarray(
+            cv2.remap(frame, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE), np.uint8
+        )
+
+
+def with_sun(
+    frames: Iterable[Image], rotations: Matrix, camera: Camera, effects: CameraEffects
+) -> Iterator[Image]:
+    """The sun where it stands in the sky when the camera looks its way: a burnt-out disc in
+    a wide glow, and the lens's flare, ghosts of it strung along the line through the centre."""
+    if effects.sun_elevation_deg is None:
+        yield from frames
+        return
+    el, az = math.radians(effects.sun_elevation_deg), math.radians(effects.sun_azimuth_deg)
+    sun = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+    k = camera.intrinsics
+    gx, gy = np.meshgrid(
+        np.arange(camera.width, dtype=np.float32), np.arange(camera.height, dtype=np.float32)
+    )
+    centre = np.array([camera.width / 2, camera.height / 2])
+    size = float(camera.width)
+    for rotation, frame in zip(rotations, frames, strict=False):
+        d = rotation.T @ sun  # the sun in camera axes
+        if d[2] <= 0.05:  # behind the camera, or about to be: no light from it
+            yield frame
+            continue
+        at = (k @ (d / d[2]))[:2]
+        light = np.zeros(frame.shape[:2], np.float32)
+        r2 = (gx - at[0]) ** 2 + (gy - at[1]) ** 2
+        light += 200 * np.exp(-r2 / (2 * (0.08 * size) ** 2)) + 2000 * np.exp(-r2 / (2 * (0.012 * size) ** 2))
+        for step, radius, strength in ((0.5, 0.03, 40), (1.3, 0.05, 30), (1.8, 0.02, 50)):
+            ghost = centre + step * (centre - at)
+            g2 = (gx - ghost[0]) ** 2 + (gy - ghost[1]) ** 2
+            light += strength * np.exp(-g2 / (2 * (radius * size) ** 2))
+        if float(light.max()) < 1.0:  # far outside the frame
+            yield frame
+            continue
+        tint = np.array([0.85, 0.95, 1.0], np.float32)  # BGR: a warm white
+        out = frame.astype(np.float32) + light[..., None] * tint
+        yield np.asarray(np.clip(out, 0, 255), np.uint8)
 
 
 def with_exposure(frames: Iterable[Image], fps: float, rng: np.random.Generator) -> Iterator[Image]:
