@@ -1,0 +1,80 @@
+"""Each camera effect alone: the same sorties rendered without effects, with one effect at a
+time and with all of them, analysed with the default preset, and scored against their truth
+(spins found, false spins, mean Jaccard, normal flight labelled).
+
+    python scripts/effects_check.py OUT [SORTIES] [FIRST_SEED]
+
+Renders into OUT (kept: a second run only analyses) at 320x180 and 30 fps, two sorties at a
+time. The effects' values are drawn per sortie (``pipeline/synth/effects.py``); a sortie flies
+the same whatever its effects, so each row differs from "none" by one effect.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pipeline.analysis.evaluation import episode_agreement, jaccard
+from pipeline.app.run import analyze_video
+from pipeline.method.params import DEFAULT
+from pipeline.method.timeline import Segment
+from pipeline.synth.dataset import write_flight
+from pipeline.synth.effects import EFFECTS
+from pipeline.synth.flights import FlightSpec
+
+CONDITIONS: dict[str, tuple[str, ...]] = {"none": (), **{e: (e,) for e in EFFECTS}, "all": EFFECTS}
+
+
+def one(job: tuple[Path, int, str]) -> dict[str, Any]:
+    """Render (once) and analyse one sortie under one condition; its scores."""
+    out, seed, condition = job
+    name = f"s{seed:03d}_{condition}"
+    video, row_file = out / f"{name}.mp4", out / f"{name}.json"
+    if not row_file.exists():
+        spec = FlightSpec(seed=seed, width=320, height=180, fps=30.0, effects=CONDITIONS[condition])
+        row = write_flight(out, spec, name=name)
+        row_file.write_text(json.dumps(row))
+    row = json.loads(row_file.read_text())
+    truth = [Segment(t["start_frame"], t["end_frame"], t["phase"]) for t in row["truth"]]
+    analysis = analyze_video(video, DEFAULT)
+    agree = episode_agreement(truth, analysis.segments, len(analysis.states))
+    return {
+        "seed": seed, "condition": condition, "spins": agree.truth, "found": agree.matched,
+        "false": agree.predicted - agree.matched, "jaccard": jaccard(truth, analysis.segments),
+        "normal": agree.normal_frames, "labelled": agree.normal_labelled,
+    }  # fmt: skip
+
+
+def main() -> None:
+    if len(sys.argv) < 2:
+        raise SystemExit(__doc__)
+    out = Path(sys.argv[1])
+    count = int(sys.argv[2]) if len(sys.argv) > 2 else 3
+    first = int(sys.argv[3]) if len(sys.argv) > 3 else 100
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = [(out, seed, c) for seed in range(first, first + count) for c in CONDITIONS]
+    with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as pool:
+        rows = list(pool.map(one, jobs))
+    (out / "results.json").write_text(json.dumps(rows, indent=1))
+    print(f"{count} sorties from seed {first}, 320x180 at 30 fps, default preset")
+    print("| effect | spins found | false spins | mean Jaccard | minimum | normal flight labelled |")
+    print("|---|---|---|---|---|---|")
+    for condition in CONDITIONS:
+        mine = [r for r in rows if r["condition"] == condition]
+        scores = [r["jaccard"] or 0.0 for r in mine if r["spins"]]
+        labelled = sum(r["labelled"] for r in mine) / max(sum(r["normal"] for r in mine), 1)
+        print(
+            f"| {condition} | {sum(r['found'] for r in mine)} of {sum(r['spins'] for r in mine)} "
+            f"| {sum(r['false'] for r in mine)} | {np.mean(scores):.3f} | {min(scores):.3f} "
+            f"| {100 * labelled:.2f} % |"
+        )
+
+
+if __name__ == "__main__":
+    main()
