@@ -181,9 +181,11 @@ def with_rolling_shutter(
         turn, _ = cv2.Rodrigues(rotations[a].T @ rotations[b])
         per_row = _rotations(share[:, None] * turn.ravel()[None, :])  # (H, 3, 3)
         seen = np.einsum("hij,hwj->hwi", per_row, rays) @ k.T
-        z = np.where(np.abs(seen[..., 2]) > 1e-9, seen[..., 2], 1e-9)
-        map_x = (seen[..., 0] / z).astype(np.float32)
-        map_y = (seen[..., 1] / z).astype(np.float32)
+        z = np.maximum(seen[..., 2], 1e-6)  # a ray turned behind the camera lands off the frame
+        # Clipped to a band around the frame: remap's fixed-point lookup overflows (and can
+        # read outside the image) on coordinates of millions of pixels.
+        map_x = np.clip(seen[..., 0] / z, -camera.width, 2 * camera.width).astype(np.float32)
+        map_y = np.clip(seen[..., 1] / z, -camera.height, 2 * camera.height).astype(np.float32)
         yield np.asarray(
             cv2.remap(frame, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE), np.uint8
         )
