@@ -80,7 +80,7 @@ class Episode:
         )
 
 
-def _runs(flags: Sequence[bool], bridge: int) -> list[tuple[int, int]]:
+def bridged_runs(flags: Sequence[bool], bridge: int) -> list[tuple[int, int]]:
     """Half-open runs of True, joining runs separated by fewer than ``bridge`` False frames."""
     runs: list[tuple[int, int]] = []
     i, n = 0, len(flags)
@@ -218,7 +218,7 @@ def find_episodes(
     most_unknown = round(ONSET_UNKNOWN_S * fps)
     cores = [
         (a, b)
-        for a, b in _runs([s == Phase.ROTATION for s in states], bridge)
+        for a, b in bridged_runs([s == Phase.ROTATION for s in states], bridge)
         if sum(1 for s in states[a:b] if s == Phase.ROTATION) >= shortest
         and _is_spin(camera_rate_deg_s[a:b], params)
     ]
@@ -247,12 +247,12 @@ def _end(
     least ``level_run`` frames with neither flag (rotation read during the pull-up is part
     of it), or the end of the video. Without one: the end of the dive.
     """
-    pulls = _runs([s == Phase.RECOVERY for s in states[core_end:ceiling]], bridge)
+    pulls = bridged_runs([s == Phase.RECOVERY for s in states[core_end:ceiling]], bridge)
     for a, b in pulls:
         if a >= max_dive:
             break
         if b - a >= bridge:
-            level = _runs([s == Phase.DIVING for s in states[core_end + b : ceiling]], 1)
+            level = bridged_runs([s == Phase.DIVING for s in states[core_end + b : ceiling]], 1)
             after = next((c for c, d in level if d - c >= level_run), None)
             return ceiling if after is None else core_end + b + after
     i = core_end

@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pipeline.cues.gyro import vectors_per_frame
-from pipeline.flight.episodes import LEVEL_S, Episode, episode_states
+from pipeline.flight.episodes import LEVEL_S, Episode, bridged_runs, episode_states
 from pipeline.method.params import Params
 from pipeline.method.types import Phase
 
@@ -65,18 +65,6 @@ def frame_vectors(
     shape (F, 3), deg/s (NaN rows: no sample)."""
     times = np.asarray(times_s, np.float64)
     return vectors_per_frame(times, lowpassed(times, gyro_deg_s), np.asarray(frame_times_s, np.float64))
-
-
-def _runs(flags: npt.NDArray[np.bool_], bridge: int) -> list[tuple[int, int]]:
-    """Runs of True as ``[start, end)``, gaps shorter than ``bridge`` frames bridged."""
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], flags.astype(np.int8), [0]])))
-    runs: list[tuple[int, int]] = []
-    for a, b in zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True):
-        if runs and a - runs[-1][1] < bridge:
-            runs[-1] = (runs[-1][0], b)
-        else:
-            runs.append((a, b))
-    return runs
 
 
 def _first_held(flags: npt.NDArray[np.bool_], start: int, stop: int, length: int) -> int | None:
@@ -120,7 +108,7 @@ def gyro_episodes(omega_deg_s: npt.ArrayLike, fps: float, params: Params) -> lis
     level_run = max(1, round(LEVEL_S * fps))
     max_dive = round(params.max_dive_s * fps)
     episodes: list[Episode] = []
-    for a, b in _runs(rate >= params.spin_min_rate_deg_s, bridge):
+    for a, b in bridged_runs((rate >= params.spin_min_rate_deg_s).tolist(), bridge):
         floor = episodes[-1].end if episodes else 0
         if b - a < shortest or a < floor:
             continue  # too short for a spin, or turning again inside the last one's recovery
