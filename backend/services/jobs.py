@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from backend import store
-from backend.db import Connection, connect
+from backend.db import Connection, connect, transaction
 from backend.files.previews import PREVIEW_WIDTH, PreviewWriter, preview_dir
 from backend.files.results import CHECKPOINT, ResultsWriter
 from backend.services.background import BackgroundLoop
@@ -187,23 +187,26 @@ def run_job(job: JobSpec) -> None:
             previews.finish()
             previews = None
         store.set_progress(conn, job.analysis_id, len(states), len(states) / max(wall, 1e-6))
-        row = store.get_analysis(conn, job.analysis_id)
-        if row is not None:  # None: the video was deleted meanwhile
-            tiers.create_tier(
-                conn,
-                row.video_id,
-                f"{METHOD_TIER} #{job.analysis_id}",
-                "method",
-                segments,
-                "spinphase",
-                analysis_id=job.analysis_id,
-            )
-            if by_gyro is not None:  # the phases by the camera's gyroscope alone, to compare
+        # The tiers and "done" as one change: a server dying between them leaves the job to
+        # run again, not a method tier whose name the rerun would then collide with.
+        with transaction(conn):
+            row = store.get_analysis(conn, job.analysis_id)
+            if row is not None:  # None: the video was deleted meanwhile
                 tiers.create_tier(
-                    conn, row.video_id, f"{GYRO_TIER} #{job.analysis_id}", "method",
-                    by_gyro.segments, "spinphase", analysis_id=job.analysis_id,
-                )  # fmt: skip
-        store.finish(conn, job.analysis_id, "done", timings=timings, frames_done=len(states))
+                    conn,
+                    row.video_id,
+                    f"{METHOD_TIER} #{job.analysis_id}",
+                    "method",
+                    segments,
+                    "spinphase",
+                    analysis_id=job.analysis_id,
+                )
+                if by_gyro is not None:  # the phases by the camera's gyroscope alone, to compare
+                    tiers.create_tier(
+                        conn, row.video_id, f"{GYRO_TIER} #{job.analysis_id}", "method",
+                        by_gyro.segments, "spinphase", analysis_id=job.analysis_id,
+                    )  # fmt: skip
+            store.finish(conn, job.analysis_id, "done", timings=timings, frames_done=len(states))
     except CancelledError:
         _abandon(writer, previews)
         writer = previews = None

@@ -50,6 +50,23 @@ def test_an_analysis_of_the_gopro_clip_keeps_its_gyroscope_per_frame(
     assert all(a == pytest.approx(b, rel=1e-3, abs=0.01) for a, b in pairs)
 
 
+@pytest.mark.shared_data
+def test_an_analysis_whose_second_tier_cannot_be_written_keeps_neither(
+    client: TestClient, shared_data: Path
+) -> None:
+    # The tiers and "done" are one change: a job stopped between its method tier and its
+    # gyroscope tier must leave no method tier behind for its rerun to collide with.
+    video = upload(client, shared_data / "video" / "gpmf_karma.mp4").json()
+    aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
+    taken = client.post(f"/api/videos/{video['id']}/tiers", json={"name": f"gyroscope #{aid}"})
+    assert taken.status_code == 201, taken.text
+    ended = wait_for(client, aid)
+    assert ended["status"] == "failed" and f"gyroscope #{aid}" in ended["error"]
+    names = [t["name"] for t in client.get(f"/api/videos/{video['id']}/tiers").json()]
+    assert names == [f"gyroscope #{aid}"]  # the one already there, and no method tier
+    assert client.get(f"/api/tiers/{taken.json()['id']}").json()["version"] == 1
+
+
 def test_a_video_without_a_motion_track_says_so(client: TestClient, tiny_video: Path) -> None:
     video = upload(client, tiny_video).json()
     aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
