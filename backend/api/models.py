@@ -132,6 +132,8 @@ class ParamField(BaseModel):
     table2: str
     doc: str
     choices: list[Any] | None = None
+    step: str  # the step of the method it belongs to, as METHOD.md numbers them
+    paper_name: str | None = None  # its name in the paper's Table 2, where it has one
 
 
 class ParamsOut(BaseModel):

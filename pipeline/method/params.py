@@ -341,6 +341,17 @@ class Params:
         low=0,
         high=10,
     )
+    level_slide_fh_s: float = _p(
+        0.1,
+        "frame heights/s",
+        "-",
+        "a pull-up is over where the ground slides down the frame slower than this (the dense flow's "
+        "and the profile's running medians: sub-pixel, unlike the keypoints' shift) although the rule "
+        "still reads recovery: about the 5 deg/s of level flight with a 50 deg vertical field; a "
+        "shake dithering the keypoints, or a slow climb, is not a pull-up; 0: off",
+        low=0,
+        high=10,
+    )
 
     def __post_init__(self) -> None:
         kept: Any = self.min_kept_pairs
@@ -482,12 +493,56 @@ def validate(params: Params) -> list[str]:
     return problems
 
 
+#: The steps of the method the fields belong to, each from its first field on (the fields are
+#: declared step by step), titled as METHOD.md numbers them.
+STEPS: tuple[tuple[str, str], ...] = (
+    ("process_width", "Processing size and the aircraft in view"),
+    ("contrast", "Step 1: keypoints and matching"),
+    ("k_sigma", "Step 2: faulty matches (Eq. 2)"),
+    ("ar_eps_px", "Steps 3-4: the voting accumulators A_R and A_T (Eq. 3-4)"),
+    ("camera_hfov_deg", "The camera's lens"),
+    ("spread", "Step 5: histogram spread (Eq. 5)"),
+    ("rules", "Step 6: state rules (Eq. 6-8)"),
+    ("min_profile_down_fh_s", "Step 6: low-texture cues"),
+    ("ordered", "Step 7: ordered phases and spin episodes"),
+)
+
+#: The paper's own names (METHOD.md, Table 2) of the fields it has.
+PAPER_NAMES: dict[str, str] = {
+    "metric_threshold": "MetricThreshold",
+    "num_octaves": "NumOctaves",
+    "num_scale_levels": "NumScaleLevels",
+    "feature_size": "FeatureSize",
+    "match_threshold_pct": "MatchThreshold",
+    "metric": "Metric",
+    "k_sigma": "k",
+    "t_r": "T_R",
+    "dead_r": "dR",
+    "t_t": "T_T",
+    "dead_t": "dT",
+    "eps_f_deg": "eps_F",
+}
+
+
 def describe() -> list[dict[str, Any]]:
-    """Every field with its default, unit, Table 2 range, doc and allowed values (for help and the UI)."""
+    """Every field with its default, unit, Table 2 range, doc, allowed values, the step it
+    belongs to and the paper's name for it (for help and the UI)."""
     out = []
+    starts = dict(STEPS)
+    step = STEPS[0][1]
     for f in fields(Params):
+        step = starts.get(f.name, step)
         default = f.default if f.default is not MISSING else None
-        out.append({"name": f.name, "default": default, **f.metadata, "choices": _CHOICES.get(f.name)})
+        out.append(
+            {
+                "name": f.name,
+                "default": default,
+                **f.metadata,
+                "choices": _CHOICES.get(f.name),
+                "step": step,
+                "paper_name": PAPER_NAMES.get(f.name),
+            }
+        )
     return out
 
 

@@ -49,6 +49,8 @@ def test_params_lists_presets_and_every_field_with_choices(client: TestClient) -
     assert fields["detector"]["choices"] == ["klt", "orb", "sift", "akaze"]
     assert fields["k_sigma"]["unit"] == "sigma" and fields["k_sigma"]["table2"] == "1..6"
     assert fields["t_r"]["choices"] is None
+    assert fields["t_r"]["paper_name"] == "T_R" and fields["t_r"]["step"] == "Step 6: state rules (Eq. 6-8)"
+    assert fields["ratio"]["paper_name"] is None and fields["ratio"]["step"].startswith("Step 1")
     assert set(fields) == set(body["presets"]["default"])
 
 

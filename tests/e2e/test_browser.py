@@ -69,6 +69,17 @@ def test_upload_analyse_step_seek_and_read_agreement(
         re.compile(r"^1 spin: \d+\.\d turns (left|right) at \d+ °/s$")
     )
 
+    # The parameters dialog: grouped by the method's steps, the paper's names beside ours.
+    row.get_by_role("button", name="Params…").click()
+    dialog = page.get_by_role("dialog", name="analysis parameters")
+    rules = dialog.locator("fieldset", has_text="Step 6: state rules (Eq. 6-8)")
+    expect(rules.locator("label", has_text="t_r (T_R)")).to_be_visible()
+    expect(dialog.locator("fieldset legend")).to_have_count(9)
+    rules.locator("label", has_text="t_r (T_R)").locator("input").fill("0.2")
+    expect(rules.locator("legend")).to_contain_text("(1 changed)")
+    dialog.get_by_role("button", name="Close").click()
+    expect(dialog).to_have_count(0)
+
     row.get_by_role("link", name=short_spin.video.stem).click()
     expect(page.get_by_test_id("curves").locator(".uplot")).to_have_count(4, timeout=10_000)
     expect(page.get_by_test_id("curves")).to_contain_text("rows sliding down fh/s")  # the brightness cues

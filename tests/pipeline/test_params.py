@@ -12,7 +12,9 @@ from pipeline.method.params import (
     DEFAULT,
     MAX_AR_CELLS,
     PAPER,
+    PAPER_NAMES,
     PRESETS,
+    STEPS,
     Params,
     ar_cells,
     describe,
@@ -25,6 +27,20 @@ from pipeline.tuning.fssrs import MOTION_AXES, PAPER_AXES
 def test_every_field_documents_unit_range_and_meaning() -> None:
     for row in describe():
         assert row["unit"] and row["table2"] and row["doc"], row["name"]
+
+
+def test_every_field_belongs_to_a_step_in_the_methods_order_and_the_papers_keep_their_names() -> None:
+    names = [f.name for f in fields(Params)]
+    starts = [names.index(first) for first, _title in STEPS]  # a misspelt start raises here
+    assert starts == sorted(starts) and starts[0] == 0
+    rows = describe()
+    steps = [row["step"] for row in rows]
+    assert [t for i, t in enumerate(steps) if i == 0 or t != steps[i - 1]] == [t for _f, t in STEPS]
+    by_name = {row["name"]: row for row in rows}
+    assert by_name["t_r"]["step"].startswith("Step 6") and by_name["t_r"]["paper_name"] == "T_R"
+    assert by_name["level_slide_fh_s"]["step"].startswith("Step 7")
+    # Table 2's names are the paper's parameters, whose range it gives.
+    assert all(by_name[name]["table2"] != "-" for name in PAPER_NAMES)
 
 
 def test_the_paper_preset_is_table_3() -> None:

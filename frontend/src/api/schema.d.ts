@@ -1909,6 +1909,10 @@ export interface components {
             doc: string;
             /** Name */
             name: string;
+            /** Paper Name */
+            paper_name?: string | null;
+            /** Step */
+            step: string;
             /** Table2 */
             table2: string;
             /** Unit */

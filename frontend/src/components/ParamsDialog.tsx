@@ -1,6 +1,8 @@
-// Start an analysis with edited parameters: every field with its unit, the paper's range and doc.
+// Start an analysis with edited parameters: every field with its unit, the paper's range and doc,
+// grouped by the step of the method it belongs to, with the paper's name where it has one.
 import { useMemo, useState } from "react";
 import type { ParamsInfo } from "../api/client";
+import { changedIn, groupBySteps } from "../lib/params";
 
 export function ParamsDialog(props: {
   info: ParamsInfo;
@@ -38,36 +40,47 @@ export function ParamsDialog(props: {
           </select>
         </label>
         <div className="fields">
-          {props.info.fields
-            .filter((f) => f.name !== "static_mask")
-            .map((f) => {
-              const value = values[f.name];
-              const changed = f.name in edits;
-              return (
-                // biome-ignore lint/a11y/noLabelWithoutControl: its control is one of the three below
-                <label key={f.name} className={changed ? "changed" : ""} title={f.doc}>
-                  <span className="name">{f.name}</span>
-                  {f.choices ? (
-                    <select value={String(value)} onChange={(e) => set(f.name, e.target.value)}>
-                      {f.choices.map((c) => (
-                        <option key={String(c)}>{String(c)}</option>
-                      ))}
-                    </select>
-                  ) : typeof value === "boolean" ? (
-                    <input type="checkbox" checked={value} onChange={(e) => set(f.name, e.target.checked)} />
-                  ) : (
-                    <input
-                      type="number"
-                      step="any"
-                      value={String(value)}
-                      onChange={(e) => set(f.name, e.target.value === "" ? value : Number(e.target.value))}
-                    />
-                  )}
-                  <span className="unit">{f.unit !== "-" ? f.unit : ""}</span>
-                  <span className="range muted small">{f.table2 !== "-" ? `paper: ${f.table2}` : ""}</span>
-                </label>
-              );
-            })}
+          {groupBySteps(props.info.fields.filter((f) => f.name !== "static_mask")).map((group) => {
+            const changed = changedIn(group, edits);
+            return (
+              <fieldset key={group.step} className="step">
+                <legend>
+                  {group.step}
+                  {changed > 0 && <span className="muted small"> ({changed} changed)</span>}
+                </legend>
+                {group.fields.map((f) => {
+                  const value = values[f.name];
+                  return (
+                    // biome-ignore lint/a11y/noLabelWithoutControl: its control is one of the three below
+                    <label key={f.name} className={f.name in edits ? "changed" : ""} title={f.doc}>
+                      <span className="name">
+                        {f.name}
+                        {f.paper_name && <span className="paper-name"> ({f.paper_name})</span>}
+                      </span>
+                      {f.choices ? (
+                        <select value={String(value)} onChange={(e) => set(f.name, e.target.value)}>
+                          {f.choices.map((c) => (
+                            <option key={String(c)}>{String(c)}</option>
+                          ))}
+                        </select>
+                      ) : typeof value === "boolean" ? (
+                        <input type="checkbox" checked={value} onChange={(e) => set(f.name, e.target.checked)} />
+                      ) : (
+                        <input
+                          type="number"
+                          step="any"
+                          value={String(value)}
+                          onChange={(e) => set(f.name, e.target.value === "" ? value : Number(e.target.value))}
+                        />
+                      )}
+                      <span className="unit">{f.unit !== "-" ? f.unit : ""}</span>
+                      <span className="range muted small">{f.table2 !== "-" ? `paper: ${f.table2}` : ""}</span>
+                    </label>
+                  );
+                })}
+              </fieldset>
+            );
+          })}
         </div>
         <div className="buttons">
           <button type="button" onClick={props.onClose}>
