@@ -16,8 +16,9 @@ An episode is found from the rules' per-frame states and two measures the record
    (``Evidence.yaw_rate_deg_s``), not the whole camera rate, because the nose dropping in
    the entry turns the camera about its x axis, which is not yet the spin.
 3. **Its end**: the first pull-up (``recovery`` frames) that starts within ``max_dive_s``
-   of the core, until level flight follows (``episode_gap_s`` with neither flag); without one,
-   the dive as far as it goes within ``max_dive_s``. A core starting less than
+   of the core, until level flight follows (``LEVEL_S`` with neither flag, or with the ground
+   sliding down slower than ``level_slide_fh_s``); without one, the dive as far as it goes
+   within ``max_dive_s``. A core starting less than
    ``spin_spacing_s`` after that end is not a new spin (a new entry needs a stall first):
    rotation read during the pull-up, whose episode then runs on to the pull-up after it.
 4. Inside ``[onset, end)`` the ordered segmentation rotation -> diving -> recovery.
@@ -167,6 +168,22 @@ def spin_rates(
     return camera, yaw
 
 
+def slide_rates(evidence: Sequence[Evidence | None]) -> list[float | None]:
+    """How fast the ground slides down the frame, per frame, where it moves measurably (None
+    elsewhere, and where neither cue is known): the faster of the dense flow's and the row
+    profile's running medians (frame heights/s), which follow a sub-pixel drift that the
+    keypoints' whole-pixel shift cannot."""
+    out: list[float | None] = []
+    for e in evidence:
+        known = (
+            []
+            if e is None or e.static
+            else [v for v in (e.flow_down_fh_s, e.profile_down_fh_s) if v is not None]
+        )
+        out.append(max(known) if known else None)
+    return out
+
+
 def fitted_rate(evidence: Evidence) -> float | None:
     """The camera rate fitted on a frame, or None where it says nothing: not fitted, or fitted
     under ``STILL_FIT_DEG_S`` on pairs that barely moved (they may sit on the codec's edges)."""
@@ -180,6 +197,7 @@ def find_episodes(
     yaw_rate_deg_s: Sequence[float | None],
     fps: float,
     params: Params,
+    slide_down_fh_s: Sequence[float | None] | None = None,
 ) -> list[Episode]:
     """The spin episodes of a flight, in time order (see the module for the reading).
 
@@ -195,7 +213,11 @@ def find_episodes(
         Frame rate, for the durations in ``params``.
     params : Params
         ``spin_min_s``, ``spin_min_rate_deg_s``, ``spin_onset_share``, ``max_dive_s``,
-        ``episode_gap_s``.
+        ``episode_gap_s``, ``level_slide_fh_s``.
+    slide_down_fh_s : sequence of float or None, optional
+        How fast the ground slides down the frame where it moves (:func:`slide_rates`; None:
+        not known). A ``recovery`` frame sliding slower than ``level_slide_fh_s`` is level
+        flight. Without it, only the rules' states end a pull-up.
 
     Returns
     -------
@@ -208,6 +230,8 @@ def find_episodes(
             f"states, camera rates and yaw rates differ in length: "
             f"{n}, {len(camera_rate_deg_s)}, {len(yaw_rate_deg_s)}"
         )
+    if slide_down_fh_s is not None and len(slide_down_fh_s) != n:
+        raise ValueError(f"states and slide rates differ in length: {n}, {len(slide_down_fh_s)}")
     if fps <= 0:
         raise ValueError(f"fps must be > 0, got {fps}")
     bridge = max(1, round(params.episode_gap_s * fps))
@@ -216,6 +240,7 @@ def find_episodes(
     spacing = round(params.spin_spacing_s * fps)
     level_run = max(1, round(LEVEL_S * fps))
     most_unknown = round(ONSET_UNKNOWN_S * fps)
+    pulling = _pulling(states, slide_down_fh_s, params.level_slide_fh_s)
     cores = [
         (a, b)
         for a, b in bridged_runs([s == Phase.ROTATION for s in states], bridge)
@@ -227,32 +252,53 @@ def find_episodes(
         if windows and a < windows[-1][1] + spacing:
             # Too soon after the last pull-up for a new entry: rotation read within it.
             first, last = windows[-1]
-            windows[-1] = (first, max(last, _end(states, b, n, max_dive, bridge, level_run)))
+            windows[-1] = (first, max(last, _end(states, pulling, b, n, max_dive, bridge, level_run)))
             continue
         floor = windows[-1][1] if windows else 0
         start = _onset(a, yaw_rate_deg_s, floor, _median(yaw_rate_deg_s[a:b]), params, most_unknown)
         if not windows and start < bridge:
             start = 0  # the recording began in the spin: a pause at its start is bridged too
-        windows.append((start, _end(states, b, n, max_dive, bridge, level_run)))
+        windows.append((start, _end(states, pulling, b, n, max_dive, bridge, level_run)))
     return [_phases(states, a, b) for a, b in windows]
 
 
+def _pulling(
+    states: Sequence[Phase], slide_down_fh_s: Sequence[float | None] | None, level_fh_s: float
+) -> list[bool]:
+    """Per frame, whether it is part of a pull-up: ``recovery`` by the rules, and not sliding
+    down measurably slower than level flight allows (a shake of a few tenths of a degree
+    dithers the keypoints' shift into a whole pixel down every few frames)."""
+    if slide_down_fh_s is None or level_fh_s <= 0:
+        return [s == Phase.RECOVERY for s in states]
+    return [
+        s == Phase.RECOVERY and (v is None or v >= level_fh_s)
+        for s, v in zip(states, slide_down_fh_s, strict=True)
+    ]
+
+
 def _end(
-    states: Sequence[Phase], core_end: int, ceiling: int, max_dive: int, bridge: int, level_run: int
+    states: Sequence[Phase],
+    pulling: Sequence[bool],
+    core_end: int,
+    ceiling: int,
+    max_dive: int,
+    bridge: int,
+    level_run: int,
 ) -> int:
     """The frame after the episode whose rotation core ends at ``core_end``.
 
-    With a pull-up (a recovery run of at least ``bridge`` frames, pauses shorter than that
-    bridged) starting within ``max_dive``: where level flight follows it, the first run of at
-    least ``level_run`` frames with neither flag (rotation read during the pull-up is part
-    of it), or the end of the video. Without one: the end of the dive.
+    With a pull-up (a run of ``pulling`` frames of at least ``bridge``, pauses shorter than
+    that bridged) starting within ``max_dive``: where level flight follows it, the first run
+    of at least ``level_run`` frames neither rotating nor pulling (rotation read during the
+    pull-up is part of it), or the end of the video. Without one: the end of the dive.
     """
-    pulls = bridged_runs([s == Phase.RECOVERY for s in states[core_end:ceiling]], bridge)
+    pulls = bridged_runs(pulling[core_end:ceiling], bridge)
     for a, b in pulls:
         if a >= max_dive:
             break
         if b - a >= bridge:
-            level = bridged_runs([s == Phase.DIVING for s in states[core_end + b : ceiling]], 1)
+            after_pull = range(core_end + b, ceiling)
+            level = bridged_runs([states[i] != Phase.ROTATION and not pulling[i] for i in after_pull], 1)
             after = next((c for c, d in level if d - c >= level_run), None)
             return ceiling if after is None else core_end + b + after
     i = core_end
@@ -306,6 +352,7 @@ def final_timeline(
     yaw_rate_deg_s: Sequence[float | None],
     fps: float,
     params: Params,
+    slide_down_fh_s: Sequence[float | None] | None = None,
 ) -> tuple[list[Phase], list[Episode]]:
     """The decided timeline of a video from the rules' per-frame states: with ``episodes``,
     its spin episodes and ``no spin`` elsewhere; without, one recovery (ordered if
@@ -313,7 +360,7 @@ def final_timeline(
 
     Parameters
     ----------
-    states, camera_rate_deg_s, yaw_rate_deg_s, fps, params
+    states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s
         As for :func:`find_episodes`.
 
     Returns
@@ -323,7 +370,7 @@ def final_timeline(
     episodes : list of Episode
     """
     if params.episodes:
-        found = find_episodes(states, camera_rate_deg_s, yaw_rate_deg_s, fps, params)
+        found = find_episodes(states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s)
         return episode_states(found, len(states)), found
     final = ordered_states(list(states)) if params.ordered else list(states)
     return final, episodes_of(final)

@@ -38,7 +38,7 @@ from pipeline.analysis.evaluation import jaccard
 from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.executor import Executor, TaskFailedError
 from pipeline.cues.profile import DRIFT_CUES, ProfileTrack, SearchedTurns, search_pair, seen_turn_deg_s
-from pipeline.flight.episodes import final_timeline, phase_segments, spin_rates
+from pipeline.flight.episodes import final_timeline, phase_segments, slide_rates, spin_rates
 from pipeline.io.video import iter_grey, probe
 from pipeline.method.features import detect, match
 from pipeline.method.params import Params
@@ -316,7 +316,8 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
     items = evidence_of(evidence, params)
     raw = decide_sequence(items, params)
     camera, yaw = spin_rates([None, *items], params)
-    return final_timeline(raw, camera, yaw, float(evidence["fps"][0]), params)[0]
+    fps = float(evidence["fps"][0])
+    return final_timeline(raw, camera, yaw, fps, params, slide_rates([None, *items]))[0]
 
 
 # --- the search -------------------------------------------------------------------------

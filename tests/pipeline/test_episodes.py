@@ -167,3 +167,44 @@ def test_a_rate_fitted_to_still_pairs_is_known_only_when_it_turns() -> None:
         [None, None, 30.0, 4.0, None, 90.0],
         [None, None, 20.0, 3.0, None, 90.0],
     )
+
+
+def test_a_pull_up_ends_where_the_ground_stops_sliding_though_a_shake_still_reads_recovery() -> None:
+    # After a 40-frame pull-up the rules read recovery one frame in three for 4 s: a shake of a
+    # few tenths of a degree dithers the keypoints' shift into a whole pixel down. The dense
+    # flow's running median says the ground barely slides (0.03 frame heights/s).
+    flicker = [U if i % 3 == 0 else D for i in range(120)]
+    states = [R] * 60 + [D] * 30 + [U] * 40 + flicker + [D] * 60
+    rates: list[float | None] = [150.0] * 60 + [5.0] * (len(states) - 60)
+    slide: list[float | None] = [0.0] * 90 + [0.5] * 40 + [0.03] * 120 + [0.0] * 60
+    last_flicker = 130 + 117 + 1
+    (by_rules,) = find_episodes(states, rates, rates, FPS, DEFAULT)
+    assert by_rules.end == last_flicker  # the flicker, bridged, keeps the pull-up on
+    (by_slide,) = find_episodes(states, rates, rates, FPS, DEFAULT, slide)
+    assert (by_slide.start, by_slide.diving_end, by_slide.end) == (0, 90, 130)
+    # A slow pull-up that still slides as fast as the threshold stays one.
+    slow = slide[:130] + [DEFAULT.level_slide_fh_s] * 120 + slide[250:]
+    assert find_episodes(states, rates, rates, FPS, DEFAULT, slow)[0].end == last_flicker
+    # Where the slide is not known, the rules' states decide as before; 0 switches it off.
+    unknown: list[float | None] = slide[:130] + [None] * 120 + slide[250:]
+    assert find_episodes(states, rates, rates, FPS, DEFAULT, unknown)[0].end == last_flicker
+    assert (
+        find_episodes(states, rates, rates, FPS, DEFAULT.with_(level_slide_fh_s=0), slide)[0].end
+        == last_flicker
+    )
+    with pytest.raises(ValueError, match="slide rates differ in length"):
+        find_episodes(states, rates, rates, FPS, DEFAULT, slide[:-1])
+
+
+def test_the_slide_is_read_only_where_the_ground_moves() -> None:
+    from pipeline.flight.episodes import slide_rates
+    from pipeline.method.rules import Evidence
+
+    frames = [
+        None,
+        Evidence(flow_down_fh_s=0.02, profile_down_fh_s=0.3),  # the faster cue
+        Evidence(flow_down_fh_s=0.4, profile_down_fh_s=None),
+        Evidence(flow_down_fh_s=0.4, static=True),  # no ground moves: the rules' own cues decide
+        Evidence(),
+    ]
+    assert slide_rates(frames) == [None, 0.3, 0.4, None, None]
