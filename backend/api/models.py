@@ -76,6 +76,7 @@ class AnalysisOut(BaseModel):
 
     id: int
     video_id: int
+    number: int  # 1, 2, ... per video, as they were made (its tiers are 'our method #number')
     status: Literal["queued", "running", "done", "failed", "cancelled"]
     preset: str | None
     params: dict[str, Any]
@@ -99,7 +100,7 @@ class AnalysisOut(BaseModel):
         if row.status == "running" and row.frames_per_s:
             eta = max(0.0, (row.frames_total - row.frames_done) / row.frames_per_s)
         return cls(
-            id=row.id, video_id=row.video_id, status=row.status, preset=row.preset,
+            id=row.id, video_id=row.video_id, number=row.number, status=row.status, preset=row.preset,
             params=current_names(row.params),
             code_version=row.code_version, frames_done=row.frames_done, frames_total=row.frames_total,
             frames_per_s=row.frames_per_s, eta_s=eta, error=row.error, cancel_requested=row.cancel_requested,

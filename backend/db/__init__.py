@@ -223,6 +223,16 @@ MIGRATIONS: tuple[str, ...] = (
     CREATE INDEX share_links_by_video ON share_links(video_id);
     ALTER TABLE comments ADD COLUMN mark TEXT;
     """,
+    # 9: analyses numbered per video, 1, 2, ... as they were made (an analysis is never
+    # deleted but with its video, so a number is never given twice).
+    """
+    ALTER TABLE analyses ADD COLUMN number INTEGER NOT NULL DEFAULT 0;
+    UPDATE analyses SET number = (
+        SELECT COUNT(*) FROM analyses AS earlier
+        WHERE earlier.video_id = analyses.video_id AND earlier.id <= analyses.id
+    );
+    CREATE UNIQUE INDEX analyses_number_per_video ON analyses(video_id, number);
+    """,
 )
 REBUILDS = "-- REBUILDS"  # a migration that rebuilds a table runs with foreign keys off, then checks them
 

@@ -195,7 +195,7 @@ def run_job(job: JobSpec) -> None:
                 tiers.create_tier(
                     conn,
                     row.video_id,
-                    f"{METHOD_TIER} #{job.analysis_id}",
+                    f"{METHOD_TIER} #{row.number}",  # numbered per video, as the app shows it
                     "method",
                     segments,
                     "spinphase",
@@ -203,7 +203,7 @@ def run_job(job: JobSpec) -> None:
                 )
                 if by_gyro is not None:  # the phases by the camera's gyroscope alone, to compare
                     tiers.create_tier(
-                        conn, row.video_id, f"{GYRO_TIER} #{job.analysis_id}", "method",
+                        conn, row.video_id, f"{GYRO_TIER} #{row.number}", "method",
                         by_gyro.segments, "spinphase", analysis_id=job.analysis_id,
                     )  # fmt: skip
             store.finish(conn, job.analysis_id, "done", timings=timings, frames_done=len(states))

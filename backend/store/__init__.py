@@ -62,6 +62,7 @@ class AnalysisRow:
 
     id: int
     video_id: int
+    number: int  # 1, 2, ... per video, as they were made
     status: Status
     preset: str | None
     params: dict[str, Any]
@@ -183,13 +184,17 @@ def insert_analysis(
     conn: sqlite3.Connection, video_id: int, preset: str | None, params: dict[str, Any], code_version: str,
     frames_total: int, created_by: str,
 ) -> AnalysisRow:  # fmt: skip
-    """Queue an analysis."""
+    """Queue an analysis, numbered after the video's last one."""
     with transaction(conn):
+        (last,) = conn.execute(
+            "SELECT COALESCE(MAX(number), 0) FROM analyses WHERE video_id=?", (video_id,)
+        ).fetchone()
         cur = conn.execute(
-            "INSERT INTO analyses (video_id, status, preset, params_json, code_version, frames_total,"
-            " created_at, created_by) VALUES (?, 'queued', ?, ?, ?, ?, ?, ?)",
+            "INSERT INTO analyses (video_id, number, status, preset, params_json, code_version,"
+            " frames_total, created_at, created_by) VALUES (?, ?, 'queued', ?, ?, ?, ?, ?, ?)",
             (
                 video_id,
+                int(last) + 1,
                 preset,
                 json.dumps(params, sort_keys=True),
                 code_version,

@@ -198,12 +198,12 @@ def test_a_restart_requeues_what_was_running(tmp_path: Path, short_spin) -> None
         video = upload(client, short_spin.video).json()
     conn = sqlite3.connect(data / "spinphase.db")
     conn.row_factory = sqlite3.Row
-    for attempts in (0, 5):  # one left running once, one already tried too often
+    for number, attempts in ((1, 0), (2, 5)):  # one left running once, one already tried too often
         conn.execute(
-            "INSERT INTO analyses (video_id, status, params_json, code_version, frames_total, created_at,"
-            " created_by, attempts, started_at)"
-            " VALUES (?, 'running', '{}', 'x', ?, 'now', 'local', ?, 'now')",
-            (video["id"], video["frame_count"], attempts),
+            "INSERT INTO analyses (video_id, number, status, params_json, code_version, frames_total,"
+            " created_at, created_by, attempts, started_at)"
+            " VALUES (?, ?, 'running', '{}', 'x', ?, 'now', 'local', ?, 'now')",
+            (video["id"], number, video["frame_count"], attempts),
         )
     conn.commit()
     conn.close()

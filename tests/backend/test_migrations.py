@@ -45,3 +45,21 @@ def test_widening_the_roles_keeps_users_their_sessions_tokens_and_comments(tmp_p
         conn.execute("DELETE FROM users WHERE id = 1")
     with pytest.raises(sqlite3.IntegrityError):
         conn.execute("INSERT INTO users VALUES (3, 'x', 'pilot', 'hash', 0, 't0', 't0')")
+
+
+def test_analyses_made_before_numbering_are_numbered_per_video_in_the_order_made(tmp_path: Path) -> None:
+    conn = at_version(tmp_path / "old.db", 8)
+    video = "(?, 'v', 'v.mp4', ?, 'sha', 1, 320, 180, 30, 1, 9, 0.3, 'h264', 0, 0, NULL, NULL, 't0', 'ivy')"
+    for vid in (1, 2):
+        conn.execute(f"INSERT INTO videos VALUES {video}", (vid, f"{vid}.mp4"))
+    for aid, vid in ((1, 1), (2, 2), (3, 1), (4, 1)):  # interleaved across the two videos
+        conn.execute(
+            "INSERT INTO analyses (id, video_id, status, params_json, code_version, frames_total,"
+            " created_at, created_by) VALUES (?, ?, 'done', '{}', 'x', 9, 't0', 'ivy')",
+            (aid, vid),
+        )
+    assert migrate(conn) == len(MIGRATIONS)
+    numbers = conn.execute("SELECT id, video_id, number FROM analyses ORDER BY id").fetchall()
+    assert [tuple(r) for r in numbers] == [(1, 1, 1), (2, 2, 1), (3, 1, 2), (4, 1, 3)]
+    with pytest.raises(sqlite3.IntegrityError):  # a number is one analysis's in its video
+        conn.execute("UPDATE analyses SET number = 1 WHERE id = 3")

@@ -20,7 +20,8 @@ def test_an_analysis_of_the_gopro_clip_keeps_its_gyroscope_per_frame(
     client: TestClient, shared_data: Path
 ) -> None:
     video = upload(client, shared_data / "video" / "gpmf_karma.mp4").json()
-    aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
+    queued = client.post(f"/api/videos/{video['id']}/analyses").json()
+    aid, number = queued["id"], queued["number"]
     assert wait_for(client, aid)["status"] == "done"
     body = client.get(f"/api/analyses/{aid}/motion").json()
     assert body["camera"] == "GoPro HERO5 Black" and body["samples"] == 4795
@@ -34,7 +35,7 @@ def test_an_analysis_of_the_gopro_clip_keeps_its_gyroscope_per_frame(
     # phase, beside the vision's, and nothing to compare.
     assert body["gyro_spins"] == 0 and body["gyro_jaccard"] is None
     listed = {t["name"]: t for t in client.get(f"/api/videos/{video['id']}/tiers").json()}
-    assert listed[f"gyroscope #{aid}"]["segments"] == [] and f"our method #{aid}" in listed
+    assert listed[f"gyroscope #{number}"]["segments"] == [] and f"our method #{number}" in listed
     # Exported for ELAN, the gyroscope is a track of its own beside the vision rates.
     bundle = client.get(f"/api/videos/{video['id']}/eaf", params={"curves": aid})
     with zipfile.ZipFile(io.BytesIO(bundle.content)) as files:
@@ -57,13 +58,14 @@ def test_an_analysis_whose_second_tier_cannot_be_written_keeps_neither(
     # The tiers and "done" are one change: a job stopped between its method tier and its
     # gyroscope tier must leave no method tier behind for its rerun to collide with.
     video = upload(client, shared_data / "video" / "gpmf_karma.mp4").json()
-    aid = client.post(f"/api/videos/{video['id']}/analyses").json()["id"]
-    taken = client.post(f"/api/videos/{video['id']}/tiers", json={"name": f"gyroscope #{aid}"})
+    queued = client.post(f"/api/videos/{video['id']}/analyses").json()
+    aid, number = queued["id"], queued["number"]
+    taken = client.post(f"/api/videos/{video['id']}/tiers", json={"name": f"gyroscope #{number}"})
     assert taken.status_code == 201, taken.text
     ended = wait_for(client, aid)
-    assert ended["status"] == "failed" and f"gyroscope #{aid}" in ended["error"]
+    assert ended["status"] == "failed" and f"gyroscope #{number}" in ended["error"]
     names = [t["name"] for t in client.get(f"/api/videos/{video['id']}/tiers").json()]
-    assert names == [f"gyroscope #{aid}"]  # the one already there, and no method tier
+    assert names == [f"gyroscope #{number}"]  # the one already there, and no method tier
     assert client.get(f"/api/tiers/{taken.json()['id']}").json()["version"] == 1
 
 

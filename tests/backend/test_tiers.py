@@ -87,13 +87,18 @@ def test_bad_segments_are_named_and_change_nothing(client: TestClient, short_spi
 
 
 def test_each_analysis_adds_a_read_only_method_tier_that_can_be_copied(
-    client: TestClient, short_spin
+    client: TestClient, short_spin, tiny_video
 ) -> None:
+    # Another video's analysis first: analyses are numbered per video, and so are their tiers.
+    other = upload(client, tiny_video).json()
+    assert client.post(f"/api/videos/{other['id']}/analyses").json()["number"] == 1
     video = upload(client, short_spin.video).json()
-    aid = wait_for(client, client.post(f"/api/videos/{video['id']}/analyses").json()["id"])["id"]
+    analysis = wait_for(client, client.post(f"/api/videos/{video['id']}/analyses").json()["id"])
+    aid = analysis["id"]
+    assert analysis["number"] == 1 and aid == 2
     tiers = client.get(f"/api/videos/{video['id']}/tiers").json()
     method = next(t for t in tiers if t["kind"] == "method")
-    assert method["name"] == f"our method #{aid}" and method["analysis_id"] == aid
+    assert method["name"] == "our method #1" and method["analysis_id"] == aid
     assert method["segments"][-1]["end_frame"] == video["frame_count"]
     refused = client.put(f"/api/tiers/{method['id']}", json={"version": 1, "segments": []})
     assert refused.status_code == 422 and "read-only" in refused.json()["detail"]

@@ -1234,6 +1234,8 @@ export interface components {
             frames_total: number;
             /** Id */
             id: number;
+            /** Number */
+            number: number;
             /** Params */
             params: {
                 [key: string]: unknown;

@@ -364,7 +364,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
             {done.length === 0 && <option value="">none finished</option>}
             {done.map((a) => (
               <option key={a.id} value={a.id}>
-                #{a.id} · {a.preset ?? "custom"} · {a.finished_at?.slice(0, 16).replace("T", " ")}
+                #{a.number} · {a.preset ?? "custom"} · {a.finished_at?.slice(0, 16).replace("T", " ")}
               </option>
             ))}
           </select>
@@ -498,7 +498,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
         />
       )}
       {dialog === "export" && (
-        <ExportDialog videoId={videoId} tiers={tiers} analysisId={analysis?.status === "done" ? analysis.id : null} onClose={() => setDialog(null)} />
+        <ExportDialog videoId={videoId} tiers={tiers} analysis={analysis?.status === "done" ? analysis : null} onClose={() => setDialog(null)} />
       )}
       {editor.conflict && (
         <ConflictDialog

@@ -5,13 +5,19 @@ import { useState } from "react";
 import { type Tier, urls } from "../../api/client";
 import { toggled } from "../../lib/sets";
 
-export function ExportDialog(props: { videoId: number; tiers: readonly Tier[]; analysisId: number | null; onClose: () => void }): React.JSX.Element {
+export function ExportDialog(props: {
+  videoId: number;
+  tiers: readonly Tier[];
+  /** The finished analysis whose curves can go with the export: its id and its number in the video. */
+  analysis: { id: number; number: number } | null;
+  onClose: () => void;
+}): React.JSX.Element {
   const [chosen, setChosen] = useState<Set<number>>(() => new Set(props.tiers.filter((t) => t.kind === "expert").map((t) => t.id)));
   const toggle = (id: number): void =>
     setChosen((c) => toggled(c, id));
   const ids = props.tiers.filter((t) => chosen.has(t.id)).map((t) => t.id);
   const [withCurves, setWithCurves] = useState(false);
-  const curves = withCurves ? props.analysisId : null;
+  const curves = withCurves ? (props.analysis?.id ?? null) : null;
   return (
     <div className="modal" role="dialog" aria-label="export tiers" onClick={props.onClose}>
       <div className="panel export" onClick={(e) => e.stopPropagation()}>
@@ -38,10 +44,10 @@ export function ExportDialog(props: { videoId: number; tiers: readonly Tier[]; a
             ))}
           </tbody>
         </table>
-        {props.analysisId !== null && (
+        {props.analysis !== null && (
           <label className="small">
             <input type="checkbox" checked={withCurves} onChange={(e) => setWithCurves(e.target.checked)} data-testid="export-curves" /> with analysis #
-            {props.analysisId}'s curves for ELAN's timeseries viewer (rotation, camera and downward rates; a .zip of the .eaf and the files it links)
+            {props.analysis.number}'s curves for ELAN's timeseries viewer (rotation, camera and downward rates; a .zip of the .eaf and the files it links)
           </label>
         )}
         <div className="buttons">
