@@ -9,7 +9,11 @@ Measures, in one run:
 - a 20-minute video: curves and timeline draw times, and the frame rate while panning;
 - the script bytes the first page load transfers.
 
-    python scripts/browser_bench.py [--minutes 20] [--keep DIR]
+    python scripts/browser_bench.py [--minutes 20] [--fps 30] [--sortie] [--keep DIR]
+
+``--sortie`` makes the long video a whole flight (a 3-minute sortie with one spin, looped)
+instead of a spin clip looped: analysed with its coarse pass, as an instructor's recording
+is, so an hour at 60 fps is analysed in minutes rather than hours.
 """
 
 from __future__ import annotations
@@ -27,7 +31,8 @@ import numpy as np
 from playwright.sync_api import Page, sync_playwright
 
 from pipeline.io.video import write_video
-from pipeline.synth.dataset import write_synthetic
+from pipeline.synth.dataset import write_flight, write_synthetic
+from pipeline.synth.flights import FlightSpec
 from pipeline.synth.scenario import SynthSpec
 from tests.accounts import bearer
 from tests.e2e.conftest import CHROMIUM, CHROMIUM_ARGS, Server, signed_in_page, start_server
@@ -76,16 +81,23 @@ def analysis_status(base: Server, analysis_id: int) -> str:
         return str(client.get(f"/api/analyses/{analysis_id}").json()["status"])
 
 
-def long_video(folder: Path, minutes: float, fps: int) -> Path:
-    """A spin clip looped to ``minutes`` of 320x180 video at ``fps`` (the app's cost is in its
-    length in frames)."""
-    clip = write_synthetic(folder, SynthSpec(seed=3, width=320, height=180, rotation_s=4, diving_s=2))
-    with av.open(str(clip.video)) as container:
+def long_video(folder: Path, minutes: float, fps: int, sortie: bool = False) -> Path:
+    """A spin clip (or a whole sortie) looped to ``minutes`` of 320x180 video at ``fps`` (the
+    app's cost is in its length in frames)."""
+    if sortie:
+        row = write_flight(folder, FlightSpec(seed=7, width=320, height=180, fps=fps, spins=1, minutes=3))
+        source = folder / str(row["video"])
+    else:
+        clip = write_synthetic(folder, SynthSpec(seed=3, width=320, height=180, rotation_s=4, diving_s=2))
+        source = clip.video
+    with av.open(str(source)) as container:
         frames = [np.asarray(f.to_ndarray(format="bgr24"), np.uint8) for f in container.decode(video=0)]
     repeats = int(np.ceil(minutes * 60 * fps / len(frames)))
-    out = folder / f"long_{minutes:g}min_{fps}fps.mp4"
+    out = folder / f"long_{minutes:g}min_{fps}fps{'_sortie' if sortie else ''}.mp4"
     partial = out.with_name(f".{out.name}")
-    write_video(partial, (f for _ in range(repeats) for f in frames), fps, crf=28, preset="ultrafast")
+    frames_wanted = round(minutes * 60 * fps)
+    looped = (frames[i % len(frames)] for i in range(min(frames_wanted, repeats * len(frames))))
+    write_video(partial, looped, fps, crf=28, preset="ultrafast")
     partial.replace(out)  # whole or not at all, so a kept folder's video is never half written
     return out
 
@@ -194,6 +206,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=20.0, help="length of the long video")
     parser.add_argument("--fps", type=int, default=30, help="frame rate of the long video")
+    parser.add_argument("--sortie", action="store_true", help="a whole sortie looped, not a spin clip")
     parser.add_argument("--keep", type=Path, help="data folder to keep (default: a temporary one)")
     args = parser.parse_args()
     root = Path(args.keep or tempfile.mkdtemp(prefix="spinphase-bench-"))
@@ -206,8 +219,8 @@ def main() -> None:
         hd = write_synthetic(
             root / "src", SynthSpec(seed=5, width=1920, height=1080, rotation_s=4, diving_s=2)
         )
-        made = root / "src" / f"long_{args.minutes:g}min_{args.fps}fps.mp4"
-        longer = made if made.is_file() else long_video(root / "src", args.minutes, args.fps)
+        made = root / "src" / f"long_{args.minutes:g}min_{args.fps}fps{'_sortie' if args.sortie else ''}.mp4"
+        longer = made if made.is_file() else long_video(root / "src", args.minutes, args.fps, args.sortie)
         print(f"rendered in {time.monotonic() - t0:.0f} s")
     server, base = start_server(root / "data", root / "server.log")
     out: dict[str, Any] = {}
