@@ -16,9 +16,9 @@ An episode is found from the rules' per-frame states and two measures the record
    (``Evidence.yaw_rate_deg_s``), not the whole camera rate, because the nose dropping in
    the entry turns the camera about its x axis, which is not yet the spin.
 3. **Its end**: the first pull-up (``recovery`` frames) that starts within ``max_dive_s``
-   of the core, until level flight follows (``LEVEL_S`` with neither flag, or with the ground
-   sliding down slower than ``level_slide_fh_s``); without one, the dive as far as it goes
-   within ``max_dive_s``. A core starting less than
+   of the core, until level flight follows (``LEVEL_S`` with neither flag; after a pause, a
+   recovery flag with the ground sliding down slower than ``level_slide_fh_s`` is level
+   flight too); without one, the dive as far as it goes within ``max_dive_s``. A core starting less than
    ``spin_spacing_s`` after that end is not a new spin (a new entry needs a stall first):
    rotation read during the pull-up, whose episode then runs on to the pull-up after it.
 4. Inside ``[onset, end)`` the ordered segmentation rotation -> diving -> recovery.
@@ -216,8 +216,9 @@ def find_episodes(
         ``episode_gap_s``, ``level_slide_fh_s``.
     slide_down_fh_s : sequence of float or None, optional
         How fast the ground slides down the frame where it moves (:func:`slide_rates`; None:
-        not known). A ``recovery`` frame sliding slower than ``level_slide_fh_s`` is level
-        flight. Without it, only the rules' states end a pull-up.
+        not known). A ``recovery`` frame sliding slower than ``level_slide_fh_s`` carries on a
+        pull-up it follows without a pause, and is level flight otherwise. Without it, only
+        the rules' states end a pull-up.
 
     Returns
     -------
@@ -265,15 +266,17 @@ def find_episodes(
 def _pulling(
     states: Sequence[Phase], slide_down_fh_s: Sequence[float | None] | None, level_fh_s: float
 ) -> list[bool]:
-    """Per frame, whether it is part of a pull-up: ``recovery`` by the rules, and not sliding
-    down measurably slower than level flight allows (a shake of a few tenths of a degree
-    dithers the keypoints' shift into a whole pixel down every few frames)."""
+    """Per frame, whether it is part of a pull-up: ``recovery`` by the rules, and either sliding
+    down at least as fast as level flight allows or carrying on a pull-up without a pause (its
+    slow last degrees). A shake of a few tenths of a degree dithers the keypoints' shift into a
+    whole pixel down every few frames: those flags, slow and after a pause, start nothing."""
     if slide_down_fh_s is None or level_fh_s <= 0:
         return [s == Phase.RECOVERY for s in states]
-    return [
-        s == Phase.RECOVERY and (v is None or v >= level_fh_s)
-        for s, v in zip(states, slide_down_fh_s, strict=True)
-    ]
+    out: list[bool] = []
+    for s, v in zip(states, slide_down_fh_s, strict=True):
+        fast = v is None or v >= level_fh_s
+        out.append(s == Phase.RECOVERY and (fast or bool(out and out[-1])))
+    return out
 
 
 def _end(

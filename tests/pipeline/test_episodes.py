@@ -181,7 +181,13 @@ def test_a_pull_up_ends_where_the_ground_stops_sliding_though_a_shake_still_read
     (by_rules,) = find_episodes(states, rates, rates, FPS, DEFAULT)
     assert by_rules.end == last_flicker  # the flicker, bridged, keeps the pull-up on
     (by_slide,) = find_episodes(states, rates, rates, FPS, DEFAULT, slide)
-    assert (by_slide.start, by_slide.diving_end, by_slide.end) == (0, 90, 130)
+    # The first flag goes on from the pull-up without a pause; the rest come after one.
+    assert (by_slide.start, by_slide.diving_end, by_slide.end) == (0, 90, 131)
+    # The slow last degrees of a pull-up, flagged frame after frame, are still the pull-up.
+    tail = [R] * 60 + [D] * 30 + [U] * 70 + [D] * 60
+    tail_slide: list[float | None] = [0.0] * 90 + [0.5] * 40 + [0.03] * 30 + [0.0] * 60
+    tail_rates = rates[: len(tail)]
+    assert find_episodes(tail, tail_rates, tail_rates, FPS, DEFAULT, tail_slide)[0].end == 160
     # A slow pull-up that still slides as fast as the threshold stays one.
     slow = slide[:130] + [DEFAULT.level_slide_fh_s] * 120 + slide[250:]
     assert find_episodes(states, rates, rates, FPS, DEFAULT, slow)[0].end == last_flicker
