@@ -345,10 +345,10 @@ class Params:
         0.1,
         "frame heights/s",
         "-",
-        "a pull-up is over where the ground slides down the frame slower than this (the dense flow's "
-        "and the profile's running medians: sub-pixel, unlike the keypoints' shift) although the rule "
-        "still reads recovery: about the 5 deg/s of level flight with a 50 deg vertical field; a "
-        "shake dithering the keypoints, or a slow climb, is not a pull-up; 0: off",
+        "after a pause in a pull-up, recovery flags with the ground sliding down the frame slower "
+        "than this (the dense flow's and the profile's running medians: sub-pixel, unlike the "
+        "keypoints' shift) are level flight: about the 5 deg/s of level flight with a 50 deg vertical "
+        "field; a shake dithering the keypoints, or a slow climb, is not a pull-up; 0: off",
         low=0,
         high=10,
     )
