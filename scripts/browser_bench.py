@@ -12,8 +12,8 @@ Measures, in one run:
     python scripts/browser_bench.py [--minutes 20] [--fps 30] [--sortie] [--keep DIR]
 
 ``--sortie`` makes the long video a whole flight (a 3-minute sortie with one spin, looped)
-instead of a spin clip looped: analysed with its coarse pass, as an instructor's recording
-is, so an hour at 60 fps is analysed in minutes rather than hours.
+instead of a spin clip looped: read by its coarse pass as an instructor's recording is, not
+analysed frame by frame everywhere (an hour of looped spins at 60 fps is about two hours here).
 """
 
 from __future__ import annotations

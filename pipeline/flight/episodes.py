@@ -18,9 +18,10 @@ An episode is found from the rules' per-frame states and two measures the record
 3. **Its end**: the first pull-up (``recovery`` frames) that starts within ``max_dive_s``
    of the core, until level flight follows (``LEVEL_S`` with neither flag; after a pause, a
    recovery flag with the ground sliding down slower than ``level_slide_fh_s`` is level
-   flight too); without one, the dive as far as it goes within ``max_dive_s``. A core starting less than
-   ``spin_spacing_s`` after that end is not a new spin (a new entry needs a stall first):
-   rotation read during the pull-up, whose episode then runs on to the pull-up after it.
+   flight too); without one, the dive as far as it goes within ``max_dive_s``. A core
+   starting less than ``spin_spacing_s`` after that end is not a new spin (a new entry needs
+   a stall first): rotation read during the pull-up, whose episode then runs on to the
+   pull-up after it.
 4. Inside ``[onset, end)`` the ordered segmentation rotation -> diving -> recovery.
 """
 
