@@ -6,6 +6,7 @@ from __future__ import annotations
 import io
 import zipfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -15,13 +16,19 @@ from lxml import etree
 from tests.backend.conftest import upload, wait_for
 
 
+def queued_karma(client: TestClient, shared_data: Path) -> tuple[dict[str, Any], int, int]:
+    """The GoPro clip uploaded and an analysis of it queued: the video, the analysis's id and
+    its number in the video."""
+    video = upload(client, shared_data / "video" / "gpmf_karma.mp4").json()
+    queued = client.post(f"/api/videos/{video['id']}/analyses").json()
+    return video, queued["id"], queued["number"]
+
+
 @pytest.mark.shared_data
 def test_an_analysis_of_the_gopro_clip_keeps_its_gyroscope_per_frame(
     client: TestClient, shared_data: Path
 ) -> None:
-    video = upload(client, shared_data / "video" / "gpmf_karma.mp4").json()
-    queued = client.post(f"/api/videos/{video['id']}/analyses").json()
-    aid, number = queued["id"], queued["number"]
+    video, aid, number = queued_karma(client, shared_data)
     assert wait_for(client, aid)["status"] == "done"
     body = client.get(f"/api/analyses/{aid}/motion").json()
     assert body["camera"] == "GoPro HERO5 Black" and body["samples"] == 4795
@@ -57,9 +64,7 @@ def test_an_analysis_whose_second_tier_cannot_be_written_keeps_neither(
 ) -> None:
     # The tiers and "done" are one change: a job stopped between its method tier and its
     # gyroscope tier must leave no method tier behind for its rerun to collide with.
-    video = upload(client, shared_data / "video" / "gpmf_karma.mp4").json()
-    queued = client.post(f"/api/videos/{video['id']}/analyses").json()
-    aid, number = queued["id"], queued["number"]
+    video, aid, number = queued_karma(client, shared_data)
     taken = client.post(f"/api/videos/{video['id']}/tiers", json={"name": f"gyroscope #{number}"})
     assert taken.status_code == 201, taken.text
     ended = wait_for(client, aid)
