@@ -302,6 +302,16 @@ class TierOut(BaseModel):
     segments: list[TierSegmentOut]
     updated_at: str
     updated_by: str
+    reference: bool = Field(
+        default=False, description="the video's reference tier: locked against edits until unmarked"
+    )
+
+
+class ReferenceIn(BaseModel):
+    """Mark a tier as its video's reference (any other is unmarked) or unmark it."""
+
+    version: int = Field(ge=1, description="the current version the client saw")
+    reference: bool
 
 
 class ConflictOut(BaseModel):

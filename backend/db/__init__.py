@@ -233,6 +233,12 @@ MIGRATIONS: tuple[str, ...] = (
     );
     CREATE UNIQUE INDEX analyses_number_per_video ON analyses(video_id, number);
     """,
+    # 10: a video's reference tier (at most one, an expert tier): the truth agreement falls back
+    # to, locked against edits until it is unmarked.
+    """
+    ALTER TABLE tiers ADD COLUMN reference INTEGER NOT NULL DEFAULT 0;
+    CREATE UNIQUE INDEX tiers_one_reference ON tiers(video_id) WHERE reference = 1 AND deleted = 0;
+    """,
 )
 REBUILDS = "-- REBUILDS"  # a migration that rebuilds a table runs with foreign keys off, then checks them
 

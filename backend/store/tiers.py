@@ -35,6 +35,10 @@ class ReadOnlyTierError(ValueError):
     """A method tier is written by its analysis only."""
 
 
+class LockedTierError(ValueError):
+    """The video's reference tier is locked: it is unmarked before it can be changed."""
+
+
 @dataclass(frozen=True, slots=True)
 class TierRow:
     """One tier at its current version."""
@@ -53,6 +57,7 @@ class TierRow:
     updated_at: str
     updated_by: str
     origin: Origin | None = None
+    reference: bool = False  # the video's reference tier: locked against edits
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,6 +112,7 @@ def _state(row: TierRow) -> dict[str, Any]:
         "name": row.name,
         "annotator": row.annotator,
         "deleted": row.deleted,
+        "reference": row.reference,
         "segments": [[s.start, s.end, s.label] for s in row.segments],
     }
 
@@ -127,6 +133,7 @@ def _row(r: sqlite3.Row) -> TierRow:
         updated_at=r["updated_at"],
         updated_by=r["updated_by"],
         origin=_origin(r["origin_json"]),
+        reference=bool(r["reference"]),
     )
 
 
@@ -239,6 +246,10 @@ def update_tier(
             )
         if before.version != based_on:
             raise StaleVersionError(before)
+        if before.reference:
+            raise LockedTierError(
+                f"tier {before.name!r} is this video's reference and locked against changes: unmark it first"
+            )
         try:
             conn.execute(
                 "UPDATE tiers SET segments_json=?, name=?, annotator=?, deleted=?, version=version+1,"
@@ -257,6 +268,48 @@ def update_tier(
             raise ValueError(f"the video already has a tier named {name!r}") from None
         after = _row(conn.execute("SELECT * FROM tiers WHERE id=?", (tier_id,)).fetchone())
         _record(conn, before, after, action, author)
+    return after
+
+
+def set_reference(
+    conn: sqlite3.Connection, tier_id: int, based_on: int, author: str, reference: bool
+) -> TierRow:
+    """Mark an expert tier as its video's reference (unmarking any other) or unmark it.
+
+    Each tier whose mark changes gets a new version and a history row, so an edit based on the
+    version before the mark is refused as stale rather than written into a locked tier.
+    """
+    with transaction(conn):
+        r = conn.execute("SELECT * FROM tiers WHERE id=?", (tier_id,)).fetchone()
+        if r is None or r["deleted"]:
+            raise KeyError(tier_id)
+        before = _row(r)
+        if before.kind == "method":
+            raise ReadOnlyTierError(
+                f"tier {tier_id} is the method's output of analysis {before.analysis_id}: "
+                "only an expert tier is a reference"
+            )
+        if before.version != based_on:
+            raise StaleVersionError(before)
+        if before.reference == reference:
+            return before
+        if reference:
+            others = conn.execute(
+                "SELECT * FROM tiers WHERE video_id=? AND reference=1 AND deleted=0 AND id<>?",
+                (before.video_id, tier_id),
+            ).fetchall()
+            for other in others:
+                _mark(conn, _row(other), False, author)
+        return _mark(conn, before, reference, author)
+
+
+def _mark(conn: sqlite3.Connection, before: TierRow, reference: bool, author: str) -> TierRow:
+    conn.execute(
+        "UPDATE tiers SET reference=?, version=version+1, updated_at=?, updated_by=? WHERE id=?",
+        (int(reference), now(), author, before.id),
+    )
+    after = _row(conn.execute("SELECT * FROM tiers WHERE id=?", (before.id,)).fetchone())
+    _record(conn, before, after, "mark reference" if reference else "unmark reference", author)
     return after
 
 

@@ -78,7 +78,7 @@ class BenchResult:
 
     frames: int
     decode_wall_s: float
-    analysis_wall_s: float
+    analysis_wall_s: float | None  # None: no full-rate pass was asked for (a flight's coarse pass alone)
     stage_median_ms: dict[str, float]
     decode_median_ms: float
     scan_wall_s: float | None = None  # coarse to fine, for a video long enough for it
@@ -90,14 +90,14 @@ class BenchResult:
     scan_missed: int | None = None
 
     @property
-    def fps(self) -> float:
+    def fps(self) -> float | None:
         """End-to-end frames per second (decode + analysis, decode in its own thread)."""
-        return self.frames / self.analysis_wall_s
+        return None if self.analysis_wall_s is None else self.frames / self.analysis_wall_s
 
     @property
-    def ratio(self) -> float:
+    def ratio(self) -> float | None:
         """Analysis wall time over decode-only wall time."""
-        return self.analysis_wall_s / self.decode_wall_s
+        return None if self.analysis_wall_s is None else self.analysis_wall_s / self.decode_wall_s
 
     @property
     def scan_ratio(self) -> float | None:
@@ -113,12 +113,18 @@ def bench_video(
     Decode-only decodes and scales every frame to the processing size, in the decoder
     thread, exactly as the analysis does; the analysis pass then overlaps it with the method.
     ``full_repeats`` (default: ``repeats``) limits the full-rate passes, the slow ones on a
-    long flight. A flight's coarse-to-fine pass is checked against the first full-rate run.
+    long flight; 0 times a flight's coarse-to-fine pass alone (a ValueError on a clip, which
+    has no such pass). A flight's coarse-to-fine pass is checked against the first full-rate run.
     """
     opencv_on_one_thread()  # decode-only scales frames with OpenCV as the analysis does
     info = probe(video)
     fps = float(info.fps)
     scanned = worth_scanning(info.frame_count, fps, params)
+    if full_repeats == 0 and not scanned:
+        raise ValueError(
+            f"{video.name} is too short for the coarse-to-fine pass: without full-rate passes "
+            "there is nothing to time (give --full-repeats 1 or more)"
+        )
     size = (params.process_width, params.process_height)
     decode_walls: list[float] = []
     analysis_walls: list[float] = []
@@ -147,9 +153,9 @@ def bench_video(
                 agreement = (jaccard(full, timeline.segments), spins.truth, spins.truth - spins.matched)
     stage = _stage_medians(times)
     return BenchResult(
-        frames=frames,
+        frames=frames or count,
         decode_wall_s=statistics.median(decode_walls),
-        analysis_wall_s=statistics.median(analysis_walls),
+        analysis_wall_s=statistics.median(analysis_walls) if analysis_walls else None,
         stage_median_ms=stage,
         decode_median_ms=statistics.median(decode_frame_ms),
         scan_wall_s=statistics.median(scan_walls) if scan_walls else None,

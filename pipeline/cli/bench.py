@@ -33,7 +33,10 @@ def bench(
     full_repeats: Annotated[
         int | None,
         typer.Option(
-            "--full-repeats", min=1, help="Full-rate passes, at most (default: --repeats; slow on a flight)."
+            "--full-repeats",
+            min=0,
+            help="Full-rate passes, at most (default: --repeats; slow on a flight; "
+            "0: a flight's coarse pass alone).",
         ),
     ] = None,
     compare: Annotated[
@@ -80,13 +83,17 @@ def bench(
     table.add_column("stage (decode: wall; the rest: CPU of its thread)")
     table.add_column("median ms/frame", justify="right")
     table.add_row("decode (+ scale to grey)", f"{result.decode_median_ms:.2f}")
-    for stage, ms in result.stage_median_ms.items():
-        table.add_row(stage, f"{ms:.2f}")
+    if result.analysis_wall_s is not None:  # the stages are timed in the full-rate passes
+        for stage, ms in result.stage_median_ms.items():
+            table.add_row(stage, f"{ms:.2f}")
     table.add_section()
     table.add_row("decode-only wall", f"{result.decode_wall_s:.2f} s")
-    table.add_row("analysis wall (decode overlapped)", f"{result.analysis_wall_s:.2f} s")
-    table.add_row("end-to-end", f"{result.fps:.0f} frames/s")
-    table.add_row("analysis / decode-only", f"{result.ratio:.2f}x")
+    if result.analysis_wall_s is not None and result.fps is not None and result.ratio is not None:
+        table.add_row("analysis wall (decode overlapped)", f"{result.analysis_wall_s:.2f} s")
+        table.add_row("end-to-end", f"{result.fps:.0f} frames/s")
+        table.add_row("analysis / decode-only", f"{result.ratio:.2f}x")
+    else:
+        table.add_row("full-rate analysis", "not run (--full-repeats 0)")
     if result.scan_wall_s is not None and result.scan_ratio is not None:
         table.add_section()
         table.add_row("coarse to fine wall (a flight)", f"{result.scan_wall_s:.2f} s")

@@ -18,7 +18,7 @@ from tests.backend.conftest import make_client
 # Ids that name nothing: a request let through ends in 404 or 422, never changes anything.
 NO_SUCH_ID = "987654"
 # Each role's refusals, tallied; the totals below pin the permission table itself.
-EXPECTED_REFUSED = {"viewer": 31, "instructor": 14, "expert": 18, "student": 28, "admin": 0}
+EXPECTED_REFUSED = {"viewer": 32, "instructor": 15, "expert": 18, "student": 29, "admin": 0}
 
 
 @pytest.fixture(scope="module")

@@ -375,3 +375,51 @@ def test_tiers_are_hidden_renamed_and_deleted_with_an_undo(
     expect(rows).to_have_count(2)
     expect(notice).to_contain_text("Restored wrong import.")
     assert spans(tier_named(server, vid, "wrong import")) == [(0, 30, "rotation")]
+
+
+def test_lanes_are_reordered_and_the_reference_tier_is_locked_and_skipped_by_e(
+    server: Server, chromium: Browser, short_spin: Written
+) -> None:
+    vid = upload(server, short_spin.video)["id"]
+    for name, end in (("expert A", 30), ("expert B", 60)):
+        body = {"name": name, "segments": [{"start_frame": 0, "end_frame": end, "label": "rotation"}]}
+        assert server.api.post(f"{server}/api/videos/{vid}/tiers", json=body).status_code == 201
+    a, b = (tier_named(server, vid, n)["id"] for n in ("expert A", "expert B"))
+    page = open_review(chromium, server, vid)
+    timeline = page.get_by_test_id("timeline")
+    expect(timeline).to_have_attribute("data-lane-names", "expert A | expert B")
+    page.get_by_text("Tiers (2)").click()
+    expect(page.get_by_label("move expert A up")).to_be_disabled()  # the first expert lane
+    page.get_by_label("move expert B up").click()
+    expect(timeline).to_have_attribute("data-lane-names", "expert B | expert A")
+    page.reload()  # the order is the user's, kept in the browser
+    expect(timeline).to_have_attribute("data-lane-names", "expert B | expert A", timeout=10_000)
+
+    # Marked as the reference, B is locked: its lane says so, e passes it by, rename and
+    # delete are gone, and the server refuses a write into it.
+    page.get_by_text("Tiers (2)").click()
+    reference = page.get_by_label("expert B is the reference")
+    reference.click()  # the box follows the server: ticked once the mark is saved
+    expect(reference).to_be_checked()
+    expect(page.get_by_test_id("tiers-notice")).to_contain_text("expert B is the reference")
+    expect(timeline).to_have_attribute("data-lane-names", "expert B (locked) | expert A")
+    expect(page.get_by_label("rename expert B")).to_have_count(0)
+    expect(page.get_by_label("delete expert B")).to_have_count(0)
+    picker = page.get_by_label("tier to edit")
+    page.evaluate("() => document.activeElement instanceof HTMLElement && document.activeElement.blur()")
+    for _ in range(3):
+        page.keyboard.press("e")
+        expect(picker).to_have_value(str(a))
+    expect(picker.locator(f"option[value='{b}']")).to_be_disabled()
+    locked = tier_named(server, vid, "expert B")
+    assert locked["reference"] is True
+    refused = server.api.put(f"{server}/api/tiers/{b}", json={"version": locked["version"], "segments": []})
+    assert refused.status_code == 423 and spans(tier_named(server, vid, "expert B")) == [(0, 60, "rotation")]
+
+    # Unmarked, it is editable again and e reaches it.
+    reference.click()
+    expect(reference).not_to_be_checked()
+    expect(timeline).to_have_attribute("data-lane-names", "expert B | expert A")
+    page.evaluate("() => document.activeElement instanceof HTMLElement && document.activeElement.blur()")
+    page.keyboard.press("e")
+    expect(picker).to_have_value(str(b))  # the next in lane order after A

@@ -3,6 +3,7 @@ between the spins with the keyboard and the mouse, in a real Chromium against a 
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from typing import Any
@@ -124,6 +125,17 @@ def test_two_spins_are_listed_and_jumped_between(
     goto.press("Enter")
     expect(goto).to_have_attribute("aria-invalid", "true")
     assert shown_frame(page) == round(10 * video["fps"])
+    # A gap in the curves says why nothing was measured: zoomed to the flight's first frames,
+    # the spreads' chart writes that the first frame has nothing before it to compare.
+    goto.blur()
+    page.keyboard.press("Home")
+    wait_drawn(page, 0)
+    for _ in range(int(math.log(video["frame_count"] / 8, 1.5)) + 2):
+        page.keyboard.press("+")
+    expect(timeline).to_have_attribute("data-view", "0-8")
+    hs_chart = page.locator("[data-testid=curves] .curve").first
+    hs_chart.scroll_into_view_if_needed()  # a chart out of sight skips its draws
+    expect(hs_chart).to_have_attribute("data-gap-reasons", re.compile("first frame: nothing before it"))
     assert errors == []
 
 

@@ -24,6 +24,13 @@ describe("agreement tiers", () => {
     expect(defaultTruth([transcription, method, empty], null)).toBeNull(); // a method tier is never the default truth
   });
 
+  it("falls back to the reference tier when none is named 'human expert'", () => {
+    const reference = { ...tier(7, "Ann's labels", "expert"), reference: true };
+    expect(defaultTruth([ux, reference, method], null)).toBe(7);
+    expect(defaultTruth([ux, reference, human], null)).toBe(3); // 'human expert' first
+    expect(defaultTruth([{ ...reference, segments: [] }, ux], null)).toBe(2); // no phases: not offered
+  });
+
   it("keeps a remembered choice while it still holds phases", () => {
     expect(defaultTruth([ux, human], 2)).toBe(2);
     expect(defaultTruth([transcription, human], 1)).toBe(3); // not a phase tier: back to the default

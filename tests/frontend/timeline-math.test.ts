@@ -1,5 +1,5 @@
 import { describe, expect, test } from "vitest";
-import { clampView, follow, frameToX, fullView, hitBoundary, MIN_SPAN_FRAMES, pan, tickStep, visibleRange, xToFrame, xToFrameIndex, zoom } from "../../frontend/src/lib/timeline-math";
+import { clampView, follow, frameToX, fullView, hitBoundary, MIN_SPAN_FRAMES, pan, pinch, tickStep, visibleRange, xToFrame, xToFrameIndex, zoom } from "../../frontend/src/lib/timeline-math";
 
 describe("frames and pixels", () => {
   test("x and frame are inverse", () => {
@@ -84,5 +84,36 @@ describe("hit-testing and visible segments", () => {
       const step = tickStep(view, 1000, 30);
       expect(frameToX(step, view, 1000)).toBeGreaterThanOrEqual(80);
     }
+  });
+});
+
+describe("pinch", () => {
+  const whole = { start: 0, end: 1000 };
+
+  test("spreading two fingers keeps the frames under them under them: a zoom in about them", () => {
+    const v = pinch(whole, 100, 200, 50, 250, 1000, 1000);
+    expect(v.start).toBeCloseTo(75);
+    expect(v.end).toBeCloseTo(575);
+    expect(xToFrame(50, v, 1000)).toBeCloseTo(100);
+    expect(xToFrame(250, v, 1000)).toBeCloseTo(200);
+  });
+
+  test("moving both fingers pans, closing them zooms out, and the view stays in the video", () => {
+    const zoomed = { start: 200, end: 400 };
+    const moved = pinch(zoomed, 300, 600, 400, 700, 1000, 1000);
+    expect(moved.start).toBeCloseTo(180);
+    expect(moved.end - moved.start).toBeCloseTo(200);
+    const out = pinch(zoomed, 300, 600, 400, 500, 1000, 1000);
+    expect(out.end - out.start).toBeCloseTo(600);
+    expect(pinch(whole, 100, 900, 450, 550, 1000, 1000)).toEqual(whole); // no wider than the video
+    const tight = pinch(whole, 0, 1000, -100_000, 100_000, 1000, 1000);
+    expect(tight.end - tight.start).toBeCloseTo(MIN_SPAN_FRAMES); // no narrower than a frame's width
+  });
+
+  test("fingers that meet or cross give a finite view", () => {
+    const met = pinch(whole, 100, 200, 150, 150, 1000, 1000);
+    expect(Number.isFinite(met.start) && Number.isFinite(met.end) && met.end > met.start).toBe(true);
+    const crossed = pinch(whole, 100, 200, 200, 100, 1000, 1000);
+    expect(crossed.end - crossed.start).toBeCloseTo(1000);
   });
 });

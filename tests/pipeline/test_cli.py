@@ -163,6 +163,10 @@ def bad_cases(workdir: Path, short_spin) -> dict[str, tuple[list[str | Path], st
             "unknown camera effect(s) smoke",
         ),
         "bench not a video": (["bench", text, "--repeats", "1"], "not a video file"),
+        "bench a clip without a full-rate pass": (
+            ["bench", short_spin.video, "--repeats", "1", "--full-repeats", "0"],
+            "too short for the coarse-to-fine pass",
+        ),
         "bench compare a missing file": (
             ["bench", text, "--compare", "default", workdir / "nope.json"],
             "no such params file",

@@ -17,7 +17,7 @@ from backend.files.downloads import attachment, csv_cell
 from backend.roles import Perm
 from backend.store import tiers
 from backend.store.access import video_condition
-from pipeline import METHOD_TIER, boundary_offsets, episode_agreement, score
+from pipeline import METHOD_TIER, TRUTH_TIER, boundary_offsets, episode_agreement, score
 
 router = APIRouter(tags=["agreement"])
 
@@ -137,7 +137,9 @@ def dataset_agreement(
     conn: Db,
     user: User,
     tag: str | None = None,
-    truth: Annotated[str, Query(description="truth tier name")] = "human expert",
+    truth: Annotated[
+        str, Query(description="truth tier name (by default 'human expert', else the video's reference tier)")
+    ] = TRUTH_TIER,
     pred: Annotated[
         str | None, Query(description="prediction tier name (default: the latest method tier)")
     ] = None,
@@ -149,6 +151,8 @@ def dataset_agreement(
     for video in videos:
         tier_list = tiers.list_tiers(conn, video.id)
         t, p = _pick(tier_list, truth), _pick(tier_list, pred)
+        if t is None and truth == TRUTH_TIER:  # as the review page's panel falls back
+            t = next((x for x in tier_list if x.reference), None)
         if t is None or p is None:
             missing = f"no tier {truth!r}" if t is None else f"no tier {pred!r}" if pred else "not analysed"
             rows.append(

@@ -16,6 +16,7 @@ from backend.api.models import (
     ConflictOut,
     ErrorOut,
     HistoryOut,
+    ReferenceIn,
     RestoreIn,
     TierIn,
     TierOut,
@@ -30,6 +31,8 @@ from pipeline import Segment, frame_to_ms
 
 router = APIRouter(tags=["tiers"])
 ERRORS: dict[int | str, dict[str, object]] = {404: {"model": ErrorOut}, 422: {"model": ErrorOut}}
+#: A write into the video's reference tier, refused until the tier is unmarked.
+LOCKED: dict[int | str, dict[str, object]] = {423: {"model": ErrorOut}}
 
 
 def tier_out(conn: Connection, row: tiers.TierRow) -> TierOut:
@@ -45,7 +48,7 @@ def tier_out(conn: Connection, row: tiers.TierRow) -> TierOut:
     return TierOut(
         id=row.id, video_id=row.video_id, name=row.name, kind=row.kind, annotator=row.annotator,
         analysis_id=row.analysis_id, vocabulary=list(row.vocabulary), version=row.version, segments=segments,
-        updated_at=row.updated_at, updated_by=row.updated_by,
+        updated_at=row.updated_at, updated_by=row.updated_by, reference=row.reference,
     )  # fmt: skip
 
 
@@ -147,7 +150,7 @@ def export_tier(conn: Db, tier_id: int, format: Literal["csv", "json"] = "csv") 
 @router.put(
     "/api/tiers/{tier_id}",
     response_model=TierOut,
-    responses={**ERRORS, 409: {"model": ConflictOut}},
+    responses={**ERRORS, **LOCKED, 409: {"model": ConflictOut}},
     **allow(Perm.ANNOTATE),
 )
 def put_tier(conn: Db, tier_id: int, body: TierPut, user: User) -> TierOut | JSONResponse:
@@ -162,6 +165,8 @@ def put_tier(conn: Db, tier_id: int, body: TierPut, user: User) -> TierOut | JSO
         )
     except tiers.StaleVersionError as exc:
         return conflict(conn, exc, body.version)
+    except tiers.LockedTierError as exc:
+        raise HTTPException(423, str(exc)) from None
     except ValueError as exc:
         raise HTTPException(422, str(exc)) from None
     return tier_out(conn, updated)
@@ -170,7 +175,7 @@ def put_tier(conn: Db, tier_id: int, body: TierPut, user: User) -> TierOut | JSO
 @router.delete(
     "/api/tiers/{tier_id}",
     status_code=204,
-    responses={**ERRORS, 409: {"model": ConflictOut}},
+    responses={**ERRORS, **LOCKED, 409: {"model": ConflictOut}},
     **allow(Perm.ANNOTATE),
 )
 def delete_tier(conn: Db, tier_id: int, version: Annotated[int, Query(ge=1)], user: User) -> Response:
@@ -180,6 +185,8 @@ def delete_tier(conn: Db, tier_id: int, version: Annotated[int, Query(ge=1)], us
         tiers.update_tier(conn, tier_id, version, user.name, action="delete", deleted=True)
     except tiers.StaleVersionError as exc:
         return conflict(conn, exc, version)
+    except tiers.LockedTierError as exc:
+        raise HTTPException(423, str(exc)) from None
     except ValueError as exc:
         raise HTTPException(422, str(exc)) from None
     return Response(status_code=204)
@@ -200,7 +207,7 @@ def tier_history(conn: Db, tier_id: int) -> list[HistoryOut]:
 @router.post(
     "/api/tiers/{tier_id}/restore",
     response_model=TierOut,
-    responses={**ERRORS, 409: {"model": ConflictOut}},
+    responses={**ERRORS, **LOCKED, 409: {"model": ConflictOut}},
     **allow(Perm.ANNOTATE),
 )
 def restore_tier(conn: Db, tier_id: int, body: RestoreIn, user: User) -> TierOut | JSONResponse:
@@ -209,6 +216,27 @@ def restore_tier(conn: Db, tier_id: int, body: RestoreIn, user: User) -> TierOut
         raise HTTPException(404, f"no tier {tier_id}")
     try:
         row = tiers.restore(conn, tier_id, body.to_version, body.version, user.name)
+    except tiers.StaleVersionError as exc:
+        return conflict(conn, exc, body.version)
+    except tiers.LockedTierError as exc:
+        raise HTTPException(423, str(exc)) from None
+    except ValueError as exc:
+        raise HTTPException(422, str(exc)) from None
+    return tier_out(conn, row)
+
+
+@router.put(
+    "/api/tiers/{tier_id}/reference",
+    response_model=TierOut,
+    responses={**ERRORS, 409: {"model": ConflictOut}},
+    **allow(Perm.ANNOTATE),
+)
+def mark_reference(conn: Db, tier_id: int, body: ReferenceIn, user: User) -> TierOut | JSONResponse:
+    """Mark an expert tier as the video's reference, locked against edits (any other reference
+    is unmarked), or unmark it; each is a new version in the tier's history."""
+    tier_or_404(conn, tier_id)
+    try:
+        row = tiers.set_reference(conn, tier_id, body.version, user.name, body.reference)
     except tiers.StaleVersionError as exc:
         return conflict(conn, exc, body.version)
     except ValueError as exc:

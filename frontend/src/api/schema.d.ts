@@ -637,6 +637,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/tiers/{tier_id}/reference": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        /**
+         * Mark Reference
+         * @description Mark an expert tier as the video's reference, locked against edits (any other reference
+         *     is unmarked), or unmark it; each is a new version in the tier's history.
+         */
+        put: operations["mark_reference_api_tiers__tier_id__reference_put"];
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/tiers/{tier_id}/restore": {
         parameters: {
             query?: never;
@@ -1999,6 +2020,19 @@ export interface components {
          */
         RecordField: "frame" | "keypoints" | "matches" | "kept" | "hs_r" | "hs_t" | "at_peak_bin" | "rotation_deg_s" | "shift_down_px" | "camera_rate_deg_s" | "yaw_rate_deg_s" | "profile_down_fh_s" | "profile_sway_fh_s" | "flow_turn_deg_s" | "flow_down_fh_s" | "ar_peak_x" | "ar_peak_y" | "median_motion_px" | "camera_axis_x" | "camera_axis_y" | "camera_axis_z" | "rotation" | "recovery" | "state" | "outcome";
         /**
+         * ReferenceIn
+         * @description Mark a tier as its video's reference (any other is unmarked) or unmark it.
+         */
+        ReferenceIn: {
+            /** Reference */
+            reference: boolean;
+            /**
+             * Version
+             * @description the current version the client saw
+             */
+            version: number;
+        };
+        /**
          * RestoreIn
          * @description Make an earlier version the newest.
          */
@@ -2306,6 +2340,12 @@ export interface components {
             kind: "expert" | "method";
             /** Name */
             name: string;
+            /**
+             * Reference
+             * @description the video's reference tier: locked against edits until unmarked
+             * @default false
+             */
+            reference: boolean;
             /** Segments */
             segments: components["schemas"]["TierSegmentOut"][];
             /** Updated At */
@@ -2631,7 +2671,7 @@ export interface operations {
         parameters: {
             query?: {
                 tag?: string | null;
-                /** @description truth tier name */
+                /** @description truth tier name (by default 'human expert', else the video's reference tier) */
                 truth?: string;
                 /** @description prediction tier name (default: the latest method tier) */
                 pred?: string | null;
@@ -4719,6 +4759,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
             };
+            /** @description Locked */
+            423: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
         };
     };
     delete_tier_api_tiers__tier_id__delete: {
@@ -4779,6 +4828,15 @@ export interface operations {
             };
             /** @description Unprocessable Entity */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Locked */
+            423: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -4907,6 +4965,86 @@ export interface operations {
             };
         };
     };
+    mark_reference_api_tiers__tier_id__reference_put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                tier_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ReferenceIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TierOut"];
+                };
+            };
+            /** @description not signed in, or the token or session is no longer valid */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the role may not do this, or a cookie request without its CSRF token */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ConflictOut"];
+                };
+            };
+            /** @description the body is longer than this route takes */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     restore_tier_api_tiers__tier_id__restore_post: {
         parameters: {
             query?: never;
@@ -4978,6 +5116,15 @@ export interface operations {
             };
             /** @description Unprocessable Entity */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Locked */
+            423: {
                 headers: {
                     [name: string]: unknown;
                 };

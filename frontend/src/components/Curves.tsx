@@ -5,6 +5,7 @@
 import { useEffect, useMemo, useRef } from "react";
 import type { RecordField } from "../api/client";
 import { clipAt, MAX_RATE_DEG_S } from "../lib/clip";
+import { gapRuns, whyUnmeasured } from "../lib/gaps";
 import type { Plotted } from "../lib/envelope";
 import type { Source } from "../lib/playheadStore";
 import type { View } from "../lib/timeline-math";
@@ -40,6 +41,15 @@ export function curveSpecs(data: Plotted, params: Record<string, unknown>, fps: 
     matches: num("matches"),
     kept: num("kept"),
   };
+  // Why the keypoint measures are missing where they are: the frame's counts say.
+  const nan = new Float32Array(data.x.length).fill(Number.NaN);
+  const counts = {
+    keypoints: data.values.get("keypoints") ?? nan,
+    matches: data.values.get("matches") ?? nan,
+    kept: data.values.get("kept") ?? nan,
+    medianMotionPx: data.values.get("median_motion_px") ?? nan,
+  };
+  const why = (i: number): string => whyUnmeasured(data.x[i] as number, counts, i, { minMotionPx: p("min_motion_px") });
   const downRate = columns.shift_down_px.map((v) => (v === null ? null : (v * fps) / height));
   const rate = clipAt(columns.rotation_deg_s.map((v) => (v === null ? null : Math.abs(v))), MAX_RATE_DEG_S);
   const camera = clipAt(columns.camera_rate_deg_s, MAX_RATE_DEG_S);
@@ -58,6 +68,7 @@ export function curveSpecs(data: Plotted, params: Record<string, unknown>, fps: 
         { value: p("t_t"), label: "T_T", colour: "#60a5fa", dashed: false, scale: "hs" },
         { value: p("t_t") + p("dead_t"), label: "T_T + Δ_T", colour: "#60a5fa", dashed: true, scale: "hs" },
       ],
+      gaps: gapRuns(data.x, columns.hs_r, why),
     },
     {
       axes: [
@@ -77,6 +88,7 @@ export function curveSpecs(data: Plotted, params: Record<string, unknown>, fps: 
         { value: p("min_down_rate_fh_s"), label: "recovery ≥", colour: "#35b779", dashed: false, scale: "down" },
         { value: p("min_down_rate_fh_s") - p("dead_down_fh_s"), label: "dead band", colour: "#35b779", dashed: true, scale: "down" },
       ],
+      gaps: gapRuns(data.x, rate.values, why),
     },
     {
       // The low-texture cues, read where no ground moves measurably (pipeline/profile.py, flow.py).

@@ -4,6 +4,7 @@
 // follows the timeline's view. The plot spans the same pixel columns as the timeline's lanes.
 import uPlot from "uplot";
 import "uplot/dist/uPlot.min.css";
+import type { Gap } from "../lib/gaps";
 import { spreadLabels } from "../lib/labels";
 import { strokeColumns } from "../lib/stroke";
 import type { View } from "../lib/timeline-math";
@@ -28,6 +29,8 @@ export interface CurvesSpec {
   readonly series: readonly CurveSeries[];
   readonly thresholds: readonly Threshold[];
   readonly axes: readonly { scale: string; label: string; side: "left" | "right" }[];
+  /** Where the chart's main series has nothing measured, and why (labelled where wide enough). */
+  readonly gaps?: readonly Gap[];
 }
 
 /** A series' path: gaps as breaks rather than uPlot's clip region, a band where the points are
@@ -123,7 +126,13 @@ export class CurvesChart {
             if (key === "x" && this.playhead !== undefined) this.placePlayhead();
           },
         ],
-        draw: [(u) => drawThresholds(u, thresholds, spec.axes)],
+        draw: [
+          (u) => {
+            drawThresholds(u, thresholds, spec.axes);
+            // The reasons drawn, for tests and for reading without the canvas.
+            element.dataset.gapReasons = drawGaps(u, this.spec.gaps ?? []).join(" | ");
+          },
+        ],
         // Off the chart, the legend goes back to the playhead's values.
         setCursor: [
           (u) => {
@@ -229,6 +238,45 @@ export function recordIndex(frames: ArrayLike<number>, frame: number): number | 
     else hi = mid;
   }
   return lo === 0 ? null : lo - 1;
+}
+
+/** Fewest CSS pixels a gap needs for its reason to be written in it. */
+const GAP_LABEL_PX = 90;
+
+/** A faint band over each gap in view, and its reason written where the gap is wide enough;
+ * the distinct reasons written, in order. */
+function drawGaps(u: uPlot, gaps: readonly Gap[]): string[] {
+  const ctx = u.ctx;
+  const dpr = window.devicePixelRatio || 1;
+  const { left, top, width, height } = u.bbox;
+  const written: string[] = [];
+  ctx.save();
+  ctx.beginPath();
+  ctx.rect(left, top, width, height);
+  ctx.clip();
+  ctx.font = `${10 * dpr}px system-ui, sans-serif`;
+  ctx.textBaseline = "top";
+  ctx.textAlign = "center";
+  for (const gap of gaps) {
+    const x0 = Math.max(u.valToPos(gap.from, "x", true), left);
+    const x1 = Math.min(u.valToPos(gap.to, "x", true), left + width);
+    if (!(x1 > x0)) continue;
+    ctx.fillStyle = "rgba(148,163,184,0.08)";
+    ctx.fillRect(x0, top, x1 - x0, height);
+    if (x1 - x0 < GAP_LABEL_PX * dpr) continue;
+    ctx.fillStyle = "#94a3b8";
+    ctx.fillText(ellipsize(ctx, gap.reason, x1 - x0 - 8 * dpr), (x0 + x1) / 2, top + height / 2 - 5 * dpr);
+    if (!written.includes(gap.reason)) written.push(gap.reason);
+  }
+  ctx.restore();
+  return written;
+}
+
+function ellipsize(ctx: CanvasRenderingContext2D, text: string, width: number): string {
+  if (ctx.measureText(text).width <= width) return text;
+  let cut = text.length;
+  while (cut > 1 && ctx.measureText(`${text.slice(0, cut)}…`).width > width) cut -= 1;
+  return `${text.slice(0, cut)}…`;
 }
 
 /** Threshold lines across the plot, each labelled at its own axis's edge, clear of the others. */

@@ -1,20 +1,26 @@
-// The video's tiers, managed: hide or show a lane (kept in the browser), rename an expert tier,
-// and delete one after a confirmation, with an undo (a deleted tier keeps its history, and
-// restoring its last version brings it back). Method tiers belong to their analyses.
+// The video's tiers, managed: hide or show a lane and move it up or down (both kept in the
+// browser), rename an expert tier, mark one as the video's reference (locked against edits
+// until unmarked), and delete one after a confirmation, with an undo (a deleted tier keeps its
+// history, and restoring its last version brings it back). Method tiers belong to their
+// analyses and stay first.
 import { useState } from "react";
 import { api, errorText, type Tier } from "../api/client";
 
 export function TiersPanel(props: {
+  /** In lane order. */
   tiers: readonly Tier[];
   hidden: ReadonlySet<number>;
   mayEdit: boolean;
   onHide: (id: number, hidden: boolean) => void;
+  /** Move an expert tier's lane `delta` places among the expert tiers. */
+  onMove: (id: number, delta: number) => void;
   onChanged: () => void;
 }): React.JSX.Element {
   const [renaming, setRenaming] = useState<{ id: number; name: string } | null>(null);
   const [confirming, setConfirming] = useState<number | null>(null);
   const [notice, setNotice] = useState<{ text: string; undo?: () => void } | null>(null);
   const say = (text: string, undo?: () => void): void => setNotice({ text, undo });
+  const firstExpert = props.tiers.findIndex((t) => t.kind === "expert");
 
   const rename = async (tier: Tier, name: string): Promise<void> => {
     const trimmed = name.trim();
@@ -25,6 +31,15 @@ export function TiersPanel(props: {
       body: { version: tier.version, segments: tier.segments.map(({ start_frame, end_frame, label }) => ({ start_frame, end_frame, label })), name: trimmed },
     });
     if (error) say(`Renaming ${tier.name}: ${errorText(error)}`);
+    props.onChanged();
+  };
+
+  const markReference = async (tier: Tier, reference: boolean): Promise<void> => {
+    const { error } = await api.PUT("/api/tiers/{tier_id}/reference", {
+      params: { path: { tier_id: tier.id } },
+      body: { version: tier.version, reference },
+    });
+    say(error ? `Marking ${tier.name}: ${errorText(error)}` : reference ? `${tier.name} is the reference, locked against edits.` : `${tier.name} can be edited again.`);
     props.onChanged();
   };
 
@@ -52,7 +67,7 @@ export function TiersPanel(props: {
     <details className="tiers panel" data-testid="tiers">
       <summary>Tiers ({props.tiers.length})</summary>
       <ul>
-        {props.tiers.map((t) => (
+        {props.tiers.map((t, i) => (
           <li key={t.id} data-testid="tier-row">
             <label className="small" title="show or hide its lane">
               <input type="checkbox" checked={!props.hidden.has(t.id)} onChange={(e) => props.onHide(t.id, !e.target.checked)} aria-label={`show ${t.name}`} />
@@ -79,15 +94,33 @@ export function TiersPanel(props: {
             )}
             <span className="muted small">
               {t.kind} · {t.segments.length} segment{t.segments.length === 1 ? "" : "s"}
+              {t.reference && " · reference, locked"}
             </span>
+            {t.kind === "expert" && (
+              <span className="order">
+                <button type="button" className="link small" onClick={() => props.onMove(t.id, -1)} disabled={i === firstExpert} aria-label={`move ${t.name} up`} title="move the lane up">
+                  ↑
+                </button>
+                <button type="button" className="link small" onClick={() => props.onMove(t.id, 1)} disabled={i === props.tiers.length - 1} aria-label={`move ${t.name} down`} title="move the lane down">
+                  ↓
+                </button>
+              </span>
+            )}
             {t.kind === "expert" && props.mayEdit && confirming !== t.id && (
               <>
-                <button type="button" className="link small" onClick={() => setRenaming({ id: t.id, name: t.name })} aria-label={`rename ${t.name}`}>
-                  rename
-                </button>
-                <button type="button" className="link small" onClick={() => setConfirming(t.id)} aria-label={`delete ${t.name}`}>
-                  delete
-                </button>
+                <label className="small" title="the video's reference: the truth agreement falls back to, locked against edits">
+                  <input type="checkbox" checked={t.reference} onChange={(e) => void markReference(t, e.target.checked)} aria-label={`${t.name} is the reference`} /> reference
+                </label>
+                {!t.reference && (
+                  <>
+                    <button type="button" className="link small" onClick={() => setRenaming({ id: t.id, name: t.name })} aria-label={`rename ${t.name}`}>
+                      rename
+                    </button>
+                    <button type="button" className="link small" onClick={() => setConfirming(t.id)} aria-label={`delete ${t.name}`}>
+                      delete
+                    </button>
+                  </>
+                )}
               </>
             )}
             {confirming === t.id && (

@@ -1,13 +1,14 @@
 // The timeline: a ruler, one lane per tier (as ELAN shows layers), the disagreement lane, the
 // whole-video overview and the playhead. Only the visible range is drawn, so a 20-minute video
 // costs what its visible segments cost. Interaction: click or drag to seek, wheel to zoom
-// (Shift or a horizontal swipe pans), drag the overview's window to pan.
+// (Shift or a horizontal swipe pans), drag the overview's window to pan; by touch, a tap or a
+// one-finger drag seeks and two fingers pinch to zoom and pan.
 import { labelColour } from "../lib/colormap";
 import { boundariesOf } from "../lib/edit";
 import { formatClock, frameToMs, type Rate } from "../lib/format";
 import { columnPeaks, type Motion } from "../lib/motion";
 import type { Seg } from "../lib/segments";
-import { frameToX, hitBoundary, pan, tickStep, type View, visibleRange, xToFrame, xToFrameIndex, zoom } from "../lib/timeline-math";
+import { frameToX, hitBoundary, pan, pinch, tickStep, type View, visibleRange, xToFrame, xToFrameIndex, zoom } from "../lib/timeline-math";
 import { onResize, prepare } from "./canvas";
 
 export interface Lane {
@@ -17,6 +18,8 @@ export interface Lane {
   readonly segments: readonly Seg[];
   /** The tier being edited: outlined, and its boundaries can be dragged. */
   readonly editing?: boolean;
+  /** The video's reference tier, locked against edits: a padlock by its name. */
+  readonly locked?: boolean;
 }
 
 /** A named moment of the flight (an instructor's mark): a flag on the ruler and the overview. */
@@ -49,8 +52,12 @@ export interface TimelineEvents {
 
 /** How near (px) the pointer must be to grab a boundary. */
 export const GRAB_PX = 6;
+/** How far (px) a finger moves before its touch is a drag to seek rather than a tap. */
+const TOUCH_SLOP_PX = 6;
 
 export const LABEL_W = 170;
+/** The room a locked lane's padlock takes before its name, px. */
+const PADLOCK_W = 13;
 /** Right of the lanes: the width of the curves' right axis, so a frame has one x in both. */
 export const RIGHT_W = 56;
 export const RULER_H = 20;
@@ -65,7 +72,11 @@ export function timelineHeight(lanes: number, motion = false): number {
 
 export class TimelineCanvas {
   private state: TimelineState | null = null;
-  private drag: "seek" | "overview" | "boundary" | null = null;
+  // "touch": a finger down that has not moved yet, so a second finger can still make it a pinch.
+  private drag: "seek" | "overview" | "boundary" | "touch" | "pinch" | null = null;
+  /** Fingers on the lanes: where each went down and where it is (lane x, px). */
+  private readonly fingers = new Map<number, { from: number; at: number }>();
+  private pinchFrom: View | null = null;
   private dragFrom = 0;
   private dragTo = 0;
   private readonly disposers: (() => void)[] = [];
@@ -86,6 +97,7 @@ export class TimelineCanvas {
     listen("pointerdown", (e) => this.pointerDown(e));
     listen("pointermove", (e) => this.pointerMove(e));
     listen("pointerup", (e) => this.pointerUp(e));
+    listen("pointercancel", (e) => this.pointerUp(e, true));
     listen("wheel", (e) => this.wheel(e), { passive: false });
     this.disposers.push(onResize(canvas, () => this.draw()));
   }
@@ -172,7 +184,9 @@ export class TimelineCanvas {
       ctx.fillStyle = "#111827";
       ctx.fillRect(0, y, LABEL_W, LANE_H);
       ctx.fillStyle = lane.kind === "disagreement" ? "#fda4af" : lane.kind === "method" ? "#fcd34d" : "#e5e7eb";
-      ctx.fillText(ellipsis(ctx, lane.editing ? `✎ ${lane.name}` : lane.name, LABEL_W - 10), 6, y + LANE_H / 2);
+      const nameX = lane.locked ? 6 + PADLOCK_W : 6;
+      if (lane.locked) drawPadlock(ctx, 6, y + LANE_H / 2);
+      ctx.fillText(ellipsis(ctx, lane.editing ? `✎ ${lane.name}` : lane.name, LABEL_W - 4 - nameX), nameX, y + LANE_H / 2);
       if (lane.editing) {
         ctx.strokeStyle = "#f59e0b";
         ctx.lineWidth = 1.5;
@@ -238,6 +252,8 @@ export class TimelineCanvas {
       ctx.fillRect(px - 0.75, 0, 1.5, this.overviewTop() - 4);
     }
     this.canvas.dataset.playheadX = px.toFixed(1);
+    // The lanes as drawn, top to bottom (a locked one marked), for tests and assistive reading.
+    this.canvas.dataset.laneNames = state.lanes.map((l) => (l.locked ? `${l.name} (locked)` : l.name)).join(" | ");
     ctx.fillStyle = "#f8fafc";
     ctx.fillRect(LABEL_W + frameToX(state.playhead, whole, laneW) - 0.5, oy, 1, OVERVIEW_H);
     void height;
@@ -341,6 +357,7 @@ export class TimelineCanvas {
   }
 
   private pointerDown(e: PointerEvent): void {
+    if (e.pointerType === "touch" && this.fingerDown(e)) return;
     if (this.localX(e) < 0 || e.button !== 0) return;
     const grabbed = this.grabbed(e);
     this.canvas.setPointerCapture(e.pointerId);
@@ -351,12 +368,33 @@ export class TimelineCanvas {
       this.events.boundary?.(grabbed, grabbed, false);
       return;
     }
-    this.drag = this.inOverview(e) ? "overview" : "seek";
-    this.seekTo(e);
+    this.drag = this.inOverview(e) ? "overview" : e.pointerType === "touch" ? "touch" : "seek";
+    if (this.drag !== "touch") this.seekTo(e);
+  }
+
+  /** A finger down: the second one turns what the first began into a pinch (true: handled). */
+  private fingerDown(e: PointerEvent): boolean {
+    const x = this.localX(e);
+    this.fingers.set(e.pointerId, { from: x, at: x });
+    if (this.fingers.size !== 2 || !this.state || this.drag === "boundary") return false;
+    this.canvas.setPointerCapture(e.pointerId);
+    for (const f of this.fingers.values()) f.from = f.at;
+    this.drag = "pinch";
+    this.pinchFrom = this.state.view;
+    return true;
   }
 
   private pointerMove(e: PointerEvent): void {
     const state = this.state;
+    const finger = this.fingers.get(e.pointerId);
+    if (finger) finger.at = this.localX(e);
+    if (this.drag === "pinch" && state && this.pinchFrom) {
+      const [a, b] = [...this.fingers.values()];
+      if (a && b) this.events.view(pinch(this.pinchFrom, a.from, b.from, a.at, b.at, this.laneWidth(), state.total));
+      return;
+    }
+    if (this.drag === "touch" && finger && Math.abs(finger.at - finger.from) > TOUCH_SLOP_PX) this.drag = "seek";
+    if (this.drag === "touch") return;
     if (this.drag === "boundary" && state) {
       this.dragTo = Math.round(xToFrame(this.localX(e), state.view, this.laneWidth()));
       this.events.boundary?.(this.dragFrom, this.dragTo, false);
@@ -367,9 +405,13 @@ export class TimelineCanvas {
     }
   }
 
-  private pointerUp(e: PointerEvent): void {
+  private pointerUp(e: PointerEvent, cancelled = false): void {
+    this.fingers.delete(e.pointerId);
     if (this.drag === "boundary") this.events.boundary?.(this.dragFrom, this.dragTo, true);
-    this.drag = null;
+    if (this.drag === "touch" && !cancelled) this.seekTo(e); // a tap
+    // A pinch ends with its last finger: the one left does not start seeking on its own.
+    this.drag = this.drag === "pinch" && this.fingers.size > 0 ? "pinch" : null;
+    if (this.drag === null) this.pinchFrom = null;
     if (this.canvas.hasPointerCapture(e.pointerId)) this.canvas.releasePointerCapture(e.pointerId);
   }
 
@@ -387,6 +429,19 @@ export class TimelineCanvas {
     const anchor = xToFrame(Math.max(this.localX(e), 0), state.view, laneW);
     this.events.view(zoom(state.view, Math.exp(-e.deltaY * 0.002), anchor, state.total));
   }
+}
+
+/** A padlock 9 px wide whose left edge is at x, centred on y: a shackle over a body. */
+function drawPadlock(ctx: CanvasRenderingContext2D, x: number, y: number): void {
+  ctx.save();
+  ctx.strokeStyle = "#e5e7eb";
+  ctx.fillStyle = "#e5e7eb";
+  ctx.lineWidth = 1.5;
+  ctx.beginPath();
+  ctx.arc(x + 4.5, y - 1.5, 3, Math.PI, 0);
+  ctx.stroke();
+  ctx.fillRect(x, y - 1.5, 9, 6.5);
+  ctx.restore();
 }
 
 function ellipsis(ctx: CanvasRenderingContext2D, text: string, width: number): string {

@@ -1,6 +1,7 @@
 // Which tiers the agreement panel compares, chosen so that its number cannot mislead: only
 // tiers that hold phase labels are offered, the truth defaults to the 'human expert' tier (the
-// one the library and the dataset page score against), and a choice is remembered per video.
+// one the library and the dataset page score against), then to the video's reference tier,
+// and a choice is remembered per video.
 
 /** The labels a phase tier holds (anything else is a transcription, a comment tier...). */
 export const PHASE_LABELS: ReadonlySet<string> = new Set(["rotation", "diving", "recovery"]);
@@ -16,6 +17,8 @@ interface TierLike {
   kind: string;
   segments: readonly { label: string }[];
   analysis_id?: number | null;
+  /** The video's reference tier (locked against edits). */
+  reference?: boolean;
 }
 
 /** Whether a tier has at least one phase label (an empty tier is not a truth to score). */
@@ -30,14 +33,15 @@ export function phaseTiers<T extends TierLike>(tiers: readonly T[]): T[] {
 
 /**
  * The truth tier: the one remembered for this video while it still holds phases, else the
- * expert tier named 'human expert', else the first expert tier with phases; null when none.
- * Never chosen by name order, so adding a tier does not change the score shown.
+ * expert tier named 'human expert', else the reference tier, else the first expert tier with
+ * phases; null when none. Never chosen by name order, so adding a tier does not change the
+ * score shown.
  */
 export function defaultTruth(tiers: readonly TierLike[], remembered: number | null): number | null {
   const offered = phaseTiers(tiers);
   if (remembered !== null && offered.some((t) => t.id === remembered)) return remembered;
   const experts = offered.filter((t) => t.kind === "expert");
-  return (experts.find((t) => t.name === TRUTH_TIER) ?? experts[0] ?? null)?.id ?? null;
+  return (experts.find((t) => t.name === TRUTH_TIER) ?? experts.find((t) => t.reference) ?? experts[0] ?? null)?.id ?? null;
 }
 
 /**

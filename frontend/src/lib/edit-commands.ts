@@ -24,6 +24,8 @@ export interface EditOutcome {
 }
 
 export const NO_TIER = "No tier is being edited: press e to edit an expert tier, or n to create one.";
+/** `e` with no expert tier but the locked reference. */
+export const LOCKED_ONLY = "The only expert tier is the reference, locked against edits: unmark it under Tiers, or press n for a new tier.";
 export const NO_BOUNDARY = "Select a boundary first: [ or ] to jump to one, or click it on the edited lane.";
 
 export function isEditAction(action: Action): action is EditAction {

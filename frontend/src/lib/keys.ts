@@ -57,7 +57,7 @@ export const KEY_HELP: readonly (readonly [string, string])[] = [
 
 /** The help overlay's rows for annotating (they act on the tier being edited). */
 export const EDIT_KEY_HELP: readonly (readonly [string, string])[] = [
-  ["e", "edit the next expert tier (cycles; the edited lane is outlined)"],
+  ["e", "edit the next expert tier in lane order (cycles, past the locked reference; the edited lane is outlined)"],
   ["n", "new tier: empty, or a copy of the method's or another expert's"],
   ["1 / 2 / 3", "rotation / diving / recovery from the playhead on (the tier's own labels 1–9)"],
   ["0", "unlabelled from the playhead to the end of its segment (the spin ends here)"],

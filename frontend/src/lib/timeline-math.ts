@@ -44,6 +44,23 @@ export function zoom(view: View, factor: number, anchor: number, total: number):
   return clampView({ start, end: start + span }, total);
 }
 
+/** Fingers closer than this (px) pinch as if this far apart: no division by a vanishing gap. */
+export const MIN_PINCH_PX = 16;
+
+/**
+ * A pinch: the view in which the frames that were under two fingers at the pinch's start
+ * (`fromA`, `fromB`, px, in view `start`) are under them again at `toA`, `toB`. Spreading the
+ * fingers zooms in about them, moving both pans, as on a phone's map.
+ */
+export function pinch(start: View, fromA: number, fromB: number, toA: number, toB: number, width: number, total: number): View {
+  const gap = (a: number, b: number): number => Math.sign(b - a || 1) * Math.max(Math.abs(b - a), MIN_PINCH_PX);
+  const frameA = xToFrame(fromA, start, width);
+  const frameB = frameA + (gap(fromA, fromB) / width) * (start.end - start.start);
+  const span = Math.abs(((frameB - frameA) * width) / gap(toA, toB));
+  const begin = frameA - (toA / width) * span;
+  return clampView({ start: begin, end: begin + span }, total);
+}
+
 /** Move the view by `deltaFrames` (its width unchanged). */
 export function pan(view: View, deltaFrames: number, total: number): View {
   return clampView({ start: view.start + deltaFrames, end: view.end + deltaFrames }, total);

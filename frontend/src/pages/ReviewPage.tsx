@@ -37,6 +37,7 @@ import { clampFrame, initialPlayhead } from "../lib/playhead";
 import { PlayheadStore } from "../lib/playheadStore";
 import { debriefHref, parseRoute, reviewHref } from "../lib/route";
 import { boundaryFrames, disagreement } from "../lib/segments";
+import { moveTier, orderKey, orderTiers, parseOrder } from "../lib/tierOrder";
 import type { View } from "../lib/timeline-math";
 import { GoTo } from "./review/GoTo";
 import { MaskBar, useMaskEditor } from "./review/useMaskEditor";
@@ -44,7 +45,7 @@ import { type ReviewDialog, useReviewKeys } from "./review/useReviewKeys";
 
 // The fields the curves and the motion lane read: names typed by the server's schema.
 const FIELDS: readonly RecordField[] = [
-  "keypoints", "matches", "kept", "hs_r", "hs_t", "rotation_deg_s", "shift_down_px", "camera_rate_deg_s",
+  "keypoints", "matches", "kept", "median_motion_px", "hs_r", "hs_t", "rotation_deg_s", "shift_down_px", "camera_rate_deg_s",
   "profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow_down_fh_s",
 ];
 
@@ -53,7 +54,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [video, setVideo] = useState<VideoDetail | null>(null);
   const [analyses, setAnalyses] = useState<Analysis[]>([]);
   const [analysisId, setAnalysisId] = useState<number | null>(props.initialAnalysis);
-  const [tiers, setTiers] = useState<Tier[]>([]);
+  const [servedTiers, setTiers] = useState<Tier[]>([]);
   const [gyro, setGyro] = useState<Gyro | null>(null);
   const [error, setError] = useState<string | null>(null);
   // The playhead outside React: the page renders on the frame and playback, while the view's
@@ -77,6 +78,9 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const [message, setMessage] = useState<string | null>(null);
   // Lanes hidden by the user, per video (kept in the browser).
   const [hiddenTiers, setHiddenTiers] = useState<ReadonlySet<number>>(() => readHidden(props.videoId));
+  // And the expert lanes' order, per video (the method's tiers always come first).
+  const [tierOrder, setTierOrder] = useState<readonly number[]>(() => parseOrder(localStorage.getItem(orderKey(props.videoId))));
+  const tiers = useMemo(() => orderTiers(servedTiers, tierOrder), [servedTiers, tierOrder]);
   const me = useMe();
   const [compose, setCompose] = useState(0);
   const [marks, setMarks] = useState<readonly Mark[]>([]);
@@ -152,7 +156,8 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     [videoId],
   );
 
-  const editTier = tiers.find((t) => t.id === editId && t.kind === "expert") ?? null;
+  // The reference tier is locked: marking the edited tier as the reference stops its editing.
+  const editTier = tiers.find((t) => t.id === editId && t.kind === "expert" && !t.reference) ?? null;
   const replaceTier = useCallback((saved: Tier) => setTiers((ts) => ts.map((t) => (t.id === saved.id ? saved : t))), []);
   const editor = useTierEditor(editTier, replaceTier);
   const reloadTiers = useCallback(
@@ -181,11 +186,21 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
     [videoId],
   );
 
+  const moveLane = useCallback(
+    (id: number, delta: number) => {
+      const next = moveTier(tiers, id, delta);
+      localStorage.setItem(orderKey(videoId), JSON.stringify(next));
+      setTierOrder(next);
+    },
+    [tiers, videoId],
+  );
+
+  const editingId = editTier?.id ?? null;
   const lanes: Lane[] = useMemo(() => {
-    const out: Lane[] = tiers.filter((t) => !hiddenTiers.has(t.id) || t.id === editId).map((t) =>
-      t.id === editId && t.kind === "expert"
+    const out: Lane[] = tiers.filter((t) => !hiddenTiers.has(t.id) || t.id === editingId).map((t) =>
+      t.id === editingId
         ? { id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: editor.segments, editing: true }
-        : { id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: t.segments },
+        : { id: `tier-${t.id}`, name: t.name, kind: t.kind, segments: t.segments, locked: t.reference },
     );
     const a = out.find((l) => l.id === `tier-${truth}`);
     const b = out.find((l) => l.id === `tier-${pred}`);
@@ -195,7 +210,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
       out.push({ id: "disagreement", name: `${a.name} ≠ ${b.name}`, kind: "disagreement", segments: runs });
     }
     return out;
-  }, [tiers, truth, pred, total, editId, editor.segments, hiddenTiers]);
+  }, [tiers, truth, pred, total, editingId, editor.segments, hiddenTiers]);
   // A selection left on a boundary that an undo (or anyone's edit) moved or removed is stale.
   useEffect(() => {
     setSelected((chosen) => (chosen !== null && !boundariesOf(editor.present).includes(chosen) ? null : chosen));
@@ -251,7 +266,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const frameRef = useRef(frame);
   frameRef.current = frame;
   useReviewKeys(
-    { frame, total, rate, me, tiers, editId, editor, selected, boundaries, episodes, analysisDone: analysis?.status === "done", help, dialog },
+    { frame, total, rate, me, tiers, editId: editingId, editor, selected, boundaries, episodes, analysisDone: analysis?.status === "done", help, dialog },
     {
       seek,
       setView: (change) => setView(change(playhead.view.get())),
@@ -404,7 +419,7 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
           <Accumulators detail={detail} />
           <AgreementPanel videoId={videoId} tiers={comparable} truth={truth} pred={pred} onTruth={chooseTruth} onPred={setPred} onSeek={seek} />
           <CommentsPanel videoId={videoId} frame={frame} rate={rate} compose={compose} onSeek={seek} onMarks={setMarks} />
-          <TiersPanel tiers={tiers} hidden={hiddenTiers} mayEdit={can(me, "annotate")} onHide={hideTier} onChanged={() => void reloadTiers()} />
+          <TiersPanel tiers={tiers} hidden={hiddenTiers} mayEdit={can(me, "annotate")} onHide={hideTier} onMove={moveLane} onChanged={() => void reloadTiers()} />
         </div>
       </div>
       <div className="review-dock">

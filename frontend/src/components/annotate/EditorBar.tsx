@@ -25,9 +25,10 @@ export function EditorBar(props: {
         <select aria-label="tier to edit" value={props.editId ?? ""} onChange={(e) => props.onEdit(e.target.value ? Number(e.target.value) : null)}>
           <option value="">no tier (review only)</option>
           {experts.map((t) => (
-            <option key={t.id} value={t.id}>
+            <option key={t.id} value={t.id} disabled={t.reference}>
               {t.name}
               {t.annotator ? ` · ${t.annotator}` : ""}
+              {t.reference ? " (reference, locked)" : ""}
             </option>
           ))}
         </select>

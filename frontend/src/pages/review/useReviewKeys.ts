@@ -6,7 +6,7 @@ import { useEffect, useRef } from "react";
 import type { Episode, Me, Tier } from "../../api/client";
 import type { TierEditor } from "../../components/useTierEditor";
 import { boundariesOf } from "../../lib/edit";
-import { editCommand, isEditAction, NO_TIER } from "../../lib/edit-commands";
+import { editCommand, isEditAction, LOCKED_ONLY, NO_TIER } from "../../lib/edit-commands";
 import { episodeAt, episodeView, stepEpisode } from "../../lib/episodes";
 import { framesIn, type Rate } from "../../lib/format";
 import { actionFor } from "../../lib/keys";
@@ -97,9 +97,11 @@ function onKey(e: KeyboardEvent, s: ReviewKeyState, c: ReviewKeyCommands): void 
       editor.redo();
       break;
     case "cycleTier": {
-      const experts = s.tiers.filter((t) => t.kind === "expert");
+      // In lane order, past the reference tier: it is locked against edits.
+      const experts = s.tiers.filter((t) => t.kind === "expert" && !t.reference);
       if (experts.length === 0) {
-        c.openDialog("new");
+        if (s.tiers.some((t) => t.reference)) c.say(LOCKED_ONLY);
+        else c.openDialog("new");
         break;
       }
       const i = experts.findIndex((t) => t.id === s.editId);
