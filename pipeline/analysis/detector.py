@@ -19,7 +19,14 @@ import numpy as np
 from pipeline.analysis.ahead import opencv_on_one_thread, read_ahead
 from pipeline.cues.camera import rotation_between
 from pipeline.cues.profile import Drift, ProfileTrack, SearchedTurns
-from pipeline.flight.episodes import Episode, final_timeline, phase_segments, slide_rates, spin_rates
+from pipeline.flight.episodes import (
+    Episode,
+    final_timeline,
+    flow_turns,
+    phase_segments,
+    slide_rates,
+    spin_rates,
+)
 from pipeline.method.features import FrameFeatures, detect, match
 from pipeline.method.filtering import reject_faulty
 from pipeline.method.params import Params
@@ -295,7 +302,9 @@ def decide_timeline(
     (:func:`pipeline.flight.episodes.final_timeline` on their states and rates)."""
     evidence = [r.evidence for r in records]
     camera, yaw = spin_rates(evidence, params)
-    return final_timeline([r.state for r in records], camera, yaw, fps, params, slide_rates(evidence))
+    return final_timeline(
+        [r.state for r in records], camera, yaw, fps, params, slide_rates(evidence), flow_turns(evidence)
+    )
 
 
 @dataclass(frozen=True, slots=True)

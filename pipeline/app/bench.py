@@ -25,6 +25,7 @@ from pipeline.io.stretches import index_video
 from pipeline.io.video import decoder_version, iter_grey, probe
 from pipeline.method.params import Params
 from pipeline.method.record import FrameRecord
+from pipeline.method.timeline import Segment
 
 
 @dataclass(frozen=True, slots=True)
@@ -88,6 +89,8 @@ class BenchResult:
     scan_jaccard: float | None = None
     full_spins: int | None = None
     scan_missed: int | None = None
+    #: The same inside each of the full run's spins, the lowest: what the fine pass must equal.
+    scan_episode_jaccard_min: float | None = None
 
     @property
     def fps(self) -> float | None:
@@ -133,7 +136,7 @@ def bench_video(
     share = None
     times = StageTimes()
     frames = 0
-    agreement: tuple[float | None, int, int] | None = None
+    agreement: tuple[float | None, int, int, float | None] | None = None
     for k in range(repeats):
         count, wall = _decode_pass(video, size, codec_threads, decode_frame_ms)
         decode_walls.append(wall)
@@ -148,9 +151,20 @@ def bench_video(
             scan_walls.append(time.perf_counter() - t0)
             share = scan.analysed_frames / count
             if records and agreement is None:
-                full = phase_segments(decide_timeline(records, params, fps)[0])
+                states, full_episodes = decide_timeline(records, params, fps)
+                full = phase_segments(states)
                 spins = episode_agreement(full, timeline.segments, count)
-                agreement = (jaccard(full, timeline.segments), spins.truth, spins.truth - spins.matched)
+                inside = [
+                    jaccard(within(full, e.start, e.end), within(timeline.segments, e.start, e.end))
+                    for e in full_episodes
+                ]
+                known = [j for j in inside if j is not None]
+                agreement = (
+                    jaccard(full, timeline.segments),
+                    spins.truth,
+                    spins.truth - spins.matched,
+                    min(known) if known else None,
+                )
     stage = _stage_medians(times)
     return BenchResult(
         frames=frames or count,
@@ -163,7 +177,17 @@ def bench_video(
         scan_jaccard=None if agreement is None else agreement[0],
         full_spins=None if agreement is None else agreement[1],
         scan_missed=None if agreement is None else agreement[2],
+        scan_episode_jaccard_min=None if agreement is None else agreement[3],
     )
+
+
+def within(segments: Sequence[Segment], start: int, end: int) -> list[Segment]:
+    """The segments cut to frames ``[start, end)``."""
+    return [
+        Segment(max(s.start, start), min(s.end, end), s.label)
+        for s in segments
+        if s.end > start and s.start < end
+    ]
 
 
 def _stage_medians(times: StageTimes) -> dict[str, float]:

@@ -102,6 +102,10 @@ def bench(
         if result.scan_jaccard is not None or result.full_spins is not None:
             j = "-" if result.scan_jaccard is None else f"{result.scan_jaccard:.3f}"
             table.add_row("labels against full rate (Jaccard)", j)
+            inside = result.scan_episode_jaccard_min
+            table.add_row(
+                "the same inside each full-rate spin, lowest", "-" if inside is None else f"{inside:.3f}"
+            )
             table.add_row("spins of the full run missed", f"{result.scan_missed} of {result.full_spins}")
     out.print(table)
 

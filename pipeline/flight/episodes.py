@@ -10,7 +10,9 @@ An episode is found from the rules' per-frame states and two measures the record
    bridged) holding at least ``spin_min_s`` of them, whose median camera rate is at least
    ``spin_min_rate_deg_s``. Steep turns and spiral dives turn the camera at 10-45 deg/s, a
    developed spin at 90-300 deg/s. Where the rate is known on under a tenth of the core
-   (fog, sea: the low-texture cues decided), the rules' reading stands.
+   (fog, sea, snow: the low-texture cues decided), the dense flow's turn decides where it
+   sees the image turn on at least half of the core (over snow a spiral dive or a wing-over
+   keeps no pair, and its flow turns at 10-35 deg/s); else the rules' reading stands.
 2. **Its onset**: back from the core while the camera still yaws at ``spin_onset_share`` of
    the core's median yaw rate (an expert's 15 % of the developed rate). The yaw rate
    (``Evidence.yaw_rate_deg_s``), not the whole camera rate, because the nose dropping in
@@ -42,7 +44,13 @@ MEASURED_SHARE = 0.1
 
 #: Below this, the rate fitted on a frame where no ground moves measurably says nothing: the
 #: pairs may sit on what is fixed in the frame (the codec's block edges in fog or over the sea).
+#: The dense flow's turn under it says nothing either: it may not see the ground at all.
 STILL_FIT_DEG_S = 12.0
+
+#: A core with no rate known is read by the dense flow's turn only where the flow sees the image
+#: turn on at least this share of it: over the sea it reads noise of 0-15 deg/s in spins whose
+#: few readings over the floor say nothing (the searched turn reads those at 200-240 deg/s).
+FLOW_SEEN_SHARE = 0.5
 
 #: Level flight after a pull-up, as the rules read it (neither flag) for this long, ends the
 #: recovery; shorter gaps are the recovery flag dropping out (dusk, haze), not level flight.
@@ -106,12 +114,15 @@ def _median(values: Sequence[float | None]) -> float | None:
     return statistics.median(known) if known else None
 
 
-def _is_spin(rates: Sequence[float | None], params: Params) -> bool:
+def _is_spin(rates: Sequence[float | None], flow_turns: Sequence[float | None], params: Params) -> bool:
     """A core turns like a spin, or is too little measured for its rate to say otherwise."""
     known = [v for v in rates if v is not None]
-    if len(known) < MEASURED_SHARE * len(rates):
-        return True
-    return statistics.median(known) >= params.spin_min_rate_deg_s
+    if len(known) >= MEASURED_SHARE * len(rates):
+        return statistics.median(known) >= params.spin_min_rate_deg_s
+    seen = [v for v in flow_turns if v is not None]
+    if len(seen) >= FLOW_SEEN_SHARE * len(rates):
+        return statistics.median(seen) >= params.spin_min_rate_deg_s
+    return True
 
 
 def _onset(
@@ -169,6 +180,16 @@ def spin_rates(
     return camera, yaw
 
 
+def flow_turns(evidence: Sequence[Evidence | None]) -> list[float | None]:
+    """How fast the dense flow sees the image turn, per frame (deg/s, a magnitude), where it
+    reads at least ``STILL_FIT_DEG_S`` (None elsewhere): what a core keeping no pair turns at."""
+    out: list[float | None] = []
+    for e in evidence:
+        turn = None if e is None or e.flow_turn_deg_s is None else abs(e.flow_turn_deg_s)
+        out.append(turn if turn is not None and turn >= STILL_FIT_DEG_S else None)
+    return out
+
+
 def slide_rates(evidence: Sequence[Evidence | None]) -> list[float | None]:
     """How fast the ground slides down the frame, per frame, where it moves measurably (None
     elsewhere, and where neither cue is known): the faster of the dense flow's and the row
@@ -199,6 +220,7 @@ def find_episodes(
     fps: float,
     params: Params,
     slide_down_fh_s: Sequence[float | None] | None = None,
+    flow_turn_deg_s: Sequence[float | None] | None = None,
 ) -> list[Episode]:
     """The spin episodes of a flight, in time order (see the module for the reading).
 
@@ -220,6 +242,10 @@ def find_episodes(
         not known). A ``recovery`` frame sliding slower than ``level_slide_fh_s`` carries on a
         pull-up it follows without a pause, and is level flight otherwise. Without it, only
         the rules' states end a pull-up.
+    flow_turn_deg_s : sequence of float or None, optional
+        How fast the dense flow sees the image turn where it does (:func:`flow_turns`): the
+        rate of a core whose camera rate is not known. Without it such a core stands on the
+        rules' reading.
 
     Returns
     -------
@@ -234,6 +260,9 @@ def find_episodes(
         )
     if slide_down_fh_s is not None and len(slide_down_fh_s) != n:
         raise ValueError(f"states and slide rates differ in length: {n}, {len(slide_down_fh_s)}")
+    if flow_turn_deg_s is not None and len(flow_turn_deg_s) != n:
+        raise ValueError(f"states and flow turns differ in length: {n}, {len(flow_turn_deg_s)}")
+    flows: Sequence[float | None] = flow_turn_deg_s if flow_turn_deg_s is not None else [None] * n
     if fps <= 0:
         raise ValueError(f"fps must be > 0, got {fps}")
     bridge = max(1, round(params.episode_gap_s * fps))
@@ -247,7 +276,7 @@ def find_episodes(
         (a, b)
         for a, b in bridged_runs([s == Phase.ROTATION for s in states], bridge)
         if sum(1 for s in states[a:b] if s == Phase.ROTATION) >= shortest
-        and _is_spin(camera_rate_deg_s[a:b], params)
+        and _is_spin(camera_rate_deg_s[a:b], flows[a:b], params)
     ]
     windows: list[tuple[int, int]] = []
     for a, b in cores:
@@ -357,6 +386,7 @@ def final_timeline(
     fps: float,
     params: Params,
     slide_down_fh_s: Sequence[float | None] | None = None,
+    flow_turn_deg_s: Sequence[float | None] | None = None,
 ) -> tuple[list[Phase], list[Episode]]:
     """The decided timeline of a video from the rules' per-frame states: with ``episodes``,
     its spin episodes and ``no spin`` elsewhere; without, one recovery (ordered if
@@ -364,7 +394,7 @@ def final_timeline(
 
     Parameters
     ----------
-    states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s
+    states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s, flow_turn_deg_s
         As for :func:`find_episodes`.
 
     Returns
@@ -374,7 +404,9 @@ def final_timeline(
     episodes : list of Episode
     """
     if params.episodes:
-        found = find_episodes(states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s)
+        found = find_episodes(
+            states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s, flow_turn_deg_s
+        )
         return episode_states(found, len(states)), found
     final = ordered_states(list(states)) if params.ordered else list(states)
     return final, episodes_of(final)

@@ -38,7 +38,7 @@ from pipeline.analysis.evaluation import jaccard
 from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.executor import Executor, TaskFailedError
 from pipeline.cues.profile import DRIFT_CUES, ProfileTrack, SearchedTurns, search_pair, seen_turn_deg_s
-from pipeline.flight.episodes import final_timeline, phase_segments, slide_rates, spin_rates
+from pipeline.flight.episodes import final_timeline, flow_turns, phase_segments, slide_rates, spin_rates
 from pipeline.io.video import iter_grey, probe
 from pipeline.method.features import detect, match
 from pipeline.method.params import Params
@@ -317,7 +317,8 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
     raw = decide_sequence(items, params)
     camera, yaw = spin_rates([None, *items], params)
     fps = float(evidence["fps"][0])
-    return final_timeline(raw, camera, yaw, fps, params, slide_rates([None, *items]))[0]
+    with_first = [None, *items]
+    return final_timeline(raw, camera, yaw, fps, params, slide_rates(with_first), flow_turns(with_first))[0]
 
 
 # --- the search -------------------------------------------------------------------------

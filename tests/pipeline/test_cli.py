@@ -284,3 +284,16 @@ def test_a_sortie_without_spins_renders_and_reads_as_no_spin(tmp_path: Path) -> 
     assert code == 2 and "no spin found" in err, err
     code, _, err = run("synth", tmp_path / "g", "--flight", "--spins", "9")
     assert code == 2 and "spins" in err and not (tmp_path / "g").exists()
+
+
+def test_a_flights_labels_are_compared_inside_each_spin_cut_to_its_frames() -> None:
+    from pipeline.app.bench import within
+    from pipeline.method.timeline import Segment
+
+    segments = [Segment(0, 10, "rotation"), Segment(10, 20, "diving"), Segment(30, 40, "recovery")]
+    assert within(segments, 5, 32) == [
+        Segment(5, 10, "rotation"),
+        Segment(10, 20, "diving"),
+        Segment(30, 32, "recovery"),
+    ]
+    assert within(segments, 20, 30) == []

@@ -169,6 +169,42 @@ def test_a_rate_fitted_to_still_pairs_is_known_only_when_it_turns() -> None:
     )
 
 
+def test_the_flow_turn_is_read_as_a_magnitude_where_it_sees_the_image_turn() -> None:
+    from pipeline.flight.episodes import flow_turns
+    from pipeline.method.rules import Evidence
+
+    frames = [
+        None,
+        Evidence(flow_turn_deg_s=15.0),
+        Evidence(flow_turn_deg_s=-20.0),
+        Evidence(flow_turn_deg_s=5.0),
+        Evidence(),
+    ]
+    assert flow_turns(frames) == [None, 15.0, 20.0, None, None]  # under 12 deg/s it may see nothing
+
+
+def test_a_core_keeping_no_pair_is_read_by_the_flow_where_it_sees_most_of_it() -> None:
+    # Level flight (the keypoints read it), 6 s of rotation read by the texture-free cues alone
+    # (no rate fitted), the pull-up, level flight.
+    states = [D] * 60 + [R] * 180 + [U] * 45 + [D] * 90
+    rates: list[float | None] = [2.0] * 60 + [None] * 180 + [2.0] * 135
+
+    def found(flow_in_core: list[float | None]) -> list[tuple[int, int]]:
+        flows = [None] * 60 + flow_in_core + [None] * 135
+        return [
+            (e.start, e.end) for e in find_episodes(states, rates, rates, FPS, DEFAULT, flow_turn_deg_s=flows)
+        ]
+
+    assert found([18.0] * 180) == []  # a spiral dive's or a wing-over's turn, over snow
+    assert found([120.0] * 180) == [(60, 285)]  # a spin's
+    # Over the sea the flow sees a few frames of a spin at noise rates: too few to say.
+    assert found([14.0] * 60 + [None] * 120) == [(60, 285)]
+    # Without the flow's reading the rules' reading stands, as before.
+    assert [(e.start, e.end) for e in find_episodes(states, rates, rates, FPS, DEFAULT)] == [(60, 285)]
+    with pytest.raises(ValueError, match="flow turns"):
+        find_episodes(states, rates, rates, FPS, DEFAULT, flow_turn_deg_s=[None])
+
+
 def test_a_pull_up_ends_where_the_ground_stops_sliding_though_a_shake_still_reads_recovery() -> None:
     # After a 40-frame pull-up the rules read recovery one frame in three for 4 s: a shake of a
     # few tenths of a degree dithers the keypoints' shift into a whole pixel down. The dense
