@@ -1,7 +1,7 @@
 import { describe, expect, test } from "vitest";
 import { LruCache, prefetchOrder } from "../../frontend/src/lib/cache";
 import { actionFor, EDIT_KEY_HELP, KEY_HELP } from "../../frontend/src/lib/keys";
-import { parseRoute, reviewHref } from "../../frontend/src/lib/route";
+import { followedAddress, parseRoute, reviewHref } from "../../frontend/src/lib/route";
 import { sortRows, table4, tagValue } from "../../frontend/src/lib/table4";
 
 const press = (key: string, mods: Partial<{ shiftKey: boolean; ctrlKey: boolean; metaKey: boolean; altKey: boolean }> = {}) => ({
@@ -134,5 +134,15 @@ describe("frame cache", () => {
     expect(prefetchOrder(5, 1, 3, 1, 100)).toEqual([6, 7, 8, 4]);
     expect(prefetchOrder(1, -1, 3, 2, 100)).toEqual([0, 2, 3]);
     expect(prefetchOrder(98, 1, 3, 0, 100)).toEqual([99]);
+  });
+});
+
+describe("the address following the playhead", () => {
+  test("is written while it shows this video, and not once a link has moved it elsewhere", () => {
+    expect(followedAddress("#/videos/3?frame=5", 3, 6, 2)).toBe("#/videos/3?frame=6&analysis=2");
+    expect(followedAddress("#/videos/3", 3, 0)).toBe("#/videos/3?frame=0");
+    expect(followedAddress("#/dataset", 3, 6)).toBeNull(); // a link followed in the meantime
+    expect(followedAddress("#/videos/4?frame=1", 3, 6)).toBeNull(); // another video
+    expect(followedAddress("#/debrief/3", 3, 6)).toBeNull();
   });
 });

@@ -48,6 +48,16 @@ export function reviewHref(videoId: number, frame?: number, analysis?: number): 
   return `#/videos/${videoId}${text ? `?${text}` : ""}`;
 }
 
+/**
+ * The review page's address for the playhead, to write over `current` (the address now), or
+ * null when the address has moved to another page or video since the write was scheduled:
+ * a link followed just before, whose hash change is not handled yet, is not written back over.
+ */
+export function followedAddress(current: string, videoId: number, frame: number, analysis?: number): string | null {
+  const route = parseRoute(current);
+  return route.page === "review" && route.videoId === videoId ? reviewHref(videoId, frame, analysis) : null;
+}
+
 export function debriefHref(videoId: number): string {
   return `#/debrief/${videoId}`;
 }

@@ -35,7 +35,7 @@ import { maskRects } from "../lib/maskEdit";
 import { motionStrip } from "../lib/motion";
 import { clampFrame, initialPlayhead } from "../lib/playhead";
 import { PlayheadStore } from "../lib/playheadStore";
-import { debriefHref, parseRoute, reviewHref } from "../lib/route";
+import { debriefHref, followedAddress, parseRoute } from "../lib/route";
 import { boundaryFrames, disagreement } from "../lib/segments";
 import { moveTier, orderKey, orderTiers, parseOrder } from "../lib/tierOrder";
 import type { View } from "../lib/timeline-math";
@@ -245,8 +245,13 @@ export function ReviewPage(props: { videoId: number; initialFrame: number | null
   const setPlaying = useCallback((playing: boolean | "toggle") => dispatch({ kind: "play", playing }), [dispatch]);
 
   // The frame in the address, so a review position can be shared (no history entry per step).
+  // Only while the address is still this page's: a link followed just before the timer fired
+  // (the hash changed, its event not yet handled) would otherwise be written back over.
   useEffect(() => {
-    const handle = window.setTimeout(() => window.history.replaceState(null, "", reviewHref(videoId, frame, analysisId ?? undefined)), 300);
+    const handle = window.setTimeout(() => {
+      const address = followedAddress(window.location.hash, videoId, frame, analysisId ?? undefined);
+      if (address !== null) window.history.replaceState(null, "", address);
+    }, 300);
     return () => window.clearTimeout(handle);
   }, [videoId, frame, analysisId]);
   // And the other way: an address typed or gone back to (a hash change; replaceState makes
