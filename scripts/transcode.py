@@ -1,5 +1,6 @@
 """Re-encode a video at another size, codec and bit depth, as an action camera would have
-written it (e.g. 4K HEVC 10-bit from a synthetic 1080p spin), for ``spinphase bench``.
+written it (e.g. 4K HEVC 10-bit from a synthetic 1080p spin), for ``spinphase bench``; its keyframes
+are exactly ``--keyframe-s`` apart, whatever the source's were.
 
     python scripts/transcode.py IN OUT [--width 3840 --height 2160 --codec libx265
         --pix-fmt yuv420p10le --crf 24 --keyframe-s 1]
@@ -12,6 +13,7 @@ from fractions import Fraction
 from pathlib import Path
 
 import av
+from av.video.frame import PictureType
 
 
 def main() -> None:
@@ -43,11 +45,19 @@ def main() -> None:
                 "x265-params": f"keyint={gop}:log-level=error",
             }
         else:
-            stream.options = {"crf": str(args.crf), "preset": "veryfast", "g": str(gop)}
+            # x264's own keyint, with no scene-cut keyframes between.
+            stream.options = {
+                "crf": str(args.crf),
+                "preset": "veryfast",
+                "x264-params": f"keyint={gop}:min-keyint={gop}:scenecut=0",
+            }
         frames = 0
         for frame in src.decode(stream_in):
             scaled = frame.reformat(width=args.width, height=args.height, format=args.pix_fmt)
             scaled.pts, scaled.time_base = frames, 1 / rate  # one tick a frame, from 0
+            # A decoded frame keeps its picture type, and an encoder makes every I it is given
+            # a keyframe: the source's keyframes would stay, whatever the interval asked for.
+            scaled.pict_type = PictureType.NONE
             for packet in stream.encode(scaled):
                 out.mux(packet)
             frames += 1
