@@ -60,6 +60,11 @@ def tier_or_404(conn: Connection, tier_id: int) -> tiers.TierRow:
     return row
 
 
+def refused(exc: ValueError) -> HTTPException:
+    """A write the store refused: 423 for the video's locked reference tier, 422 otherwise."""
+    return HTTPException(423 if isinstance(exc, tiers.LockedTierError) else 422, str(exc))
+
+
 def conflict(conn: Connection, exc: tiers.StaleVersionError, based_on: int) -> JSONResponse:
     """409 with the current state, so the client can show both versions."""
     current = tier_out(conn, exc.current)
@@ -165,10 +170,8 @@ def put_tier(conn: Db, tier_id: int, body: TierPut, user: User) -> TierOut | JSO
         )
     except tiers.StaleVersionError as exc:
         return conflict(conn, exc, body.version)
-    except tiers.LockedTierError as exc:
-        raise HTTPException(423, str(exc)) from None
     except ValueError as exc:
-        raise HTTPException(422, str(exc)) from None
+        raise refused(exc) from None
     return tier_out(conn, updated)
 
 
@@ -185,10 +188,8 @@ def delete_tier(conn: Db, tier_id: int, version: Annotated[int, Query(ge=1)], us
         tiers.update_tier(conn, tier_id, version, user.name, action="delete", deleted=True)
     except tiers.StaleVersionError as exc:
         return conflict(conn, exc, version)
-    except tiers.LockedTierError as exc:
-        raise HTTPException(423, str(exc)) from None
     except ValueError as exc:
-        raise HTTPException(422, str(exc)) from None
+        raise refused(exc) from None
     return Response(status_code=204)
 
 
@@ -218,10 +219,8 @@ def restore_tier(conn: Db, tier_id: int, body: RestoreIn, user: User) -> TierOut
         row = tiers.restore(conn, tier_id, body.to_version, body.version, user.name)
     except tiers.StaleVersionError as exc:
         return conflict(conn, exc, body.version)
-    except tiers.LockedTierError as exc:
-        raise HTTPException(423, str(exc)) from None
     except ValueError as exc:
-        raise HTTPException(422, str(exc)) from None
+        raise refused(exc) from None
     return tier_out(conn, row)
 
 
@@ -240,5 +239,5 @@ def mark_reference(conn: Db, tier_id: int, body: ReferenceIn, user: User) -> Tie
     except tiers.StaleVersionError as exc:
         return conflict(conn, exc, body.version)
     except ValueError as exc:
-        raise HTTPException(422, str(exc)) from None
+        raise refused(exc) from None
     return tier_out(conn, row)
