@@ -4,7 +4,8 @@
     python scripts/compare_params.py DATASET NAME=CHANGES [NAME=CHANGES ...]
 
 CHANGES is a JSON object of fields over the default preset; ``"file": "params.json"`` starts
-from a params file instead. Example:
+from a params file instead. ``--json=OUT.json`` (first) also writes every video's score per
+parameter set. Example:
 
     python scripts/compare_params.py data/dataset default='{}' paper='{"file": "paper.json"}'
 """
@@ -24,15 +25,18 @@ from pipeline.tuning.fssrs import Tuner, TuneVideo
 
 
 def main() -> None:
-    if len(sys.argv) < 3:
+    args = sys.argv[1:]
+    out = Path(args.pop(0).split("=", 1)[1]) if args and args[0].startswith("--json=") else None
+    if len(args) < 2:
         raise SystemExit(__doc__)
-    dataset = Path(sys.argv[1])
+    dataset = Path(args[0])
     videos = load_dataset(dataset)
     tuner = Tuner(
         [TuneVideo(v.name, v.video, v.truth) for v in videos], dataset / ".spinphase-cache", LocalExecutor(2)
     )
     print(f"{'params':<24} {'train':>6} {'test':>6} {'all':>6} {'min':>6}  groups (all), then held-out")
-    for arg in sys.argv[2:]:
+    every: dict[str, dict[str, float]] = {}
+    for arg in args[1:]:
         name, _, text = arg.partition("=")
         changes = json.loads(text or "{}")
         base = (
@@ -41,6 +45,7 @@ def main() -> None:
             else DEFAULT
         )
         scores = tuner.scores(base.with_(**changes))
+        every[name] = dict(scores)
         train = [scores[v.name] for v in videos if v.split == "train"]
         test = [scores[v.name] for v in videos if v.split == "test"]
         groups: dict[str, list[float]] = {}
@@ -62,6 +67,8 @@ def main() -> None:
             + (", ".join(f"{n} {j:.3f}" for j, n in low) or "none"),
             flush=True,
         )
+        if out is not None:
+            out.write_text(json.dumps(every, indent=1, sort_keys=True))
 
 
 if __name__ == "__main__":

@@ -34,6 +34,7 @@ from pipeline.method.record import Counts, FrameRecord, Geometry
 from pipeline.method.rules import Evidence, Flags, decide, no_ground_motion
 from pipeline.method.spread import spread_direction, spread_rotation
 from pipeline.method.timeline import Segment
+from pipeline.method.tracking import frame_features, pair_params, pair_step
 from pipeline.method.types import (
     BoolArray,
     DirectionAccumulator,
@@ -223,7 +224,7 @@ def analyze(
     """
     opencv_on_one_thread()
     grid: Grid | None = None
-    prev: FrameFeatures | None = None
+    step = pair_step(params)
     flags: Flags | None = None
     first_keypoints = 0
     index = -1
@@ -233,14 +234,14 @@ def analyze(
     detected = read_ahead(lambda: _detected(frames, params, fps, times), depth=4, name="spinphase-detect")
     try:
         for index, (height, width, drifted, feats) in enumerate(detected):
-            if prev is None:
+            t0 = times.start() if times else 0
+            pairs, keypoints = step(feats)
+            if pairs is None:
                 grid = grid_for(params, width, height)
-                prev, first_keypoints = feats, len(feats.points)
+                first_keypoints = keypoints
                 if on_frame:
                     on_frame(index)
                 continue
-            t0 = times.start() if times else 0
-            pairs = match(prev, feats, params)
             if times:
                 t0 = times.add("match", t0)
             assert grid is not None
@@ -251,13 +252,12 @@ def analyze(
                 on_measure(first_frame + index, measure)
             t0 = times.start() if times else 0
             flags = decide(measure.evidence, flags, params)
-            record = _record(first_frame + index, measure, len(feats.points), flags)
+            record = _record(first_frame + index, measure, keypoints, flags)
             if times:
                 times.add("rules", t0)
             if index == 1:
                 yield _unmeasured(first_frame, first_keypoints, flags)
             yield record
-            prev = feats
             if on_frame:
                 on_frame(index)
     finally:
@@ -280,10 +280,10 @@ def _detected(
 ) -> Iterator[tuple[int, int, Drift | None, FrameFeatures]]:
     """Each frame's size, its frame-wide cues (the profile drift and dense flow) and keypoints."""
     drift = ProfileTrack(fps, params.profile_window_s, params.static_mask)
-    for image in frames:
+    for index, image in enumerate(frames):
         t0 = times.start() if times else 0
         drifted = drift.step(image)
-        feats = detect(image, params)
+        feats = frame_features(image, params, index)
         if times:
             times.add("detect", t0)
         yield image.shape[0], image.shape[1], drifted, feats
@@ -375,6 +375,7 @@ def frame_detail(
     fps : float
     """
     grid = grid_for(params, cur_image.shape[1], cur_image.shape[0])
-    pairs = match(detect(prev_image, params), detect(cur_image, params), params)
+    lone = pair_params(params)
+    pairs = match(detect(prev_image, lone), detect(cur_image, lone), lone)
     m = measure_pair(pairs, params, grid, fps)
     return FrameDetail(pairs.prev_pts, pairs.cur_pts, m.kept, m.a_r, m.a_t, m.evidence)

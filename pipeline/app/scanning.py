@@ -24,6 +24,7 @@ from pipeline.method.features import detect, match
 from pipeline.method.params import Params
 from pipeline.method.record import Counts, FrameRecord, Geometry
 from pipeline.method.rules import Evidence, Flags
+from pipeline.method.tracking import pair_params
 from pipeline.method.types import Phase
 from pipeline.method.voting import grid_for
 
@@ -56,8 +57,9 @@ def coarse_pass(
     w, h = params.process_width, params.process_height
     grid = grid_for(params, w, h)
     candidates = []
+    lone = pair_params(params)
     for s, first, second in iter_pairs(path, index, w, h, plan.samples):
-        pairs = match(detect(first, params), detect(second, params), params)
+        pairs = match(detect(first, lone), detect(second, lone), lone)
         evidence = measure_pair(pairs, params, grid, fps).evidence
         track = ProfileTrack(
             fps, params.profile_window_s, params.static_mask

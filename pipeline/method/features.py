@@ -41,12 +41,16 @@ class FrameFeatures:
     descriptors : ndarray or None
         ``(N, D)`` descriptors (descriptor detectors only).
     image : GreyImage or None
-        The frame itself, which Lucas-Kanade tracks from (``klt`` only).
+        The frame itself, which Lucas-Kanade tracks from (``klt`` and ``track`` only).
+    fresh : bool
+        Whether ``points`` were detected in this frame; ``track`` leaves most frames without
+        (their points are the ones followed from the frame before).
     """
 
     points: FloatArray
     descriptors: npt.NDArray[Any] | None = None
     image: GreyImage | None = None
+    fresh: bool = True
 
 
 _local = threading.local()  # per-thread OpenCV objects (see _detector and _clahe)
@@ -165,17 +169,8 @@ def detect(image: GreyImage, params: Params) -> FrameFeatures:
     height, width = image.shape
     image = enhance(image, params.contrast)
     mask = static_mask_image(width, height, params.static_mask)
-    if params.detector == "klt":
-        corners = cv2.goodFeaturesToTrack(
-            image,
-            maxCorners=params.max_keypoints,
-            qualityLevel=params.metric_threshold / 10000.0,
-            minDistance=params.klt_min_distance_px,
-            mask=mask,
-            blockSize=5,
-        )
-        points = _EMPTY if corners is None else corners.reshape(-1, 2).astype(np.float32)
-        return FrameFeatures(points=points, image=image)
+    if params.detector in ("klt", "track"):
+        return FrameFeatures(points=corners(image, mask, params), image=image)
     keypoints, descriptors = _describe(image, mask, params)
     if descriptors is None or not keypoints:
         return FrameFeatures(points=_EMPTY, descriptors=None)
@@ -185,6 +180,20 @@ def detect(image: GreyImage, params: Params) -> FrameFeatures:
         norms = np.linalg.norm(descriptors, axis=1, keepdims=True)
         descriptors = (descriptors / np.maximum(norms, 1e-12)).astype(np.float32)
     return FrameFeatures(points=points, descriptors=descriptors)
+
+
+def corners(image: GreyImage, mask: npt.NDArray[np.uint8] | None, params: Params) -> FloatArray:
+    """Shi-Tomasi (GFTT) corners of an already enhanced frame, strongest first, at least
+    ``klt_min_distance_px`` apart, outside ``mask``'s zeros: ``(N, 2)`` positions."""
+    found = cv2.goodFeaturesToTrack(
+        image,
+        maxCorners=params.max_keypoints,
+        qualityLevel=params.metric_threshold / 10000.0,
+        minDistance=params.klt_min_distance_px,
+        mask=mask,
+        blockSize=5,
+    )
+    return _EMPTY if found is None else found.reshape(-1, 2).astype(np.float32)
 
 
 def _describe(image: GreyImage, mask: npt.NDArray[np.uint8] | None, params: Params) -> tuple[Any, Any]:
@@ -223,7 +232,7 @@ def match(prev: FrameFeatures, cur: FrameFeatures, params: Params) -> Matches:
     Matches
         ``N`` pairs with ``prev_pts[i]`` in t-1 corresponding to ``cur_pts[i]`` in t.
     """
-    if params.detector == "klt":
+    if params.detector in ("klt", "track"):
         return _track(prev, cur, params)
     n_prev, n_cur = len(prev.points), len(cur.points)
     if prev.descriptors is None or cur.descriptors is None or n_prev < 2 or n_cur < 2:

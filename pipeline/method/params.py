@@ -31,7 +31,7 @@ import math
 from dataclasses import MISSING, asdict, dataclass, field, fields, replace
 from typing import Any, Literal
 
-Detector = Literal["klt", "orb", "sift", "akaze"]
+Detector = Literal["klt", "orb", "sift", "akaze", "track"]
 Matcher = Literal["bf", "flann"]
 Metric = Literal["ssd", "sad"]
 EpsMode = Literal["normalised", "literal"]
@@ -118,6 +118,21 @@ class Params:
         0.5, "px", "-", "forward-backward error above which a track is dropped", low=0, high=50
     )
     klt_min_distance_px: float = _p(8.0, "px", "-", "minimum spacing of GFTT corners", low=0, high=100)
+    track_redetect_frames: int = _p(
+        10, "frames", "-", "track: fresh corners at least this often (1: every frame)", low=1, high=1000
+    )
+    track_min_share: float = _p(
+        0.5,
+        "-",
+        "-",
+        "track: fresh corners as soon as fewer than this share of those last found survive",
+        low=0,
+        high=1,
+    )
+    track_window_px: int = _p(11, "px", "-", "track: Lucas-Kanade window side", low=3, high=101)
+    track_levels: int = _p(
+        2, "-", "-", "track: LK pyramid levels above the frame, after the prediction", low=0, high=6
+    )
     # Step 2: faulty matches (Eq. 2).
     k_sigma: float = _p(2.0, "sigma", "1..6", "keep |r_i - mu| <= k sigma (k)", low=0, high=10)
     # Step 3: A_R (Eq. 3).
@@ -423,7 +438,7 @@ def current_names(data: dict[str, Any]) -> dict[str, Any]:
 
 
 _CHOICES: dict[str, tuple[str, ...]] = {
-    "detector": ("klt", "orb", "sift", "akaze"),
+    "detector": ("klt", "orb", "sift", "akaze", "track"),
     "matcher": ("bf", "flann"),
     "metric": ("ssd", "sad"),
     "ar_eps_mode": ("normalised", "literal"),
@@ -440,7 +455,8 @@ _CHOICES: dict[str, tuple[str, ...]] = {
 #: the frame, its glider setting, is 518,400).
 MAX_AR_CELLS = 1 << 20
 _WHOLE = ("process_width", "process_height", "max_keypoints", "fast_threshold_first", "klt_window_px",
-          "num_octaves", "num_scale_levels", "spread_levels", "peak_radius_cells", "peak_radius_deg",
+          "num_octaves", "num_scale_levels", "track_redetect_frames", "track_window_px", "track_levels",
+          "spread_levels", "peak_radius_cells", "peak_radius_deg",
           "min_kept_pairs")  # fmt: skip
 _FEATURE_SIZES = (64, 128)
 

@@ -40,10 +40,10 @@ from pipeline.app.executor import Executor, TaskFailedError
 from pipeline.cues.profile import DRIFT_CUES, ProfileTrack, SearchedTurns, search_pair, seen_turn_deg_s
 from pipeline.flight.episodes import final_timeline, flow_turns, phase_segments, slide_rates, spin_rates
 from pipeline.io.video import iter_grey, probe
-from pipeline.method.features import detect, match
 from pipeline.method.params import Params
 from pipeline.method.rules import Evidence, decide_sequence, no_ground_motion
 from pipeline.method.timeline import Segment
+from pipeline.method.tracking import frame_features, pair_step
 from pipeline.method.types import Matches, Phase
 from pipeline.method.voting import grid_for
 
@@ -51,7 +51,7 @@ FEATURE_FIELDS = (
     "process_width", "process_height", "static_mask", "aircraft_mask", "contrast", "detector", "matcher",
     "metric_threshold", "fast_threshold_first", "num_octaves", "num_scale_levels", "feature_size",
     "match_threshold_pct", "metric", "ratio", "max_keypoints", "klt_window_px", "klt_fb_max_px",
-    "klt_min_distance_px",
+    "klt_min_distance_px", "track_redetect_frames", "track_min_share", "track_window_px", "track_levels",
 )  # fmt: skip
 MEASURE_FIELDS = (
     "k_sigma", "ar_eps_px", "ar_eps_mode", "ar_eps_literal", "ar_cell_px", "ar_coverage", "spread",
@@ -165,18 +165,16 @@ def extract_features(job: FeatureJob) -> Path:
     params = with_aircraft_masked(job.video, Params.from_dict(job.params))
     opencv_on_one_thread()  # the executor's processes are the parallelism
     info = probe(job.video)
-    prev = None
+    step = pair_step(params)
     keypoints: list[int] = []
     offsets = [0]
     chunks: list[npt.NDArray[np.float32]] = []
-    for image in iter_grey(job.video, params.process_width, params.process_height):
-        feats = detect(image, params)
-        keypoints.append(len(feats.points))
-        if prev is not None:
-            pairs = match(prev, feats, params)
+    for index, image in enumerate(iter_grey(job.video, params.process_width, params.process_height)):
+        pairs, count = step(frame_features(image, params, index))
+        keypoints.append(count)
+        if pairs is not None:
             chunks.append(np.hstack([pairs.prev_pts, pairs.cur_pts]).astype(np.float32))
             offsets.append(offsets[-1] + pairs.count)
-        prev = feats
     job.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = job.out.with_name(f".{job.out.stem}.tmp.npz")
     np.savez(

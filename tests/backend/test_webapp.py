@@ -46,7 +46,7 @@ def test_params_lists_presets_and_every_field_with_choices(client: TestClient) -
     assert set(body["presets"]) == {"default", "paper"}
     assert body["presets"]["paper"]["detector"] == "sift"
     fields = {f["name"]: f for f in body["fields"]}
-    assert fields["detector"]["choices"] == ["klt", "orb", "sift", "akaze"]
+    assert fields["detector"]["choices"] == ["klt", "orb", "sift", "akaze", "track"]
     assert fields["k_sigma"]["unit"] == "sigma" and fields["k_sigma"]["table2"] == "1..6"
     assert fields["t_r"]["choices"] is None
     assert fields["t_r"]["paper_name"] == "T_R" and fields["t_r"]["step"] == "Step 6: state rules (Eq. 6-8)"

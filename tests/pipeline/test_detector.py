@@ -192,3 +192,19 @@ def test_matches_that_agree_on_no_rotation_are_read_by_the_low_texture_cues() ->
     turning = measure_pair(Matches(prev, spun, 60, 60), params, grid, 30.0).evidence
     assert turning.static is False and turning.camera_rate_deg_s is not None
     assert abs(turning.camera_rate_deg_s - 180.0) < 20.0
+
+
+def test_points_tracked_instead_of_detected_label_a_spin_as_matching_does(tiny_video) -> None:
+    """Detector ``track`` changes where the pairs come from, not what a spin is read as."""
+    from pipeline.analysis.evaluation import jaccard
+
+    matched = analyze_video(tiny_video, Params())
+    times = StageTimes()
+    tracked = analyze_video(tiny_video, Params(detector="track"), times=times)
+    assert len(tracked.episodes) == len(matched.episodes) == 1
+    assert abs(tracked.episodes[0].start - matched.episodes[0].start) <= 3
+    agreement = jaccard(matched.segments, tracked.segments)
+    assert agreement is not None and agreement >= 0.95, agreement
+    rates = [r.evidence.rotation_deg_s for r in tracked.records if r.evidence.rotation_deg_s is not None]
+    assert len(rates) > 0.3 * len(tracked.records)
+    assert len(times.ns["match"]) == len(tracked.records) - 1

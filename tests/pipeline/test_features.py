@@ -23,7 +23,15 @@ def frames() -> tuple[np.ndarray, np.ndarray]:
 
 @pytest.mark.parametrize(
     "detector,matcher",
-    [("klt", "bf"), ("orb", "bf"), ("orb", "flann"), ("sift", "bf"), ("sift", "flann"), ("akaze", "bf")],
+    [
+        ("klt", "bf"),
+        ("orb", "bf"),
+        ("orb", "flann"),
+        ("sift", "bf"),
+        ("sift", "flann"),
+        ("akaze", "bf"),
+        ("track", "bf"),
+    ],
 )
 def test_the_known_shift_is_recovered(frames, detector: str, matcher: str) -> None:
     params = Params(detector=detector, matcher=matcher, match_threshold_pct=50)
@@ -71,7 +79,7 @@ def test_klt_forward_backward_check_drops_unreliable_tracks(frames) -> None:
 
 def test_a_blank_frame_gives_no_pairs_and_bad_images_are_refused() -> None:
     blank = np.full((270, 480), 128, np.uint8)
-    for detector in ("klt", "orb", "sift", "akaze"):
+    for detector in ("klt", "orb", "sift", "akaze", "track"):
         params = Params(detector=detector)
         assert match(detect(blank, params), detect(blank, params), params).count == 0
     with pytest.raises(ValueError, match=r"\(H, W\) uint8 grey image"):

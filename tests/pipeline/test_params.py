@@ -78,7 +78,7 @@ def test_a_mask_given_as_json_lists_is_the_same_mask_however_the_params_are_buil
 @pytest.mark.parametrize(
     "changes,message",
     [
-        ({"detector": "surf"}, "detector='surf' is not one of klt, orb, sift, akaze"),
+        ({"detector": "surf"}, "detector='surf' is not one of klt, orb, sift, akaze, track"),
         ({"ar_cell_px": 0}, "ar_cell_px must be in [0.5, 64] px, got 0"),
         ({"ar_cell_px": 0.1}, "ar_cell_px must be in [0.5, 64] px, got 0.1"),  # 52 million cells
         ({"k_sigma": -1}, "k_sigma must be in [0, 10] sigma, got -1"),

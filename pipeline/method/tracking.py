@@ -1,0 +1,188 @@
+"""Keypoints carried from frame to frame (detector ``track``) instead of detected in each.
+
+Detection with descriptors sets the pace of an analysis (CLAHE + ORB 3.4-4 ms a frame at
+480x270 and matching 1 ms, against 0.9 ms for Shi-Tomasi corners). ``track`` detects corners
+every ``track_redetect_frames`` frames, or as soon as fewer than ``track_min_share`` of the
+corners last found survive, and in between follows each point with pyramidal Lucas-Kanade
+from where its last motion puts it: a spin turns the image by the same few degrees frame
+after frame, so the prediction leaves LK a residual of a pixel or two, which small windows
+and a low pyramid follow cheaply (a point 200 px from the centre of a 200 deg/s spin moves
+23 px a frame at 30 fps, beyond an unaided 11 px window on two levels). Fresh corners, which
+have no motion of their own, take the similarity fitted to the last pair's tracks.
+
+A pair with no history before it (one frame's detail, the coarse pass's samples) is matched
+by descriptors instead (:func:`pair_params`): no prediction exists there.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from pipeline.method.features import FrameFeatures, corners, detect, enhance, match, static_mask_image
+from pipeline.method.params import Params
+from pipeline.method.types import FloatArray, GreyImage, Matches
+
+_EMPTY = np.empty((0, 2), np.float32)
+
+#: LK's stopping rule: 10 iterations or a step under 0.03 px (the prediction starts it close).
+_CRITERIA = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 10, 0.03)
+
+#: A pair's step: the features of frame t in, the pairs from t-1 and the keypoints of t out
+#: (no pairs for the first frame).
+PairStep = Callable[[FrameFeatures], tuple[Matches | None, int]]
+
+
+def pair_params(params: Params) -> Params:
+    """The params a lone frame pair is matched with: ``track`` needs the frames before a pair
+    to predict its motion, so a lone pair is matched by ORB descriptors (the default's)."""
+    return replace(params, detector="orb") if params.detector == "track" else params
+
+
+def frame_features(image: GreyImage, params: Params, index: int) -> FrameFeatures:
+    """What frame ``index`` of a sequence brings to :func:`pair_step`'s step, made ahead of it.
+
+    For ``track`` the frame as LK sees it, with fresh corners on every
+    ``track_redetect_frames``-th frame (``points`` None elsewhere: the step detects only if
+    too few points survive); for every other detector, :func:`pipeline.method.features.detect`.
+    """
+    if params.detector != "track":
+        return detect(image, params)
+    seen = enhance(image, params.contrast)
+    fresh = index % params.track_redetect_frames == 0
+    mask = static_mask_image(image.shape[1], image.shape[0], params.static_mask)
+    return FrameFeatures(points=corners(seen, mask, params) if fresh else _EMPTY, image=seen, fresh=fresh)
+
+
+def pair_step(params: Params) -> PairStep:
+    """A step that turns each frame's :func:`frame_features`, in order, into its pairs."""
+    if params.detector == "track":
+        return Tracker(params).step
+    previous: list[FrameFeatures] = []
+
+    def matched(feats: FrameFeatures) -> tuple[Matches | None, int]:
+        pairs = match(previous[0], feats, params) if previous else None
+        previous[:] = [feats]
+        return pairs, len(feats.points)
+
+    return matched
+
+
+class Tracker:
+    """Points of frame t-1 followed into frame t, each from its predicted place.
+
+    Parameters
+    ----------
+    params : Params
+        ``track_*`` settings, ``klt_fb_max_px`` (forward-backward bound), the corner settings
+        (``max_keypoints``, ``metric_threshold``, ``klt_min_distance_px``) and ``static_mask``
+        (points entering it are dropped: the aircraft in view would hold them still).
+    """
+
+    def __init__(self, params: Params) -> None:
+        self.params = params
+        self._image: GreyImage | None = None
+        self._points: FloatArray = _EMPTY
+        self._motion: FloatArray = _EMPTY  # each point's predicted displacement to the next frame
+        self._seeded = 0  # corners found at the last detection
+
+    def step(self, feats: FrameFeatures) -> tuple[Matches | None, int]:
+        """Pairs from the frame before to ``feats`` (None for the first) and its point count."""
+        image = feats.image
+        if image is None:
+            raise ValueError("track needs each frame's image (frame_features makes it)")
+        pairs = None if self._image is None else self._follow(image)
+        survivors = _EMPTY if pairs is None else pairs.cur_pts
+        if feats.fresh or len(survivors) < self.params.track_min_share * self._seeded:
+            points = feats.points if feats.fresh else self._corners(image)
+            motion = _predicted(pairs, points)
+            self._seeded = len(points)
+        else:
+            assert pairs is not None
+            points, motion = survivors, pairs.cur_pts - pairs.prev_pts
+        self._image, self._points, self._motion = image, points, motion.astype(np.float32)
+        if pairs is not None:
+            pairs = Matches(pairs.prev_pts, pairs.cur_pts, pairs.keypoints_prev, len(points))
+        return pairs, len(points)
+
+    def _corners(self, image: GreyImage) -> FloatArray:
+        mask = static_mask_image(image.shape[1], image.shape[0], self.params.static_mask)
+        return corners(image, mask, self.params)
+
+    def _follow(self, image: GreyImage) -> Matches:
+        """LK from the last frame's points, started at their predicted places, checked back."""
+        assert self._image is not None
+        n_prev = len(self._points)
+        if n_prev == 0:
+            return Matches(_EMPTY, _EMPTY, 0, 0)
+        params = self.params
+        win = (params.track_window_px, params.track_window_px)
+        p0 = self._points.reshape(-1, 1, 2)
+        guess = (self._points + self._motion).reshape(-1, 1, 2)
+        p1, st1, _ = cv2.calcOpticalFlowPyrLK(
+            self._image, image, p0, guess.copy(), winSize=win, maxLevel=params.track_levels,
+            criteria=_CRITERIA, flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
+        )  # fmt: skip
+        back, st2, _ = cv2.calcOpticalFlowPyrLK(
+            image, self._image, p1, p0.copy(), winSize=win, maxLevel=params.track_levels,
+            criteria=_CRITERIA, flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
+        )  # fmt: skip
+        pts1 = np.asarray(p1, np.float32).reshape(-1, 2)
+        fb_error = np.linalg.norm((back - p0).reshape(-1, 2), axis=1)
+        good = (st1.ravel() == 1) & (st2.ravel() == 1) & (fb_error <= params.klt_fb_max_px)
+        good &= _inside(pts1, image.shape[1], image.shape[0], params)
+        return Matches(self._points[good], pts1[good], n_prev, int(good.sum()))
+
+
+def _inside(points: FloatArray, width: int, height: int, params: Params) -> npt.NDArray[np.bool_]:
+    """Points within the frame and outside the static mask."""
+    x, y = points[:, 0], points[:, 1]
+    ok = (x >= 0) & (x < width) & (y >= 0) & (y < height)
+    mask = static_mask_image(width, height, params.static_mask)
+    if mask is not None and ok.any():
+        ok[ok] = mask[y[ok].astype(np.intp), x[ok].astype(np.intp)] > 0
+    return ok
+
+
+def _predicted(pairs: Matches | None, points: FloatArray) -> FloatArray:
+    """Where the similarity fitted to ``pairs`` moves ``points``, as displacements (zero when
+    fewer than three pairs: nothing to predict from)."""
+    if pairs is None or pairs.count < 3:
+        return np.zeros_like(points)
+    fit = similarity(pairs.prev_pts, pairs.cur_pts)
+    return np.asarray(points @ fit[:, :2].T + fit[:, 2] - points, np.float32)
+
+
+def similarity(src: FloatArray, dst: FloatArray) -> npt.NDArray[np.float64]:
+    """The least-squares similarity (rotation, scale, shift) taking ``src`` to ``dst``, refit
+    once without the pairs over three times the median residual: a ``(2, 3)`` matrix.
+
+    Closed form (Umeyama), so it costs microseconds; RANSAC's robustness is not needed for a
+    starting guess that LK corrects.
+    """
+    keep = np.ones(len(src), bool)
+    fit = np.hstack([np.eye(2), np.zeros((2, 1))])
+    for _ in range(2):
+        a, b = src[keep].astype(np.float64), dst[keep].astype(np.float64)
+        ca, cb = a.mean(axis=0), b.mean(axis=0)
+        a0, b0 = a - ca, b - cb
+        spread = float((a0**2).sum())
+        if spread <= 1e-9:
+            return np.hstack([np.eye(2), (cb - ca).reshape(2, 1)])
+        dot = float((a0 * b0).sum())
+        cross = float((a0[:, 0] * b0[:, 1] - a0[:, 1] * b0[:, 0]).sum())
+        s, c = cross / spread, dot / spread  # scale * sin, scale * cos
+        rot = np.array([[c, -s], [s, c]])
+        fit = np.hstack([rot, (cb - rot @ ca).reshape(2, 1)])
+        residual = np.linalg.norm(src @ rot.T + fit[:, 2] - dst, axis=1)
+        limit = 3.0 * float(np.median(residual[keep])) + 1e-6
+        if keep.sum() < 6:
+            break
+        keep = residual <= limit
+        if keep.sum() < 3:
+            break
+    return fit
