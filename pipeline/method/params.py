@@ -130,6 +130,15 @@ class Params:
         high=1,
     )
     track_window_px: int = _p(11, "px", "-", "track: Lucas-Kanade window side", low=3, high=101)
+    track_min_eig: float = _p(
+        1e-3,
+        "-",
+        "-",
+        "track: least texture a point is followed on (LK's minEigThreshold: the gradient matrix's "
+        "smaller eigenvalue over the window's pixels); flat or noise-only patches are dropped",
+        low=0,
+        high=1,
+    )
     track_levels: int = _p(
         2, "-", "-", "track: LK pyramid levels above the frame, after the prediction", low=0, high=6
     )

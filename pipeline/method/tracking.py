@@ -125,11 +125,11 @@ class Tracker:
         guess = (self._points + self._motion).reshape(-1, 1, 2)
         p1, st1, _ = cv2.calcOpticalFlowPyrLK(
             self._image, image, p0, guess.copy(), winSize=win, maxLevel=params.track_levels,
-            criteria=_CRITERIA, flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
+            criteria=_CRITERIA, flags=cv2.OPTFLOW_USE_INITIAL_FLOW, minEigThreshold=params.track_min_eig,
         )  # fmt: skip
         back, st2, _ = cv2.calcOpticalFlowPyrLK(
             image, self._image, p1, p0.copy(), winSize=win, maxLevel=params.track_levels,
-            criteria=_CRITERIA, flags=cv2.OPTFLOW_USE_INITIAL_FLOW,
+            criteria=_CRITERIA, flags=cv2.OPTFLOW_USE_INITIAL_FLOW, minEigThreshold=params.track_min_eig,
         )  # fmt: skip
         pts1 = np.asarray(p1, np.float32).reshape(-1, 2)
         fb_error = np.linalg.norm((back - p0).reshape(-1, 2), axis=1)
