@@ -132,7 +132,9 @@ def source_digest(*modules: str) -> str:
 
 #: The code each cached stage runs, so editing it invalidates that stage's cache by itself
 #: (the measures' columns are the fields of ``Evidence``, in method/rules.py).
-FEATURE_CODE = ("method/features.py", "io/video.py", "cues/aircraft.py", "app/aircraft.py")
+FEATURE_CODE = (
+    "method/features.py", "method/tracking.py", "io/video.py", "cues/aircraft.py", "app/aircraft.py",
+)  # fmt: skip
 MEASURE_CODE = (
     "analysis/detector.py", "method/filtering.py", "method/voting.py", "method/spread.py", "cues/camera.py",
     "cues/lens.py", "method/rules.py",
