@@ -47,8 +47,9 @@ def frame_features(image: GreyImage, params: Params, index: int) -> FrameFeature
     """What frame ``index`` of a sequence brings to :func:`pair_step`'s step, made ahead of it.
 
     For ``track`` the frame as LK sees it, with fresh corners on every
-    ``track_redetect_frames``-th frame (``points`` None elsewhere: the step detects only if
-    too few points survive); for every other detector, :func:`pipeline.method.features.detect`.
+    ``track_redetect_frames``-th frame (elsewhere no points and ``fresh`` False: the step
+    detects only if too few points survive); for every other detector,
+    :func:`pipeline.method.features.detect`.
     """
     if params.detector != "track":
         return detect(image, params)
