@@ -140,7 +140,7 @@ class Params:
         high=1,
     )
     track_levels: int = _p(
-        2, "-", "-", "track: LK pyramid levels above the frame, after the prediction", low=0, high=6
+        1, "-", "-", "track: LK pyramid levels above the frame, after the prediction", low=0, high=6
     )
     # Step 2: faulty matches (Eq. 2).
     k_sigma: float = _p(2.0, "sigma", "1..6", "keep |r_i - mu| <= k sigma (k)", low=0, high=10)
