@@ -54,9 +54,10 @@ def frame_features(image: GreyImage, params: Params, index: int) -> FrameFeature
     if params.detector != "track":
         return detect(image, params)
     seen = enhance(image, params.contrast)
-    fresh = index % params.track_redetect_frames == 0
+    if index % params.track_redetect_frames:
+        return FrameFeatures(points=_EMPTY, image=seen, fresh=False)
     mask = static_mask_image(image.shape[1], image.shape[0], params.static_mask)
-    return FrameFeatures(points=corners(seen, mask, params) if fresh else _EMPTY, image=seen, fresh=fresh)
+    return FrameFeatures(points=corners(seen, mask, params), image=seen)
 
 
 def pair_step(params: Params) -> PairStep:
@@ -96,30 +97,29 @@ class Tracker:
         image = feats.image
         if image is None:
             raise ValueError("track needs each frame's image (frame_features makes it)")
-        pairs = None if self._image is None else self._follow(image)
-        survivors = _EMPTY if pairs is None else pairs.cur_pts
+        followed = None if self._image is None else self._follow(image)
+        survivors = _EMPTY if followed is None else followed[1]
         if feats.fresh or len(survivors) < self.params.track_min_share * self._seeded:
             points = feats.points if feats.fresh else self._corners(image)
-            motion = _predicted(pairs, points)
+            motion = _predicted(followed, points)
             self._seeded = len(points)
         else:
-            assert pairs is not None
-            points, motion = survivors, pairs.cur_pts - pairs.prev_pts
+            assert followed is not None
+            points, motion = survivors, followed[1] - followed[0]
+        pairs = None if followed is None else Matches(*followed, len(self._points), len(points))
         self._image, self._points, self._motion = image, points, motion.astype(np.float32)
-        if pairs is not None:
-            pairs = Matches(pairs.prev_pts, pairs.cur_pts, pairs.keypoints_prev, len(points))
         return pairs, len(points)
 
     def _corners(self, image: GreyImage) -> FloatArray:
         mask = static_mask_image(image.shape[1], image.shape[0], self.params.static_mask)
         return corners(image, mask, self.params)
 
-    def _follow(self, image: GreyImage) -> Matches:
-        """LK from the last frame's points, started at their predicted places, checked back."""
+    def _follow(self, image: GreyImage) -> tuple[FloatArray, FloatArray]:
+        """LK from the last frame's points, started at their predicted places, checked back:
+        the points kept, where they were and where they are."""
         assert self._image is not None
-        n_prev = len(self._points)
-        if n_prev == 0:
-            return Matches(_EMPTY, _EMPTY, 0, 0)
+        if len(self._points) == 0:
+            return _EMPTY, _EMPTY
         params = self.params
         win = (params.track_window_px, params.track_window_px)
         p0 = self._points.reshape(-1, 1, 2)
@@ -136,7 +136,7 @@ class Tracker:
         fb_error = np.linalg.norm((back - p0).reshape(-1, 2), axis=1)
         good = (st1.ravel() == 1) & (st2.ravel() == 1) & (fb_error <= params.klt_fb_max_px)
         good &= _inside(pts1, image.shape[1], image.shape[0], params)
-        return Matches(self._points[good], pts1[good], n_prev, int(good.sum()))
+        return self._points[good], pts1[good]
 
 
 def _inside(points: FloatArray, width: int, height: int, params: Params) -> npt.NDArray[np.bool_]:
@@ -149,12 +149,12 @@ def _inside(points: FloatArray, width: int, height: int, params: Params) -> npt.
     return ok
 
 
-def _predicted(pairs: Matches | None, points: FloatArray) -> FloatArray:
-    """Where the similarity fitted to ``pairs`` moves ``points``, as displacements (zero when
-    fewer than three pairs: nothing to predict from)."""
-    if pairs is None or pairs.count < 3:
+def _predicted(pairs: tuple[FloatArray, FloatArray] | None, points: FloatArray) -> FloatArray:
+    """Where the similarity fitted to ``pairs`` (points before, after) moves ``points``, as
+    displacements (zero when fewer than three pairs: nothing to predict from)."""
+    if pairs is None or len(pairs[0]) < 3:
         return np.zeros_like(points)
-    fit = similarity(pairs.prev_pts, pairs.cur_pts)
+    fit = similarity(*pairs)
     return np.asarray(points @ fit[:, :2].T + fit[:, 2] - points, np.float32)
 
 
