@@ -156,7 +156,7 @@ def run_job(job: JobSpec) -> None:
         else:
             frames = iter_grey(
                 job.video_path, params.process_width, params.process_height, job.start_frame, job.end_frame,
-                on_preview=previews, preview_width=PREVIEW_WIDTH,
+                on_preview=previews, preview_width=PREVIEW_WIDTH, skip_loop_filter=params.skip_loop_filter,
             )  # fmt: skip
             writer = ResultsWriter(job.results_dir)
             timeline = analyse_stream(

@@ -113,8 +113,9 @@ def bench_video(
 ) -> BenchResult:
     """Alternate decode-only and full-analysis passes ``repeats`` times; report medians.
 
-    Decode-only decodes and scales every frame to the processing size, in the decoder
-    thread, exactly as the analysis does; the analysis pass then overlaps it with the method.
+    Decode-only decodes every frame in full, deblocked as any player shows it, and scales it to
+    the processing size in the decoder thread as the analysis does; the analysis pass then
+    overlaps decoding with the method, and decodes as its ``skip_loop_filter`` says.
     ``full_repeats`` (default: ``repeats``) limits the full-rate passes, the slow ones on a
     long flight; 0 times a flight's coarse-to-fine pass alone (a ValueError on a clip, which
     has no such pass). A flight's coarse-to-fine pass is checked against the first full-rate run.
@@ -207,7 +208,8 @@ def _analysis_pass(
     """Analyse every frame, decoded in its own thread; the records and wall seconds (an error
     when they are not one per frame of the decode-only pass)."""
     t0 = time.perf_counter()
-    records = list(analyze(iter_grey(video, *size, codec_threads=codec_threads), params, fps, times=times))
+    frames = iter_grey(video, *size, codec_threads=codec_threads, skip_loop_filter=params.skip_loop_filter)
+    records = list(analyze(frames, params, fps, times=times))
     wall = time.perf_counter() - t0
     if len(records) != decoded:
         raise RuntimeError(f"decoded {decoded} frames but analysed {len(records)}")

@@ -99,7 +99,10 @@ def analyze_video(
     if start_frame == 0 and end_frame is None and worth_scanning(info.frame_count, fps, params):
         t, scan = analyse_scanned(path, index_video(path), params, fps, times, on_frame)
         return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes, scan)
-    frames = iter_grey(path, params.process_width, params.process_height, start_frame, end_frame)
+    frames = iter_grey(
+        path, params.process_width, params.process_height, start_frame, end_frame,
+        skip_loop_filter=params.skip_loop_filter,
+    )  # fmt: skip
     t = analyse_stream(frames, params, fps, start_frame, times, on_frame)
     return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes)
 
@@ -139,9 +142,11 @@ def detail_at(video: str | Path, frame: int, params: Params) -> FrameDetail:
         raise ValueError(
             f"frame must be in 1..{info.frame_count - 1} (frame 0 has no predecessor), got {frame}"
         )
-    pair = list(
-        iter_grey(path, params.process_width, params.process_height, frame - 1, frame + 1, threaded=False)
+    size = (params.process_width, params.process_height)
+    frames = iter_grey(
+        path, *size, frame - 1, frame + 1, threaded=False, skip_loop_filter=params.skip_loop_filter
     )
+    pair = list(frames)
     if len(pair) != 2:
         raise VideoError(f"{path}: could not decode frames {frame - 1} and {frame}")
     return frame_detail(pair[0], pair[1], params, fps=float(info.fps))

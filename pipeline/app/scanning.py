@@ -58,7 +58,7 @@ def coarse_pass(
     grid = grid_for(params, w, h)
     candidates = []
     lone = pair_params(params)
-    for s, first, second in iter_pairs(path, index, w, h, plan.samples):
+    for s, first, second in iter_pairs(path, index, w, h, plan.samples, params.skip_loop_filter):
         pairs = match(detect(first, lone), detect(second, lone), lone)
         evidence = measure_pair(pairs, params, grid, fps).evidence
         track = ProfileTrack(
@@ -290,7 +290,10 @@ def _until_settled(
     ``pending`` reached on the way are taken in (removed, their ends honoured). ``on_frame``
     is told each frame as its record comes: a stretch can be most of an hour-long video (a
     sortie spinning from start to end), and progress must not wait for its end."""
-    frames = iter_stretch(path, index, params.process_width, params.process_height, start, index.frame_count)
+    frames = iter_stretch(
+        path, index, params.process_width, params.process_height, start, index.frame_count,
+        skip_loop_filter=params.skip_loop_filter,
+    )  # fmt: skip
     # A frame's measure is told just before its record: a stop after a record leaves none over.
     stream = analyze(frames, params, fps, times, None, start, on_measure)
     records: list[FrameRecord] = []

@@ -19,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pipeline.analysis.ahead import read_ahead
-from pipeline.io.video import VideoError, _luma, _open
+from pipeline.io.video import VideoError, _luma, _open, configure_decoder
 from pipeline.method.types import GreyImage
 
 
@@ -86,12 +86,13 @@ class _Cursor:
     """An open decoder that reads frames forward and seeks when a frame is behind it or far
     ahead (more than a GOP of decoding)."""
 
-    def __init__(self, path: Path, index: FrameIndex, width: int, height: int) -> None:
+    def __init__(
+        self, path: Path, index: FrameIndex, width: int, height: int, skip_loop_filter: str = "none"
+    ) -> None:
         self.index, self.width, self.height = index, width, height
         self.container = _open(path)
         self.stream = self.container.streams.video[0]
-        self.stream.thread_type = "AUTO"
-        self.stream.codec_context.thread_count = 1
+        configure_decoder(self.stream, 1, skip_loop_filter)
         self.frames: Iterator[Any] | None = None
         self.next_frame = -1  # the frame the decoder yields next, once known
 
@@ -132,23 +133,26 @@ def iter_stretch(
     start: int,
     end: int,
     threaded: bool = True,
+    skip_loop_filter: str = "none",
 ) -> Generator[GreyImage, None, None]:
     """Frames ``[start, end)`` as grey images, decoded from the keyframe before ``start``;
     with ``threaded``, in a thread of their own a few frames ahead (as
-    :func:`pipeline.io.video.iter_grey`), so decoding overlaps the analysis."""
+    :func:`pipeline.io.video.iter_grey`), so decoding overlaps the analysis. ``skip_loop_filter``
+    as :func:`pipeline.io.video.configure_decoder`."""
     if not 0 <= start <= end <= index.frame_count:
         raise ValueError(f"stretch [{start}, {end}) is outside 0..{index.frame_count}")
     if threaded:
         return read_ahead(
-            lambda: _stretch(Path(path), index, width, height, start, end), name="spinphase-decode"
+            lambda: _stretch(Path(path), index, width, height, start, end, skip_loop_filter),
+            name="spinphase-decode",
         )
-    return _stretch(Path(path), index, width, height, start, end)
+    return _stretch(Path(path), index, width, height, start, end, skip_loop_filter)
 
 
 def _stretch(
-    path: Path, index: FrameIndex, width: int, height: int, start: int, end: int
+    path: Path, index: FrameIndex, width: int, height: int, start: int, end: int, skip_loop_filter: str
 ) -> Generator[GreyImage, None, None]:
-    cursor = _Cursor(path, index, width, height)
+    cursor = _Cursor(path, index, width, height, skip_loop_filter)
     try:
         for frame in range(start, end):
             yield cursor.read(frame)
@@ -157,10 +161,15 @@ def _stretch(
 
 
 def iter_pairs(
-    path: str | Path, index: FrameIndex, width: int, height: int, starts: Sequence[int]
+    path: str | Path,
+    index: FrameIndex,
+    width: int,
+    height: int,
+    starts: Sequence[int],
+    skip_loop_filter: str = "none",
 ) -> Iterator[tuple[int, GreyImage, GreyImage]]:
     """Frames ``s`` and ``s + 1`` for each ``s`` of ``starts`` (ascending), one decoder for all."""
-    cursor = _Cursor(Path(path), index, width, height)
+    cursor = _Cursor(Path(path), index, width, height, skip_loop_filter)
     try:
         for s in starts:
             if 0 <= s < index.frame_count - 1:

@@ -198,6 +198,29 @@ def _preview_jpeg(frame: Any, width: int, quality: int = 80) -> bytes:
     return bytes(data.tobytes())
 
 
+#: FFmpeg's ``skip_loop_filter`` values (AVDiscard): the frames whose in-loop deblocking
+#: (H.264, HEVC, and HEVC's SAO) the decoder leaves out.
+SKIP_LOOP_FILTER = ("none", "bidir", "nokey", "all")
+
+
+def configure_decoder(stream: Any, codec_threads: int = 1, skip_loop_filter: str = "none") -> None:
+    """Set a video stream's decoding threads and deblocking before its first packet.
+
+    Deblocking smooths the edges of the codec's 4-16 px blocks; an analysis at a quarter of
+    1080p sees them as a pixel or less, and leaving the filter out saves a quarter of an H.264
+    decode. ``bidir`` leaves it out on B-frames only, which no frame is predicted from, so
+    nothing drifts; ``all`` also on the frames others refer to, until the next keyframe.
+    """
+    if skip_loop_filter not in SKIP_LOOP_FILTER:
+        raise VideoError(
+            f"skip_loop_filter must be one of {', '.join(SKIP_LOOP_FILTER)}, got {skip_loop_filter!r}"
+        )
+    stream.thread_type = "AUTO"
+    stream.codec_context.thread_count = codec_threads
+    if skip_loop_filter != "none":
+        stream.codec_context.options = {"skip_loop_filter": skip_loop_filter}
+
+
 def iter_grey(
     path: str | Path,
     width: int,
@@ -208,6 +231,7 @@ def iter_grey(
     codec_threads: int = 1,
     on_preview: Callable[[int, bytes], None] | None = None,
     preview_width: int = 640,
+    skip_loop_filter: str = "none",
 ) -> Iterator[GreyImage]:
     """Decode frames ``[start_frame, end_frame)`` as grey images at ``width`` x ``height``.
 
@@ -217,14 +241,16 @@ def iter_grey(
     cores, where the analysis keeps the other core busy (see README, "Speed").
     ``on_preview`` receives each frame's index and a colour JPEG ``preview_width`` pixels
     wide, made in the decoder thread from the frame already decoded (for the browser).
+    ``skip_loop_filter`` is one of :data:`SKIP_LOOP_FILTER` (:func:`configure_decoder`).
     """
     path = Path(path)
     previews = None if on_preview is None else (on_preview, preview_width)
+    decoder = (codec_threads, skip_loop_filter)
     if not threaded:
-        yield from _decode(path, width, height, start_frame, end_frame, codec_threads, previews)
+        yield from _decode(path, width, height, start_frame, end_frame, decoder, previews)
         return
     yield from read_ahead(
-        lambda: _decode(path, width, height, start_frame, end_frame, codec_threads, previews),
+        lambda: _decode(path, width, height, start_frame, end_frame, decoder, previews),
         name="spinphase-decode",
     )
 
@@ -235,15 +261,14 @@ def _decode(
     height: int,
     start: int,
     end: int | None,
-    codec_threads: int,
+    decoder: tuple[int, str],
     previews: tuple[Callable[[int, bytes], None], int] | None = None,
 ) -> Iterator[GreyImage]:
     with _open(path) as container:
         if not container.streams.video:
             raise VideoError(f"{path}: contains no video stream")
         stream = container.streams.video[0]
-        stream.thread_type = "AUTO"
-        stream.codec_context.thread_count = codec_threads
+        configure_decoder(stream, *decoder)
         for index, frame in enumerate(container.decode(stream)):
             if end is not None and index >= end:
                 return

@@ -39,6 +39,7 @@ SpreadName = Literal["intensity", "cumulative", "peak"]
 RuleSet = Literal["paper", "motion"]
 Contrast = Literal["none", "clahe"]
 AircraftMask = Literal["auto", "off"]
+SkipLoopFilter = Literal["none", "bidir", "nokey", "all"]  # as pipeline.io.video.SKIP_LOOP_FILTER
 LensName = Literal["pinhole", "fisheye"]  # as pipeline.cues.lens (method/ imports no cue)
 
 
@@ -68,6 +69,14 @@ class Params:
         "-",
         "rectangles (x0, y0, x1, y1) in [0, 1] where keypoints are ignored "
         "(aircraft parts, burned-in timestamps)",
+    )
+    skip_loop_filter: SkipLoopFilter = _p(
+        "none",
+        "-",
+        "-",
+        "frames decoded without the codec's deblocking (FFmpeg's skip_loop_filter): none, bidir "
+        "(B-frames, which no frame refers to), nokey (all but keyframes), all; a quarter of an "
+        "H.264 decode, and block edges fall under a pixel at the processing size",
     )
     aircraft_mask: AircraftMask = _p(
         "auto",
@@ -456,6 +465,7 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "contrast": ("none", "clahe"),
     "camera_lens": ("pinhole", "fisheye"),
     "aircraft_mask": ("auto", "off"),
+    "skip_loop_filter": ("none", "bidir", "nokey", "all"),
 }
 
 

@@ -48,18 +48,20 @@ from pipeline.method.types import Matches, Phase
 from pipeline.method.voting import grid_for
 
 FEATURE_FIELDS = (
-    "process_width", "process_height", "static_mask", "aircraft_mask", "contrast", "detector", "matcher",
-    "metric_threshold", "fast_threshold_first", "num_octaves", "num_scale_levels", "feature_size",
-    "match_threshold_pct", "metric", "ratio", "max_keypoints", "klt_window_px", "klt_fb_max_px",
-    "klt_min_distance_px", "track_redetect_frames", "track_min_share", "track_window_px", "track_levels",
-    "track_min_eig",
+    "process_width", "process_height", "skip_loop_filter", "static_mask", "aircraft_mask", "contrast",
+    "detector", "matcher", "metric_threshold", "fast_threshold_first", "num_octaves", "num_scale_levels",
+    "feature_size", "match_threshold_pct", "metric", "ratio", "max_keypoints", "klt_window_px",
+    "klt_fb_max_px", "klt_min_distance_px", "track_redetect_frames", "track_min_share", "track_window_px",
+    "track_levels", "track_min_eig",
 )  # fmt: skip
 MEASURE_FIELDS = (
     "k_sigma", "ar_eps_px", "ar_eps_mode", "ar_eps_literal", "ar_cell_px", "ar_coverage", "spread",
     "spread_levels", "peak_radius_cells", "peak_radius_deg", "camera_hfov_deg", "camera_lens",
 )  # fmt: skip
 #: The row-brightness drift (pipeline/cues/profile.py) depends only on the decoded frames.
-PROFILE_FIELDS = ("process_width", "process_height", "profile_window_s", "static_mask", "aircraft_mask")
+PROFILE_FIELDS = (
+    "process_width", "process_height", "skip_loop_filter", "profile_window_s", "static_mask", "aircraft_mask",
+)  # fmt: skip
 RULE_FIELDS = tuple(
     f.name for f in fields(Params) if f.name not in (*FEATURE_FIELDS, *MEASURE_FIELDS, *PROFILE_FIELDS)
 )
@@ -172,7 +174,9 @@ def extract_features(job: FeatureJob) -> Path:
     keypoints: list[int] = []
     offsets = [0]
     chunks: list[npt.NDArray[np.float32]] = []
-    for index, image in enumerate(iter_grey(job.video, params.process_width, params.process_height)):
+    size = (params.process_width, params.process_height)
+    frames = iter_grey(job.video, *size, skip_loop_filter=params.skip_loop_filter)
+    for index, image in enumerate(frames):
         pairs, count = step(frame_features(image, params, index))
         keypoints.append(count)
         if pairs is not None:
@@ -217,7 +221,9 @@ def extract_profiles(job: ProfileJob) -> Path:
     opencv_on_one_thread()
     track = ProfileTrack(float(probe(job.video).fps), params.profile_window_s, params.static_mask)
     rows: list[tuple[float, ...]] = []
-    for i, image in enumerate(iter_grey(job.video, params.process_width, params.process_height)):
+    size = (params.process_width, params.process_height)
+    frames = iter_grey(job.video, *size, skip_loop_filter=params.skip_loop_filter)
+    for i, image in enumerate(frames):
         d = track.step(image)
         if i == 0:
             continue
