@@ -138,6 +138,16 @@ class Params:
         low=0,
         high=1,
     )
+    track_min_kept: float = _p(
+        0.5,
+        "-",
+        "-",
+        "track: a pair whose follow keeps fewer than this share of the points it followed is "
+        "matched by descriptors instead (in dark or foggy frames LK keeps what the encoder held "
+        "still and loses the ground that moved)",
+        low=0,
+        high=1,
+    )
     track_window_px: int = _p(11, "px", "-", "track: Lucas-Kanade window side", low=3, high=101)
     track_min_eig: float = _p(
         1e-3,

@@ -11,7 +11,11 @@ and a low pyramid follow cheaply (a point 200 px from the centre of a 200 deg/s 
 have no motion of their own, take the similarity fitted to the last pair's tracks.
 
 A pair with no history before it (one frame's detail, the coarse pass's samples) is matched
-by descriptors instead (:func:`pair_params`): no prediction exists there.
+by descriptors instead (:func:`pair_params`): no prediction exists there. So is a pair whose
+follow keeps fewer than ``track_min_kept`` of its points: in a dark or foggy frame the
+forward-backward check keeps the few patches the encoder held still and drops the ground that
+moved, and what survives would read as a still ground, with confidence. Descriptors find
+little there, which leaves the frame to the frame-wide cues, as with the default detector.
 """
 
 from __future__ import annotations
@@ -91,6 +95,9 @@ class Tracker:
         self._points: FloatArray = _EMPTY
         self._motion: FloatArray = _EMPTY  # each point's predicted displacement to the next frame
         self._seeded = 0  # corners found at the last detection
+        # Descriptor matching for the pairs LK cannot hold (on the frames as LK sees them).
+        self._described_params = replace(params, detector="orb", contrast="none")
+        self._described: FrameFeatures | None = None  # the last frame's, when it was matched
 
     def step(self, feats: FrameFeatures) -> tuple[Matches | None, int]:
         """Pairs from the frame before to ``feats`` (None for the first) and its point count."""
@@ -99,16 +106,34 @@ class Tracker:
             raise ValueError("track needs each frame's image (frame_features makes it)")
         followed = None if self._image is None else self._follow(image)
         survivors = _EMPTY if followed is None else followed[1]
-        if feats.fresh or len(survivors) < self.params.track_min_share * self._seeded:
+        held = followed is not None and len(survivors) >= self.params.track_min_kept * len(self._points)
+        matched = None if followed is None or held else self._matched(image)
+        if matched is not None:  # what LK kept is not the ground: start again from the match
+            followed = (matched.prev_pts, matched.cur_pts)
+        if matched is not None or feats.fresh or len(survivors) < self.params.track_min_share * self._seeded:
             points = feats.points if feats.fresh else self._corners(image)
             motion = _predicted(followed, points)
             self._seeded = len(points)
         else:
             assert followed is not None
             points, motion = survivors, followed[1] - followed[0]
-        pairs = None if followed is None else Matches(*followed, len(self._points), len(points))
+        if followed is None:
+            pairs = None
+        elif matched is not None:
+            pairs = matched
+        else:
+            pairs = Matches(*followed, len(self._points), len(points))
         self._image, self._points, self._motion = image, points, motion.astype(np.float32)
+        if matched is None:
+            self._described = None
         return pairs, len(points)
+
+    def _matched(self, image: GreyImage) -> Matches:
+        """The last frame and ``image`` matched by ORB descriptors (each frame described once)."""
+        assert self._image is not None
+        prev = self._described or detect(self._image, self._described_params)
+        self._described = detect(image, self._described_params)
+        return match(prev, self._described, self._described_params)
 
     def _corners(self, image: GreyImage) -> FloatArray:
         mask = static_mask_image(image.shape[1], image.shape[0], self.params.static_mask)

@@ -51,7 +51,8 @@ FEATURE_FIELDS = (
     "process_width", "process_height", "skip_loop_filter", "static_mask", "aircraft_mask", "contrast",
     "detector", "matcher", "metric_threshold", "fast_threshold_first", "num_octaves", "num_scale_levels",
     "feature_size", "match_threshold_pct", "metric", "ratio", "max_keypoints", "klt_window_px",
-    "klt_fb_max_px", "klt_min_distance_px", "track_redetect_frames", "track_min_share", "track_window_px",
+    "klt_fb_max_px", "klt_min_distance_px", "track_redetect_frames", "track_min_share", "track_min_kept",
+    "track_window_px",
     "track_levels", "track_min_eig",
 )  # fmt: skip
 MEASURE_FIELDS = (

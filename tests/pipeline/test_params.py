@@ -79,6 +79,7 @@ def test_a_mask_given_as_json_lists_is_the_same_mask_however_the_params_are_buil
     "changes,message",
     [
         ({"detector": "surf"}, "detector='surf' is not one of klt, orb, sift, akaze, track"),
+        ({"skip_loop_filter": "nonref"}, "skip_loop_filter='nonref' is not one of none, bidir, nokey, all"),
         ({"ar_cell_px": 0}, "ar_cell_px must be in [0.5, 64] px, got 0"),
         ({"ar_cell_px": 0.1}, "ar_cell_px must be in [0.5, 64] px, got 0.1"),  # 52 million cells
         ({"k_sigma": -1}, "k_sigma must be in [0, 10] sigma, got -1"),
@@ -142,3 +143,15 @@ def test_a_thresholds_former_name_is_read_as_its_new_one() -> None:
 
     assert {f.name for f in fields(Params)} & {f.name for f in fields(Evidence)} == set()
     assert set(RENAMED) <= {f.name for f in fields(Evidence)}
+
+
+def test_the_choices_checked_are_the_choices_typed() -> None:
+    from typing import get_args
+
+    from pipeline.io.video import SKIP_LOOP_FILTER
+    from pipeline.method import params as module
+
+    for name, choices in module._CHOICES.items():
+        typed = next(f.type for f in fields(Params) if f.name == name)
+        assert choices == get_args(getattr(module, typed)), name
+    assert module._CHOICES["skip_loop_filter"] == SKIP_LOOP_FILTER  # the list the decoder checks

@@ -155,3 +155,27 @@ def test_camera_containers_are_recognised_by_their_signature() -> None:
     assert container_of(bytes(ts)) == "mpegts"
     assert container_of(b"#EXTM3U\n" + bytes(400)) is None
     assert container_of(b"RIFF\x00\x00\x00\x00WAVEfmt " + bytes(400)) is None
+
+
+def test_decoding_without_deblocking_changes_only_the_block_edges(tiny_video: Path) -> None:
+    full = list(iter_grey(tiny_video, 320, 180, threaded=False))
+    for skip in ("bidir", "all"):
+        rough = list(iter_grey(tiny_video, 320, 180, threaded=False, skip_loop_filter=skip))
+        assert len(rough) == len(full)
+        diffs = [np.abs(a.astype(int) - b.astype(int)) for a, b in zip(full, rough, strict=True)]
+        # The filter was left out (some frame differs) and what it smooths is a few grey levels.
+        assert any(d.any() for d in diffs), skip
+        assert max(float(d.mean()) for d in diffs) < 2.0, skip
+    # Left out on B-frames only, the frames others are predicted from decode as in full.
+    bidir = list(iter_grey(tiny_video, 320, 180, threaded=False, skip_loop_filter="bidir"))
+    with av.open(str(tiny_video)) as container:
+        kinds = [frame.pict_type for frame in container.decode(video=0)]
+    b_frame = av.video.frame.PictureType.B
+    for kind, a, b in zip(kinds, full, bidir, strict=True):
+        if kind != b_frame:
+            assert np.array_equal(a, b)
+
+
+def test_an_unknown_deblocking_setting_is_refused(tiny_video: Path) -> None:
+    with pytest.raises(VideoError, match="skip_loop_filter must be one of none, bidir, nokey, all"):
+        next(iter_grey(tiny_video, 160, 90, threaded=False, skip_loop_filter="some"))
