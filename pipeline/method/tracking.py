@@ -106,7 +106,8 @@ class Tracker:
             raise ValueError("track needs each frame's image (frame_features makes it)")
         followed = None if self._image is None else self._follow(image)
         survivors = _EMPTY if followed is None else followed[1]
-        held = followed is not None and len(survivors) >= self.params.track_min_kept * len(self._points)
+        # Judged against the points expected to stay in view: a spin carries some out of the frame.
+        held = followed is not None and len(survivors) >= self.params.track_min_kept * self._expected(image)
         matched = None if followed is None or held else self._matched(image)
         if matched is not None:  # what LK kept is not the ground: start again from the match
             followed = (matched.prev_pts, matched.cur_pts)
@@ -138,6 +139,10 @@ class Tracker:
     def _corners(self, image: GreyImage) -> FloatArray:
         mask = static_mask_image(image.shape[1], image.shape[0], self.params.static_mask)
         return corners(image, mask, self.params)
+
+    def _expected(self, image: GreyImage) -> int:
+        """How many of the last frame's points their predicted motion keeps in ``image``."""
+        return int(_inside(self._points + self._motion, image.shape[1], image.shape[0], self.params).sum())
 
     def _follow(self, image: GreyImage) -> tuple[FloatArray, FloatArray]:
         """LK from the last frame's points, started at their predicted places, checked back:

@@ -123,3 +123,28 @@ def test_track_needs_the_frame_image() -> None:
 
     with pytest.raises(ValueError, match="needs each frame's image"):
         Tracker(Params(detector="track")).step(FrameFeatures(points=np.empty((0, 2), np.float32)))
+
+
+def test_a_pair_lk_cannot_hold_is_matched_by_descriptors() -> None:
+    """A fast spin's first pair has no motion to predict from, and a still band (here a strip
+    of the aircraft, unmasked; in a dark frame, the patches the encoder held still) passes the
+    forward-backward check where the ground that moved fails it: LK's survivors read a still
+    ground. Descriptor matching reads the turn, and tracking goes on from its motion."""
+    deg = 15.0
+    band = cv2.cvtColor(procedural_texture("urban-grid", 7, 512), cv2.COLOR_BGR2GRAY)[:50, :480]
+    frames = [np.vstack([f[:220], band]) for f in _spin(deg, 4)]
+
+    def moved(params: Params) -> list[float]:
+        steps = _track_all(frames, params)[1:]
+        return [float(np.median(np.linalg.norm(p.cur_pts - p.prev_pts, axis=1))) for p, _ in steps if p]
+
+    assert max(moved(Params(detector="track", track_min_kept=0.0))) < 1.0  # LK alone: the band
+    fell_back = moved(Params(detector="track"))
+    assert len(fell_back) == 3 and min(fell_back) > 20.0  # the turn moves the corners 30-40 px
+    # After the matched pair, LK follows again, from the match's motion (more pairs than ORB's).
+    params = Params(detector="track")
+    steps = _track_all(frames, params)
+    first, later = steps[1][0], steps[2][0]
+    assert first is not None and later is not None and later.count > 2 * first.count
+    error = np.linalg.norm(later.cur_pts - _true_turn(later.prev_pts, deg), axis=1)
+    assert np.median(error) < 1.0
