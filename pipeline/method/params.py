@@ -541,7 +541,7 @@ def validate(params: Params) -> list[str]:
 #: The steps of the method the fields belong to, each from its first field on (the fields are
 #: declared step by step), titled as METHOD.md numbers them.
 STEPS: tuple[tuple[str, str], ...] = (
-    ("process_width", "Processing size and the aircraft in view"),
+    ("process_width", "Processing size, decoding and the aircraft in view"),
     ("contrast", "Step 1: keypoints and matching"),
     ("k_sigma", "Step 2: faulty matches (Eq. 2)"),
     ("ar_eps_px", "Steps 3-4: the voting accumulators A_R and A_T (Eq. 3-4)"),
