@@ -89,7 +89,13 @@ class Params:
     contrast: Contrast = _p(
         "clahe", "-", "-", "frame seen by the detector: none, or clahe (local contrast equalised)"
     )
-    detector: Detector = _p("orb", "-", "SURF", "keypoint detector / tracker")
+    detector: Detector = _p(
+        "track",
+        "-",
+        "SURF",
+        "keypoint detector / tracker; track: corners followed by Lucas-Kanade from their predicted "
+        "places, matched by ORB descriptors where that does not hold",
+    )
     matcher: Matcher = _p("bf", "-", "approx. NN", "descriptor matcher (not used by klt)")
     metric_threshold: float = _p(
         100.0,

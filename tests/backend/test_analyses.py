@@ -30,7 +30,7 @@ def test_an_analysis_runs_and_its_results_are_served(client: TestClient, short_s
     video = upload(client, short_spin.video).json()
     queued = client.post(f"/api/videos/{video['id']}/analyses")
     assert queued.status_code == 202 and queued.json()["status"] == "queued"
-    assert queued.json()["params"]["detector"] == "orb" and queued.json()["preset"] == "default"
+    assert queued.json()["params"]["detector"] == "track" and queued.json()["preset"] == "default"
     done = wait_for(client, queued.json()["id"])
     assert done["status"] == "done", done
     n = video["frame_count"]

@@ -47,7 +47,7 @@ def test_analyze_then_evaluate_agrees_with_the_truth(workdir: Path, short_spin) 
     for key in ("keypoints", "matches", "kept", "hs_r", "hs_t", "ar_peak_x", "ar_peak_y", "at_peak_bin",
                 "rotation", "recovery", "state"):  # fmt: skip
         assert key in first
-    assert data["params"]["detector"] == "orb"
+    assert data["params"]["detector"] == "track"  # the default, recorded with the results
     assert data["summary"]["spins"] == 1 and data["summary"]["episodes"][0]["turns"] > 0.5
 
     code, table, err = run("evaluate", workdir / short_spin.eaf.name, out, "--json")

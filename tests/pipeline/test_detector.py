@@ -153,17 +153,22 @@ def test_one_opencv_thread_finds_what_two_find() -> None:
     import cv2
 
     from pipeline.method.features import detect, match
+    from pipeline.method.tracking import frame_features, pair_step
 
-    a, b = rotating_frames(2, 4.0)
-    params = Params()
+    frames = rotating_frames(4, 4.0)
+    orb, track = Params(detector="orb"), Params(detector="track")
     before = cv2.getNumThreads()
     got = []
     try:
         for threads in (1, 2):
             cv2.setNumThreads(threads)
-            fa, fb = detect(a, params), detect(b, params)
-            pairs = match(fa, fb, params)
-            got.append((fa.points.tobytes(), fb.descriptors.tobytes(), pairs.prev_pts.tobytes()))
+            fa, fb = detect(frames[0], orb), detect(frames[1], orb)
+            pairs = match(fa, fb, orb)
+            assert fb.descriptors is not None and pairs.count > 20
+            step = pair_step(track)
+            tracked = [step(frame_features(f, track, k))[0] for k, f in enumerate(frames)]
+            followed = b"".join(p.cur_pts.tobytes() for p in tracked if p is not None)
+            got.append((fa.points.tobytes(), fb.descriptors.tobytes(), pairs.prev_pts.tobytes(), followed))
     finally:
         cv2.setNumThreads(before)
     assert got[0] == got[1]

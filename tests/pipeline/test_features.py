@@ -93,7 +93,7 @@ def test_enhance_and_detect_are_safe_from_several_threads() -> None:
     rng = np.random.default_rng(4)
     images = [np.ascontiguousarray(rng.integers(0, 256, (270, 480), np.uint8)) for _ in range(24)]
     alone = [enhance(im, "clahe") for im in images]
-    params = Params()
+    params = Params(detector="orb")  # per-thread ORB objects
     points_alone = [detect(im, params).points for im in images]
     with ThreadPoolExecutor(4) as pool:
         together = list(pool.map(lambda im: enhance(im, "clahe"), images * 4))
@@ -110,7 +110,7 @@ def test_a_stronger_fast_threshold_first_finds_the_same_corners_where_the_frame_
     a, _ = frames
     from pipeline.method.features import fast_threshold
 
-    always_low = Params(fast_threshold_first=0)  # MetricThreshold's FAST threshold only
+    always_low = Params(detector="orb", fast_threshold_first=0)  # MetricThreshold's FAST threshold only
     first_high = always_low.with_(fast_threshold_first=3)  # the default
     assert first_high.fast_threshold_first > fast_threshold(first_high)
     low, high = _orb_points(a, always_low), _orb_points(a, first_high)
@@ -122,7 +122,7 @@ def test_a_faint_frame_is_detected_again_at_the_metric_threshold(frames) -> None
     a, _ = frames
     # A frame of 4 grey levels' contrast: FAST at 5 finds next to nothing, at 2 a full set.
     faint = (120 + (a.astype(np.float32) - a.mean()) / (a.std() + 1e-6) * 1.2).clip(0, 255).astype(np.uint8)
-    plain = Params(contrast="none", fast_threshold_first=0)
+    plain = Params(detector="orb", contrast="none", fast_threshold_first=0)
     first_high = plain.with_(fast_threshold_first=5)
     one_try = plain.with_(metric_threshold=250)  # FAST at 5 alone
     assert len(detect(faint, one_try).points) < plain.max_keypoints

@@ -109,7 +109,7 @@ def test_a_lone_pair_is_matched_by_descriptors_and_other_detectors_are_unchanged
     assert pair_params(Params(detector="track")).detector == "orb"
     assert pair_params(Params(detector="sift")).detector == "sift"
     frames = _spin(3.0, 3)
-    params = Params()
+    params = Params(detector="orb")
     matched = _track_all(frames, params)
     by_hand = match(detect(frames[1], params), detect(frames[2], params), params)
     last = matched[2][0]
