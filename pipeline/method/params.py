@@ -154,6 +154,15 @@ class Params:
         low=0,
         high=1,
     )
+    track_retry_frames: int = _p(
+        1,
+        "frames",
+        "-",
+        "track: after a pair matched by descriptors, the pairs after it are matched so too until "
+        "fresh corners are due or this many frames have passed (1: LK is tried again at once)",
+        low=1,
+        high=1000,
+    )
     track_window_px: int = _p(11, "px", "-", "track: Lucas-Kanade window side", low=3, high=101)
     track_min_eig: float = _p(
         1e-3,
@@ -490,8 +499,8 @@ _CHOICES: dict[str, tuple[str, ...]] = {
 #: the frame, its glider setting, is 518,400).
 MAX_AR_CELLS = 1 << 20
 _WHOLE = ("process_width", "process_height", "max_keypoints", "fast_threshold_first", "klt_window_px",
-          "num_octaves", "num_scale_levels", "track_redetect_frames", "track_window_px", "track_levels",
-          "spread_levels", "peak_radius_cells", "peak_radius_deg",
+          "num_octaves", "num_scale_levels", "track_redetect_frames", "track_retry_frames", "track_window_px",
+          "track_levels", "spread_levels", "peak_radius_cells", "peak_radius_deg",
           "min_kept_pairs")  # fmt: skip
 _FEATURE_SIZES = (64, 128)
 

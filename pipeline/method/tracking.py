@@ -98,12 +98,15 @@ class Tracker:
         # Descriptor matching for the pairs LK cannot hold (on the frames as LK sees them).
         self._described_params = replace(params, detector="orb", contrast="none")
         self._described: FrameFeatures | None = None  # the last frame's, when it was matched
+        self._matching_left = 0  # pairs still to match by descriptors before LK is tried again
 
     def step(self, feats: FrameFeatures) -> tuple[Matches | None, int]:
         """Pairs from the frame before to ``feats`` (None for the first) and its point count."""
         image = feats.image
         if image is None:
             raise ValueError("track needs each frame's image (frame_features makes it)")
+        if self._image is not None and self._matching_left > 0:
+            return self._matching_step(feats, image)
         followed = None if self._image is None else self._follow(image)
         survivors = _EMPTY if followed is None else followed[1]
         # Judged against the points expected to stay in view: a spin carries some out of the frame.
@@ -111,7 +114,10 @@ class Tracker:
         matched = None if followed is None or held else self._matched(image)
         if matched is not None:  # what LK kept is not the ground: start again from the match
             followed = (matched.prev_pts, matched.cur_pts)
-        if matched is not None or feats.fresh or len(survivors) < self.params.track_min_share * self._seeded:
+            self._matching_left = self.params.track_retry_frames - 1
+        if matched is not None and self._matching_left > 0:
+            points, motion = _EMPTY, _EMPTY  # matched until LK is tried again: nothing to follow
+        elif matched is not None or feats.fresh or len(survivors) < self.params.track_min_share * self._seeded:
             points = feats.points if feats.fresh else self._corners(image)
             motion = _predicted(followed, points)
             self._seeded = len(points)
@@ -127,7 +133,24 @@ class Tracker:
         self._image, self._points, self._motion = image, points, motion.astype(np.float32)
         if matched is None:
             self._described = None
-        return pairs, len(points)
+        return pairs, len(points) if len(points) or matched is None else matched.keypoints_cur
+
+    def _matching_step(self, feats: FrameFeatures, image: GreyImage) -> tuple[Matches, int]:
+        """A pair after one LK could not hold: matched by descriptors, without following the
+        points (over sky, sea or a dark ground LK would fail on each frame in turn, and cost its
+        follow on top of the match). LK is tried again from the corners of the frame where
+        they are next due, or of the frame ``track_retry_frames`` after the fallback."""
+        matched = self._matched(image)
+        self._matching_left -= 1
+        if feats.fresh or self._matching_left <= 0:
+            self._matching_left = 0
+            points = feats.points if feats.fresh else self._corners(image)
+            motion = _predicted((matched.prev_pts, matched.cur_pts), points)
+            self._seeded = len(points)
+        else:
+            points, motion = _EMPTY, _EMPTY
+        self._image, self._points, self._motion = image, points, motion.astype(np.float32)
+        return matched, matched.keypoints_cur
 
     def _matched(self, image: GreyImage) -> Matches:
         """The last frame and ``image`` matched by ORB descriptors (each frame described once)."""

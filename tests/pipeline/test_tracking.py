@@ -148,3 +148,31 @@ def test_a_pair_lk_cannot_hold_is_matched_by_descriptors() -> None:
     assert first is not None and later is not None and later.count > 2 * first.count
     error = np.linalg.norm(later.cur_pts - _true_turn(later.prev_pts, deg), axis=1)
     assert np.median(error) < 1.0
+
+
+def test_after_a_fallback_pairs_are_matched_until_fresh_corners_are_due() -> None:
+    """With ``track_retry_frames`` over 1 the pairs after a fallback are matched by descriptors
+    without following (LK would fail on each in turn over sky or sea), and LK is tried again
+    from the corners of the next scheduled detection."""
+    band = cv2.cvtColor(procedural_texture("urban-grid", 7, 512), cv2.COLOR_BGR2GRAY)[:50, :480]
+    frames = [np.vstack([f[:220], band]) for f in _spin(15.0, 6)]
+    params = Params(detector="track", track_redetect_frames=5, track_retry_frames=10)
+    tracker = Tracker(params)
+    orb = Params(detector="orb", contrast="none")
+    for k, frame in enumerate(frames):
+        feats = frame_features(frame, params, k)
+        pairs, count = tracker.step(feats)
+        if k == 0:
+            continue
+        # The first pair falls back; the rest up to the frame of fresh corners are matched.
+        assert pairs is not None
+        prev_seen, seen = frame_features(frames[k - 1], params, k - 1).image, feats.image
+        by_hand = match(detect(prev_seen, orb), detect(seen, orb), orb)
+        assert np.array_equal(pairs.cur_pts, by_hand.cur_pts), k
+        error = np.linalg.norm(pairs.cur_pts - _true_turn(pairs.prev_pts, 15.0), axis=1)
+        assert np.median(error) < 1.5, k  # the match reads the turn
+        if k <= 4:
+            assert len(tracker._points) == 0 and count == pairs.keypoints_cur  # nothing followed
+    # Frame 5's corners are seeded, moved as the match moved, and followed from the next frame.
+    assert len(tracker._points) > 100 and tracker._matching_left == 0
+    assert np.median(np.linalg.norm(tracker._motion, axis=1)) > 10.0
