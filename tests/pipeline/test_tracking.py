@@ -57,7 +57,7 @@ def test_a_fast_spin_is_followed_where_an_unaided_tracker_loses_it() -> None:
     but the last pair's motion puts each point within a pixel of where it lands."""
     deg = 8.0
     frames = _spin(deg, 12)
-    params = Params(detector="track", track_levels=1)
+    params = Params(detector="track", track_levels=1, track_retry_frames=1)
     steps = _track_all(frames, params)
     assert steps[0][0] is None and steps[0][1] > 100
     later = [pairs for pairs, _ in steps[3:]]
@@ -139,10 +139,10 @@ def test_a_pair_lk_cannot_hold_is_matched_by_descriptors() -> None:
         return [float(np.median(np.linalg.norm(p.cur_pts - p.prev_pts, axis=1))) for p, _ in steps if p]
 
     assert max(moved(Params(detector="track", track_min_kept=0.0))) < 1.0  # LK alone: the band
-    fell_back = moved(Params(detector="track"))
+    fell_back = moved(Params(detector="track", track_retry_frames=1))
     assert len(fell_back) == 3 and min(fell_back) > 20.0  # the turn moves the corners 30-40 px
-    # After the matched pair, LK follows again, from the match's motion (more pairs than ORB's).
-    params = Params(detector="track")
+    # After the matched pair, LK follows again at once, from the match's motion (more pairs than ORB's).
+    params = Params(detector="track", track_retry_frames=1)
     steps = _track_all(frames, params)
     first, later = steps[1][0], steps[2][0]
     assert first is not None and later is not None and later.count > 2 * first.count
