@@ -115,9 +115,10 @@ class Tracker:
         if matched is not None:  # what LK kept is not the ground: start again from the match
             followed = (matched.prev_pts, matched.cur_pts)
             self._matching_left = self.params.track_retry_frames - 1
+        thinned = len(survivors) < self.params.track_min_share * self._seeded
         if matched is not None and self._matching_left > 0:
             points, motion = _EMPTY, _EMPTY  # matched until LK is tried again: nothing to follow
-        elif matched is not None or feats.fresh or len(survivors) < self.params.track_min_share * self._seeded:
+        elif matched is not None or feats.fresh or thinned:
             points = feats.points if feats.fresh else self._corners(image)
             motion = _predicted(followed, points)
             self._seeded = len(points)
