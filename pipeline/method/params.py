@@ -155,7 +155,7 @@ class Params:
         high=1,
     )
     track_retry_frames: int = _p(
-        1,
+        10,
         "frames",
         "-",
         "track: after a pair matched by descriptors, the pairs after it are matched so too until "

@@ -15,7 +15,10 @@ by descriptors instead (:func:`pair_params`): no prediction exists there. So is 
 follow keeps fewer than ``track_min_kept`` of its points: in a dark or foggy frame the
 forward-backward check keeps the few patches the encoder held still and drops the ground that
 moved, and what survives would read as a still ground, with confidence. Descriptors find
-little there, which leaves the frame to the frame-wide cues, as with the default detector.
+little there, which leaves the frame to the frame-wide cues, as ORB alone does. The pairs after
+a fallback are matched too, without following, until fresh corners are due (or
+``track_retry_frames`` have passed): over sky, sea or a dark ground LK would fail on each in
+turn and cost its follow on top of the match.
 """
 
 from __future__ import annotations

@@ -72,7 +72,7 @@ def test_a_fast_spin_is_followed_where_an_unaided_tracker_loses_it() -> None:
 
 
 def test_corners_are_found_again_on_schedule_and_when_too_few_survive() -> None:
-    params = Params(detector="track", track_redetect_frames=4)
+    params = Params(detector="track", track_redetect_frames=4, track_retry_frames=1)
     frames = _spin(2.0, 9)
     fresh = [frame_features(f, params, k).fresh for k, f in enumerate(frames)]
     assert fresh == [k % 4 == 0 for k in range(9)]
