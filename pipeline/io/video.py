@@ -206,10 +206,10 @@ SKIP_LOOP_FILTER = ("none", "bidir", "nokey", "all")
 def configure_decoder(stream: Any, codec_threads: int = 1, skip_loop_filter: str = "none") -> None:
     """Set a video stream's decoding threads and deblocking before its first packet.
 
-    Deblocking smooths the edges of the codec's 4-16 px blocks; an analysis at a quarter of
-    1080p sees them as a pixel or less, and leaving the filter out saves a quarter of an H.264
-    decode. ``bidir`` leaves it out on B-frames only, which no frame is predicted from, so
-    nothing drifts; ``all`` also on the frames others refer to, until the next keyframe.
+    Deblocking smooths the edges of the codec's 4-16 px blocks; leaving it out saves up to a
+    quarter of an H.264 decode. ``bidir`` leaves it out on B-frames only, which no frame is
+    predicted from, so nothing drifts; ``all`` also on the frames others refer to, whose edges
+    then last until the next keyframe (over faint ground corners settle on them: README, Speed).
     """
     if skip_loop_filter not in SKIP_LOOP_FILTER:
         raise VideoError(

@@ -75,8 +75,8 @@ class Params:
         "-",
         "-",
         "frames decoded without the codec's deblocking (FFmpeg's skip_loop_filter): none, bidir "
-        "(B-frames, which no frame refers to), nokey (all but keyframes), all; a quarter of an "
-        "H.264 decode, and block edges fall under a pixel at the processing size",
+        "(B-frames, which no frame refers to), nokey (all but keyframes), all; all saves a quarter "
+        "of an H.264 decode but leaves block edges that corners settle on over faint ground",
     )
     aircraft_mask: AircraftMask = _p(
         "auto",
@@ -148,9 +148,9 @@ class Params:
         0.5,
         "-",
         "-",
-        "track: a pair whose follow keeps fewer than this share of the points it followed is "
-        "matched by descriptors instead (in dark or foggy frames LK keeps what the encoder held "
-        "still and loses the ground that moved)",
+        "track: a pair whose follow keeps fewer than this share of the points its motion keeps in "
+        "view is matched by descriptors instead (in dark or foggy frames LK keeps what the encoder "
+        "held still and loses the ground that moved)",
         low=0,
         high=1,
     )
