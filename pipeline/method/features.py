@@ -8,8 +8,9 @@ Two families:
   only when tracking back lands within ``klt_fb_max_px`` of the start (forward-backward
   check). Sub-pixel and cheap, but it loses the patches when the image turns more than a
   few degrees a frame over low texture (a fast spin over desert), where the rotation-invariant
-  ORB, the default, keeps matching. ``track`` (``pipeline/method/tracking.py``) carries the
-  points from frame to frame instead, each started where its last motion puts it.
+  ORB keeps matching. ``track``, the default (``pipeline/method/tracking.py``), carries the
+  points from frame to frame instead, each started where its last motion puts it, and matches
+  by ORB descriptors where that does not hold.
 
 Features of a frame are computed once and reused as the "previous" side of the next pair.
 """

@@ -159,7 +159,7 @@ class Tracker:
     def _matched(self, image: GreyImage) -> Matches:
         """The last frame and ``image`` matched by ORB descriptors (each frame described once)."""
         assert self._image is not None
-        prev = self._described or detect(self._image, self._described_params)
+        prev = self._described if self._described is not None else detect(self._image, self._described_params)
         self._described = detect(image, self._described_params)
         return match(prev, self._described, self._described_params)
 
