@@ -174,6 +174,13 @@ class EpisodeOut(BaseModel):
     rotation_rate_deg_s: float | None = Field(
         description="developed rate: the median camera rate in rotation; None: not measured in enough frames"
     )
+    turns_by: str | None = Field(
+        None,
+        description="how the turns were read: 'camera rate' (through the lens assumed), 'camera rate, lens "
+        "by the view' (scaled by the view coming back after each turn), 'camera rate, lens fitted', or "
+        "'view' (the view's returns alone, where no camera rate was measured); None: not read",
+    )
+    turns_read: float | None = Field(None, description="turns by the camera rate through the lens assumed")
     rate_frames: int | None = Field(None, description="rotation frames with a camera rate measured")
     rotation_frames: int | None = Field(None, description="frames of the rotation")
     phase_durations_s: dict[str, float] = Field(description="rotation, diving and recovery, seconds")

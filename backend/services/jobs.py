@@ -49,6 +49,7 @@ from pipeline import (
     iter_grey,
     make_executor,
     phase_segments,
+    read_views,
     spin_summary,
     summary_of,
     with_aircraft_masked,
@@ -163,8 +164,11 @@ def run_job(job: JobSpec) -> None:
                 frames, params, job.fps, job.start_frame, times, on_frame, on_measure=writer.pairs
             )
             writer.records(timeline.records)
+            views = read_views(
+                job.video_path, timeline.records, timeline.episodes, params, job.fps, job.start_frame
+            )
             summary = spin_summary(
-                timeline.records, timeline.states, timeline.episodes, job.fps, job.start_frame
+                timeline.records, timeline.states, timeline.episodes, job.fps, job.start_frame, views
             )
         wall = time.perf_counter() - started
         states = writer.outcomes()

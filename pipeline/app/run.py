@@ -20,7 +20,9 @@ from pipeline.analysis.evaluation import Score, boundary_offsets, boundary_offse
 from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.scanning import Scan, analyse_scanned
 from pipeline.app.timing import StageTimes
+from pipeline.app.turns import read_views
 from pipeline.cues.camera import LensFit, fit_lens
+from pipeline.cues.view_return import ViewReading
 from pipeline.flight.coarse import worth_scanning
 from pipeline.flight.episodes import Episode
 from pipeline.flight.summary import spin_summary
@@ -55,6 +57,7 @@ class Analysis:
     states: list[Phase] = field(default_factory=list)  # one final state per record
     episodes: list[Episode] = field(default_factory=list)  # video frames
     scan: Scan | None = None  # the coarse pass, when the video was long enough for one
+    views: list[ViewReading | None] = field(default_factory=list)  # each episode's turns by its view
 
     def to_json(self) -> dict[str, Any]:
         """Everything needed to reproduce and inspect the run."""
@@ -72,6 +75,7 @@ class Analysis:
                 self.episodes,
                 float(self.info.fps),
                 self.records[0].frame if self.records else 0,
+                self.views,
             ),
             "frames": [r.to_dict() for r in self.records],
         }
@@ -98,13 +102,14 @@ def analyze_video(
     params = with_aircraft_masked(path, params)
     if start_frame == 0 and end_frame is None and worth_scanning(info.frame_count, fps, params):
         t, scan = analyse_scanned(path, index_video(path), params, fps, times, on_frame)
-        return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes, scan)
-    frames = iter_grey(
-        path, params.process_width, params.process_height, start_frame, end_frame,
-        skip_loop_filter=params.skip_loop_filter,
-    )  # fmt: skip
-    t = analyse_stream(frames, params, fps, start_frame, times, on_frame)
-    return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes)
+    else:
+        frames = iter_grey(
+            path, params.process_width, params.process_height, start_frame, end_frame,
+            skip_loop_filter=params.skip_loop_filter,
+        )  # fmt: skip
+        t, scan = analyse_stream(frames, params, fps, start_frame, times, on_frame), None
+    views = read_views(path, t.records, t.episodes, params, fps, start_frame)
+    return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes, scan, views)
 
 
 def fit_video_lens(

@@ -15,6 +15,7 @@ from typing import Any, Protocol
 from pipeline.analysis.ahead import opencv_on_one_thread
 from pipeline.analysis.detector import PairMeasure, Timeline, analyze, decide_timeline, measure_pair
 from pipeline.app.timing import StageTimes
+from pipeline.app.turns import read_view
 from pipeline.cues.profile import ProfileTrack, SearchedTurns
 from pipeline.flight.coarse import might_be_spin, plan_samples, stretches
 from pipeline.flight.episodes import Episode, phase_segments
@@ -204,7 +205,10 @@ def analyse_flight(
         part = _until_settled(path, index, params, fps, a, b, pending, times, sink.pairs, on_frame)
         sink.records(part.records)
         episodes += part.episodes
-        spins += [episode_summary(part.records, e, fps, a) for e in part.episodes]
+        spins += [
+            episode_summary(part.records, e, fps, a, read_view(path, part.records, e, params, fps, a))
+            for e in part.episodes
+        ]
         done = a + len(part.records)
         analysed.append((a, done))
         sink.checkpoint(ScanProgress(resume.scan, done, tuple(analysed), tuple(episodes), tuple(spins)))

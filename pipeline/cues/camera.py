@@ -212,6 +212,41 @@ def fit_lens(
     return LensFit(best[1], best[2], len(usable), cost)
 
 
+def clear_fit(fit: LensFit, margin: float = 0.02) -> bool:
+    """Whether ``fit`` names its lens clearly: its best field of view lies inside the range
+    tried for that lens (one at an end may lie further out) and fits better than the other
+    lens's best by ``margin`` (a share of the cost). Over faint or repeating ground every
+    candidate costs about the same, and the best of them says nothing of the lens."""
+    rows = fit.cost_px2.get(fit.lens, [])
+    hfovs = [h for h, _ in rows]
+    if len(hfovs) < 3 or fit.hfov_deg in (hfovs[0], hfovs[-1]):
+        return False
+    best = min(c for _, c in rows)
+    others = [c for lens, r in fit.cost_px2.items() if lens != fit.lens for _, c in r]
+    return not others or best <= (1.0 - margin) * min(others)
+
+
+def rate_scale(
+    pairs: Sequence[tuple[FloatArray, FloatArray]],
+    width: int,
+    height: int,
+    assumed: tuple[LensName, float],
+    fitted: LensFit,
+) -> float | None:
+    """How much a rotation read through the ``assumed`` lens (name, field of view in deg) must
+    be multiplied by to be the one read through the ``fitted`` lens: the median over the pairs
+    of the two angles' ratio. None when no pair turned measurably under both."""
+    ratios = []
+    for p0, p1 in pairs:
+        if len(p0) < 8:
+            continue
+        was = rotation_between(p0, p1, width, height, assumed[1], lens=assumed[0])
+        now = rotation_between(p0, p1, width, height, fitted.hfov_deg, lens=fitted.lens)
+        if was is not None and now is not None and was.angle_deg > 0.2:
+            ratios.append(now.angle_deg / was.angle_deg)
+    return float(np.median(ratios)) if ratios else None
+
+
 def _consensus(
     a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], min_cos: float
 ) -> npt.NDArray[np.bool_]:

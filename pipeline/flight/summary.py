@@ -10,9 +10,17 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from pipeline.cues.view_return import ViewReading
 from pipeline.flight.episodes import MEASURED_SHARE, Episode, fitted_rate
 from pipeline.method.record import FrameRecord
 from pipeline.method.types import Phase
+
+#: How a spin's turns were read (``turns_by``): the camera rate through the lens assumed; that
+#: rate scaled by the view's returns (the lens corrected); the view's returns alone (with the
+#: image's turn between them), where the camera rate was not measured.
+TURNS_BY_RATE, TURNS_BY_SCALED_RATE, TURNS_BY_VIEW = "camera rate", "camera rate, lens by the view", "view"
+#: The camera rate scaled by the lens its pairs fit best, where no spin's view came back.
+TURNS_BY_FITTED_RATE = "camera rate, lens fitted"
 
 #: Faster than any aircraft spins (light aircraft: 150-400 deg/s): a reading above it is a
 #: failed fit, kept out of the turns and the rate rather than summed into them.
@@ -52,14 +60,20 @@ def smoothed_rates(rates: Sequence[float | None]) -> npt.NDArray[np.float64] | N
 
 
 def episode_summary(
-    records: Sequence[FrameRecord], episode: Episode, fps: float, first_frame: int = 0
+    records: Sequence[FrameRecord],
+    episode: Episode,
+    fps: float,
+    first_frame: int = 0,
+    view: ViewReading | None = None,
 ) -> dict[str, Any]:
     """One spin: where it starts and ends (frames, s), direction, turns, developed rate
     (median camera rate of the rotation, deg/s) and the three phase durations (s).
 
-    Turns and rate are None (unknown) unless the camera rate was measured in at least
-    ``MEASURED_SHARE`` of the rotation's frames (``rate_frames`` of ``rotation_frames``);
-    readings over ``MAX_SPIN_RATE_DEG_S`` are not counted.
+    Turns and rate as read (``turns_read``, ``rate_read_deg_s``) are None (unknown) unless
+    the camera rate was measured in at least ``MEASURED_SHARE`` of the rotation's frames
+    (``rate_frames`` of ``rotation_frames``); readings over ``MAX_SPIN_RATE_DEG_S`` are not
+    counted. The ``view`` (:mod:`pipeline.cues.view_return`) is kept beside them, and
+    :func:`summary_of` corrects ``turns`` and the rate by it (``turns_by`` says how).
 
     ``records[i]`` is frame ``first_frame + i``; the episode is in video frames.
     """
@@ -70,14 +84,20 @@ def episode_summary(
     known = [v for v in rates if v is not None]
     # A rate seen in a few frames of the rotation says nothing of its turns: unknown, with why.
     measured = bool(known) and len(known) >= MEASURED_SHARE * len(rates)
+    turns = turns_of(rates, fps) if measured else None
+    rate = statistics.median(known) if measured else None
     return {
         "start_frame": episode.start,
         "end_frame": episode.end,
         "start_s": episode.start / fps,
         "end_s": episode.end / fps,
         "direction": spin_direction([r.evidence.rotation_deg_s for r in rotation]),
-        "turns": turns_of(rates, fps) if measured else None,
-        "rotation_rate_deg_s": statistics.median(known) if measured else None,
+        "turns": turns,
+        "rotation_rate_deg_s": rate,
+        "turns_by": None if turns is None else TURNS_BY_RATE,
+        "turns_read": turns,
+        "rate_read_deg_s": rate,
+        **(ViewReading(None, 0, None, None) if view is None else view).to_dict(),
         "rate_frames": len(known),
         "rotation_frames": len(rates),
         "phase_durations_s": {
@@ -94,14 +114,21 @@ def spin_summary(
     episodes: Sequence[Episode],
     fps: float,
     first_frame: int = 0,
+    views: Sequence[ViewReading | None] = (),
 ) -> dict[str, Any]:
-    """A video's summary: its episodes (:func:`episode_summary`), the time in each state (s,
-    ``no spin`` included) and, for a video of exactly one spin, that spin's turns and rate at
-    the top level (None otherwise: several spins are never added into one)."""
+    """A video's summary: its episodes (:func:`episode_summary`, each with its ``views[k]``
+    where given), the time in each state (s, ``no spin`` included) and, for a video of
+    exactly one spin, that spin's turns and rate at the top level (None otherwise: several
+    spins are never added into one)."""
+    if views and len(views) != len(episodes):
+        raise ValueError(f"{len(views)} view readings for {len(episodes)} episodes")
     counts: dict[str, int] = {}
     for state in states:
         counts[str(state)] = counts.get(str(state), 0) + 1
-    spins = [episode_summary(records, e, fps, first_frame) for e in episodes]
+    spins = [
+        episode_summary(records, e, fps, first_frame, views[k] if views else None)
+        for k, e in enumerate(episodes)
+    ]
     return summary_of(len(records), counts, spins, fps)
 
 
@@ -111,6 +138,7 @@ def summary_of(
     """:func:`spin_summary` from what it is made of: the frame count, the frames in each
     state, and each spin's :func:`episode_summary` (for an analysis told stretch by stretch,
     whose records are not all in memory at once)."""
+    spins = corrected_by_view(spins)
     only = spins[0] if len(spins) == 1 else None
     return {
         "frames": frames,
@@ -121,6 +149,42 @@ def summary_of(
         "turns": None if only is None else only["turns"],
         "direction": None if only is None else only["direction"],
     }
+
+
+def video_scale(spins: Sequence[Mapping[str, Any]]) -> float | None:
+    """The lens correction of a video: its spins' view scales averaged, each weighted by the
+    returns it was taken over (one camera, one lens, for every spin of the video; a spin's
+    own scale varies by a few per cent with how its rate was read)."""
+    weighted = [
+        (float(s["view_scale"]), int(s.get("view_returns") or 0)) for s in spins if s.get("view_scale")
+    ]
+    total = sum(w for _, w in weighted)
+    return None if total == 0 else sum(v * w for v, w in weighted) / total
+
+
+def corrected_by_view(spins: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Each spin's turns and rate by the view (:func:`episode_summary`'s ``view``): the rate
+    as read times the video's scale (:func:`video_scale`, or where no spin's view came back
+    the median of their lens fits' scales); where no rate was read, the view's own reading;
+    else as read. From ``turns_read``, so a summary corrected twice is corrected once."""
+    scale, by = video_scale(spins), TURNS_BY_SCALED_RATE
+    fitted = [float(s["fit_scale"]) for s in spins if s.get("fit_scale")]
+    if scale is None and fitted:
+        scale, by = statistics.median(fitted), TURNS_BY_FITTED_RATE
+    out = []
+    for s in spins:
+        spin = dict(s)
+        read, rate = spin.get("turns_read", spin.get("turns")), spin.get("rate_read_deg_s")
+        if read is not None and rate is not None and scale is not None:
+            spin.update(turns=read * scale, rotation_rate_deg_s=rate * scale, turns_by=by)
+        elif read is None and spin.get("view_turns") is not None:
+            spin.update(
+                turns=spin["view_turns"],
+                rotation_rate_deg_s=spin.get("view_rate_deg_s"),
+                turns_by=TURNS_BY_VIEW,
+            )
+        out.append(spin)
+    return out
 
 
 def describe(summary: dict[str, Any]) -> str:

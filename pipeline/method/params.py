@@ -210,6 +210,13 @@ class Params:
         "camera lens: pinhole (rectilinear: 'linear' modes, phones) or fisheye (equidistant: action"
         " cameras' wide modes, about 118 deg across)",
     )
+    view_turns: bool = _p(
+        True,
+        "-",
+        "-",
+        "a spin's turns and rate corrected by the view coming back after each full turn, which "
+        "no lens misreads (the camera rate through the lens assumed reads a wide lens short)",
+    )
     # Step 5: histogram spread (Eq. 5).
     spread: SpreadName = _p("peak", "-", "-", "histogram-spread measure, see pipeline.method.spread")
     spread_levels: int = _p(

@@ -27,7 +27,7 @@ from pipeline.synth.flight import mount_rotation
 from pipeline.synth.flights import DesignedFlight, FlightSpec, ResolvedFlight, resolve_flight
 from pipeline.synth.render import render_poses, render_video
 from pipeline.synth.scenario import Scenario, SynthSpec, resolve
-from pipeline.synth.sortie import fly
+from pipeline.synth.sortie import fly, spin_turns
 from pipeline.synth.sortie import poses as sortie_poses
 from pipeline.synth.sortie import truth as sortie_truth
 from pipeline.synth.textures import procedural_texture
@@ -120,7 +120,8 @@ def write_flight(
     rows = [{"start_frame": t.start, "end_frame": t.end, "phase": t.label} for t in truth]
     return {
         "video": video.name, "eaf": eaf.name, "name": name, **flight.describe(), "frames": kin.frame_count,
-        "spins": len(kin.spins), "truth": rows,
+        "spins": len(kin.spins), "spin_turns": [round(t, 3) for t in spin_turns(kin, truth, spec.fps)],
+        "truth": rows,
     }  # fmt: skip
 
 

@@ -196,6 +196,16 @@ def truth(kin: Kinematics, fps: float) -> list[Segment]:
     return out
 
 
+def spin_turns(kin: Kinematics, truth_segments: list[Segment], fps: float) -> list[float]:
+    """Turns flown in each truth rotation phase, in order: the heading's change over it / 360
+    (what an instructor counts: the nose coming round past the same ground again)."""
+    return [
+        float(np.abs(kin.yaw_rate_deg_s[seg.start : seg.end]).sum() / fps / 360.0)
+        for seg in truth_segments
+        if seg.label == Phase.ROTATION.value
+    ]
+
+
 # --- the manoeuvres ----------------------------------------------------------------------
 
 

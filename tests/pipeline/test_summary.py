@@ -5,8 +5,21 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import pytest
+
+from pipeline.cues.view_return import ViewReading
 from pipeline.flight.episodes import Episode
-from pipeline.flight.summary import MAX_SPIN_RATE_DEG_S, describe, episode_summary, spin_summary
+from pipeline.flight.summary import (
+    MAX_SPIN_RATE_DEG_S,
+    TURNS_BY_FITTED_RATE,
+    TURNS_BY_SCALED_RATE,
+    TURNS_BY_VIEW,
+    describe,
+    episode_summary,
+    spin_summary,
+    summary_of,
+    video_scale,
+)
 from pipeline.method.record import Counts, FrameRecord, Geometry
 from pipeline.method.rules import Evidence, Flags
 
@@ -48,3 +61,44 @@ def test_impossible_readings_are_kept_out_of_turns_and_rate() -> None:
     assert s["rotation_rate_deg_s"] == 200.0 and s["rate_frames"] == 135 - 14
     assert s["turns"] is not None and abs(s["turns"] - 135 / FPS * 200 / 360) < 0.05
     assert MAX_SPIN_RATE_DEG_S < 5_000
+
+
+def test_the_views_scale_corrects_every_spin_of_the_video_even_one_without_a_return() -> None:
+    # Two spins read through a lens 10 % too narrow: the first's view came back (scale 1.1 over
+    # 30 returns), the second turned once and has none; one camera, so both are corrected.
+    records = [record(i, 180.0) for i in range(400)]
+    spins = [SPIN, Episode(200, 260, 300, 400)]
+    views = [ViewReading(1.1, 30, None, None), ViewReading(None, 0, None, None)]
+    s = spin_summary(records, ["rotation"] * 400, spins, FPS, 0, views)
+    first, second = s["episodes"]
+    assert first["turns"] == pytest.approx(first["turns_read"] * 1.1)
+    assert second["turns"] == pytest.approx(60 / FPS * 180 / 360 * 1.1)
+    assert second["rotation_rate_deg_s"] == pytest.approx(198.0)
+    assert {first["turns_by"], second["turns_by"]} == {TURNS_BY_SCALED_RATE}
+    again = summary_of(400, {}, s["episodes"], FPS)  # corrected once, however often it is told
+    assert again["episodes"][1]["turns"] == pytest.approx(second["turns"])
+
+
+def test_spins_scales_are_pooled_by_their_returns_and_a_lens_fit_stands_in_for_none() -> None:
+    assert video_scale(
+        [{"view_scale": 1.0, "view_returns": 10}, {"view_scale": 1.2, "view_returns": 30}]
+    ) == (pytest.approx(1.15))
+    assert video_scale([{"view_scale": None, "view_returns": 0}]) is None
+    records = [record(i, 180.0) for i in range(200)]
+    s = spin_summary(records, ["rotation"] * 200, [SPIN], FPS, 0, [ViewReading(None, 0, None, None, 1.05)])
+    assert s["turns"] == pytest.approx(s["episodes"][0]["turns_read"] * 1.05)
+    assert s["episodes"][0]["turns_by"] == TURNS_BY_FITTED_RATE
+
+
+def test_a_rotation_without_a_rate_takes_the_views_turns_and_says_so() -> None:
+    records = [record(i, None) for i in range(200)]
+    s = spin_summary(records, ["rotation"] * 200, [SPIN], FPS, 0, [ViewReading(None, 0, 2.4, 190.0)])
+    assert (s["turns"], s["rotation_rate_deg_s"], s["episodes"][0]["turns_by"]) == (2.4, 190.0, TURNS_BY_VIEW)
+    assert "2.4 turns at 190 deg/s" in describe(s)
+    plain = spin_summary(records, ["rotation"] * 200, [SPIN], FPS)
+    assert plain["turns"] is None and plain["episodes"][0]["turns_by"] is None
+
+
+def test_view_readings_must_match_the_episodes() -> None:
+    with pytest.raises(ValueError, match="1 view readings for 2 episodes"):
+        spin_summary([record(i, 1.0) for i in range(400)], [], [SPIN, SPIN], FPS, 0, [None])

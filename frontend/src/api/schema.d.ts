@@ -1549,6 +1549,16 @@ export interface components {
             start_s: number;
             /** Turns */
             turns: number | null;
+            /**
+             * Turns By
+             * @description how the turns were read: 'camera rate' (through the lens assumed), 'camera rate, lens by the view' (scaled by the view coming back after each turn), 'camera rate, lens fitted', or 'view' (the view's returns alone, where no camera rate was measured); None: not read
+             */
+            turns_by?: string | null;
+            /**
+             * Turns Read
+             * @description turns by the camera rate through the lens assumed
+             */
+            turns_read?: number | null;
         };
         /**
          * ErrorOut

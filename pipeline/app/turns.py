@@ -1,0 +1,108 @@
+"""A spin's turns by the view coming back (:mod:`pipeline.cues.view_return`): the frames of
+each rotation decoded once more, at the analysis's size, and read against its records."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.analysis.detector import frame_detail
+from pipeline.cues.camera import clear_fit, fit_lens, rate_scale
+from pipeline.cues.view_return import ViewReading, read_angle, signature, similarity, view_reading
+from pipeline.flight.episodes import Episode, fitted_rate
+from pipeline.flight.summary import MAX_SPIN_RATE_DEG_S
+from pipeline.io.video import iter_grey
+from pipeline.method.params import Params
+from pipeline.method.record import FrameRecord
+from pipeline.method.types import GreyImage
+
+#: Frame pairs a lens is fitted on where no return gives the scale.
+FIT_FRAMES = 20
+#: The window read reaches this far either side of the rotation found: a rotation found a
+#: little late or early still holds its first turn's return.
+PAD_S = 0.5
+
+
+def read_view(
+    video: str | Path,
+    records: Sequence[FrameRecord],
+    episode: Episode,
+    params: Params,
+    fps: float,
+    first_frame: int = 0,
+) -> ViewReading | None:
+    """The view's reading of ``episode``'s rotation; None when ``params.view_turns`` is off or
+    the rotation is too short to turn once. ``records[i]`` is frame ``first_frame + i``.
+
+    Raises
+    ------
+    pipeline.io.video.VideoError
+        When the video cannot be decoded.
+    """
+    if not params.view_turns:
+        return None
+    pad = round(PAD_S * fps)
+    lo = max(first_frame, episode.start - pad)
+    hi = min(first_frame + len(records), episode.rotation_end + pad)
+    if episode.rotation_end - episode.start < 8 or hi - lo < 8:
+        return None
+    frames = iter_grey(
+        video, params.process_width, params.process_height, lo, hi,
+        threaded=False, skip_loop_filter=params.skip_loop_filter,
+    )  # fmt: skip
+    greys = list(frames)
+    if len(greys) != hi - lo:  # the file ended early: what was decoded is the window
+        hi = lo + len(greys)
+        if hi <= episode.start + 1:
+            return None
+    looks = np.stack([signature(g, params.static_mask) for g in greys])
+    window = records[lo - first_frame : hi - first_frame]
+    camera = [fitted_rate(r.evidence) for r in window]
+    camera = [None if v is None or abs(v) > MAX_SPIN_RATE_DEG_S else v for v in camera]
+    image = [r.evidence.flow_turn_deg_s for r in window]
+    rotation = (episode.start - lo, min(episode.rotation_end, hi) - lo)
+    reading = view_reading(similarity(looks), camera, image, fps, rotation)
+    if reading.scale is None and read_angle(camera, fps) is not None:
+        reading = replace(reading, fit_scale=_fit_scale(greys, camera, rotation, params, fps))
+    return reading
+
+
+def _fit_scale(
+    greys: Sequence[GreyImage],
+    camera_rate_deg_s: Sequence[float | None],
+    rotation: tuple[int, int],
+    params: Params,
+    fps: float,
+) -> float | None:
+    """The camera rate's correction by the lens the rotation's kept pairs fit best, from up
+    to :data:`FIT_FRAMES` frames with a rate; None unless the fit is clear."""
+    turning = [i for i in range(max(rotation[0], 1), rotation[1]) if camera_rate_deg_s[i] is not None]
+    if not turning:
+        return None
+    chosen = sorted(
+        {turning[round(k)] for k in np.linspace(0, len(turning) - 1, min(FIT_FRAMES, len(turning)))}
+    )
+    pairs = []
+    for i in chosen:
+        d = frame_detail(greys[i - 1], greys[i], params, fps)
+        pairs.append((d.prev_pts[d.kept], d.cur_pts[d.kept]))
+    w, h = params.process_width, params.process_height
+    fit = fit_lens(pairs, w, h)
+    if fit is None or not clear_fit(fit):
+        return None
+    return rate_scale(pairs, w, h, (params.camera_lens, params.camera_hfov_deg), fit)
+
+
+def read_views(
+    video: str | Path,
+    records: Sequence[FrameRecord],
+    episodes: Sequence[Episode],
+    params: Params,
+    fps: float,
+    first_frame: int = 0,
+) -> list[ViewReading | None]:
+    """:func:`read_view` of each episode."""
+    return [read_view(video, records, e, params, fps, first_frame) for e in episodes]
