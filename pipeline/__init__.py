@@ -17,7 +17,7 @@ from pipeline.app.executor import Executor, LocalExecutor, Task, make_executor
 from pipeline.app.gyro import GYRO_TIER, GyroPhases, gyro_phases, phases_from_track
 from pipeline.app.scanning import RecordSink, ScanProgress, analyse_flight, analyse_scanned, quiet_record
 from pipeline.app.timing import StageTimes
-from pipeline.app.turns import read_views
+from pipeline.app.turns import PairKeeper, read_views
 from pipeline.cues.gyro import RateAgreement
 from pipeline.cues.gyro import agreement as gyro_agreement
 from pipeline.cues.gyro import rate_per_frame as gyro_rate_per_frame
@@ -91,6 +91,7 @@ __all__ = [
     "KeyMoment",
     "LocalExecutor",
     "MotionTrack",
+    "PairKeeper",
     "PairMeasure",
     "Params",
     "Phase",

@@ -39,6 +39,7 @@ from pipeline import (
     Executor,
     FrameIndex,
     LocalExecutor,
+    PairKeeper,
     Params,
     ScanProgress,
     StageTimes,
@@ -160,13 +161,15 @@ def run_job(job: JobSpec) -> None:
                 on_preview=previews, preview_width=PREVIEW_WIDTH, skip_loop_filter=params.skip_loop_filter,
             )  # fmt: skip
             writer = ResultsWriter(job.results_dir)
+            keeper = PairKeeper(then=writer.pairs)  # the turning frames' pairs, for the lenses
             timeline = analyse_stream(
-                frames, params, job.fps, job.start_frame, times, on_frame, on_measure=writer.pairs
+                frames, params, job.fps, job.start_frame, times, on_frame, on_measure=keeper
             )
             writer.records(timeline.records)
             views = read_views(
-                job.video_path, timeline.records, timeline.episodes, params, job.fps, job.start_frame
-            )
+                job.video_path, timeline.records, timeline.episodes, params, job.fps, job.start_frame,
+                keeper.pairs,
+            )  # fmt: skip
             summary = spin_summary(
                 timeline.records, timeline.states, timeline.episodes, job.fps, job.start_frame, views
             )

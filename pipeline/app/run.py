@@ -20,7 +20,7 @@ from pipeline.analysis.evaluation import Score, boundary_offsets, boundary_offse
 from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.scanning import Scan, analyse_scanned
 from pipeline.app.timing import StageTimes
-from pipeline.app.turns import read_views
+from pipeline.app.turns import PairKeeper, read_views
 from pipeline.cues.camera import LensFit, fit_lens
 from pipeline.cues.view_return import ViewReading
 from pipeline.flight.coarse import worth_scanning
@@ -100,15 +100,18 @@ def analyze_video(
     info = probe(path)
     fps = float(info.fps)
     params = with_aircraft_masked(path, params)
+    keeper = PairKeeper() if params.view_turns else None
     if start_frame == 0 and end_frame is None and worth_scanning(info.frame_count, fps, params):
-        t, scan = analyse_scanned(path, index_video(path), params, fps, times, on_frame)
+        t, scan = analyse_scanned(path, index_video(path), params, fps, times, on_frame, keeper)
     else:
         frames = iter_grey(
             path, params.process_width, params.process_height, start_frame, end_frame,
             skip_loop_filter=params.skip_loop_filter,
         )  # fmt: skip
-        t, scan = analyse_stream(frames, params, fps, start_frame, times, on_frame), None
-    views = read_views(path, t.records, t.episodes, params, fps, start_frame)
+        t, scan = analyse_stream(frames, params, fps, start_frame, times, on_frame, keeper), None
+    views = read_views(
+        path, t.records, t.episodes, params, fps, start_frame, None if keeper is None else keeper.pairs
+    )
     return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes, scan, views)
 
 

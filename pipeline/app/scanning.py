@@ -15,7 +15,7 @@ from typing import Any, Protocol
 from pipeline.analysis.ahead import opencv_on_one_thread
 from pipeline.analysis.detector import PairMeasure, Timeline, analyze, decide_timeline, measure_pair
 from pipeline.app.timing import StageTimes
-from pipeline.app.turns import read_view
+from pipeline.app.turns import PairKeeper, read_view
 from pipeline.cues.profile import ProfileTrack, SearchedTurns
 from pipeline.flight.coarse import might_be_spin, plan_samples, stretches
 from pipeline.flight.episodes import Episode, phase_segments
@@ -202,11 +202,14 @@ def analyse_flight(
     while pending:
         a, b = pending.pop(0)
         tell_quiet(a)
-        part = _until_settled(path, index, params, fps, a, b, pending, times, sink.pairs, on_frame)
+        keeper = PairKeeper(then=sink.pairs)  # this stretch's turning frames, for the lenses
+        part = _until_settled(path, index, params, fps, a, b, pending, times, keeper, on_frame)
         sink.records(part.records)
         episodes += part.episodes
         spins += [
-            episode_summary(part.records, e, fps, a, read_view(path, part.records, e, params, fps, a))
+            episode_summary(
+                part.records, e, fps, a, read_view(path, part.records, e, params, fps, a, keeper.pairs)
+            )
             for e in part.episodes
         ]
         done = a + len(part.records)

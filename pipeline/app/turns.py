@@ -3,15 +3,16 @@ each rotation decoded once more, at the analysis's size, and read against its re
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
-from pipeline.analysis.detector import frame_detail
-from pipeline.cues.camera import clear_fit, fit_lens, rate_scale
-from pipeline.cues.view_return import ViewReading, read_angle, signature, similarity, view_reading
+from pipeline.analysis.detector import PairMeasure, frame_detail, in_one_order
+from pipeline.cues.camera import FloatArray, clear_fit, fit_lens, rate_scale, rotation_between
+from pipeline.cues.view_return import LENSES, ViewReading, read_angle, signature, similarity, view_reading
 from pipeline.flight.episodes import Episode, fitted_rate
 from pipeline.flight.summary import MAX_SPIN_RATE_DEG_S
 from pipeline.io.video import iter_grey
@@ -19,11 +20,55 @@ from pipeline.method.params import Params
 from pipeline.method.record import FrameRecord
 from pipeline.method.types import GreyImage
 
+#: Frames turning slower than this keep no pairs for the lenses (deg/s): a spin's developed
+#: rate is over 90, its entry and end pass through it.
+MIN_KEPT_RATE_DEG_S = 20.0
 #: Frame pairs a lens is fitted on where no return gives the scale.
 FIT_FRAMES = 20
 #: The window read reaches this far either side of the rotation found: a rotation found a
 #: little late or early still holds its first turn's return.
 PAD_S = 0.5
+
+
+class PairKeeper:
+    """The kept pairs of each frame that turned (an analysis's ``on_measure``), for
+    :func:`read_view` to read through every lens of :data:`LENSES`. Frames whose camera turned
+    under :data:`MIN_KEPT_RATE_DEG_S` keep nothing: most of a flight, and no spin."""
+
+    def __init__(self, then: Callable[[int, PairMeasure], None] | None = None) -> None:
+        self.pairs: dict[int, tuple[FloatArray, FloatArray]] = {}
+        self._then = then
+
+    def __call__(self, frame: int, measure: PairMeasure) -> None:
+        """Keep ``frame``'s pairs if it turned; pass the measure on."""
+        rate = measure.camera_rate_deg_s
+        if rate is not None and rate >= MIN_KEPT_RATE_DEG_S:
+            m = measure.matches
+            self.pairs[frame] = in_one_order(m.prev_pts[measure.kept], m.cur_pts[measure.kept])
+        if self._then is not None:
+            self._then(frame, measure)
+
+    def drop(self) -> None:
+        """Forget what was kept (a whole flight reads its stretches one by one)."""
+        self.pairs.clear()
+
+
+def rates_by_lens(
+    pairs: Mapping[int, tuple[FloatArray, FloatArray]], frames: range, params: Params, fps: float
+) -> npt.NDArray[np.float64]:
+    """Per lens of :data:`LENSES`, each of ``frames``' camera rate (deg/s) read on its kept
+    pairs through that lens; NaN where none were kept or none fitted."""
+    w, h = params.process_width, params.process_height
+    out = np.full((len(LENSES), len(frames)), np.nan)
+    for i, frame in enumerate(frames):
+        if frame not in pairs or len(pairs[frame][0]) < 8:
+            continue
+        p0, p1 = pairs[frame]
+        for k, (lens, hfov) in enumerate(LENSES):
+            turn = rotation_between(p0, p1, w, h, hfov, lens=lens)
+            if turn is not None and turn.angle_deg * fps <= MAX_SPIN_RATE_DEG_S:
+                out[k, i] = turn.angle_deg * fps
+    return out
 
 
 def read_view(
@@ -33,9 +78,11 @@ def read_view(
     params: Params,
     fps: float,
     first_frame: int = 0,
+    pairs: Mapping[int, tuple[FloatArray, FloatArray]] | None = None,
 ) -> ViewReading | None:
     """The view's reading of ``episode``'s rotation; None when ``params.view_turns`` is off or
-    the rotation is too short to turn once. ``records[i]`` is frame ``first_frame + i``.
+    the rotation is too short to turn once. ``records[i]`` is frame ``first_frame + i``;
+    ``pairs`` (a :class:`PairKeeper`'s) are read through every lens.
 
     Raises
     ------
@@ -64,7 +111,8 @@ def read_view(
     camera = [None if v is None or abs(v) > MAX_SPIN_RATE_DEG_S else v for v in camera]
     image = [r.evidence.flow_turn_deg_s for r in window]
     rotation = (episode.start - lo, min(episode.rotation_end, hi) - lo)
-    reading = view_reading(similarity(looks), camera, image, fps, rotation)
+    by_lens = None if pairs is None else rates_by_lens(pairs, range(lo, hi), params, fps)
+    reading = view_reading(similarity(looks), camera, image, fps, rotation, by_lens)
     if reading.scale is None and read_angle(camera, fps) is not None:
         reading = replace(reading, fit_scale=_fit_scale(greys, camera, rotation, params, fps))
     return reading
@@ -103,6 +151,7 @@ def read_views(
     params: Params,
     fps: float,
     first_frame: int = 0,
+    pairs: Mapping[int, tuple[FloatArray, FloatArray]] | None = None,
 ) -> list[ViewReading | None]:
     """:func:`read_view` of each episode."""
-    return [read_view(video, records, e, params, fps, first_frame) for e in episodes]
+    return [read_view(video, records, e, params, fps, first_frame, pairs) for e in episodes]

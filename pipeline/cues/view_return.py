@@ -14,11 +14,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import cv2
 import numpy as np
 import numpy.typing as npt
 
+from pipeline.cues.lens import LensName
 from pipeline.method.types import GreyImage
 
 #: A signature's size, px (16:9): the view's layout, not its texture, has to recur.
@@ -39,6 +41,9 @@ MAX_DIP_SCORE = 0.3
 MIN_READ_DEG, MAX_READ_DEG = 240.0, 520.0
 #: Anchors with a return needed before a scale or a rate is trusted.
 MIN_ANCHORS = 4
+#: Returns whose lags jump by more than this share of a lag from one anchor to the next are
+#: not the view coming back (:func:`steady`).
+MAX_LAG_STEP_SHARE = 0.02
 #: The image's turn about its centre reads a spin's yaw through the camera's tilt and, over
 #: faint ground, short: the angles it may read over one turn are searched wider.
 MIN_IMAGE_TURN_DEG, MAX_IMAGE_TURN_DEG = 120.0, 1080.0
@@ -183,6 +188,17 @@ def _vertex(before: float, at: float, after: float) -> float:
     return 0.0 if curve >= 0 else float(np.clip(0.5 * (before - after) / curve, -0.5, 0.5))
 
 
+def steady(returns: Sequence[Return]) -> list[Return]:
+    """``returns`` if their lags change smoothly from each anchor to the next (the median step
+    at most :data:`MAX_LAG_STEP_SHARE` of the median lag), else none of them: over ground that
+    barely recurs the best correlation of each frame lands anywhere in a broad hump."""
+    if len(returns) < MIN_ANCHORS:
+        return []
+    lags = np.array([r.lag for r in returns])
+    steps = np.abs(np.diff(lags))
+    return list(returns) if float(np.median(steps)) <= MAX_LAG_STEP_SHARE * float(np.median(lags)) else []
+
+
 def lens_scale(returns: Sequence[Return], read_deg: npt.NDArray[np.float64]) -> list[float]:
     """Per return, how much the angle read must be multiplied by to make the turn it spans
     360 deg: the lens assumed against the lens the camera has.
@@ -238,6 +254,70 @@ def turns_from_returns(returns: Sequence[Return], start: int, end: int) -> float
     return float(rates.sum())
 
 
+#: The lenses a spin's pairs are read through (name, horizontal field of view in deg): linear
+#: modes and phones, and action cameras' wide modes, the 90 deg pinhole default among them.
+LENSES: tuple[tuple[LensName, float], ...] = (
+    ("pinhole", 60.0), ("pinhole", 75.0), ("pinhole", 90.0), ("pinhole", 105.0), ("pinhole", 120.0),
+    ("fisheye", 100.0), ("fisheye", 115.0), ("fisheye", 130.0), ("fisheye", 145.0), ("fisheye", 160.0),
+)  # fmt: skip
+
+
+def lens_errors(
+    returns: Sequence[Return], angles_deg: npt.NDArray[np.float64]
+) -> tuple[list[float], list[float]]:
+    """Per lens, how the angle read through it over each return of the view misses one turn:
+    the median of ``(angle over the lag - 360) / 360`` (signed: over 0 reads long) and the
+    median distance of the misses from it (a lens of the right shape misses alike everywhere).
+
+    Parameters
+    ----------
+    returns : sequence of Return
+    angles_deg : (K, N) float array
+        Per lens, the angle turned by each frame of the window (cumulative, deg).
+
+    Returns
+    -------
+    (list of float, list of float)
+        The signed misses and their spreads, one per lens; NaN without returns.
+    """
+    frames = np.arange(angles_deg.shape[1], dtype=np.float64)
+    misses, spreads = [], []
+    for angle in angles_deg:
+        miss = np.array(
+            [
+                (abs(float(np.interp(r.anchor + r.lag, frames, angle)) - float(angle[r.anchor])) - 360.0)
+                / 360.0
+                for r in returns
+            ]
+        )
+        middle = float(np.median(miss)) if len(miss) else float("nan")
+        misses.append(middle)
+        spreads.append(float(np.median(np.abs(miss - middle))) if len(miss) else float("nan"))
+    return misses, spreads
+
+
+def lens_between(misses: Sequence[float], spreads: Sequence[float]) -> tuple[int, float] | None:
+    """Where between two neighbouring lenses of :data:`LENSES` (same kind, fields of view
+    apart) the angle over the returns is exactly one turn: the first's index and the share of
+    the way to the next (0..1), by the misses' linear crossing of 0; of the two kinds, the
+    one whose misses spread least there. Without a crossing, the lens missing least (share 0).
+    None without finite misses."""
+    best: tuple[float, int, float] | None = None
+    for i in range(len(LENSES) - 1):
+        if LENSES[i][0] != LENSES[i + 1][0]:
+            continue
+        a, b = misses[i], misses[i + 1]
+        if np.isfinite(a) and np.isfinite(b) and a != b and (a <= 0 <= b or b <= 0 <= a):
+            share = a / (a - b)
+            spread = (1 - share) * spreads[i] + share * spreads[i + 1]
+            if best is None or spread < best[0]:
+                best = (spread, i, share)
+    if best is not None:
+        return best[1], best[2]
+    finite = [i for i, m in enumerate(misses) if np.isfinite(m)]
+    return (min(finite, key=lambda i: abs(misses[i])), 0.0) if finite else None
+
+
 @dataclass(frozen=True, slots=True)
 class ViewReading:
     """What the view's returns say of one spin's rotation.
@@ -260,6 +340,12 @@ class ViewReading:
         Where no return gives a scale (a spin of about one turn, whose entry looks nothing like
         its end): the camera rate's correction by the lens the rotation's pairs fit best
         (:func:`pipeline.cues.camera.fit_lens`), when that fit is clear.
+    lens_error, lens_spread : tuple of float
+        Where the analysis's pairs were kept: per lens of :data:`LENSES`, :func:`lens_errors`
+        over the returns (empty without them).
+    lens_turns, lens_rates_deg_s : tuple of float or None
+        Per lens of :data:`LENSES`, the rotation's turns and developed rate (deg/s) read on
+        those pairs through it (empty without the pairs).
     """
 
     scale: float | None
@@ -267,8 +353,12 @@ class ViewReading:
     turns: float | None
     rate_deg_s: float | None
     fit_scale: float | None = None
+    lens_error: tuple[float, ...] = ()
+    lens_spread: tuple[float, ...] = ()
+    lens_turns: tuple[float | None, ...] = ()
+    lens_rates_deg_s: tuple[float | None, ...] = ()
 
-    def to_dict(self) -> dict[str, float | int | None]:
+    def to_dict(self) -> dict[str, Any]:
         """As the summary keeps it."""
         return {
             "view_scale": self.scale,
@@ -276,15 +366,21 @@ class ViewReading:
             "view_turns": self.turns,
             "view_rate_deg_s": self.rate_deg_s,
             "fit_scale": self.fit_scale,
+            "view_lens_error": list(self.lens_error),
+            "view_lens_spread": list(self.lens_spread),
+            "view_lens_turns": list(self.lens_turns),
+            "view_lens_rates_deg_s": list(self.lens_rates_deg_s),
         }
 
 
-def read_angle(rates_deg_s: Sequence[float | None], fps: float) -> npt.NDArray[np.float64] | None:
+def read_angle(
+    rates_deg_s: Sequence[float | None], fps: float, min_share: float = MIN_RATE_SHARE
+) -> npt.NDArray[np.float64] | None:
     """The angle turned by each frame (deg, 0 at the first) from per-frame rates, a frame
-    without one interpolated from its neighbours; None below :data:`MIN_RATE_SHARE` known."""
+    without one interpolated from its neighbours; None below ``min_share`` of them known."""
     values = np.array([np.nan if v is None else abs(v) for v in rates_deg_s], np.float64)
     known = np.flatnonzero(~np.isnan(values))
-    if len(values) == 0 or len(known) < max(1, MIN_RATE_SHARE * len(values)):
+    if len(values) == 0 or len(known) < max(1, min_share * len(values)):
         return None
     filled = np.interp(np.arange(len(values)), known, values[known])
     return np.concatenate([[0.0], np.cumsum(filled[1:]) / fps])
@@ -296,6 +392,7 @@ def view_reading(
     image_turn_deg_s: Sequence[float | None],
     fps: float,
     rotation: tuple[int, int],
+    rates_by_lens_deg_s: npt.NDArray[np.float64] | None = None,
 ) -> ViewReading:
     """One spin's :class:`ViewReading` from its frames' :func:`similarity` and rates.
 
@@ -309,24 +406,50 @@ def view_reading(
         Frames per second.
     rotation : (int, int)
         The rotation's frames in the window, half-open.
+    rates_by_lens_deg_s : (len(LENSES), N) float array, optional
+        Per lens of :data:`LENSES`, the camera rate of each frame of the window read through it
+        on the analysis's own pairs (NaN where none fitted).
     """
     n = len(similar)
     if len(camera_rate_deg_s) != n or len(image_turn_deg_s) != n:
         raise ValueError(f"the rates must have one value per frame of the window ({n})")
+    if rates_by_lens_deg_s is not None and rates_by_lens_deg_s.shape != (len(LENSES), n):
+        raise ValueError(f"rates_by_lens_deg_s must be ({len(LENSES)}, {n}), got {rates_by_lens_deg_s.shape}")
     a, b = rotation
     if not 0 <= a < b <= n:
         raise ValueError(f"rotation {rotation} must lie in the window's {n} frames")
     scale, returns = None, 0
+    errors: list[float] = []
+    spreads: list[float] = []
     camera = read_angle(camera_rate_deg_s, fps)
     if camera is not None:
-        scales = lens_scale(find_returns(similar, camera), camera)
+        found = steady(find_returns(similar, camera))
+        scales = lens_scale(found, camera)
         scale, returns = median_scale(scales), len(scales)
+        if rates_by_lens_deg_s is not None and scale is not None:
+            angles = [read_angle(list(_gaps(r)), fps, 0.0) for r in rates_by_lens_deg_s]
+            errors, spreads = lens_errors(found, np.stack([np.zeros(n) if x is None else x for x in angles]))
+    lens_turns: list[float | None] = []
+    lens_rates: list[float | None] = []
+    for r in () if rates_by_lens_deg_s is None else rates_by_lens_deg_s:
+        known = r[a:b][~np.isnan(r[a:b])]
+        if len(known) < max(1, MIN_RATE_SHARE * (b - a)):
+            lens_turns.append(None)
+            lens_rates.append(None)
+            continue
+        angle = read_angle(list(_gaps(r[a:b])), fps, 0.0)
+        assert angle is not None
+        lens_turns.append(
+            (float(angle[-1]) + float(known[0]) / fps) / 360.0
+        )  # the first frame's own turn too
+        lens_rates.append(float(np.median(known)))
     turns = rate = None
     image = read_angle(image_turn_deg_s, fps)
     if image is not None:
         image_scale = median_scale(
             lens_scale(
-                find_returns(similar, image, read_range_deg=(MIN_IMAGE_TURN_DEG, MAX_IMAGE_TURN_DEG)), image
+                steady(find_returns(similar, image, read_range_deg=(MIN_IMAGE_TURN_DEG, MAX_IMAGE_TURN_DEG))),
+                image,
             )
         )
         if image_scale is not None:
@@ -334,8 +457,17 @@ def view_reading(
             turns = float(turned_deg.sum()) / 360.0
             rate = float(np.median(turned_deg)) * fps
     if turns is None:
-        free = find_returns(similar)
+        free = steady(find_returns(similar))
         turns = turns_from_returns(free, a, b)
         if turns is not None:
             rate = 360.0 * fps / float(np.median([r.lag for r in free]))
-    return ViewReading(scale, returns, turns, rate)
+    return ViewReading(
+        scale, returns, turns, rate, lens_error=tuple(errors), lens_spread=tuple(spreads),
+        lens_turns=tuple(lens_turns),
+        lens_rates_deg_s=tuple(lens_rates),
+    )  # fmt: skip
+
+
+def _gaps(rates: npt.NDArray[np.float64]) -> list[float | None]:
+    """NaN as None (a frame without a rate)."""
+    return [None if np.isnan(v) else float(v) for v in rates]

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.cues.view_return import ViewReading
+from pipeline.cues.view_return import LENSES, ViewReading, lens_between
 from pipeline.flight.episodes import MEASURED_SHARE, Episode, fitted_rate
 from pipeline.method.record import FrameRecord
 from pipeline.method.types import Phase
@@ -19,6 +19,9 @@ from pipeline.method.types import Phase
 #: rate scaled by the view's returns (the lens corrected); the view's returns alone (with the
 #: image's turn between them), where the camera rate was not measured.
 TURNS_BY_RATE, TURNS_BY_SCALED_RATE, TURNS_BY_VIEW = "camera rate", "camera rate, lens by the view", "view"
+#: The camera rate read through the lens whose angle over the view's returns is closest to
+#: whole turns (:func:`video_lens`).
+TURNS_BY_VIEW_LENS = "camera rate through the lens the view chose"
 #: The camera rate scaled by the lens its pairs fit best, where no spin's view came back.
 TURNS_BY_FITTED_RATE = "camera rate, lens fitted"
 
@@ -162,11 +165,30 @@ def video_scale(spins: Sequence[Mapping[str, Any]]) -> float | None:
     return None if total == 0 else sum(v * w for v, w in weighted) / total
 
 
+def video_lens(spins: Sequence[Mapping[str, Any]]) -> tuple[int, float] | None:
+    """Where among :data:`pipeline.cues.view_return.LENSES` a video's lens lies (as
+    :func:`pipeline.cues.view_return.lens_between`): its spins' misses of whole turns over
+    their returns of view, averaged with each spin weighted by its returns (one camera, one
+    lens for every spin); None where no spin's view came back."""
+    misses = np.zeros(len(LENSES))
+    spreads = np.zeros(len(LENSES))
+    total = 0
+    for s in spins:
+        errors, spread = s.get("view_lens_error") or [], s.get("view_lens_spread") or []
+        weight = int(s.get("view_returns") or 0)
+        if len(errors) == len(LENSES) == len(spread) and weight and np.isfinite(errors).all():
+            misses += weight * np.asarray(errors, np.float64)
+            spreads += weight * np.asarray(spread, np.float64)
+            total += weight
+    return None if total == 0 else lens_between(list(misses / total), list(spreads / total))
+
+
 def corrected_by_view(spins: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """Each spin's turns and rate by the view (:func:`episode_summary`'s ``view``): the rate
     as read times the video's scale (:func:`video_scale`, or where no spin's view came back
     the median of their lens fits' scales); where no rate was read, the view's own reading;
     else as read. From ``turns_read``, so a summary corrected twice is corrected once."""
+    lens = video_lens(spins)
     scale, by = video_scale(spins), TURNS_BY_SCALED_RATE
     fitted = [float(s["fit_scale"]) for s in spins if s.get("fit_scale")]
     if scale is None and fitted:
@@ -175,7 +197,11 @@ def corrected_by_view(spins: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]
     for s in spins:
         spin = dict(s)
         read, rate = spin.get("turns_read", spin.get("turns")), spin.get("rate_read_deg_s")
-        if read is not None and rate is not None and scale is not None:
+        through = None if lens is None or read is None else _through(spin, *lens)
+        if through is not None:
+            spin.update(turns=through[0], rotation_rate_deg_s=through[1], turns_by=TURNS_BY_VIEW_LENS)
+            spin["turns_lens"] = through[2]
+        elif read is not None and rate is not None and scale is not None:
             spin.update(turns=read * scale, rotation_rate_deg_s=rate * scale, turns_by=by)
         elif read is None and spin.get("view_turns") is not None:
             spin.update(
@@ -185,6 +211,25 @@ def corrected_by_view(spins: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]
             )
         out.append(spin)
     return out
+
+
+def _through(spin: Mapping[str, Any], index: int, share: float) -> tuple[float, float | None, str] | None:
+    """A spin's turns, rate and lens read ``share`` of the way from lens ``index`` to the next
+    (interpolated in field of view); None where the spin was not read through both."""
+    turns, rates = spin.get("view_lens_turns") or [], spin.get("view_lens_rates_deg_s") or []
+    if len(turns) != len(LENSES) or len(rates) != len(LENSES):
+        return None
+    ends = [index] if share == 0 else [index, index + 1]
+    if any(turns[i] is None for i in ends):
+        return None
+    weights = [1.0] if share == 0 else [1 - share, share]
+    rate_known = all(rates[i] is not None for i in ends)
+    hfov = sum(w * LENSES[i][1] for w, i in zip(weights, ends, strict=True))
+    return (
+        sum(w * turns[i] for w, i in zip(weights, ends, strict=True)),
+        sum(w * rates[i] for w, i in zip(weights, ends, strict=True)) if rate_known else None,
+        f"{LENSES[index][0]} {hfov:.0f} deg",
+    )
 
 
 def describe(summary: dict[str, Any]) -> str:

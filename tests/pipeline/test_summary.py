@@ -7,17 +7,19 @@ from dataclasses import replace
 
 import pytest
 
-from pipeline.cues.view_return import ViewReading
+from pipeline.cues.view_return import LENSES, ViewReading
 from pipeline.flight.episodes import Episode
 from pipeline.flight.summary import (
     MAX_SPIN_RATE_DEG_S,
     TURNS_BY_FITTED_RATE,
     TURNS_BY_SCALED_RATE,
     TURNS_BY_VIEW,
+    TURNS_BY_VIEW_LENS,
     describe,
     episode_summary,
     spin_summary,
     summary_of,
+    video_lens,
     video_scale,
 )
 from pipeline.method.record import Counts, FrameRecord, Geometry
@@ -102,3 +104,25 @@ def test_a_rotation_without_a_rate_takes_the_views_turns_and_says_so() -> None:
 def test_view_readings_must_match_the_episodes() -> None:
     with pytest.raises(ValueError, match="1 view readings for 2 episodes"):
         spin_summary([record(i, 1.0) for i in range(400)], [], [SPIN, SPIN], FPS, 0, [None])
+
+
+def test_every_spin_is_read_through_the_lens_its_videos_returns_chose() -> None:
+    # Two spins read through every lens; the first's returns put the lens a quarter of the way
+    # from the 115 to the 130 deg fisheye; the second has no return of its own, one camera.
+    records = [record(i, 180.0) for i in range(400)]
+    k = LENSES.index(("fisheye", 115.0))
+    # A wider lens reads a longer angle: the misses grow along each kind; the pinholes all short.
+    misses = [-0.2 if lens == "pinhole" or hfov < 115 else 0.2 for lens, hfov in LENSES]
+    misses[k], misses[k + 1] = -0.01, 0.03
+    turns = tuple(1.0 + 0.1 * i for i in range(len(LENSES)))
+    rates = tuple(100.0 + i for i in range(len(LENSES)))
+    first = ViewReading(1.0, 40, None, None, None, tuple(misses), (0.01,) * len(LENSES), turns, rates)
+    second = ViewReading(None, 0, None, None, None, (), (), tuple(t + 1 for t in turns), rates)
+    s = spin_summary(records, [], [SPIN, Episode(200, 260, 300, 400)], FPS, 0, [first, second])
+    one, two = s["episodes"]
+    assert one["turns"] == pytest.approx(0.75 * turns[k] + 0.25 * turns[k + 1])
+    assert two["turns"] == pytest.approx(0.75 * turns[k] + 0.25 * turns[k + 1] + 1)
+    assert one["rotation_rate_deg_s"] == pytest.approx(0.75 * rates[k] + 0.25 * rates[k + 1])
+    assert one["turns_by"] == two["turns_by"] == TURNS_BY_VIEW_LENS
+    assert one["turns_lens"] == "fisheye 119 deg"
+    assert video_lens(s["episodes"]) == (k, pytest.approx(0.25))

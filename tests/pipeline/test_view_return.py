@@ -13,9 +13,13 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.app.turns import read_view
+from pipeline.analysis.detector import PairMeasure
+from pipeline.app.turns import PairKeeper, rates_by_lens, read_view
+from pipeline.cues.lens import project, unit_rays
 from pipeline.cues.view_return import (
+    LENSES,
     find_returns,
+    lens_between,
     lens_scale,
     median_scale,
     signature,
@@ -27,6 +31,7 @@ from pipeline.flight.summary import spin_summary
 from pipeline.method.params import DEFAULT
 from pipeline.method.record import Counts, FrameRecord, Geometry
 from pipeline.method.rules import Evidence, Flags
+from pipeline.method.types import Matches
 
 WIDE = (720, 720)  # the ground the 320x180 view is cut from, wide enough for any turn
 COWLING: tuple[float, float, float, float] = (0.0, 0.8, 1.0, 1.0)
@@ -153,3 +158,53 @@ def test_a_spin_written_to_a_file_is_read_back_with_its_lens_corrected(tmp_path:
     assert summary["turns"] == pytest.approx(2.5, rel=0.03)
     assert read_view(path, records, spin, params.with_(view_turns=False), 30.0) is None
     assert spin_summary(records, [], [spin], 30.0)["turns"] == pytest.approx(2.5 * 0.87, rel=0.01)
+
+
+def turned_pairs(deg: float, hfov: float = 123.0, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Points over a 480x270 frame and where they land after the camera turns ``deg`` about an
+    axis tilted from the optical axis, seen through a fisheye of ``hfov`` (an action camera)."""
+    rng = np.random.default_rng(seed)
+    p0 = rng.uniform((10, 10), (470, 260), (80, 2))
+    axis = np.array([0.2, -0.5, 0.85])
+    rotation, _ = cv2.Rodrigues(axis / np.linalg.norm(axis) * np.radians(deg))
+    rays = unit_rays(p0, 480, 270, hfov, "fisheye") @ rotation.T
+    p1 = project(rays, 480, 270, hfov, "fisheye")
+    return p0.astype(np.float32), p1.astype(np.float32)
+
+
+def test_a_fisheyes_pairs_read_through_each_lens_bracket_the_true_rate() -> None:
+    # 6 deg a frame at 30 fps, through a 123 deg fisheye: the fisheyes either side of it read
+    # under and over 180 deg/s, the 90 deg pinhole default under.
+    pairs = {f: turned_pairs(6.0, seed=f) for f in range(5)}
+    rates = rates_by_lens(pairs, range(6), DEFAULT, 30.0)
+    assert rates.shape == (len(LENSES), 6) and np.isnan(rates[:, 5]).all()
+    at = {lens: rates[k, :5].mean() for k, lens in enumerate(LENSES)}
+    assert at[("fisheye", 115.0)] < 180.0 < at[("fisheye", 130.0)]
+    assert at[("pinhole", 90.0)] < 0.97 * 180.0
+
+
+def test_the_lens_between_two_is_where_their_misses_cross_one_turn() -> None:
+    misses = [float("nan")] * len(LENSES)
+    spreads = [0.01] * len(LENSES)
+    k = LENSES.index(("fisheye", 115.0))
+    misses[k], misses[k + 1] = -0.03, 0.01  # a turn read 3 % short, and 1 % long
+    assert lens_between(misses, spreads) == (k, pytest.approx(0.75))
+    # Crossings in both kinds: the one whose misses spread least.
+    p = LENSES.index(("pinhole", 105.0))
+    misses[p], misses[p + 1] = -0.01, 0.01
+    spreads[p] = spreads[p + 1] = 0.05
+    assert lens_between(misses, spreads) == (k, pytest.approx(0.75))
+    assert lens_between([float("nan")] * len(LENSES), spreads) is None
+
+
+def test_a_keeper_keeps_only_the_frames_that_turned() -> None:
+    told = []
+    keeper = PairKeeper(then=lambda frame, _m: told.append(frame))
+    p0, p1 = turned_pairs(6.0)
+    matches = Matches(p0, p1, len(p0), len(p1))
+    kept = np.ones(len(p0), bool)
+    for frame, rate in ((1, 180.0), (2, 5.0), (3, None)):
+        keeper(frame, PairMeasure(matches, kept, None, None, Evidence(), 1.0, rate))  # type: ignore[arg-type]
+    assert list(keeper.pairs) == [1] and told == [1, 2, 3]
+    keeper.drop()
+    assert keeper.pairs == {}
