@@ -176,11 +176,15 @@ class EpisodeOut(BaseModel):
     )
     turns_by: str | None = Field(
         None,
-        description="how the turns were read: 'camera rate' (through the lens assumed), 'camera rate, lens "
-        "by the view' (scaled by the view coming back after each turn), 'camera rate, lens fitted', or "
-        "'view' (the view's returns alone, where no camera rate was measured); None: not read",
+        description="how the turns were read: 'camera rate' (through the lens assumed), 'camera rate "
+        "through the lens the view chose' (the lens whose angle over the view's returns is one turn), "
+        "'camera rate, lens by the view' (scaled by those returns), 'camera rate, lens fitted', or 'view' "
+        "(the view's returns alone, where no camera rate was measured); None: not read",
     )
     turns_read: float | None = Field(None, description="turns by the camera rate through the lens assumed")
+    turns_lens: str | None = Field(
+        None, description="the lens the turns were read through where the view chose it ('fisheye 123 deg')"
+    )
     rate_frames: int | None = Field(None, description="rotation frames with a camera rate measured")
     rotation_frames: int | None = Field(None, description="frames of the rotation")
     phase_durations_s: dict[str, float] = Field(description="rotation, diving and recovery, seconds")

@@ -23,6 +23,9 @@ from pipeline.method.types import GreyImage
 #: Frames turning slower than this keep no pairs for the lenses (deg/s): a spin's developed
 #: rate is over 90, its entry and end pass through it.
 MIN_KEPT_RATE_DEG_S = 20.0
+#: Every this many frames is read through the lenses: a spin's rate changes over tenths of a
+#: second, and the ten fits a frame are the reading's main cost.
+LENS_EVERY = 2
 #: Frame pairs a lens is fitted on where no return gives the scale.
 FIT_FRAMES = 20
 #: The window read reaches this far either side of the rotation found: a rotation found a
@@ -56,12 +59,13 @@ class PairKeeper:
 def rates_by_lens(
     pairs: Mapping[int, tuple[FloatArray, FloatArray]], frames: range, params: Params, fps: float
 ) -> npt.NDArray[np.float64]:
-    """Per lens of :data:`LENSES`, each of ``frames``' camera rate (deg/s) read on its kept
-    pairs through that lens; NaN where none were kept or none fitted."""
+    """Per lens of :data:`LENSES`, the camera rate (deg/s) of every :data:`LENS_EVERY`-th of
+    ``frames`` read on its kept pairs through that lens; NaN where none were kept or none
+    fitted, and on the frames between (the angles interpolate over them)."""
     w, h = params.process_width, params.process_height
     out = np.full((len(LENSES), len(frames)), np.nan)
     for i, frame in enumerate(frames):
-        if frame not in pairs or len(pairs[frame][0]) < 8:
+        if i % LENS_EVERY or frame not in pairs or len(pairs[frame][0]) < 8:
             continue
         p0, p1 = pairs[frame]
         for k, (lens, hfov) in enumerate(LENSES):
@@ -114,7 +118,8 @@ def read_view(
     by_lens = None if pairs is None else rates_by_lens(pairs, range(lo, hi), params, fps)
     reading = view_reading(similarity(looks), camera, image, fps, rotation, by_lens)
     if reading.scale is None and read_angle(camera, fps) is not None:
-        reading = replace(reading, fit_scale=_fit_scale(greys, camera, rotation, params, fps))
+        kept = None if pairs is None else {f - lo: pairs[f] for f in range(lo, hi) if f in pairs}
+        reading = replace(reading, fit_scale=_fit_scale(greys, camera, rotation, params, fps, kept))
     return reading
 
 
@@ -124,10 +129,16 @@ def _fit_scale(
     rotation: tuple[int, int],
     params: Params,
     fps: float,
+    kept: Mapping[int, tuple[FloatArray, FloatArray]] | None = None,
 ) -> float | None:
     """The camera rate's correction by the lens the rotation's kept pairs fit best, from up
-    to :data:`FIT_FRAMES` frames with a rate; None unless the fit is clear."""
-    turning = [i for i in range(max(rotation[0], 1), rotation[1]) if camera_rate_deg_s[i] is not None]
+    to :data:`FIT_FRAMES` frames with a rate; None unless the fit is clear. The pairs are the
+    analysis's where ``kept`` has them (by index into the window), else matched again."""
+    turning = [
+        i
+        for i in range(max(rotation[0], 1), rotation[1])
+        if camera_rate_deg_s[i] is not None and (kept is None or i in kept)
+    ]
     if not turning:
         return None
     chosen = sorted(
@@ -135,6 +146,9 @@ def _fit_scale(
     )
     pairs = []
     for i in chosen:
+        if kept is not None:
+            pairs.append(kept[i])
+            continue
         d = frame_detail(greys[i - 1], greys[i], params, fps)
         pairs.append((d.prev_pts[d.kept], d.cur_pts[d.kept]))
     w, h = params.process_width, params.process_height

@@ -124,15 +124,18 @@ def analyze(
             write_method_eaf(eaf_out, gyro_ms, video, GYRO_TIER, into=eaf_out, replace=True)
     except (VideoError, EafError, ValueError) as exc:
         fail(str(exc))
-    from pipeline.flight.summary import TURNS_BY_SCALED_RATE, describe, spin_summary
+    from pipeline.flight.summary import TURNS_BY_FITTED_RATE, TURNS_BY_SCALED_RATE, describe, spin_summary
 
     fps = float(info.fps)
     spin = spin_summary(result.records, result.states, result.episodes, fps, start_frame, result.views)
     parts = ", ".join(f"{k} {v:.2f} s" for k, v in spin["phase_durations_s"].items())
     err.print(f"{len(result.records)} frames: {parts} -> {eaf_out}", highlight=False)
     camera_note = f"{params.camera_lens} lens, camera_hfov_deg {params.camera_hfov_deg:g}"
-    if any(s.get("turns_by") == TURNS_BY_SCALED_RATE for s in spin["episodes"]):
-        camera_note += "; turns and rates corrected by the view's return"
+    chosen = {s["turns_lens"] for s in spin["episodes"] if s.get("turns_lens")}
+    if chosen:  # one camera, one lens for every spin
+        camera_note += f"; turns and rates through a {chosen.pop()} lens, as the view's returns chose"
+    elif any(s.get("turns_by") in (TURNS_BY_SCALED_RATE, TURNS_BY_FITTED_RATE) for s in spin["episodes"]):
+        camera_note += "; turns and rates corrected for the lens (see turns_by in the JSON)"
     err.print(f"{describe(spin)} ({camera_note})", highlight=False)
     if track is not None:
         spins = len(by_gyro.episodes)

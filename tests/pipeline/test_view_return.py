@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from pipeline.analysis.detector import PairMeasure
-from pipeline.app.turns import PairKeeper, rates_by_lens, read_view
+from pipeline.app.turns import LENS_EVERY, PairKeeper, rates_by_lens, read_view
 from pipeline.cues.lens import project, unit_rays
 from pipeline.cues.view_return import (
     LENSES,
@@ -175,10 +175,11 @@ def turned_pairs(deg: float, hfov: float = 123.0, seed: int = 0) -> tuple[np.nda
 def test_a_fisheyes_pairs_read_through_each_lens_bracket_the_true_rate() -> None:
     # 6 deg a frame at 30 fps, through a 123 deg fisheye: the fisheyes either side of it read
     # under and over 180 deg/s, the 90 deg pinhole default under.
-    pairs = {f: turned_pairs(6.0, seed=f) for f in range(5)}
-    rates = rates_by_lens(pairs, range(6), DEFAULT, 30.0)
-    assert rates.shape == (len(LENSES), 6) and np.isnan(rates[:, 5]).all()
-    at = {lens: rates[k, :5].mean() for k, lens in enumerate(LENSES)}
+    pairs = {f: turned_pairs(6.0, seed=f) for f in range(6)}
+    rates = rates_by_lens(pairs, range(8), DEFAULT, 30.0)
+    read = list(range(0, 6, LENS_EVERY))  # every LENS_EVERY-th frame with pairs; none kept at 6
+    assert rates.shape == (len(LENSES), 8) and np.isnan(np.delete(rates, read, axis=1)).all()
+    at = {lens: rates[k, read].mean() for k, lens in enumerate(LENSES)}
     assert at[("fisheye", 115.0)] < 180.0 < at[("fisheye", 130.0)]
     assert at[("pinhole", 90.0)] < 0.97 * 180.0
 

@@ -1551,9 +1551,14 @@ export interface components {
             turns: number | null;
             /**
              * Turns By
-             * @description how the turns were read: 'camera rate' (through the lens assumed), 'camera rate, lens by the view' (scaled by the view coming back after each turn), 'camera rate, lens fitted', or 'view' (the view's returns alone, where no camera rate was measured); None: not read
+             * @description how the turns were read: 'camera rate' (through the lens assumed), 'camera rate through the lens the view chose' (the lens whose angle over the view's returns is one turn), 'camera rate, lens by the view' (scaled by those returns), 'camera rate, lens fitted', or 'view' (the view's returns alone, where no camera rate was measured); None: not read
              */
             turns_by?: string | null;
+            /**
+             * Turns Lens
+             * @description the lens the turns were read through where the view chose it ('fisheye 123 deg')
+             */
+            turns_lens?: string | null;
             /**
              * Turns Read
              * @description turns by the camera rate through the lens assumed
