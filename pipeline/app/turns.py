@@ -1,5 +1,7 @@
 """A spin's turns by the view coming back (:mod:`pipeline.cues.view_return`): the frames of
-each rotation decoded once more, at the analysis's size, and read against its records."""
+each rotation decoded once more, at the analysis's size, read against its records, and the
+analysis's own pairs of those frames read through every lens of
+:data:`~pipeline.cues.view_return.LENSES`."""
 
 from __future__ import annotations
 
@@ -50,10 +52,6 @@ class PairKeeper:
             self.pairs[frame] = in_one_order(m.prev_pts[measure.kept], m.cur_pts[measure.kept])
         if self._then is not None:
             self._then(frame, measure)
-
-    def drop(self) -> None:
-        """Forget what was kept (a whole flight reads its stretches one by one)."""
-        self.pairs.clear()
 
 
 def rates_by_lens(

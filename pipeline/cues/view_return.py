@@ -5,9 +5,10 @@ The camera rate (:mod:`pipeline.cues.camera`) is fitted on rays through an assum
 90 deg pinhole reads a 115 deg fisheye's rotation 10-15 % short, and over fog or dunes the
 fit holds on too few frames to read one at all. The frame a full turn later looks like the
 frame now, so the lag at which each frame's look recurs is one turn's time, with no lens in
-it. Where the rate was read, the angle read over that lag says how far the lens assumed
-misreads (:func:`lens_scale`); where it was not, the lags give the rate themselves
-(:func:`turns_from_returns`). Pure: arrays in, numbers out.
+it. Where the rate was read, the angle read over that lag through each lens of
+:data:`LENSES` says which lens the camera has (:func:`lens_errors`, :func:`lens_between`), and
+through the lens assumed how far it misreads (:func:`lens_scale`); where no rate was read, the
+lags give it themselves (:func:`turns_from_returns`). Pure: arrays in, numbers out.
 """
 
 from __future__ import annotations

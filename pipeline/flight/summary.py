@@ -184,10 +184,11 @@ def video_lens(spins: Sequence[Mapping[str, Any]]) -> tuple[int, float] | None:
 
 
 def corrected_by_view(spins: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """Each spin's turns and rate by the view (:func:`episode_summary`'s ``view``): the rate
-    as read times the video's scale (:func:`video_scale`, or where no spin's view came back
-    the median of their lens fits' scales); where no rate was read, the view's own reading;
-    else as read. From ``turns_read``, so a summary corrected twice is corrected once."""
+    """Each spin's turns and rate by the view (:func:`episode_summary`'s ``view``): read
+    through the video's lens (:func:`video_lens`); without one (no pairs kept), the rate as
+    read times the video's scale (:func:`video_scale`, or where no spin's view came back the
+    median of their lens fits' scales); where no rate was read, the view's own reading; else
+    as read. From what was read, so a summary corrected twice is corrected once."""
     lens = video_lens(spins)
     scale, by = video_scale(spins), TURNS_BY_SCALED_RATE
     fitted = [float(s["fit_scale"]) for s in spins if s.get("fit_scale")]

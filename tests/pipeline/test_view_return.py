@@ -207,5 +207,6 @@ def test_a_keeper_keeps_only_the_frames_that_turned() -> None:
     for frame, rate in ((1, 180.0), (2, 5.0), (3, None)):
         keeper(frame, PairMeasure(matches, kept, None, None, Evidence(), 1.0, rate))  # type: ignore[arg-type]
     assert list(keeper.pairs) == [1] and told == [1, 2, 3]
-    keeper.drop()
-    assert keeper.pairs == {}
+    assert sorted(map(tuple, keeper.pairs[1][0].tolist())) == sorted(
+        map(tuple, p0.tolist())
+    )  # its kept pairs
