@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { describeSpin, describeSpins, episodeAt, episodeView, stepEpisode } from "../../frontend/src/lib/episodes";
+import { describeSpin, describeSpins, episodeAt, episodeView, howTurnsWereRead, stepEpisode } from "../../frontend/src/lib/episodes";
 
 const spins = [
   { start_frame: 100, end_frame: 400 },
@@ -46,5 +46,17 @@ describe("honest spin numbers", () => {
     expect(describeSpin({ direction: "right", turns: 2.04, rotation_rate_deg_s: 181.4, rate_frames: 120, rotation_frames: 135 })).toBe(
       "2.0 turns right at 181 °/s",
     );
+  });
+});
+
+describe("how the turns were read", () => {
+  it("names the lens the view chose, or says where the turns came from", () => {
+    expect(howTurnsWereRead({ turns_by: "camera rate through the lens the view chose", turns_lens: "fisheye 123 deg" })).toBe(
+      "turns read through a fisheye 123 deg lens, chosen by the view coming back after each turn",
+    );
+    expect(howTurnsWereRead({ turns_by: "camera rate" })).toBe("turns from the camera rate through the lens in the parameters");
+    expect(howTurnsWereRead({ turns_by: "view" })).toContain("no camera rate was measured");
+    expect(howTurnsWereRead({ turns_by: "camera rate, lens fitted" })).toBe("turns by camera rate, lens fitted");
+    expect(howTurnsWereRead({})).toBe("turns not read");
   });
 });

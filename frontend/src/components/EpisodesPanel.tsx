@@ -3,7 +3,7 @@
 import { useEffect, useState } from "react";
 import { api, type Episode, type Summary } from "../api/client";
 import { PHASE_COLOURS } from "../lib/colormap";
-import { describeSpin, episodeAt } from "../lib/episodes";
+import { describeSpin, episodeAt, howTurnsWereRead } from "../lib/episodes";
 
 /** The summary of a finished analysis (null while it loads or without one). */
 export function useSummary(analysisId: number | null, done: boolean): Summary | null {
@@ -45,7 +45,10 @@ export function EpisodesPanel(props: { summary: Summary | null; playhead: number
           {summary.episodes.map((e, i) => (
             <li key={e.start_frame} className={i === current ? "current" : undefined}>
               <button type="button" data-testid="episode" onClick={() => props.onJump(e)} aria-current={i === current ? "true" : undefined}>
-                <b>Spin {i + 1}</b> {clock(e.start_s)}–{clock(e.end_s)} · {describeSpin(e)}
+                <b>Spin {i + 1}</b> {clock(e.start_s)}–{clock(e.end_s)} ·{" "}
+                <span title={howTurnsWereRead(e)} data-testid="episode-turns">
+                  {describeSpin(e)}
+                </span>
                 <span className="phase-times">
                   {Object.entries(e.phase_durations_s).map(([phase, s]) => (
                     <span key={phase} className="phase-chip" style={{ borderColor: PHASE_COLOURS[phase] ?? "#888" }}>

@@ -52,6 +52,21 @@ export function describeSpin(e: {
   return `${turns}${way}${rate}`;
 }
 
+/** How a spin's turns were read, for a tooltip: the lens the view chose, or why there is none. */
+export function howTurnsWereRead(e: { turns_by?: string | null; turns_lens?: string | null }): string {
+  switch (e.turns_by) {
+    case null:
+    case undefined:
+      return "turns not read";
+    case "camera rate":
+      return "turns from the camera rate through the lens in the parameters";
+    case "view":
+      return "turns from the view coming back after each turn (no camera rate was measured)";
+    default:
+      return e.turns_lens ? `turns read through a ${e.turns_lens} lens, chosen by the view coming back after each turn` : `turns by ${e.turns_by}`;
+  }
+}
+
 /** The library's line for a flight: "no spin found", "1 spin: …" or "3 spins". */
 export function describeSpins(spins: readonly Parameters<typeof describeSpin>[0][]): string {
   if (spins.length === 0) return "no spin found";
