@@ -19,6 +19,7 @@ from pipeline.analysis.detector import STAGES, analyze, decide_timeline
 from pipeline.analysis.evaluation import episode_agreement, jaccard
 from pipeline.app.scanning import analyse_scanned
 from pipeline.app.timing import StageTimes
+from pipeline.app.turns import PairKeeper, read_views
 from pipeline.flight.coarse import worth_scanning
 from pipeline.flight.episodes import phase_segments
 from pipeline.io.stretches import index_video
@@ -148,7 +149,12 @@ def bench_video(
             frames = len(records)
         if scanned:  # the whole pass as a flight is read: the index, the samples, the stretches
             t0 = time.perf_counter()
-            timeline, scan = analyse_scanned(video, index_video(video), params, fps)
+            keeper = PairKeeper() if params.view_turns else None
+            timeline, scan = analyse_scanned(video, index_video(video), params, fps, on_measure=keeper)
+            pairs = None if keeper is None else keeper.pairs
+            read_views(
+                video, timeline.records, timeline.episodes, params, fps, 0, pairs
+            )  # the turns, as a user gets them
             scan_walls.append(time.perf_counter() - t0)
             share = scan.analysed_frames / count
             if records and agreement is None:

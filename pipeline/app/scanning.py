@@ -158,6 +158,7 @@ def analyse_flight(
     times: StageTimes | None = None,
     on_frame: Callable[[int], None] | None = None,
     on_sample: Callable[[int], None] | None = None,
+    read_turns: bool = True,
 ) -> ScanProgress:
     """Analyse a whole video coarse to fine into ``sink``; the final progress (every frame
     told, the spins found with their summaries, the stretches as analysed).
@@ -182,6 +183,9 @@ def analyse_flight(
         order, for progress; the records of a stretch reach ``sink`` when it ends.
     on_sample : callable, optional
         As for :func:`coarse_pass`.
+    read_turns : bool
+        Whether each spin's summary holds its view's reading (:func:`pipeline.app.turns.read_view`):
+        off for a caller that reads the views of the whole video itself.
     """
     opencv_on_one_thread()  # the coarse pass too, not only the stretches analyze() reads
     if resume is None:
@@ -208,7 +212,11 @@ def analyse_flight(
         episodes += part.episodes
         spins += [
             episode_summary(
-                part.records, e, fps, a, read_view(path, part.records, e, params, fps, a, keeper.pairs)
+                part.records,
+                e,
+                fps,
+                a,
+                read_view(path, part.records, e, params, fps, a, keeper.pairs) if read_turns else None,
             )
             for e in part.episodes
         ]
@@ -265,7 +273,8 @@ def analyse_scanned(
         frame the coarse pass rules out, so progress counts the whole video.
     """
     sink = MemorySink(on_measure=on_measure)
-    done = analyse_flight(path, index, params, fps, sink, None, times, on_frame, on_sample)
+    # The caller reads the spins' views over the whole video: the stretches' would go unused.
+    done = analyse_flight(path, index, params, fps, sink, None, times, on_frame, on_sample, read_turns=False)
     states = [r.outcome or Phase.NO_SPIN for r in sink.kept]
     scan = Scan(done.scan.samples, done.scan.candidates, list(done.analysed))
     return Timeline(sink.kept, states, phase_segments(states), list(done.episodes)), scan
