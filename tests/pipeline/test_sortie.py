@@ -106,3 +106,16 @@ def test_a_sortie_of_given_length_and_bad_specs() -> None:
     ):
         with pytest.raises(ValueError, match=message):
             FlightSpec(**bad)  # type: ignore[arg-type]
+
+
+def test_the_turns_flown_are_counted_over_each_rotation() -> None:
+    # A spin of two turns: the rotation as an expert marks it (from and to 15 % of the developed
+    # rate) holds them, all but the slowest yaw of its entry and stop; a level sortie holds none.
+    flown = sortie.Sortie(
+        30.0, 2500.0, 0.0, (sortie.level(3.0), sortie.spin(150.0, 2.0, 60.0, 2.0, 20.0), sortie.level(3.0))
+    )
+    kin = sortie.fly(flown)
+    (turns,) = sortie.spin_turns(kin, sortie.truth(kin, 30.0), 30.0)
+    assert turns == pytest.approx(2.0, rel=0.03)
+    calm = sortie.fly(sortie.Sortie(30.0, 2500.0, 0.0, (sortie.level(5.0),)))
+    assert sortie.spin_turns(calm, sortie.truth(calm, 30.0), 30.0) == []
