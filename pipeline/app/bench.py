@@ -151,7 +151,7 @@ def bench_video(
             t0 = time.perf_counter()
             keeper = PairKeeper() if params.view_turns else None
             timeline, scan = analyse_scanned(video, index_video(video), params, fps, on_measure=keeper)
-            pairs = None if keeper is None else keeper.pairs
+            pairs = {} if keeper is None else keeper.pairs
             read_views(
                 video, timeline.records, timeline.episodes, params, fps, 0, pairs
             )  # the turns, as a user gets them

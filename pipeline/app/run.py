@@ -110,7 +110,7 @@ def analyze_video(
         )  # fmt: skip
         t, scan = analyse_stream(frames, params, fps, start_frame, times, on_frame, keeper), None
     views = read_views(
-        path, t.records, t.episodes, params, fps, start_frame, None if keeper is None else keeper.pairs
+        path, t.records, t.episodes, params, fps, start_frame, {} if keeper is None else keeper.pairs
     )
     return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes, scan, views)
 

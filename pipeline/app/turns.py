@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.analysis.detector import PairMeasure, frame_detail, in_one_order
+from pipeline.analysis.detector import PairMeasure, in_one_order
 from pipeline.cues.camera import FloatArray, clear_fit, fit_lens, rate_scale, rotation_between
 from pipeline.cues.view_return import LENSES, ViewReading, read_angle, signature, similarity, view_reading
 from pipeline.flight.episodes import Episode, fitted_rate
@@ -20,7 +20,6 @@ from pipeline.flight.summary import MAX_SPIN_RATE_DEG_S
 from pipeline.io.video import iter_grey
 from pipeline.method.params import Params
 from pipeline.method.record import FrameRecord
-from pipeline.method.types import GreyImage
 
 #: Frames turning slower than this keep no pairs for the lenses (deg/s): a spin's developed
 #: rate is over 90, its entry and end pass through it.
@@ -79,8 +78,8 @@ def read_view(
     episode: Episode,
     params: Params,
     fps: float,
-    first_frame: int = 0,
-    pairs: Mapping[int, tuple[FloatArray, FloatArray]] | None = None,
+    first_frame: int,
+    pairs: Mapping[int, tuple[FloatArray, FloatArray]],
 ) -> ViewReading | None:
     """The view's reading of ``episode``'s rotation; None when ``params.view_turns`` is off or
     the rotation is too short to turn once. ``records[i]`` is frame ``first_frame + i``;
@@ -113,42 +112,32 @@ def read_view(
     camera = [None if v is None or abs(v) > MAX_SPIN_RATE_DEG_S else v for v in camera]
     image = [r.evidence.flow_turn_deg_s for r in window]
     rotation = (episode.start - lo, min(episode.rotation_end, hi) - lo)
-    by_lens = None if pairs is None else rates_by_lens(pairs, range(lo, hi), params, fps)
+    by_lens = rates_by_lens(pairs, range(lo, hi), params, fps)
     reading = view_reading(similarity(looks), camera, image, fps, rotation, by_lens)
     if reading.scale is None and read_angle(camera, fps) is not None:
-        kept = None if pairs is None else {f - lo: pairs[f] for f in range(lo, hi) if f in pairs}
-        reading = replace(reading, fit_scale=_fit_scale(greys, camera, rotation, params, fps, kept))
+        kept = {f - lo: pairs[f] for f in range(lo, hi) if f in pairs}
+        reading = replace(reading, fit_scale=_fit_scale(camera, rotation, params, kept))
     return reading
 
 
 def _fit_scale(
-    greys: Sequence[GreyImage],
     camera_rate_deg_s: Sequence[float | None],
     rotation: tuple[int, int],
     params: Params,
-    fps: float,
-    kept: Mapping[int, tuple[FloatArray, FloatArray]] | None = None,
+    kept: Mapping[int, tuple[FloatArray, FloatArray]],
 ) -> float | None:
-    """The camera rate's correction by the lens the rotation's kept pairs fit best, from up
-    to :data:`FIT_FRAMES` frames with a rate; None unless the fit is clear. The pairs are the
-    analysis's where ``kept`` has them (by index into the window), else matched again."""
+    """The camera rate's correction by the lens the rotation's kept pairs (by index into the
+    window) fit best, from up to :data:`FIT_FRAMES` frames with a rate; None unless the fit
+    is clear."""
     turning = [
-        i
-        for i in range(max(rotation[0], 1), rotation[1])
-        if camera_rate_deg_s[i] is not None and (kept is None or i in kept)
+        i for i in range(max(rotation[0], 1), rotation[1]) if camera_rate_deg_s[i] is not None and i in kept
     ]
     if not turning:
         return None
     chosen = sorted(
         {turning[round(k)] for k in np.linspace(0, len(turning) - 1, min(FIT_FRAMES, len(turning)))}
     )
-    pairs = []
-    for i in chosen:
-        if kept is not None:
-            pairs.append(kept[i])
-            continue
-        d = frame_detail(greys[i - 1], greys[i], params, fps)
-        pairs.append((d.prev_pts[d.kept], d.cur_pts[d.kept]))
+    pairs = [kept[i] for i in chosen]
     w, h = params.process_width, params.process_height
     fit = fit_lens(pairs, w, h)
     if fit is None or not clear_fit(fit):
@@ -162,8 +151,8 @@ def read_views(
     episodes: Sequence[Episode],
     params: Params,
     fps: float,
-    first_frame: int = 0,
-    pairs: Mapping[int, tuple[FloatArray, FloatArray]] | None = None,
+    first_frame: int,
+    pairs: Mapping[int, tuple[FloatArray, FloatArray]],
 ) -> list[ViewReading | None]:
     """:func:`read_view` of each episode."""
     return [read_view(video, records, e, params, fps, first_frame, pairs) for e in episodes]

@@ -429,7 +429,10 @@ def view_reading(
         scale, returns = median_scale(scales), len(scales)
         if rates_by_lens_deg_s is not None and scale is not None:
             angles = [read_angle(list(_gaps(r)), fps, 0.0) for r in rates_by_lens_deg_s]
-            errors, spreads = lens_errors(found, np.stack([np.zeros(n) if x is None else x for x in angles]))
+            # A lens nothing was read through misses nothing: NaN, and the video's choice skips the spin.
+            errors, spreads = lens_errors(
+                found, np.stack([np.full(n, np.nan) if x is None else x for x in angles])
+            )
     lens_turns: list[float | None] = []
     lens_rates: list[float | None] = []
     for r in () if rates_by_lens_deg_s is None else rates_by_lens_deg_s:

@@ -152,11 +152,11 @@ def test_a_spin_written_to_a_file_is_read_back_with_its_lens_corrected(tmp_path:
     ]
     spin = Episode(0, 150, 150, 150)
     params = DEFAULT.with_(static_mask=(COWLING,))
-    view = read_view(path, records, spin, params, 30.0)
+    view = read_view(path, records, spin, params, 30.0, 0, {})  # no pairs kept: the scale reads
     assert view is not None and view.scale == pytest.approx(1 / 0.87, rel=0.02)
     summary = spin_summary(records, [], [spin], 30.0, 0, [view])
     assert summary["turns"] == pytest.approx(2.5, rel=0.03)
-    assert read_view(path, records, spin, params.with_(view_turns=False), 30.0) is None
+    assert read_view(path, records, spin, params.with_(view_turns=False), 30.0, 0, {}) is None
     assert spin_summary(records, [], [spin], 30.0)["turns"] == pytest.approx(2.5 * 0.87, rel=0.01)
 
 
