@@ -20,8 +20,10 @@ over its 7 px standard deviation, which no exposure gain changes) keeps its plac
 every sampled frame. A sky, fog or a calm sea keeps its look too but has no edge to keep, so
 it anchors nothing; what keeps its look and joins an anchor (a cowling's plain paint) is part
 of it. Fixed parts enter the picture from its edge, so only anchors touching the frame's
-border count; a propeller disc is kept where it is, if it is large enough. A finding over
-40 % of the frame is refused (nothing can be told apart: one spin throughout). Where the view
+border count; a propeller disc is kept where it is, if it is large enough, and completed
+about the spinner where the samples caught only sectors of it (:func:`propeller_disc`). A
+finding over 40 % of the frame is refused (nothing can be told apart: one spin throughout),
+judged before that completion, on what was seen. Where the view
 barely changes over the video, glitter on water still reads as new every frame (a drone's
 12 s over a coast: 11 % masked, nothing fixed), which costs little there: such regions give
 no keypoints worth voting. Pure: arrays in, arrays out.
@@ -62,6 +64,11 @@ MAX_SHARE = 0.4
 MIN_REGION_SHARE = 0.004
 #: and so are regions that change in every frame under this share (a disc is large).
 MIN_DISC_SHARE = 0.01
+#: A disc completed about the aircraft wider than this share of the frame's width is not a
+#: propeller's: what changed every frame lies too far from the aircraft to turn about it.
+MAX_DISC_RADIUS_SHARE = 0.5
+#: A caught outline runs radially or round about the disc's centre within this angle.
+OUTLINE_TOLERANCE_DEG = 12.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -181,17 +188,94 @@ def fixed_regions(pairs: Sequence[tuple[GreyImage, GreyImage]]) -> FixedRegions:
     anchors = _regions(edges.astype(bool), at_border=True, min_share=MIN_REGION_SHARE)
     fixed = _joined(cleaned(fixed) | anchors, anchors)
     propeller = _regions(cleaned(propeller), at_border=False, min_share=MIN_DISC_SHARE)
+    # Judged on what was seen: a completed disc adds what the samples did not catch.
+    seen_share = float(cv2.dilate((fixed | propeller).astype(np.uint8), kernel).mean())
+    propeller |= propeller_disc(propeller, fixed) & ~fixed
     mask = cv2.dilate((fixed | propeller).astype(np.uint8), kernel).astype(
         bool
     )  # a margin for the detector's patch
-    if mask.mean() > MAX_SHARE:
+    if seen_share > MAX_SHARE:
         nothing = np.zeros(shape, bool)
         why = (
-            f"{mask.mean():.0%} of the frame looks fixed or new every frame: "
+            f"{seen_share:.0%} of the frame looks fixed or new every frame: "
             "the video cannot tell the aircraft apart"
         )
         return FixedRegions(nothing, fixed, propeller, why)
     return FixedRegions(mask, fixed, propeller)
+
+
+def _outline_directions(
+    propeller: npt.NDArray[np.bool_], fixed: npt.NDArray[np.bool_]
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+    """The points of the caught regions' outlines away from the fixed parts (x, y) and the unit
+    direction of the outline there (over 7 points: a pixel chain's steps are too coarse)."""
+    contours, _ = cv2.findContours(propeller.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    near_fixed = cv2.dilate(fixed.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+    points, directions = [], []
+    for contour in contours:
+        chain = contour.reshape(-1, 2).astype(np.float32)
+        if len(chain) < 8:
+            continue
+        step = np.roll(chain, -3, axis=0) - np.roll(chain, 3, axis=0)
+        length = np.linalg.norm(step, axis=1)
+        keep = (length > 0) & ~near_fixed[chain[:, 1].astype(int), chain[:, 0].astype(int)]
+        points.append(chain[keep])
+        directions.append(step[keep] / length[keep, None])
+    if not points:
+        return np.zeros((0, 2), np.float32), np.zeros((0, 2), np.float32)
+    return np.concatenate(points), np.concatenate(directions)
+
+
+def propeller_disc(propeller: npt.NDArray[np.bool_], fixed: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+    """The whole disc a propeller sweeps, from the parts of it the samples caught.
+
+    A blade the shutter freezes at a slowly changing angle (its rate aliased by the frame
+    rate) is new between consecutive frames only near its edges, and a few dozen samples catch
+    it at a few angles: sectors of the disc, whose keypoints turn about the spinner and read
+    as rotation. A sector's sides point at the spinner and its far edge is an arc about it, so
+    the disc's centre is the point of the fixed parts' edge about which most of the caught
+    outline runs radially or round (within ``OUTLINE_TOLERANCE_DEG``); its radius reaches the
+    farthest pixel caught.
+
+    Parameters
+    ----------
+    propeller : ndarray of bool, shape (H, W)
+        Where something new showed in every frame.
+    fixed : ndarray of bool, shape (H, W)
+        The aircraft's fixed parts.
+
+    Returns
+    -------
+    ndarray of bool, shape (H, W)
+        The disc; empty without both, or when the circle would be wider than
+        ``MAX_DISC_RADIUS_SHARE`` of the frame.
+    """
+    disc = np.zeros(propeller.shape, bool)
+    if not propeller.any() or not fixed.any():
+        return disc
+    points, directions = _outline_directions(propeller, fixed)
+    if len(points) < 8:
+        return disc
+    edge = fixed & ~cv2.erode(fixed.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    ys, xs = np.nonzero(edge)
+    centres = np.stack([xs, ys], axis=1).astype(np.float32)[:: max(1, len(xs) // 1500)]
+    points = points[:: max(1, len(points) // 600)]
+    directions = directions[:: max(1, len(directions) // 600)]
+    # |sin| and |cos| of the angle between the outline and the line to each candidate centre.
+    to = points[None, :, :] - centres[:, None, :]  # (centres, points, 2)
+    dist = np.maximum(np.linalg.norm(to, axis=2), 1e-3)
+    sin = np.abs(to[..., 0] * directions[None, :, 1] - to[..., 1] * directions[None, :, 0]) / dist
+    bound = np.sin(np.radians(OUTLINE_TOLERANCE_DEG))
+    fits = ((sin <= bound) | (sin >= np.cos(np.radians(OUTLINE_TOLERANCE_DEG)))).mean(axis=1)
+    best = int(np.argmax(fits))
+    ys, xs = np.nonzero(propeller)
+    hub = centres[best]
+    radius = float(np.sqrt((xs - hub[0]) ** 2 + (ys - hub[1]) ** 2).max())
+    if radius > MAX_DISC_RADIUS_SHARE * propeller.shape[1]:
+        return disc
+    drawn = np.zeros(propeller.shape, np.uint8)
+    cv2.circle(drawn, (round(float(hub[0])), round(float(hub[1]))), int(np.ceil(radius)), 1, -1)
+    return drawn.astype(bool)
 
 
 def mask_rectangles(

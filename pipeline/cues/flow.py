@@ -22,6 +22,9 @@ from pipeline.method.types import GreyImage
 FLOW_WIDTH = 160  # px: the flow's frame width; wide enough for the shading, cheap enough per frame
 _STEP = 2  # px between the flow samples the affine model is fitted to
 _MARGIN = 4  # px left out at the edges, where the flow has one side only
+#: OpenCV's DIS flow crashes the process on frames under 32 rows (its coarsest pyramid level
+#: has no patch left), so a thin band clear of the aircraft is read wider instead.
+MIN_FLOW_ROWS = 32
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,10 +47,15 @@ class DenseMotion:
 
 
 def small_frame(image: GreyImage) -> GreyImage:
-    """``image`` resized to ``FLOW_WIDTH`` columns (area averaging, which also denoises)."""
+    """``image`` resized to ``FLOW_WIDTH`` columns (area averaging, which also denoises), or
+    wider, keeping its shape, where that would leave it under ``MIN_FLOW_ROWS`` rows."""
     h, w = image.shape
-    height = max(2 * _MARGIN + 2, round(h * FLOW_WIDTH / w))
-    return np.asarray(cv2.resize(image, (FLOW_WIDTH, height), interpolation=cv2.INTER_AREA), np.uint8)
+    height = round(h * FLOW_WIDTH / w)
+    if height >= MIN_FLOW_ROWS:
+        size = (FLOW_WIDTH, height)
+    else:
+        size = (max(FLOW_WIDTH, round(w * MIN_FLOW_ROWS / h)), MIN_FLOW_ROWS)
+    return np.asarray(cv2.resize(image, size, interpolation=cv2.INTER_AREA), np.uint8)
 
 
 def dense_motion(prev: GreyImage, cur: GreyImage, flow: cv2.DISOpticalFlow) -> DenseMotion:

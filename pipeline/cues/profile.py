@@ -138,6 +138,11 @@ DRIFT_CUES = ("profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow
 #: a wing-over: the camera sees no ground). In the datasets the sky reads 0.99, a spin's ground
 #: 0.06 over snow, 0.46-0.62 in fog and over the sea, and 0.77 at dusk (medians).
 SKY_SHARE = 0.95
+#: A view with less contrast than this (grey levels, standard deviation of the small frame) has
+#: nothing for the flow or the profiles to follow but the sensor's noise, and reads as sky: a
+#: clear sky filling the band above a propeller disc in a climb reads 0.4-0.7, the flattest
+#: spins of the datasets (a sea at CRF 24-30, fog, dusk) 1.3-2 in their darkest hundredth.
+FLAT_STD = 1.0
 _FINE = 48  # directions every 3.75 deg: a banked horizon is one gradient too, at any bank
 _COARSE = 4  # the search looks at every 4th, then halves the step twice about the best
 _BINS = 45  # positions along a direction, each a band of the small frame
@@ -178,6 +183,12 @@ def _between(
     sums = np.bincount(index, weights=np.tile(values, len(directions)), minlength=len(counts))
     per_band = (sums**2 / np.maximum(counts, 1.0)).reshape(len(directions), _BINS)
     return [float(v) for v in per_band.sum(axis=1)]
+
+
+def is_ground(small: GreyImage) -> bool:
+    """Whether a small frame shows ground to follow: neither one brightness gradient (sky) nor
+    flatter than ``FLAT_STD``."""
+    return float(small.std()) >= FLAT_STD and gradient_share(small) < SKY_SHARE
 
 
 def gradient_share(image: GreyImage) -> float:
@@ -280,7 +291,7 @@ class ProfileTrack:
         # flow's turn is its noise (10-30 deg/s), so neither reads as turning there. The slides
         # down still count: a pull-up ends with the sky coming into view.
         if self._since_sky >= SKY_EVERY:
-            self._ground, self._since_sky = gradient_share(small) < SKY_SHARE, 0
+            self._ground, self._since_sky = is_ground(small), 0
         self._since_sky += 1
         now = (
             profile_shift_px(prev[0], rows, height) * per_s,

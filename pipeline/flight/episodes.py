@@ -18,7 +18,8 @@ An episode is found from the rules' per-frame states and two measures the record
    (``Evidence.yaw_rate_deg_s``), not the whole camera rate, because the nose dropping in
    the entry turns the camera about its x axis, which is not yet the spin.
 3. **Its end**: the first pull-up (``recovery`` frames) that starts within ``max_dive_s``
-   of the core, until level flight follows (``LEVEL_S`` with neither flag; after a pause, a
+   of the core, until level flight follows (``LEVEL_S`` without the recovery flag, whatever
+   the rotation flag says: haze and sky flicker it in level flight; after a pause, a
    recovery flag with the ground sliding down slower than ``level_slide_fh_s`` is level
    flight too); without one, the dive as far as it goes within ``max_dive_s``. A core
    starting less than ``spin_spacing_s`` after that end is not a new spin (a new entry needs
@@ -52,7 +53,7 @@ STILL_FIT_DEG_S = 12.0
 #: few readings over the floor say nothing (the searched turn reads those at 200-240 deg/s).
 FLOW_SEEN_SHARE = 0.5
 
-#: Level flight after a pull-up, as the rules read it (neither flag) for this long, ends the
+#: Level flight after a pull-up, as the rules read it (no recovery flag) for this long, ends the
 #: recovery; shorter gaps are the recovery flag dropping out (dusk, haze), not level flight.
 LEVEL_S = 1.0
 
@@ -322,8 +323,10 @@ def _end(
 
     With a pull-up (a run of ``pulling`` frames of at least ``bridge``, pauses shorter than
     that bridged) starting within ``max_dive``: where level flight follows it, the first run
-    of at least ``level_run`` frames neither rotating nor pulling (rotation read during the
-    pull-up is part of it), or the end of the video. Without one: the end of the dive.
+    of at least ``level_run`` frames not pulling, or the end of the video. Rotation flagged
+    there does not carry the pull-up on: in level flight after it, haze and sky flicker the
+    low-texture cues' rotation every few frames, which once held a spin's episode on for 20 s
+    to the next manoeuvre's pull-up. Without one: the end of the dive.
     """
     pulls = bridged_runs(pulling[core_end:ceiling], bridge)
     for a, b in pulls:
@@ -331,7 +334,7 @@ def _end(
             break
         if b - a >= bridge:
             after_pull = range(core_end + b, ceiling)
-            level = bridged_runs([states[i] != Phase.ROTATION and not pulling[i] for i in after_pull], 1)
+            level = bridged_runs([not pulling[i] for i in after_pull], 1)
             after = next((c for c, d in level if d - c >= level_run), None)
             return ceiling if after is None else core_end + b + after
     i = core_end

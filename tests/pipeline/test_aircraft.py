@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from pipeline.app.aircraft import with_aircraft_masked
-from pipeline.cues.aircraft import fixed_regions, mask_rectangles
+from pipeline.cues.aircraft import fixed_regions, mask_rectangles, propeller_disc
 from pipeline.io.video import write_video
 from pipeline.method.features import detect, static_mask_image
 from pipeline.method.params import Params
@@ -81,6 +81,60 @@ def test_a_cowling_and_a_propeller_are_masked_and_the_ground_is_not() -> None:
     assert truth[unmasked[:, 1].astype(int), unmasked[:, 0].astype(int)].mean() > 0.05  # they did before
     drawn = static_mask_image(W, H, rects)
     assert drawn is not None and (drawn[truth] == 0).mean() >= 0.9
+
+
+def slow_blade_pairs() -> tuple[list[tuple[np.ndarray, np.ndarray]], np.ndarray]:
+    """A cowling and one blade frozen by a fast shutter, its rate aliased by the frame rate to a
+    slow 6 deg a frame: between consecutive frames only the blade's edges are new. The ground
+    drifts as in level flight, slowly from one frame to the next."""
+    texture = cv2.cvtColor(procedural_texture("fields", 4, 1024), cv2.COLOR_BGR2GRAY)
+    rng = np.random.default_rng(11)
+    hub, radius = (240, 225), 80
+    pairs = []
+    for k in range(24):
+        start = rng.uniform(0, 360)
+        frames = []
+        for step in (0, 1):
+            view = ground_view(texture, k * 1.1 + step / 150)
+            cowling = np.zeros((H, W), np.uint8)
+            cv2.ellipse(cowling, (240, 300), (300, 80), 0, 180, 360, 255, -1)
+            view[cowling > 0] = 35
+            cv2.circle(view, hub, 12, 170, -1)  # the spinner
+            cv2.ellipse(view, hub, (radius, radius), 0, start + 6 * step - 9, start + 6 * step + 9, 25, -1)
+            frames.append(view)
+        pairs.append((frames[0], frames[1]))
+    disc = np.zeros((H, W), np.uint8)
+    cv2.circle(disc, hub, radius, 255, -1)
+    return pairs, (disc > 0) & (cowling == 0)
+
+
+def test_a_slowly_turning_blade_is_masked_as_its_whole_disc() -> None:
+    pairs, disc = slow_blade_pairs()
+    found = fixed_regions(pairs)
+    assert found.refused is None
+    assert found.mask[disc].mean() >= 0.95  # the whole disc about the spinner, not the sectors caught
+    aircraft = cv2.dilate((disc | found.fixed).astype(np.uint8), np.ones((21, 21), np.uint8)) > 0
+    # Beyond the detector's margin the ground keeps most of its view: a disc placed about the
+    # spinner from a few sectors may overreach, but by less than half its own area.
+    assert found.mask[~aircraft].sum() <= 0.5 * disc.sum()
+
+
+def test_the_disc_is_the_smallest_circle_about_the_aircraft_holding_the_sectors_caught() -> None:
+    fixed = np.zeros((H, W), bool)
+    fixed[225:, :] = True  # a cowling whose top edge the spinner sits on
+    sectors = np.zeros((H, W), np.uint8)
+    for a in (200, 250, 300):  # three sectors of a disc of radius 90 about (240, 225)
+        cv2.ellipse(sectors, (240, 225), (90, 90), 0, a - 8, a + 8, 1, -1)
+    disc = propeller_disc(sectors.astype(bool), fixed)
+    truth = np.zeros((H, W), np.uint8)
+    cv2.circle(truth, (240, 225), 90, 1, -1)
+    upper = (truth > 0) & ~fixed
+    assert disc[upper].mean() >= 0.97 and disc[~(truth > 0) & ~fixed].mean() <= 0.05
+    assert not propeller_disc(sectors.astype(bool), np.zeros((H, W), bool)).any()  # no aircraft: no disc
+    far = np.zeros((H, W), bool)
+    far[:20, :20] = True
+    far[:20, -20:] = True  # what changes at both top corners turns about nothing on the cowling
+    assert not propeller_disc(far, fixed).any()
 
 
 def test_ground_alone_gives_no_mask_and_a_uniform_view_masks_nothing() -> None:

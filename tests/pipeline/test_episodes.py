@@ -77,6 +77,17 @@ def test_a_short_recovery_flicker_is_not_the_pull_up() -> None:
     assert e.end == 147 and e.diving_end == 102
 
 
+def test_rotation_flickering_in_the_level_flight_after_a_pull_up_does_not_carry_the_episode_on() -> None:
+    # After the pull-up, level flight whose low-texture cues flicker rotation (haze, sky) at a
+    # slow rate; 20 s later a wing-over's pull-up. The episode ends where level flight begins.
+    flicker = [(R, 8, 5.0), (D, 6, None)] * 43
+    states, rates = flight(
+        (D, 60, 1.0), (R, 120, 150.0), (D, 45, 5.0), (U, 60, 20.0), *flicker, (U, 90, 15.0), (D, 60, 1.0)
+    )
+    (e,) = episodes(states, rates)
+    assert e == Episode(60, 180, 225, 285)
+
+
 def test_two_spins_are_two_episodes_and_the_paper_setting_one_recovery() -> None:
     one = [(R, 60, 150.0), (D, 30, 5.0), (U, 40, 20.0), (D, 120, 1.0)]
     states, rates = flight(*one, *one)

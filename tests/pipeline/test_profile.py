@@ -9,13 +9,14 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.cues.flow import small_frame
+from pipeline.cues.flow import MIN_FLOW_ROWS, small_frame
 from pipeline.cues.profile import (
     SKY_SHARE,
     ProfileTrack,
     clear_band,
     column_profile,
     gradient_share,
+    is_ground,
     profile_shift_px,
     row_profile,
 )
@@ -230,3 +231,38 @@ def test_the_aircraft_in_view_is_left_out_of_the_profiles_and_the_flow() -> None
     assert readings["whole frame"].sway_fh_s + abs(readings["whole frame"].dense_turn_deg_s) > 1.0
     assert readings["masked"].sway_fh_s < 0.02 and abs(readings["masked"].dense_turn_deg_s) < 0.5
     assert abs(readings["masked"].down_fh_s) < 0.02
+
+
+def test_a_thin_band_clear_of_the_aircraft_is_read_at_its_own_shape() -> None:
+    """A propeller disc reaching two thirds up the frame leaves a band of 81 rows: 27 at the
+    flow's width, under what OpenCV's DIS flow can take (it crashes the process there). The
+    band is read wider instead, keeping its shape, and still sees the ground slide down."""
+    h, w, fps = 270, 480, 30.0
+    mask = ((0.0, 0.3, 1.0, 1.0),)
+    top, bottom = clear_band(h, mask)
+    assert (top, bottom) == (0, 81)
+    band = small_frame(np.zeros((bottom - top, w), np.uint8))
+    assert band.shape[0] >= MIN_FLOW_ROWS
+    assert band.shape[1] / band.shape[0] == pytest.approx(w / (bottom - top), rel=0.05)
+    rng = np.random.default_rng(2)
+    ground = cv2.GaussianBlur(rng.normal(128, 40, (h + 200, w)).astype(np.float32), (0, 0), 4)
+    track = ProfileTrack(fps, window_s=0.2, static_mask=mask)
+    views = [np.clip(ground[200 - 2 * k : 200 - 2 * k + h], 0, 255).astype(np.uint8) for k in range(12)]
+    last = [track.step(v) for v in views][-1]
+    assert last is not None and last.flow_down_fh_s > 0.1  # 2 px a frame of 270 at 30 fps: 0.22
+
+
+def test_a_view_flatter_than_a_grey_level_reads_as_sky_and_a_faint_sea_does_not() -> None:
+    """A clear sky filling the band above a propeller disc (a climb): the sensor's noise alone,
+    which the flow reads as turning either way at tens of deg/s. It is no ground to follow. A
+    sea as faint as the datasets' flattest (two grey levels of swell) still is."""
+    rng = np.random.default_rng(5)
+    h, w = 90, 480
+    sky = [np.clip(150 + rng.normal(0, 0.6, (h, w)), 0, 255).astype(np.uint8) for _ in range(12)]
+    assert not is_ground(small_frame(sky[0]))
+    track = ProfileTrack(30.0, window_s=0.2)
+    drifts = [track.step(frame) for frame in sky][1:]
+    assert all(d is not None and not d.ground and d.dense_turn_deg_s == 0.0 for d in drifts)
+    swell = cv2.GaussianBlur(rng.normal(0, 1, (h, w)).astype(np.float32), (0, 0), 6)
+    sea = np.clip(120 + 2.0 * swell / swell.std() + rng.normal(0, 0.6, (h, w)), 0, 255).astype(np.uint8)
+    assert is_ground(small_frame(sea))
