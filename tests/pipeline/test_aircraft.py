@@ -119,7 +119,7 @@ def test_a_slowly_turning_blade_is_masked_as_its_whole_disc() -> None:
     assert found.mask[~aircraft].sum() <= 0.5 * disc.sum()
 
 
-def test_the_disc_is_the_smallest_circle_about_the_aircraft_holding_the_sectors_caught() -> None:
+def test_the_disc_is_centred_where_the_caught_sectors_point_and_reaches_their_tips() -> None:
     fixed = np.zeros((H, W), bool)
     fixed[225:, :] = True  # a cowling whose top edge the spinner sits on
     sectors = np.zeros((H, W), np.uint8)

@@ -115,3 +115,6 @@ def test_a_stretch_ends_once_no_pull_up_can_come() -> None:
     # No pull-up: settled once max_dive_s (8 s) and a second have passed since the rotation.
     dived = Episode(0, 100, 130, 130)
     assert not _settled(dived, 100 + 225, 25.0, DEFAULT) and _settled(dived, 100 + 226, 25.0, DEFAULT)
+    # A recovery shorter than the bridge (0.5 s) is a flag flickering in the dive: not a pull-up.
+    flicker = Episode(0, 100, 130, 135)
+    assert not _settled(flicker, 200, 25.0, DEFAULT) and _settled(flicker, 100 + 226, 25.0, DEFAULT)
