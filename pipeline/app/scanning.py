@@ -284,8 +284,8 @@ def _settled(episode: Episode, frames: int, fps: float, params: Params) -> bool:
     """Whether an episode has ended among ``frames`` analysed: a recovery of at least
     ``episode_gap_s``, then a second; or no pull-up by ``max_dive_s`` after the rotation, when
     none can come any more. A shorter recovery is a flag flickering in the dive where the
-    frames stop, which the ordered segmentation keeps: read as settled, it cut a sea spin's
-    episode 70 frames into its rotation, where a full-rate run found the pull-up 5 s on."""
+    frames stop, which the ordered segmentation keeps: read as settled, it ended a sea spin's
+    episode before its true rotation did, where a full-rate run found the pull-up 5 s on."""
     second = round(fps)
     if episode.end - episode.diving_end >= max(1, round(params.episode_gap_s * fps)):
         return episode.end <= frames - second
