@@ -140,8 +140,9 @@ DRIFT_CUES = ("profile_down_fh_s", "profile_sway_fh_s", "flow_turn_deg_s", "flow
 SKY_SHARE = 0.95
 #: A view with less contrast than this (grey levels, standard deviation of the small frame) has
 #: nothing for the flow or the profiles to follow but the sensor's noise, and reads as sky: a
-#: clear sky filling the band above a propeller disc in a climb reads 0.4-0.7, the flattest
-#: spins of the datasets (a sea at CRF 24-30, fog, dusk) 1.3-2 in their darkest hundredth.
+#: clear sky filling the band above a propeller disc in a climb reads 0.4-0.7; of every spin
+#: of the clip datasets and the aerial photographs, the flattest (seas, 06:00, 21:00) read
+#: 1.27-1.83 in the darkest hundredth of their rotation frames.
 FLAT_STD = 1.0
 _FINE = 48  # directions every 3.75 deg: a banked horizon is one gradient too, at any bank
 _COARSE = 4  # the search looks at every 4th, then halves the step twice about the best

@@ -375,10 +375,13 @@ class ViewReading:
 
 
 def read_angle(
-    rates_deg_s: Sequence[float | None], fps: float, min_share: float = MIN_RATE_SHARE
+    rates_deg_s: Sequence[float | None] | npt.NDArray[np.float64],
+    fps: float,
+    min_share: float = MIN_RATE_SHARE,
 ) -> npt.NDArray[np.float64] | None:
-    """The angle turned by each frame (deg, 0 at the first) from per-frame rates, a frame
-    without one interpolated from its neighbours; None below ``min_share`` of them known."""
+    """The angle turned by each frame (deg, 0 at the first) from per-frame rates (None or NaN:
+    not known), a frame without one interpolated from its neighbours; None below
+    ``min_share`` of them known."""
     values = np.array([np.nan if v is None else abs(v) for v in rates_deg_s], np.float64)
     known = np.flatnonzero(~np.isnan(values))
     if len(values) == 0 or len(known) < max(1, min_share * len(values)):
@@ -428,7 +431,7 @@ def view_reading(
         scales = lens_scale(found, camera)
         scale, returns = median_scale(scales), len(scales)
         if rates_by_lens_deg_s is not None and scale is not None:
-            angles = [read_angle(list(_gaps(r)), fps, 0.0) for r in rates_by_lens_deg_s]
+            angles = [read_angle(r, fps, 0.0) for r in rates_by_lens_deg_s]
             # A lens nothing was read through misses nothing: NaN, and the video's choice skips the spin.
             errors, spreads = lens_errors(
                 found, np.stack([np.full(n, np.nan) if x is None else x for x in angles])
@@ -441,7 +444,7 @@ def view_reading(
             lens_turns.append(None)
             lens_rates.append(None)
             continue
-        angle = read_angle(list(_gaps(r[a:b])), fps, 0.0)
+        angle = read_angle(r[a:b], fps, 0.0)
         assert angle is not None
         lens_turns.append(
             (float(angle[-1]) + float(known[0]) / fps) / 360.0
@@ -470,8 +473,3 @@ def view_reading(
         lens_turns=tuple(lens_turns),
         lens_rates_deg_s=tuple(lens_rates),
     )  # fmt: skip
-
-
-def _gaps(rates: npt.NDArray[np.float64]) -> list[float | None]:
-    """NaN as None (a frame without a rate)."""
-    return [None if np.isnan(v) else float(v) for v in rates]
