@@ -5,7 +5,10 @@ annotated time, and the share of normal-flight time given a phase label.
     python scripts/flight_check.py DATASET NAME=CHANGES [NAME=CHANGES ...]
 
 CHANGES is a JSON object of fields over the default preset. The stage cache of ``spinphase
-tune`` (in DATASET/.spinphase-cache) makes reruns quick.
+tune`` (in DATASET/.spinphase-cache) makes reruns quick. Under each split, where the phases'
+edges fall against the truth's: the median offset in seconds (read minus true; negative:
+early) of the rotation's start and stop, the pull-up's start and the level flight after it,
+over the true spins an episode matches (time IoU >= 0.5).
 """
 
 from __future__ import annotations
@@ -18,10 +21,30 @@ import numpy as np
 
 from pipeline.analysis.evaluation import episode_agreement, jaccard
 from pipeline.app.executor import LocalExecutor
-from pipeline.flight.episodes import phase_segments
+from pipeline.flight.episodes import Episode, episodes_of, phase_segments
 from pipeline.io.manifest import load_dataset
 from pipeline.method.params import DEFAULT
+from pipeline.method.timeline import Segment, segments_to_states
+from pipeline.method.types import Phase
 from pipeline.tuning.fssrs import Tuner, TuneVideo, states_from
+
+EDGES = ("start", "rotation_end", "diving_end", "end")
+
+
+def edge_offsets(truth: list[Segment], states: list[Phase], fps: float) -> list[tuple[float, ...]]:
+    """Per true spin an episode matches (IoU >= 0.5): its four edges' offsets, seconds."""
+    found = episodes_of(states)
+    out = []
+    for true in episodes_of(segments_to_states(truth, len(states))):
+
+        def iou(e: Episode, t: Episode = true) -> float:
+            union = max(e.end, t.end) - min(e.start, t.start)
+            return max(0, min(e.end, t.end) - max(e.start, t.start)) / union
+
+        best = max(found, key=iou, default=None)
+        if best is not None and iou(best) >= 0.5:
+            out.append(tuple((getattr(best, k) - getattr(true, k)) / fps for k in EDGES))
+    return out
 
 
 def main() -> None:
@@ -46,6 +69,7 @@ def main() -> None:
                 continue  # a dataset of one sortie has one split
             truth = matched = predicted = normal = labelled = 0
             scores, misses = [], []
+            offsets: list[tuple[float, ...]] = []
             for v in rows:
                 states = states_from(evidence[v.name], params)
                 pred = phase_segments(states)
@@ -56,6 +80,7 @@ def main() -> None:
                     predicted + found.predicted,
                 )
                 normal, labelled = normal + found.normal_frames, labelled + found.normal_labelled
+                offsets += edge_offsets(v.truth, states, float(evidence[v.name]["fps"][0]))
                 j = jaccard(v.truth, pred)
                 scores.append(1.0 if j is None else j)  # no spin in either: full agreement
                 if found.matched < max(found.truth, found.predicted):
@@ -67,6 +92,13 @@ def main() -> None:
                 + (f"  ({'; '.join(misses)})" if misses else ""),
                 flush=True,
             )
+            if offsets:
+                columns = zip(*offsets, strict=True)
+                rotation, stop, pull, level = (float(np.median(column)) for column in columns)
+                print(
+                    f"{'':<23} edges against the truth, median s over {len(offsets)} spins: rotation"
+                    f" starts {rotation:+.2f}, stops {stop:+.2f}, pull-up {pull:+.2f}, level {level:+.2f}"
+                )
 
 
 if __name__ == "__main__":

@@ -280,6 +280,7 @@ def find_episodes(
         and _is_spin(camera_rate_deg_s[a:b], flows[a:b], params)
     ]
     windows: list[tuple[int, int]] = []
+    developed: list[float | None] = []  # each window's developed yaw rate, from its first core
     for a, b in cores:
         if windows and a < windows[-1][1] + spacing:
             # Too soon after the last pull-up for a new entry: rotation read within it.
@@ -287,11 +288,42 @@ def find_episodes(
             windows[-1] = (first, max(last, _end(states, pulling, b, n, max_dive, bridge, level_run)))
             continue
         floor = windows[-1][1] if windows else 0
-        start = _onset(a, yaw_rate_deg_s, floor, _median(yaw_rate_deg_s[a:b]), params, most_unknown)
+        developed.append(_median(yaw_rate_deg_s[a:b]))
+        start = _onset(a, yaw_rate_deg_s, floor, developed[-1], params, most_unknown)
         if not windows and start < bridge:
             start = 0  # the recording began in the spin: a pause at its start is bridged too
         windows.append((start, _end(states, pulling, b, n, max_dive, bridge, level_run)))
-    return [_phases(states, a, b) for a, b in windows]
+    # A recording that began in the spin is a cut clip, as the paper's: its experts mark the
+    # rotation until the image stops turning, as the rules read it; a spin entered on the
+    # recording is marked at the same share of its rate at both ends.
+    return [
+        _stopped(_phases(states, a, b), yaw_rate_deg_s, rate, params) if a > 0 else _phases(states, a, b)
+        for (a, b), rate in zip(windows, developed, strict=True)
+    ]
+
+
+def _stopped(
+    episode: Episode, yaw_rate: Sequence[float | None], developed: float | None, params: Params
+) -> Episode:
+    """``episode`` with its rotation ending where the yaw last reached ``spin_onset_share`` of
+    the developed rate: the rules read rotation as long as the image turns about a point, also
+    in the last slow degrees of a stopping spin, which an expert already marks as the dive.
+
+    Frames with no rate known (pairs that barely moved) go with the dive only where a slow
+    frame comes before them: a spin whose rate is unknown throughout (fog, sea) keeps the
+    rules' end."""
+    if developed is None or params.spin_stop_share <= 0:
+        return episode
+    limit = params.spin_stop_share * developed
+    end = i = episode.rotation_end
+    while i > episode.start + 1:
+        rate = yaw_rate[i - 1]
+        if rate is not None and abs(rate) >= limit:
+            break
+        i -= 1
+        if rate is not None:
+            end = i
+    return Episode(episode.start, end, episode.diving_end, episode.end)
 
 
 def _pulling(

@@ -87,7 +87,11 @@ class Params:
     )
     # Step 1: keypoints and matching.
     contrast: Contrast = _p(
-        "clahe", "-", "-", "frame seen by the detector: none, or clahe (local contrast equalised)"
+        "clahe",
+        "-",
+        "-",
+        "frame seen by the detector: none, or clahe (local contrast equalised); for track, by its "
+        "descriptors (lone pairs, the pairs LK cannot hold), while LK sees track_contrast's",
     )
     detector: Detector = _p(
         "track",
@@ -175,6 +179,14 @@ class Params:
     )
     track_levels: int = _p(
         1, "-", "-", "track: LK pyramid levels above the frame, after the prediction", low=0, high=6
+    )
+    track_contrast: Contrast = _p(
+        "none",
+        "-",
+        "-",
+        "track: frame the corners are found and followed on: none, or clahe (as contrast); each "
+        "frame equalised on its own maps the same ground to other grey levels, and LK, which "
+        "compares the two frames' patches, holds less often",
     )
     # Step 2: faulty matches (Eq. 2).
     k_sigma: float = _p(2.0, "sigma", "1..6", "keep |r_i - mu| <= k sigma (k)", low=0, high=10)
@@ -376,6 +388,15 @@ class Params:
         low=0,
         high=1,
     )
+    spin_stop_share: float = _p(
+        0.15,
+        "-",
+        "-",
+        "the rotation stops where the image last turns at this share of the spin's developed rate "
+        "(0: where the rules stop reading rotation)",
+        low=0,
+        high=1,
+    )
     max_dive_s: float = _p(
         8.0, "s", "-", "longest dive after the rotation stops before a pull-up must begin", low=0, high=120
     )
@@ -495,6 +516,7 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "spread": ("intensity", "cumulative", "peak"),
     "rules": ("paper", "motion"),
     "contrast": ("none", "clahe"),
+    "track_contrast": ("none", "clahe"),
     "camera_lens": ("pinhole", "fisheye"),
     "aircraft_mask": ("auto", "off"),
     "skip_loop_filter": ("none", "bidir", "nokey", "all"),

@@ -53,14 +53,14 @@ def pair_params(params: Params) -> Params:
 def frame_features(image: GreyImage, params: Params, index: int) -> FrameFeatures:
     """What frame ``index`` of a sequence brings to :func:`pair_step`'s step, made ahead of it.
 
-    For ``track`` the frame as LK sees it, with fresh corners on every
+    For ``track`` the frame as LK sees it (``track_contrast``), with fresh corners on every
     ``track_redetect_frames``-th frame (elsewhere no points and ``fresh`` False: the step
     detects only if too few points survive); for every other detector,
     :func:`pipeline.method.features.detect`.
     """
     if params.detector != "track":
         return detect(image, params)
-    seen = enhance(image, params.contrast)
+    seen = enhance(image, params.track_contrast)
     if index % params.track_redetect_frames:
         return FrameFeatures(points=_EMPTY, image=seen, fresh=False)
     mask = static_mask_image(image.shape[1], image.shape[0], params.static_mask)
@@ -98,8 +98,11 @@ class Tracker:
         self._points: FloatArray = _EMPTY
         self._motion: FloatArray = _EMPTY  # each point's predicted displacement to the next frame
         self._seeded = 0  # corners found at the last detection
-        # Descriptor matching for the pairs LK cannot hold (on the frames as LK sees them).
-        self._described_params = replace(params, detector="orb", contrast="none")
+        # Descriptor matching for the pairs LK cannot hold, on the frames as ORB alone would see
+        # them (``contrast``; a frame LK sees equalised already is not equalised again), so such
+        # a pair is the one a lone pair's detail shows.
+        described = "none" if params.track_contrast != "none" else params.contrast
+        self._described_params = replace(params, detector="orb", contrast=described)
         self._described: FrameFeatures | None = None  # the last frame's, when it was matched
         self._matching_left = 0  # pairs still to match by descriptors before LK is tried again
 

@@ -52,7 +52,7 @@ FEATURE_FIELDS = (
     "detector", "matcher", "metric_threshold", "fast_threshold_first", "num_octaves", "num_scale_levels",
     "feature_size", "match_threshold_pct", "metric", "ratio", "max_keypoints", "klt_window_px",
     "klt_fb_max_px", "klt_min_distance_px", "track_redetect_frames", "track_min_share", "track_min_kept",
-    "track_retry_frames", "track_window_px", "track_levels", "track_min_eig",
+    "track_retry_frames", "track_window_px", "track_levels", "track_min_eig", "track_contrast",
 )  # fmt: skip
 MEASURE_FIELDS = (
     "k_sigma", "ar_eps_px", "ar_eps_mode", "ar_eps_literal", "ar_cell_px", "ar_coverage", "spread",

@@ -43,6 +43,22 @@ def test_the_onset_reaches_back_to_where_the_yaw_is_15_percent_of_the_spin() -> 
     assert episodes(states, rates)[0].start == 90  # 40 >= 0.15 * 150 = 22.5 > 10
 
 
+def test_the_rotation_stops_where_the_yaw_falls_under_15_percent_of_the_spin() -> None:
+    # The rules read rotation on through the last slow degrees (10 deg/s of a 150 deg/s spin)
+    # and two frames whose pairs barely moved (no rate known): an expert marks those as the dive.
+    entry, spin, tail = (D, 90, 2.0), (R, 120, 150.0), [(R, 4, 10.0), (R, 2, None)]
+    after = [(D, 45, 5.0), (U, 60, 20.0), (D, 150, 1.0)]
+    assert episodes(*flight(entry, spin, *tail, *after)) == [Episode(90, 210, 261, 321)]
+    # Frames of unknown rate alone are not slow (fog, sea): the rules' stop stands.
+    assert episodes(*flight(entry, spin, (R, 6, None), *after))[0].rotation_end == 216
+    # Nor on a recording that begins in the spin (a cut clip, as the paper's: its experts mark
+    # the rotation until the image stops), nor with spin_stop_share 0.
+    assert episodes(*flight(spin, *tail, *after))[0].rotation_end == 126
+    states, rates = flight(entry, spin, *tail, *after)
+    rules_stop = find_episodes(states, rates, rates, FPS, DEFAULT.with_(spin_stop_share=0.0))
+    assert rules_stop[0].rotation_end == 216
+
+
 @pytest.mark.parametrize(
     ("what", "parts"),
     [
@@ -120,16 +136,25 @@ def test_episodes_are_ordered_optimal_and_cover_every_spin_core(
     parts: list[tuple[Phase, int, float | None]],
 ) -> None:
     states, rates = flight(*parts)
-    found = episodes(states, rates)
-    final = episode_states(found, len(states))
+    rules_stop = find_episodes(states, rates, rates, FPS, DEFAULT.with_(spin_stop_share=0.0))
     previous_end = 0
-    for e in found:
+    for e in rules_stop:
         assert previous_end <= e.start <= e.rotation_end <= e.diving_end <= e.end <= len(states)
         previous_end = e.end
         window = states[e.start : e.end]
-        labelled = final[e.start : e.end]
+        labelled = episode_states(rules_stop, len(states))[e.start : e.end]
         # Inside each episode: the best ordered segmentation, by brute force over all boundaries.
         assert sum(a == b for a, b in zip(labelled, window, strict=True)) == brute_ordered(window)
+    # The stop only gives the rotation's slow or unmeasured last frames to the dive.
+    found = episodes(states, rates)
+    assert len(found) == len(rules_stop)
+    for e, ruled in zip(found, rules_stop, strict=True):
+        assert (e.start, e.diving_end, e.end) == (ruled.start, ruled.diving_end, ruled.end)
+        assert e.start < e.rotation_end <= ruled.rotation_end or e.rotation_end == ruled.rotation_end
+        fastest = max((abs(r) for r in rates[e.start : e.rotation_end] if r is not None), default=0.0)
+        given = rates[e.rotation_end : ruled.rotation_end]
+        assert all(r is None or abs(r) < DEFAULT.spin_stop_share * fastest for r in given)
+    final = episode_states(found, len(states))
     # Every long, fast rotation run standing alone (no other rotation within the bridging
     # half second) is a spin's core and lies inside an episode.
     starts = list(itertools.accumulate([0] + [frames for _s, frames, _r in parts]))

@@ -87,7 +87,7 @@ def test_corners_are_found_again_on_schedule_and_when_too_few_survive() -> None:
     assert not feats.fresh
     pairs, count = tracker.step(feats)
     assert pairs is not None and pairs.count < 0.5 * seeded
-    found = detect(other, params).points  # the frame's own corners, as detection finds them
+    found = frame_features(other, params, 0).points  # the frame's own corners, as detection finds them
     assert count == len(found) and np.array_equal(tracker._points, found)
 
 
@@ -158,7 +158,7 @@ def test_after_a_fallback_pairs_are_matched_until_fresh_corners_are_due() -> Non
     frames = [np.vstack([f[:220], band]) for f in _spin(15.0, 6)]
     params = Params(detector="track", track_redetect_frames=5, track_retry_frames=10)
     tracker = Tracker(params)
-    orb = Params(detector="orb", contrast="none")
+    orb = pair_params(params)  # as a lone pair is matched, and its detail shows it
     for k, frame in enumerate(frames):
         feats = frame_features(frame, params, k)
         pairs, count = tracker.step(feats)
@@ -166,8 +166,7 @@ def test_after_a_fallback_pairs_are_matched_until_fresh_corners_are_due() -> Non
             continue
         # The first pair falls back; the rest up to the frame of fresh corners are matched.
         assert pairs is not None
-        prev_seen, seen = frame_features(frames[k - 1], params, k - 1).image, feats.image
-        by_hand = match(detect(prev_seen, orb), detect(seen, orb), orb)
+        by_hand = match(detect(frames[k - 1], orb), detect(frames[k], orb), orb)
         assert np.array_equal(pairs.cur_pts, by_hand.cur_pts), k
         error = np.linalg.norm(pairs.cur_pts - _true_turn(pairs.prev_pts, 15.0), axis=1)
         assert np.median(error) < 1.5, k  # the match reads the turn
@@ -176,3 +175,25 @@ def test_after_a_fallback_pairs_are_matched_until_fresh_corners_are_due() -> Non
     # Frame 5's corners are seeded, moved as the match moved, and followed from the next frame.
     assert len(tracker._points) > 100 and tracker._matching_left == 0
     assert np.median(np.linalg.norm(tracker._motion, axis=1)) > 10.0
+
+
+def test_corners_are_followed_on_the_frames_as_decoded_by_default() -> None:
+    """CLAHE equalises each frame on its own, so the same ground turned into other tiles comes
+    out at other grey levels and LK, comparing the two frames' patches, holds fewer points and
+    puts them less exactly; ``track_contrast`` clahe is kept for footage that needs it."""
+    deg = 6.0
+    frames = _spin(deg, 14)
+
+    def followed(params: Params) -> tuple[float, float]:
+        steps = [pairs for pairs, _ in _track_all(frames, params)[3:]]
+        assert all(p is not None for p in steps)
+        errors = [np.linalg.norm(p.cur_pts - _true_turn(p.prev_pts, deg), axis=1) for p in steps if p]
+        return float(np.median([p.count for p in steps if p])), float(np.median(np.concatenate(errors)))
+
+    default = Params(detector="track", track_retry_frames=1)
+    assert default.track_contrast == "none"
+    assert np.array_equal(frame_features(frames[0], default, 1).image, frames[0])
+    count, error = followed(default)
+    equalised = Params(detector="track", track_retry_frames=1, track_contrast="clahe")
+    clahe_count, clahe_error = followed(equalised)
+    assert count >= clahe_count and error < 0.95 * clahe_error, (count, clahe_count, error, clahe_error)
