@@ -26,6 +26,10 @@ An episode is found from the rules' per-frame states and two measures the record
    a stall first): rotation read during the pull-up, whose episode then runs on to the
    pull-up after it.
 4. Inside ``[onset, end)`` the ordered segmentation rotation -> diving -> recovery.
+5. **Its stop**: the rotation ends after the last frame whose yaw reaches ``spin_stop_share``
+   of the core's median yaw rate, as the onset starts: the rules read rotation through the
+   last slow degrees of a stopping spin, which the expert's 15 % already gives to the dive.
+   A recording that begins in the spin (a cut clip) keeps the rules' stop.
 """
 
 from __future__ import annotations
@@ -236,8 +240,8 @@ def find_episodes(
     fps : float
         Frame rate, for the durations in ``params``.
     params : Params
-        ``spin_min_s``, ``spin_min_rate_deg_s``, ``spin_onset_share``, ``max_dive_s``,
-        ``episode_gap_s``, ``level_slide_fh_s``.
+        ``spin_min_s``, ``spin_min_rate_deg_s``, ``spin_onset_share``, ``spin_stop_share``,
+        ``max_dive_s``, ``episode_gap_s``, ``level_slide_fh_s``.
     slide_down_fh_s : sequence of float or None, optional
         How fast the ground slides down the frame where it moves (:func:`slide_rates`; None:
         not known). A ``recovery`` frame sliding slower than ``level_slide_fh_s`` carries on a
@@ -305,7 +309,7 @@ def find_episodes(
 def _stopped(
     episode: Episode, yaw_rate: Sequence[float | None], developed: float | None, params: Params
 ) -> Episode:
-    """``episode`` with its rotation ending where the yaw last reached ``spin_onset_share`` of
+    """``episode`` with its rotation ending where the yaw last reached ``spin_stop_share`` of
     the developed rate: the rules read rotation as long as the image turns about a point, also
     in the last slow degrees of a stopping spin, which an expert already marks as the dive.
 
