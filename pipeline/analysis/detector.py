@@ -299,12 +299,13 @@ def decide_timeline(
     records: Sequence[FrameRecord], params: Params, fps: float
 ) -> tuple[list[Phase], list[Episode]]:
     """The final states and spin episodes of analysed records
-    (:func:`pipeline.flight.episodes.final_timeline` on their states and rates)."""
+    (:func:`pipeline.flight.episodes.final_timeline` on their states and rates); records
+    starting after the video's first frame are a stretch of it, not a recording of their own."""
     evidence = [r.evidence for r in records]
     camera, yaw = spin_rates(evidence, params)
-    return final_timeline(
-        [r.state for r in records], camera, yaw, fps, params, slide_rates(evidence), flow_turns(evidence)
-    )
+    states, slides, turns = [r.state for r in records], slide_rates(evidence), flow_turns(evidence)
+    start = not records or records[0].frame == 0
+    return final_timeline(states, camera, yaw, fps, params, slides, turns, start)
 
 
 @dataclass(frozen=True, slots=True)

@@ -226,6 +226,7 @@ def find_episodes(
     params: Params,
     slide_down_fh_s: Sequence[float | None] | None = None,
     flow_turn_deg_s: Sequence[float | None] | None = None,
+    recording_start: bool = True,
 ) -> list[Episode]:
     """The spin episodes of a flight, in time order (see the module for the reading).
 
@@ -251,6 +252,10 @@ def find_episodes(
         How fast the dense flow sees the image turn where it does (:func:`flow_turns`): the
         rate of a core whose camera rate is not known. Without it such a core stands on the
         rules' reading.
+    recording_start : bool
+        Whether frame 0 of ``states`` is the recording's first. False for a stretch of a
+        longer video (the coarse-to-fine pass): a spin there did not begin with the recording,
+        so its onset and stop are read as in the whole video.
 
     Returns
     -------
@@ -275,7 +280,7 @@ def find_episodes(
     max_dive = round(params.max_dive_s * fps)
     spacing = round(params.spin_spacing_s * fps)
     level_run = max(1, round(LEVEL_S * fps))
-    most_unknown = round(ONSET_UNKNOWN_S * fps)
+    most_unknown = round(ONSET_UNKNOWN_S * fps) if recording_start else -1
     pulling = _pulling(states, slide_down_fh_s, params.level_slide_fh_s)
     cores = [
         (a, b)
@@ -294,14 +299,16 @@ def find_episodes(
         floor = windows[-1][1] if windows else 0
         developed.append(_median(yaw_rate_deg_s[a:b]))
         start = _onset(a, yaw_rate_deg_s, floor, developed[-1], params, most_unknown)
-        if not windows and start < bridge:
+        if recording_start and not windows and start < bridge:
             start = 0  # the recording began in the spin: a pause at its start is bridged too
         windows.append((start, _end(states, pulling, b, n, max_dive, bridge, level_run)))
     # A recording that began in the spin is a cut clip, as the paper's: its experts mark the
     # rotation until the image stops turning, as the rules read it; a spin entered on the
     # recording is marked at the same share of its rate at both ends.
     return [
-        _stopped(_phases(states, a, b), yaw_rate_deg_s, rate, params) if a > 0 else _phases(states, a, b)
+        _stopped(_phases(states, a, b), yaw_rate_deg_s, rate, params)
+        if a > 0 or not recording_start
+        else _phases(states, a, b)
         for (a, b), rate in zip(windows, developed, strict=True)
     ]
 
@@ -426,6 +433,7 @@ def final_timeline(
     params: Params,
     slide_down_fh_s: Sequence[float | None] | None = None,
     flow_turn_deg_s: Sequence[float | None] | None = None,
+    recording_start: bool = True,
 ) -> tuple[list[Phase], list[Episode]]:
     """The decided timeline of a video from the rules' per-frame states: with ``episodes``,
     its spin episodes and ``no spin`` elsewhere; without, one recovery (ordered if
@@ -433,7 +441,7 @@ def final_timeline(
 
     Parameters
     ----------
-    states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s, flow_turn_deg_s
+    states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s, flow_turn_deg_s, recording_start
         As for :func:`find_episodes`.
 
     Returns
@@ -444,8 +452,9 @@ def final_timeline(
     """
     if params.episodes:
         found = find_episodes(
-            states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s, flow_turn_deg_s
-        )
+            states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s, flow_turn_deg_s,
+            recording_start,
+        )  # fmt: skip
         return episode_states(found, len(states)), found
     final = ordered_states(list(states)) if params.ordered else list(states)
     return final, episodes_of(final)

@@ -59,6 +59,18 @@ def test_the_rotation_stops_where_the_yaw_falls_under_15_percent_of_the_spin() -
     assert rules_stop[0].rotation_end == 216
 
 
+def test_a_stretch_that_begins_in_a_spin_reads_it_as_the_whole_video_does() -> None:
+    # The coarse-to-fine pass analyses stretches of a longer video: one starting just before a
+    # core is not a recording that began in the spin, so neither its onset nor its stop moves.
+    entry, spin, tail = (D, 10, 1.0), (R, 120, 150.0), [(R, 4, 10.0)]
+    after = [(D, 45, 5.0), (U, 60, 20.0), (D, 150, 1.0)]
+    states, rates = flight(entry, spin, *tail, *after)
+    (clip,) = episodes(states, rates)
+    assert clip.start == 0 and clip.rotation_end == 134  # a recording of its own: a cut clip
+    (stretch,) = find_episodes(states, rates, rates, FPS, DEFAULT, recording_start=False)
+    assert stretch.start == 10 and stretch.rotation_end == 130
+
+
 @pytest.mark.parametrize(
     ("what", "parts"),
     [
