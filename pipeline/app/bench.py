@@ -17,6 +17,7 @@ import cv2
 from pipeline.analysis.ahead import ANALYSIS_OPENCV_THREADS, opencv_on_one_thread
 from pipeline.analysis.detector import STAGES, analyze, decide_timeline
 from pipeline.analysis.evaluation import episode_agreement, jaccard
+from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.scanning import analyse_scanned
 from pipeline.app.timing import StageTimes
 from pipeline.app.turns import PairKeeper, read_views
@@ -92,6 +93,9 @@ class BenchResult:
     scan_missed: int | None = None
     #: The same inside each of the full run's spins, the lowest: what the fine pass must equal.
     scan_episode_jaccard_min: float | None = None
+    #: The aircraft in view every pass masked, found once as an analysis finds it (frame
+    #: fractions; empty: none found, or a mask was given in the params).
+    aircraft_mask: tuple[tuple[float, float, float, float], ...] = ()
 
     @property
     def fps(self) -> float | None:
@@ -120,8 +124,14 @@ def bench_video(
     ``full_repeats`` (default: ``repeats``) limits the full-rate passes, the slow ones on a
     long flight; 0 times a flight's coarse-to-fine pass alone (a ValueError on a clip, which
     has no such pass). A flight's coarse-to-fine pass is checked against the first full-rate run.
+    Every pass masks the aircraft in view, found once before them (not timed) as an analysis
+    finds it (:func:`pipeline.app.aircraft.with_aircraft_masked`).
     """
     opencv_on_one_thread()  # decode-only scales frames with OpenCV as the analysis does
+    # The aircraft in view, found once before the passes as `analyze` finds it: a propeller
+    # left unmasked reads as rotation, and neither pass would read the flight as a user gets it.
+    given = params.static_mask
+    params = with_aircraft_masked(video, params)
     info = probe(video)
     fps = float(info.fps)
     scanned = worth_scanning(info.frame_count, fps, params)
@@ -185,6 +195,7 @@ def bench_video(
         full_spins=None if agreement is None else agreement[1],
         scan_missed=None if agreement is None else agreement[2],
         scan_episode_jaccard_min=None if agreement is None else agreement[3],
+        aircraft_mask=() if given else params.static_mask,
     )
 
 
@@ -275,6 +286,7 @@ def bench_compare(
         )
     size = sizes.pop()
     opencv_on_one_thread()
+    named = [(name, with_aircraft_masked(video, params)) for name, params in named]  # as in bench_video
     fps = float(probe(video).fps)
     decode_walls: list[float] = []
     decode_frame_ms: list[float] = []

@@ -74,6 +74,9 @@ def bench(
     except (VideoError, ValueError) as exc:
         fail(str(exc))
     out.print(machine.describe(), soft_wrap=True)
+    if result.aircraft_mask:
+        rectangles = len(result.aircraft_mask)
+        out.print(f"aircraft in view: {rectangles} rectangle(s) masked, as an analysis finds it")
     table = Table(
         title=(
             f"{video.name}: {result.frames} frames at {params.process_width}x{params.process_height}, "

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from pipeline.app.aircraft import with_aircraft_masked
+from pipeline.app.bench import bench_video
 from pipeline.cues.aircraft import fixed_regions, mask_rectangles, propeller_disc
 from pipeline.io.video import write_video
 from pipeline.method.features import detect, static_mask_image
@@ -206,6 +207,18 @@ def test_an_analysis_finds_the_aircraft_itself_unless_told_otherwise(tmp_path: P
     assert with_aircraft_masked(parts, given) is given  # a mask given is used as it is
     off = params.with_(aircraft_mask="off")
     assert with_aircraft_masked(parts, off) is off
+
+
+def test_the_bench_masks_the_aircraft_as_an_analysis_does(tmp_path: Path) -> None:
+    """Unmasked, a propeller reads as rotation: the bench would time and compare a reading no
+    user gets (on a sortie with a propeller in view, 88 % of its frames at full rate, not 40 %)."""
+    parts, ground = tmp_path / "parts.mp4", tmp_path / "ground.mp4"
+    flight_video(parts, with_parts=True, frames=60)
+    flight_video(ground, with_parts=False, frames=60)
+    params = Params(process_width=W, process_height=H)
+    benched = bench_video(parts, params, repeats=1)
+    assert benched.aircraft_mask and benched.aircraft_mask == with_aircraft_masked(parts, params).static_mask
+    assert bench_video(ground, params, repeats=1).aircraft_mask == ()
 
 
 def static_mask_share(rects: tuple[tuple[float, float, float, float], ...]) -> float:
