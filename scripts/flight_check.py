@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.analysis.evaluation import episode_agreement, jaccard
+from pipeline.analysis.evaluation import episode_agreement, jaccard, time_iou
 from pipeline.app.executor import LocalExecutor
-from pipeline.flight.episodes import Episode, episodes_of, phase_segments
+from pipeline.flight.episodes import episodes_of, phase_segments
 from pipeline.io.manifest import load_dataset
 from pipeline.method.params import DEFAULT
 from pipeline.method.timeline import Segment, segments_to_states
@@ -36,14 +36,10 @@ def edge_offsets(truth: list[Segment], states: list[Phase], fps: float) -> list[
     found = episodes_of(states)
     out = []
     for true in episodes_of(segments_to_states(truth, len(states))):
-
-        def iou(e: Episode, t: Episode = true) -> float:
-            union = max(e.end, t.end) - min(e.start, t.start)
-            return max(0, min(e.end, t.end) - max(e.start, t.start)) / union
-
-        best = max(found, key=iou, default=None)
-        if best is not None and iou(best) >= 0.5:
-            out.append(tuple((getattr(best, k) - getattr(true, k)) / fps for k in EDGES))
+        scored = [(time_iou((e.start, e.end), (true.start, true.end)), k) for k, e in enumerate(found)]
+        iou, k = max(scored, default=(0.0, -1))
+        if iou >= 0.5:
+            out.append(tuple((getattr(found[k], edge) - getattr(true, edge)) / fps for edge in EDGES))
     return out
 
 

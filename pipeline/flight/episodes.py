@@ -136,16 +136,16 @@ def _onset(
     floor: int,
     share_of: float | None,
     params: Params,
-    most_unknown: int,
+    most_unknown: int | None,
 ) -> int:
     """The first frame of the rotation: back from the core while the camera still yaws.
 
     A recording that begins in the spin (its core within ``most_unknown`` frames of the
     start, and no frame before it known to turn slowly: fog and sea leave the rate unknown)
-    has it from its first frame.
+    has it from its first frame; None: the states do not begin the recording.
     """
     limit = None if share_of is None else params.spin_onset_share * share_of
-    if floor == 0 and core_start <= most_unknown:
+    if most_unknown is not None and floor == 0 and core_start <= most_unknown:
         before = yaw_rate[:core_start]
         if all(v is None or (limit is not None and abs(v) >= limit) for v in before):
             return 0
@@ -280,7 +280,7 @@ def find_episodes(
     max_dive = round(params.max_dive_s * fps)
     spacing = round(params.spin_spacing_s * fps)
     level_run = max(1, round(LEVEL_S * fps))
-    most_unknown = round(ONSET_UNKNOWN_S * fps) if recording_start else -1
+    most_unknown = round(ONSET_UNKNOWN_S * fps) if recording_start else None
     pulling = _pulling(states, slide_down_fh_s, params.level_slide_fh_s)
     cores = [
         (a, b)
@@ -288,29 +288,30 @@ def find_episodes(
         if sum(1 for s in states[a:b] if s == Phase.ROTATION) >= shortest
         and _is_spin(camera_rate_deg_s[a:b], flows[a:b], params)
     ]
-    windows: list[tuple[int, int]] = []
-    developed: list[float | None] = []  # each window's developed yaw rate, from its first core
+    windows: list[tuple[int, int, float | None]] = []  # start, end, the first core's yaw rate
     for a, b in cores:
         if windows and a < windows[-1][1] + spacing:
             # Too soon after the last pull-up for a new entry: rotation read within it.
-            first, last = windows[-1]
-            windows[-1] = (first, max(last, _end(states, pulling, b, n, max_dive, bridge, level_run)))
+            first, last, developed = windows[-1]
+            end = max(last, _end(states, pulling, b, n, max_dive, bridge, level_run))
+            windows[-1] = (first, end, developed)
             continue
         floor = windows[-1][1] if windows else 0
-        developed.append(_median(yaw_rate_deg_s[a:b]))
-        start = _onset(a, yaw_rate_deg_s, floor, developed[-1], params, most_unknown)
+        developed = _median(yaw_rate_deg_s[a:b])
+        start = _onset(a, yaw_rate_deg_s, floor, developed, params, most_unknown)
         if recording_start and not windows and start < bridge:
             start = 0  # the recording began in the spin: a pause at its start is bridged too
-        windows.append((start, _end(states, pulling, b, n, max_dive, bridge, level_run)))
-    # A recording that began in the spin is a cut clip, as the paper's: its experts mark the
-    # rotation until the image stops turning, as the rules read it; a spin entered on the
-    # recording is marked at the same share of its rate at both ends.
-    return [
-        _stopped(_phases(states, a, b), yaw_rate_deg_s, rate, params)
-        if a > 0 or not recording_start
-        else _phases(states, a, b)
-        for (a, b), rate in zip(windows, developed, strict=True)
-    ]
+        windows.append((start, _end(states, pulling, b, n, max_dive, bridge, level_run), developed))
+    found = []
+    for start, end, developed in windows:
+        episode = _phases(states, start, end)
+        # A recording that began in the spin is a cut clip, as the paper's: its experts mark the
+        # rotation until the image stops turning, as the rules read it; a spin entered on the
+        # recording is marked at the same share of its rate at both ends.
+        if start > 0 or not recording_start:
+            episode = _stopped(episode, yaw_rate_deg_s, developed, params)
+        found.append(episode)
+    return found
 
 
 def _stopped(
