@@ -19,14 +19,7 @@ import numpy as np
 from pipeline.analysis.ahead import opencv_on_one_thread, read_ahead
 from pipeline.cues.camera import rotation_between
 from pipeline.cues.profile import Drift, ProfileTrack, SearchedTurns
-from pipeline.flight.episodes import (
-    Episode,
-    final_timeline,
-    flow_turns,
-    phase_segments,
-    slide_rates,
-    spin_rates,
-)
+from pipeline.flight.episodes import Episode, evidence_timeline, phase_segments
 from pipeline.method.features import FrameFeatures, detect, match
 from pipeline.method.filtering import reject_faulty
 from pipeline.method.params import Params
@@ -299,13 +292,10 @@ def decide_timeline(
     records: Sequence[FrameRecord], params: Params, fps: float
 ) -> tuple[list[Phase], list[Episode]]:
     """The final states and spin episodes of analysed records
-    (:func:`pipeline.flight.episodes.final_timeline` on their states and rates); records
+    (:func:`pipeline.flight.episodes.evidence_timeline` on their states and evidence); records
     starting after the video's first frame are a stretch of it, not a recording of their own."""
-    evidence = [r.evidence for r in records]
-    camera, yaw = spin_rates(evidence, params)
-    states, slides, turns = [r.state for r in records], slide_rates(evidence), flow_turns(evidence)
     start = not records or records[0].frame == 0
-    return final_timeline(states, camera, yaw, fps, params, slides, turns, start)
+    return evidence_timeline([r.state for r in records], [r.evidence for r in records], fps, params, start)
 
 
 @dataclass(frozen=True, slots=True)

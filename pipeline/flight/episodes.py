@@ -30,6 +30,12 @@ An episode is found from the rules' per-frame states and two measures the record
    of the core's median yaw rate, as the onset starts: the rules read rotation through the
    last slow degrees of a stopping spin, which the expert's 15 % already gives to the dive.
    A recording that begins in the spin (a cut clip) keeps the rules' stop.
+6. **Its entry**: a spin is entered from a stall, the nose dropping through the horizon in the
+   seconds before the autorotation develops, so the ground slides up the frame. A core with no
+   such slide of at least ``spin_entry_fh_s`` from ``ENTRY_BEFORE_S`` before it to
+   ``ENTRY_AFTER_S`` into it is not a spin entered on the recording: a level turn's haze swaying
+   or a climb's sky read as rotation by the low-texture cues. A core that early in a recording
+   may have been entered before it began (a cut clip), and needs none.
 """
 
 from __future__ import annotations
@@ -63,6 +69,12 @@ LEVEL_S = 1.0
 
 #: A core this close to the recording's start, with no rate known before it, began with it.
 ONSET_UNKNOWN_S = 3.0
+
+#: Where a core's entry is looked for (``spin_entry_fh_s``): from this long before its first
+#: rotation frame, since the nose drops before the rotation develops ...
+ENTRY_BEFORE_S = 3.0
+#: ... to this long into it, since the rules may read the rotation already during the drop.
+ENTRY_AFTER_S = 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -195,6 +207,24 @@ def flow_turns(evidence: Sequence[Evidence | None]) -> list[float | None]:
     return out
 
 
+def rise_rates(evidence: Sequence[Evidence | None]) -> list[float | None]:
+    """How fast the ground slides up the frame, per frame (frame heights/s, + up; None where
+    neither cue is known): the faster of the row profile's and the dense flow's running medians,
+    also where no keypoint moves (the horizon crossing a faint sea in a spin's entry)."""
+    out: list[float | None] = []
+    for e in evidence:
+        known = [] if e is None else [-v for v in (e.profile_down_fh_s, e.flow_down_fh_s) if v is not None]
+        out.append(max(known) if known else None)
+    return out
+
+
+def _entered(core_start: int, rise: Sequence[float | None], fps: float, params: Params) -> bool:
+    """Whether the ground slides up the frame at ``spin_entry_fh_s`` about a core's start."""
+    lo = max(0, core_start - round(ENTRY_BEFORE_S * fps))
+    hi = min(len(rise), core_start + round(ENTRY_AFTER_S * fps))
+    return any(v is not None and v >= params.spin_entry_fh_s for v in rise[lo:hi])
+
+
 def slide_rates(evidence: Sequence[Evidence | None]) -> list[float | None]:
     """How fast the ground slides down the frame, per frame, where it moves measurably (None
     elsewhere, and where neither cue is known): the faster of the dense flow's and the row
@@ -227,6 +257,7 @@ def find_episodes(
     slide_down_fh_s: Sequence[float | None] | None = None,
     flow_turn_deg_s: Sequence[float | None] | None = None,
     recording_start: bool = True,
+    rise_fh_s: Sequence[float | None] | None = None,
 ) -> list[Episode]:
     """The spin episodes of a flight, in time order (see the module for the reading).
 
@@ -256,6 +287,9 @@ def find_episodes(
         Whether frame 0 of ``states`` is the recording's first. False for a stretch of a
         longer video (the coarse-to-fine pass): a spin there did not begin with the recording,
         so its onset and stop are read as in the whole video.
+    rise_fh_s : sequence of float or None, optional
+        How fast the ground slides up the frame (:func:`rise_rates`): a spin's entry. Without
+        it, or with ``spin_entry_fh_s`` 0, no entry is looked for.
 
     Returns
     -------
@@ -272,6 +306,8 @@ def find_episodes(
         raise ValueError(f"states and slide rates differ in length: {n}, {len(slide_down_fh_s)}")
     if flow_turn_deg_s is not None and len(flow_turn_deg_s) != n:
         raise ValueError(f"states and flow turns differ in length: {n}, {len(flow_turn_deg_s)}")
+    if rise_fh_s is not None and len(rise_fh_s) != n:
+        raise ValueError(f"states and rise rates differ in length: {n}, {len(rise_fh_s)}")
     flows: Sequence[float | None] = flow_turn_deg_s if flow_turn_deg_s is not None else [None] * n
     if fps <= 0:
         raise ValueError(f"fps must be > 0, got {fps}")
@@ -282,11 +318,16 @@ def find_episodes(
     level_run = max(1, round(LEVEL_S * fps))
     most_unknown = round(ONSET_UNKNOWN_S * fps) if recording_start else None
     pulling = _pulling(states, slide_down_fh_s, params.level_slide_fh_s)
+    rises = rise_fh_s if rise_fh_s is not None and params.spin_entry_fh_s > 0 else None
+    early = round(ENTRY_BEFORE_S * fps)  # a core this early in a recording may predate it
     cores = [
         (a, b)
         for a, b in bridged_runs([s == Phase.ROTATION for s in states], bridge)
         if sum(1 for s in states[a:b] if s == Phase.ROTATION) >= shortest
         and _is_spin(camera_rate_deg_s[a:b], flows[a:b], params)
+        # No entry, no spin: neither a new one nor more of the last (rotation read in level flight
+        # after a pull-up would carry its episode on to the next manoeuvre's).
+        and (rises is None or _entered(a, rises, fps, params) or (recording_start and a <= early))
     ]
     windows: list[tuple[int, int, float | None]] = []  # start, end, the first core's yaw rate
     for a, b in cores:
@@ -435,6 +476,7 @@ def final_timeline(
     slide_down_fh_s: Sequence[float | None] | None = None,
     flow_turn_deg_s: Sequence[float | None] | None = None,
     recording_start: bool = True,
+    rise_fh_s: Sequence[float | None] | None = None,
 ) -> tuple[list[Phase], list[Episode]]:
     """The decided timeline of a video from the rules' per-frame states: with ``episodes``,
     its spin episodes and ``no spin`` elsewhere; without, one recovery (ordered if
@@ -442,7 +484,9 @@ def final_timeline(
 
     Parameters
     ----------
-    states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s, flow_turn_deg_s, recording_start
+    states, camera_rate_deg_s, yaw_rate_deg_s, fps, params
+        As for :func:`find_episodes`.
+    slide_down_fh_s, flow_turn_deg_s, recording_start, rise_fh_s
         As for :func:`find_episodes`.
 
     Returns
@@ -454,11 +498,41 @@ def final_timeline(
     if params.episodes:
         found = find_episodes(
             states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s, flow_turn_deg_s,
-            recording_start,
+            recording_start, rise_fh_s,
         )  # fmt: skip
         return episode_states(found, len(states)), found
     final = ordered_states(list(states)) if params.ordered else list(states)
     return final, episodes_of(final)
+
+
+def evidence_timeline(
+    states: Sequence[Phase],
+    evidence: Sequence[Evidence | None],
+    fps: float,
+    params: Params,
+    recording_start: bool = True,
+) -> tuple[list[Phase], list[Episode]]:
+    """:func:`final_timeline` with every measure it reads derived from the frames' evidence.
+
+    Parameters
+    ----------
+    states : sequence of Phase
+        The rules' per-frame states, frame 0 first.
+    evidence : sequence of Evidence or None
+        Each frame's evidence, aligned with ``states`` (None: a frame without, such as frame 0).
+    fps, params, recording_start
+        As for :func:`find_episodes`.
+
+    Returns
+    -------
+    states : list of Phase
+    episodes : list of Episode
+    """
+    camera, yaw = spin_rates(evidence, params)
+    return final_timeline(
+        states, camera, yaw, fps, params, slide_rates(evidence), flow_turns(evidence), recording_start,
+        rise_rates(evidence),
+    )  # fmt: skip
 
 
 def phase_segments(states: Sequence[Phase], first_frame: int = 0) -> list[Segment]:

@@ -397,6 +397,16 @@ class Params:
         low=0,
         high=1,
     )
+    spin_entry_fh_s: float = _p(
+        0.25,
+        "frame heights/s",
+        "-",
+        "a spin's entry: the ground slides up the frame at least this fast (the nose dropping from the "
+        "stall) within 3 s before its rotation or 1 s into it; a rotation without one is not a spin "
+        "(0: none needed)",
+        low=0,
+        high=10,
+    )
     max_dive_s: float = _p(
         8.0, "s", "-", "longest dive after the rotation stops before a pull-up must begin", low=0, high=120
     )

@@ -38,7 +38,7 @@ from pipeline.analysis.evaluation import jaccard
 from pipeline.app.aircraft import with_aircraft_masked
 from pipeline.app.executor import Executor, TaskFailedError
 from pipeline.cues.profile import DRIFT_CUES, ProfileTrack, SearchedTurns, search_pair, seen_turn_deg_s
-from pipeline.flight.episodes import final_timeline, flow_turns, phase_segments, slide_rates, spin_rates
+from pipeline.flight.episodes import evidence_timeline, phase_segments
 from pipeline.io.video import iter_grey, probe
 from pipeline.method.params import Params
 from pipeline.method.rules import Evidence, decide_sequence, no_ground_motion
@@ -322,10 +322,7 @@ def states_from(evidence: dict[str, npt.NDArray[np.float64]], params: Params) ->
     """The method's final per-frame states from stage-2 evidence (as :func:`analyze` decides)."""
     items = evidence_of(evidence, params)
     raw = decide_sequence(items, params)
-    camera, yaw = spin_rates([None, *items], params)
-    fps = float(evidence["fps"][0])
-    with_first = [None, *items]
-    return final_timeline(raw, camera, yaw, fps, params, slide_rates(with_first), flow_turns(with_first))[0]
+    return evidence_timeline(raw, [None, *items], float(evidence["fps"][0]), params)[0]
 
 
 # --- the search -------------------------------------------------------------------------

@@ -298,3 +298,64 @@ def test_the_slide_is_read_only_where_the_ground_moves() -> None:
         Evidence(),
     ]
     assert slide_rates(frames) == [None, 0.3, 0.4, None, None]
+
+
+def test_a_spin_needs_its_entry_where_the_ground_slides_up_the_frame() -> None:
+    # Haze swaying in level flight, read as rotation by the low-texture cues for two seconds
+    # (no rate known), and a spin entered from a stall: the same states, only the entry differs.
+    states, rates = flight((D, 150, None), (R, 60, None), (D, 30, None), (U, 40, None), (D, 60, None))
+    level = [0.02] * len(states)
+    entry = [*level[:110], *[0.6] * 30, *level[140:]]  # the nose drops through the horizon
+    assert find_episodes(states, rates, rates, FPS, DEFAULT, rise_fh_s=level) == []
+    assert find_episodes(states, rates, rates, FPS, DEFAULT, rise_fh_s=entry) == [Episode(150, 210, 240, 280)]
+    # More than 3 s before the rotation, a drop is another manoeuvre's (a wing-over).
+    early = [*level[:20], *[0.6] * 30, *level[50:]]
+    assert find_episodes(states, rates, rates, FPS, DEFAULT, rise_fh_s=early) == []
+    # Without the measure, or with spin_entry_fh_s 0, no entry is looked for.
+    assert episodes(states, rates) == [Episode(150, 210, 240, 280)]
+    off = DEFAULT.with_(spin_entry_fh_s=0.0)
+    assert find_episodes(states, rates, rates, FPS, off, rise_fh_s=level) == [Episode(150, 210, 240, 280)]
+    with pytest.raises(ValueError, match="rise rates differ in length"):
+        find_episodes(states, rates, rates, FPS, DEFAULT, rise_fh_s=level[:-1])
+
+
+def test_a_spin_early_in_a_recording_may_have_been_entered_before_it() -> None:
+    # A cut clip starts in the spin: no entry in view. A stretch of a longer video is no cut clip.
+    states, rates = flight((D, 45, None), (R, 60, 150.0), (D, 30, 5.0), (U, 40, 20.0), (D, 60, 1.0))
+    level = [0.02] * len(states)
+    assert len(find_episodes(states, rates, rates, FPS, DEFAULT, rise_fh_s=level)) == 1
+    assert find_episodes(states, rates, rates, FPS, DEFAULT, recording_start=False, rise_fh_s=level) == []
+
+
+def test_the_rise_is_the_faster_upward_cue_also_where_no_keypoint_moves() -> None:
+    from pipeline.flight.episodes import rise_rates
+    from pipeline.method.rules import Evidence
+
+    frames = [
+        None,
+        Evidence(flow_down_fh_s=-0.5, profile_down_fh_s=-0.2),  # the faster up
+        Evidence(flow_down_fh_s=None, profile_down_fh_s=-0.7, static=True),  # a faint sea's horizon
+        Evidence(flow_down_fh_s=0.3),  # sliding down: a negative rise
+        Evidence(),
+    ]
+    assert rise_rates(frames) == [None, 0.5, 0.7, -0.3, None]
+
+
+def test_rotation_without_an_entry_soon_after_a_spin_does_not_carry_its_episode_on() -> None:
+    # A spin entered from a stall, its pull-up and level flight; 3 s after the pull-up a steady
+    # rate on a few pairs (a propeller's stroboscopic blades) reads as rotation for two seconds.
+    # Without an entry it is not more of the spin: the episode ends where level flight begins.
+    states, rates = flight(
+        (D, 150, 1.0),
+        (R, 90, 150.0),
+        (D, 30, 5.0),
+        (U, 60, 20.0),
+        (D, 89, 1.0),
+        (R, 60, 120.0),
+        (D, 150, 1.0),
+    )
+    rise = [0.02] * len(states)
+    rise[120:150] = [0.8] * 30  # the first spin's entry
+    assert find_episodes(states, rates, rates, FPS, DEFAULT, rise_fh_s=rise) == [Episode(150, 240, 270, 330)]
+    (merged,) = find_episodes(states, rates, rates, FPS, DEFAULT.with_(spin_entry_fh_s=0.0), rise_fh_s=rise)
+    assert merged.end > 330  # read as more of the spin, as before
