@@ -31,11 +31,13 @@ An episode is found from the rules' per-frame states and two measures the record
    last slow degrees of a stopping spin, which the expert's 15 % already gives to the dive.
    A recording that begins in the spin (a cut clip) keeps the rules' stop.
 6. **Its entry**: a spin is entered from a stall, the nose dropping through the horizon in the
-   seconds before the autorotation develops, so the ground slides up the frame. A core with no
-   such slide of at least ``spin_entry_fh_s`` from ``ENTRY_BEFORE_S`` before it to
-   ``ENTRY_AFTER_S`` into it is not a spin entered on the recording: a level turn's haze swaying
-   or a climb's sky read as rotation by the low-texture cues. A core that early in a recording
-   may have been entered before it began (a cut clip), and needs none.
+   seconds before the autorotation develops, so the ground slides up the frame: at least
+   ``spin_entry_fh_s`` from ``ENTRY_BEFORE_S`` before the core to ``ENTRY_AFTER_S`` into it.
+   Without one, a core the rules alone read (no rate known: level flight's haze swaying, read
+   as rotation by the low-texture cues) is no spin, and a core soon after a spin is not more of
+   it (a steady rate on a few pairs in the level flight after the pull-up). A core whose rate is
+   known stands on its rate: a missed entry (a camera looking down, a cut) does not undo it. A
+   core that early in a recording may have been entered before it began (a cut clip).
 """
 
 from __future__ import annotations
@@ -140,6 +142,14 @@ def _is_spin(rates: Sequence[float | None], flow_turns: Sequence[float | None], 
     if len(seen) >= FLOW_SEEN_SHARE * len(rates):
         return statistics.median(seen) >= params.spin_min_rate_deg_s
     return True
+
+
+def _rules_alone(rates: Sequence[float | None], flow_turns: Sequence[float | None]) -> bool:
+    """Whether a core is read by the rules alone: too few rates known, and the flow too rarely
+    sees the image turn, for either to say what it turns at (fog, sea)."""
+    known = sum(1 for v in rates if v is not None)
+    seen = sum(1 for v in flow_turns if v is not None)
+    return known < MEASURED_SHARE * len(rates) and seen < FLOW_SEEN_SHARE * len(rates)
 
 
 def _onset(
@@ -321,17 +331,19 @@ def find_episodes(
     rises = rise_fh_s if rise_fh_s is not None and params.spin_entry_fh_s > 0 else None
     early = round(ENTRY_BEFORE_S * fps)  # a core this early in a recording may predate it
     cores = [
-        (a, b)
+        (a, b, rises is None or _entered(a, rises, fps, params) or (recording_start and a <= early))
         for a, b in bridged_runs([s == Phase.ROTATION for s in states], bridge)
         if sum(1 for s in states[a:b] if s == Phase.ROTATION) >= shortest
         and _is_spin(camera_rate_deg_s[a:b], flows[a:b], params)
-        # No entry, no spin: neither a new one nor more of the last (rotation read in level flight
-        # after a pull-up would carry its episode on to the next manoeuvre's).
-        and (rises is None or _entered(a, rises, fps, params) or (recording_start and a <= early))
     ]
     windows: list[tuple[int, int, float | None]] = []  # start, end, the first core's yaw rate
-    for a, b in cores:
-        if windows and a < windows[-1][1] + spacing:
+    for a, b, entered in cores:
+        soon = bool(windows) and a < windows[-1][1] + spacing
+        # Without an entry, a core the rules alone read (no rate known) is not a spin, and a
+        # core soon after a spin is not more of it. A core whose rate is known stands on it.
+        if not entered and (soon or _rules_alone(camera_rate_deg_s[a:b], flows[a:b])):
+            continue
+        if soon:
             # Too soon after the last pull-up for a new entry: rotation read within it.
             first, last, developed = windows[-1]
             end = max(last, _end(states, pulling, b, n, max_dive, bridge, level_run))

@@ -402,8 +402,8 @@ class Params:
         "frame heights/s",
         "-",
         "a spin's entry: the ground slides up the frame at least this fast (the nose dropping from the "
-        "stall) within 3 s before its rotation or 1 s into it; a rotation without one is not a spin "
-        "(0: none needed)",
+        "stall) within 3 s before its rotation or 1 s into it; without one, a rotation whose rate is "
+        "not known is no spin, and one soon after a spin is not more of it (0: none needed)",
         low=0,
         high=10,
     )

@@ -321,10 +321,18 @@ def test_a_spin_needs_its_entry_where_the_ground_slides_up_the_frame() -> None:
 
 def test_a_spin_early_in_a_recording_may_have_been_entered_before_it() -> None:
     # A cut clip starts in the spin: no entry in view. A stretch of a longer video is no cut clip.
-    states, rates = flight((D, 45, None), (R, 60, 150.0), (D, 30, 5.0), (U, 40, 20.0), (D, 60, 1.0))
+    states, rates = flight((D, 45, None), (R, 60, None), (D, 30, None), (U, 40, None), (D, 60, None))
     level = [0.02] * len(states)
     assert len(find_episodes(states, rates, rates, FPS, DEFAULT, rise_fh_s=level)) == 1
     assert find_episodes(states, rates, rates, FPS, DEFAULT, recording_start=False, rise_fh_s=level) == []
+
+
+def test_a_spin_whose_rate_is_known_stands_without_an_entry() -> None:
+    # The rate itself says spin (150 deg/s, where turns and spiral dives turn at 10-45): an entry
+    # the cues did not see (a cut from level flight, a camera looking down) does not undo that.
+    states, rates = flight((D, 150, 1.0), (R, 60, 150.0), (D, 30, 5.0), (U, 40, 20.0), (D, 60, 1.0))
+    level = [0.02] * len(states)
+    assert find_episodes(states, rates, rates, FPS, DEFAULT, rise_fh_s=level) == [Episode(150, 210, 240, 280)]
 
 
 def test_the_rise_is_the_faster_upward_cue_also_where_no_keypoint_moves() -> None:
