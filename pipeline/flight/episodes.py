@@ -4,7 +4,7 @@ The paper reads a cut clip as one recovery. A recording of a sortie holds zero o
 spins among level flight, turns and other manoeuvres, so the ordered segmentation applies
 per episode, and frames outside every episode are :attr:`Phase.NO_SPIN`.
 
-An episode is found from the rules' per-frame states and two measures the records carry:
+An episode is found from the rules' per-frame states and measures the records carry:
 
 1. **A spin's core**: a run of ``rotation`` frames (pauses shorter than ``episode_gap_s``
    bridged) holding at least ``spin_min_s`` of them, whose median camera rate is at least
