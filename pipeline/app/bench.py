@@ -160,10 +160,11 @@ def bench_video(
         if scanned:  # the whole pass as a flight is read: the index, the samples, the stretches
             t0 = time.perf_counter()
             keeper = PairKeeper() if params.view_turns else None
-            timeline, scan = analyse_scanned(video, index_video(video), params, fps, on_measure=keeper)
+            index = index_video(video)
+            timeline, scan = analyse_scanned(video, index, params, fps, on_measure=keeper)
             pairs = {} if keeper is None else keeper.pairs
             read_views(
-                video, timeline.records, timeline.episodes, params, fps, 0, pairs
+                video, timeline.records, timeline.episodes, params, fps, 0, pairs, index
             )  # the turns, as a user gets them
             scan_walls.append(time.perf_counter() - t0)
             share = scan.analysed_frames / count

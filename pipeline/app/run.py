@@ -101,8 +101,10 @@ def analyze_video(
     fps = float(info.fps)
     params = with_aircraft_masked(path, params)
     keeper = PairKeeper() if params.view_turns else None
+    index = None
     if start_frame == 0 and end_frame is None and worth_scanning(info.frame_count, fps, params):
-        t, scan = analyse_scanned(path, index_video(path), params, fps, times, on_frame, keeper)
+        index = index_video(path)
+        t, scan = analyse_scanned(path, index, params, fps, times, on_frame, keeper)
     else:
         frames = iter_grey(
             path, params.process_width, params.process_height, start_frame, end_frame,
@@ -110,7 +112,7 @@ def analyze_video(
         )  # fmt: skip
         t, scan = analyse_stream(frames, params, fps, start_frame, times, on_frame, keeper), None
     views = read_views(
-        path, t.records, t.episodes, params, fps, start_frame, {} if keeper is None else keeper.pairs
+        path, t.records, t.episodes, params, fps, start_frame, {} if keeper is None else keeper.pairs, index
     )
     return Analysis(path, info, params, t.records, t.segments, t.states, t.episodes, scan, views)
 

@@ -216,7 +216,7 @@ def analyse_flight(
                 e,
                 fps,
                 a,
-                read_view(path, part.records, e, params, fps, a, keeper.pairs) if read_turns else None,
+                read_view(path, part.records, e, params, fps, a, keeper.pairs, index) if read_turns else None,
             )
             for e in part.episodes
         ]

@@ -17,6 +17,7 @@ from pipeline.cues.camera import FloatArray, clear_fit, fit_lens, rate_scale, ro
 from pipeline.cues.view_return import LENSES, ViewReading, read_angle, signature, similarity, view_reading
 from pipeline.flight.episodes import Episode, fitted_rate
 from pipeline.flight.summary import MAX_SPIN_RATE_DEG_S
+from pipeline.io.stretches import FrameIndex, iter_stretch
 from pipeline.io.video import iter_grey
 from pipeline.method.params import Params
 from pipeline.method.record import FrameRecord
@@ -80,10 +81,13 @@ def read_view(
     fps: float,
     first_frame: int,
     pairs: Mapping[int, tuple[FloatArray, FloatArray]],
+    index: FrameIndex | None = None,
 ) -> ViewReading | None:
     """The view's reading of ``episode``'s rotation; None when ``params.view_turns`` is off or
     the rotation is too short to turn once. ``records[i]`` is frame ``first_frame + i``;
-    ``pairs`` (a :class:`PairKeeper`'s) are read through every lens.
+    ``pairs`` (a :class:`PairKeeper`'s) are read through every lens. With the video's
+    ``index``, its frames are decoded from the keyframe before them, as a stretch's are;
+    without, from the start of the file (a short video's).
 
     Raises
     ------
@@ -97,10 +101,15 @@ def read_view(
     hi = min(first_frame + len(records), episode.rotation_end + pad)
     if episode.rotation_end - episode.start < 8 or hi - lo < 8:
         return None
-    frames = iter_grey(
-        video, params.process_width, params.process_height, lo, hi,
-        threaded=False, skip_loop_filter=params.skip_loop_filter,
-    )  # fmt: skip
+    w, h, skip = params.process_width, params.process_height, params.skip_loop_filter
+    # Decoding from the start to a spin 50 min into a sortie costs what the whole analysis does.
+    frames = (
+        iter_grey(video, w, h, lo, hi, threaded=False, skip_loop_filter=skip)
+        if index is None
+        else iter_stretch(
+            video, index, w, h, lo, min(hi, index.frame_count), threaded=False, skip_loop_filter=skip
+        )
+    )
     greys = list(frames)
     if len(greys) != hi - lo:  # the file ended early: what was decoded is the window
         hi = lo + len(greys)
@@ -153,6 +162,7 @@ def read_views(
     fps: float,
     first_frame: int,
     pairs: Mapping[int, tuple[FloatArray, FloatArray]],
+    index: FrameIndex | None = None,
 ) -> list[ViewReading | None]:
     """:func:`read_view` of each episode."""
-    return [read_view(video, records, e, params, fps, first_frame, pairs) for e in episodes]
+    return [read_view(video, records, e, params, fps, first_frame, pairs, index) for e in episodes]

@@ -210,3 +210,38 @@ def test_a_keeper_keeps_only_the_frames_that_turned() -> None:
     assert sorted(map(tuple, keeper.pairs[1][0].tolist())) == sorted(
         map(tuple, p0.tolist())
     )  # its kept pairs
+
+
+def test_a_spin_late_in_a_file_reads_the_same_decoded_from_its_keyframe(tmp_path: Path) -> None:
+    # Two seconds of still ground, then 2.5 turns; a keyframe a second. With the video's index
+    # the window is decoded from the keyframe before it (as a stretch is), not from the start.
+    from pipeline.io.stretches import index_video
+
+    rates = np.concatenate([np.zeros(60), np.full(150, 6.0)])
+    path = tmp_path / "late.mp4"
+    with av.open(str(path), "w") as container:
+        stream = container.add_stream("libx264", rate=30, options={"g": "30", "keyint_min": "30"})
+        stream.width, stream.height, stream.pix_fmt = 480, 270, "yuv420p"
+        for grey in frames(rates):
+            big = cv2.resize(grey, (480, 270), interpolation=cv2.INTER_LINEAR)
+            for packet in stream.encode(av.VideoFrame.from_ndarray(big, format="gray")):
+                container.mux(packet)
+        for packet in stream.encode():
+            container.mux(packet)
+    records = [
+        FrameRecord(
+            counts=Counts(frame=i),
+            evidence=replace(Evidence(), camera_rate_deg_s=180.0 * 0.87 if rate else None),
+            geometry=Geometry(),
+            flags=Flags(rotation=bool(rate), recovery=False),
+        )
+        for i, rate in enumerate(rates)
+    ]
+    spin = Episode(60, 210, 210, 210)
+    params = DEFAULT.with_(static_mask=(COWLING,))
+    index = index_video(path)
+    assert len(index.keyframes) > 1 and index.frame_count == len(rates)  # keyframes past the first
+    from_start = read_view(path, records, spin, params, 30.0, 0, {})
+    from_keyframe = read_view(path, records, spin, params, 30.0, 0, {}, index)
+    assert from_start is not None and repr(from_keyframe) == repr(from_start)  # NaN != NaN
+    assert from_keyframe.scale == pytest.approx(1 / 0.87, rel=0.02)
