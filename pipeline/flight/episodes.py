@@ -133,23 +133,17 @@ def _median(values: Sequence[float | None]) -> float | None:
     return statistics.median(known) if known else None
 
 
-def _is_spin(rates: Sequence[float | None], flow_turns: Sequence[float | None], params: Params) -> bool:
-    """A core turns like a spin, or is too little measured for its rate to say otherwise."""
+def _core_rate(rates: Sequence[float | None], flow_turns: Sequence[float | None]) -> float | None:
+    """What a core turns at (deg/s, median): by the camera rate where it is known on enough of
+    the core, else by the dense flow's turn where it sees the image turn on enough of it; None
+    where neither says (fog, sea): the rules' reading alone stands."""
     known = [v for v in rates if v is not None]
     if len(known) >= MEASURED_SHARE * len(rates):
-        return statistics.median(known) >= params.spin_min_rate_deg_s
+        return statistics.median(known)
     seen = [v for v in flow_turns if v is not None]
     if len(seen) >= FLOW_SEEN_SHARE * len(rates):
-        return statistics.median(seen) >= params.spin_min_rate_deg_s
-    return True
-
-
-def _rules_alone(rates: Sequence[float | None], flow_turns: Sequence[float | None]) -> bool:
-    """Whether a core is read by the rules alone: too few rates known, and the flow too rarely
-    sees the image turn, for either to say what it turns at (fog, sea)."""
-    known = sum(1 for v in rates if v is not None)
-    seen = sum(1 for v in flow_turns if v is not None)
-    return known < MEASURED_SHARE * len(rates) and seen < FLOW_SEEN_SHARE * len(rates)
+        return statistics.median(seen)
+    return None
 
 
 def _onset(
@@ -330,18 +324,20 @@ def find_episodes(
     pulling = _pulling(states, slide_down_fh_s, params.level_slide_fh_s)
     rises = rise_fh_s if rise_fh_s is not None and params.spin_entry_fh_s > 0 else None
     early = round(ENTRY_BEFORE_S * fps)  # a core this early in a recording may predate it
-    cores = [
-        (a, b, rises is None or _entered(a, rises, fps, params) or (recording_start and a <= early))
+    runs = [
+        (a, b, _core_rate(camera_rate_deg_s[a:b], flows[a:b]))
         for a, b in bridged_runs([s == Phase.ROTATION for s in states], bridge)
         if sum(1 for s in states[a:b] if s == Phase.ROTATION) >= shortest
-        and _is_spin(camera_rate_deg_s[a:b], flows[a:b], params)
     ]
+    # A core turns like a spin, or is too little measured for its rate to say otherwise.
+    cores = [(a, b, rate) for a, b, rate in runs if rate is None or rate >= params.spin_min_rate_deg_s]
     windows: list[tuple[int, int, float | None]] = []  # start, end, the first core's yaw rate
-    for a, b, entered in cores:
+    for a, b, rate in cores:
         soon = bool(windows) and a < windows[-1][1] + spacing
+        entered = rises is None or _entered(a, rises, fps, params) or (recording_start and a <= early)
         # Without an entry, a core the rules alone read (no rate known) is not a spin, and a
         # core soon after a spin is not more of it. A core whose rate is known stands on it.
-        if not entered and (soon or _rules_alone(camera_rate_deg_s[a:b], flows[a:b])):
+        if not entered and (soon or rate is None):
             continue
         if soon:
             # Too soon after the last pull-up for a new entry: rotation read within it.

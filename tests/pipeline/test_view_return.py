@@ -126,21 +126,26 @@ def test_bad_input_is_refused_with_what_was_wrong() -> None:
         find_returns(np.zeros((3, 3), np.float32), np.zeros(2))
 
 
-def test_a_spin_written_to_a_file_is_read_back_with_its_lens_corrected(tmp_path: Path) -> None:
-    # 2.5 turns at 6 deg a frame, H.264 at 480x270; the records' camera rate reads 13 % short
-    # (a wide lens taken for the default) and the view's return puts it right; with the
-    # view's turns off, the summary says the turns as read.
-    rates = np.full(150, 6.0)
-    path = tmp_path / "spin.mp4"
+def write_h264(path: Path, deg_per_frame: np.ndarray, options: dict[str, str] | None = None) -> Path:
+    """The turning view of :func:`frames` as H.264 at 480x270, 30 fps (``options``: x264's)."""
     with av.open(str(path), "w") as container:
-        stream = container.add_stream("libx264", rate=30)
+        stream = container.add_stream("libx264", rate=30, options=options or {})
         stream.width, stream.height, stream.pix_fmt = 480, 270, "yuv420p"
-        for grey in frames(rates):
+        for grey in frames(deg_per_frame):
             big = cv2.resize(grey, (480, 270), interpolation=cv2.INTER_LINEAR)
             for packet in stream.encode(av.VideoFrame.from_ndarray(big, format="gray")):
                 container.mux(packet)
         for packet in stream.encode():
             container.mux(packet)
+    return path
+
+
+def test_a_spin_written_to_a_file_is_read_back_with_its_lens_corrected(tmp_path: Path) -> None:
+    # 2.5 turns at 6 deg a frame, H.264 at 480x270; the records' camera rate reads 13 % short
+    # (a wide lens taken for the default) and the view's return puts it right; with the
+    # view's turns off, the summary says the turns as read.
+    rates = np.full(150, 6.0)
+    path = write_h264(tmp_path / "spin.mp4", rates)
     records = [
         FrameRecord(
             counts=Counts(frame=i),
@@ -218,16 +223,7 @@ def test_a_spin_late_in_a_file_reads_the_same_decoded_from_its_keyframe(tmp_path
     from pipeline.io.stretches import index_video
 
     rates = np.concatenate([np.zeros(60), np.full(150, 6.0)])
-    path = tmp_path / "late.mp4"
-    with av.open(str(path), "w") as container:
-        stream = container.add_stream("libx264", rate=30, options={"g": "30", "keyint_min": "30"})
-        stream.width, stream.height, stream.pix_fmt = 480, 270, "yuv420p"
-        for grey in frames(rates):
-            big = cv2.resize(grey, (480, 270), interpolation=cv2.INTER_LINEAR)
-            for packet in stream.encode(av.VideoFrame.from_ndarray(big, format="gray")):
-                container.mux(packet)
-        for packet in stream.encode():
-            container.mux(packet)
+    path = write_h264(tmp_path / "late.mp4", rates, {"g": "30", "keyint_min": "30"})
     records = [
         FrameRecord(
             counts=Counts(frame=i),
