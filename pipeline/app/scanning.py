@@ -8,11 +8,12 @@ its own. Frames outside every stretch get a record with no measures and *no spin
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from contextlib import closing
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol
 
-from pipeline.analysis.ahead import opencv_on_one_thread
+from pipeline.analysis.ahead import decoding_workers, opencv_on_one_thread
 from pipeline.analysis.detector import PairMeasure, Timeline, analyze, decide_timeline, measure_pair
 from pipeline.app.timing import StageTimes
 from pipeline.app.turns import PairKeeper, read_view
@@ -51,29 +52,35 @@ def coarse_pass(
     params: Params,
     fps: float,
     on_sample: Callable[[int], None] | None = None,
+    workers: int | None = None,
 ) -> Scan:
     """Measure a frame pair at each sample and choose the stretches to analyse; ``on_sample``
-    is told each sample's frame once measured (progress, and a place to cancel by raising)."""
+    is told each sample's frame once measured (progress, and a place to cancel by raising).
+    The pairs are decoded by ``workers`` threads (default: the cores there are, up to four)
+    while this one measures them: decoding the keyframes is most of the pass."""
     plan = plan_samples(index.keyframes.tolist(), index.frame_count, fps, params)
     w, h = params.process_width, params.process_height
     grid = grid_for(params, w, h)
     candidates = []
     lone = pair_params(params)
-    for s, first, second in iter_pairs(path, index, w, h, plan.samples, params.skip_loop_filter):
-        pairs = match(detect(first, lone), detect(second, lone), lone)
-        evidence = measure_pair(pairs, params, grid, fps).evidence
-        track = ProfileTrack(
-            fps, params.profile_window_s, params.static_mask
-        )  # the brightness cues of this pair alone
-        track.step(first)
-        drift = track.step(second)
-        if drift is not None:
-            searched = SearchedTurns(fps, params.profile_window_s).read(drift, evidence.static)
-            evidence = drift.onto(evidence, searched)
-        if might_be_spin(evidence, params):
-            candidates.append(s)
-        if on_sample:
-            on_sample(s)
+    decoders = decoding_workers() if workers is None else workers
+    # Closed on the way out, a cancel's error included: no decoding thread outlives the pass.
+    with closing(iter_pairs(path, index, w, h, plan.samples, params.skip_loop_filter, decoders)) as sampled:
+        for s, first, second in sampled:
+            pairs = match(detect(first, lone), detect(second, lone), lone)
+            evidence = measure_pair(pairs, params, grid, fps).evidence
+            track = ProfileTrack(
+                fps, params.profile_window_s, params.static_mask
+            )  # the brightness cues of this pair alone
+            track.step(first)
+            drift = track.step(second)
+            if drift is not None:
+                searched = SearchedTurns(fps, params.profile_window_s).read(drift, evidence.static)
+                evidence = drift.onto(evidence, searched)
+            if might_be_spin(evidence, params):
+                candidates.append(s)
+            if on_sample:
+                on_sample(s)
     return Scan(plan.samples, candidates, stretches(candidates, plan.spacing, index.frame_count, fps, params))
 
 

@@ -8,7 +8,11 @@ timestamp (frame n is the n-th smallest), as :class:`pipeline.io.video.FrameRead
 
 from __future__ import annotations
 
+import itertools
+import threading
+from collections import deque
 from collections.abc import Generator, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -160,6 +164,15 @@ def _stretch(
         cursor.close()
 
 
+#: Fewest samples a decoding worker of :func:`iter_pairs` takes at a time; a block is held
+#: whole until the consumer reaches it.
+PAIR_BLOCK = 32
+#: Fewest keyframe gaps a block spans: it begins with a seek, and with keyframes far apart
+#: (samples between them) with a decode from the keyframe before its first sample, a gap
+#: spent once a block.
+BLOCK_GAPS = 8
+
+
 def iter_pairs(
     path: str | Path,
     index: FrameIndex,
@@ -167,12 +180,82 @@ def iter_pairs(
     height: int,
     starts: Sequence[int],
     skip_loop_filter: str = "none",
-) -> Iterator[tuple[int, GreyImage, GreyImage]]:
-    """Frames ``s`` and ``s + 1`` for each ``s`` of ``starts`` (ascending), one decoder for all."""
-    cursor = _Cursor(Path(path), index, width, height, skip_loop_filter)
+    workers: int = 1,
+) -> Generator[tuple[int, GreyImage, GreyImage], None, None]:
+    """Frames ``s`` and ``s + 1`` for each ``s`` of ``starts`` (ascending), in that order.
+
+    With one worker, one decoder reads them all in the calling thread. With more, that many
+    threads decode blocks of samples (:data:`PAIR_BLOCK`, :data:`BLOCK_GAPS`), each with a
+    decoder of its own, at most ``workers + 1`` blocks ahead of the consumer. Decoding is most
+    of a coarse pass (a keyframe costs three or four other frames; with keyframes far apart,
+    every frame is decoded), and the decoders release the interpreter while they work. The
+    frames are the same either way.
+    """
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    wanted = [s for s in starts if 0 <= s < index.frame_count - 1]
+    if workers == 1:
+        return _pairs(Path(path), index, width, height, wanted, skip_loop_filter, None)
+    return _pairs_in_threads(Path(path), index, width, height, wanted, skip_loop_filter, workers)
+
+
+def _pairs_in_threads(
+    path: Path,
+    index: FrameIndex,
+    width: int,
+    height: int,
+    wanted: list[int],
+    skip_loop_filter: str,
+    workers: int,
+) -> Generator[tuple[int, GreyImage, GreyImage], None, None]:
+    stop = threading.Event()  # the consumer has gone: a worker stops at its next sample
+
+    def decode(block: list[int]) -> list[tuple[int, GreyImage, GreyImage]]:
+        return list(_pairs(path, index, width, height, block, skip_loop_filter, stop))
+
+    blocks = iter(_blocks(wanted, index))
+    with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="spinphase-pairs") as pool:
+        ahead = deque(pool.submit(decode, block) for block in itertools.islice(blocks, workers + 1))
+        try:
+            while ahead:
+                decoded = ahead.popleft().result()
+                block = next(blocks, None)
+                if block is not None:
+                    ahead.append(pool.submit(decode, block))
+                yield from decoded
+        finally:
+            stop.set()
+            for waiting in ahead:
+                waiting.cancel()
+
+
+def _blocks(wanted: list[int], index: FrameIndex) -> list[list[int]]:
+    """``wanted`` cut into blocks of at least :data:`PAIR_BLOCK` samples spanning at least
+    :data:`BLOCK_GAPS` of the video's widest keyframe gap (frames)."""
+    gap = int(np.diff(np.append(index.keyframes, index.frame_count)).max())
+    blocks: list[list[int]] = []
+    for s in wanted:
+        if blocks and (len(blocks[-1]) < PAIR_BLOCK or s - blocks[-1][0] < BLOCK_GAPS * gap):
+            blocks[-1].append(s)
+        else:
+            blocks.append([s])
+    return blocks
+
+
+def _pairs(
+    path: Path,
+    index: FrameIndex,
+    width: int,
+    height: int,
+    starts: Sequence[int],
+    skip_loop_filter: str,
+    stop: threading.Event | None,
+) -> Generator[tuple[int, GreyImage, GreyImage], None, None]:
+    cursor = _Cursor(path, index, width, height, skip_loop_filter)
     try:
         for s in starts:
-            if 0 <= s < index.frame_count - 1:
-                yield s, cursor.read(s), cursor.read(s + 1)
+            if stop is not None and stop.is_set():
+                return
+            yield s, cursor.read(s), cursor.read(s + 1)
     finally:
         cursor.close()

@@ -3,6 +3,7 @@ full-rate run finds."""
 
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -11,9 +12,9 @@ import pytest
 
 from pipeline.analysis.evaluation import jaccard
 from pipeline.app.run import analyze_video
-from pipeline.app.scanning import analyse_scanned
+from pipeline.app.scanning import analyse_scanned, coarse_pass
 from pipeline.flight.coarse import plan_samples, stretches, worth_scanning
-from pipeline.io.stretches import index_video, iter_pairs, iter_stretch
+from pipeline.io.stretches import _blocks, index_video, iter_pairs, iter_stretch
 from pipeline.io.video import iter_grey
 from pipeline.method.params import DEFAULT
 
@@ -46,6 +47,44 @@ def test_seeking_decodes_the_same_frames_as_reading_through(short_sortie: dict[s
     )
     for s, first, second in iter_pairs(video, index, 160, 90, [0, 61, 62, 150]):
         assert np.array_equal(first, through[s]) and np.array_equal(second, through[s + 1])
+
+
+def test_pairs_decoded_in_threads_are_the_same_and_in_order(short_sortie: dict[str, Any]) -> None:
+    video = Path(short_sortie["folder"]) / short_sortie["video"]
+    index = index_video(video)
+    starts = list(range(0, index.frame_count, 7))  # several blocks, some samples off the keyframes
+    assert len(_blocks(starts, index)) >= 3  # as many blocks as workers, and each begins with a seek
+    alone = list(iter_pairs(video, index, 160, 90, starts))
+    threaded = list(iter_pairs(video, index, 160, 90, starts, workers=3))
+    paired = [s for s in starts if s < index.frame_count - 1]  # the last frame has no next
+    assert [s for s, _, _ in threaded] == [s for s, _, _ in alone] == paired
+    assert all(
+        np.array_equal(a1, b1) and np.array_equal(a2, b2)
+        for (_, a1, a2), (_, b1, b2) in zip(alone, threaded, strict=True)
+    )
+
+
+def test_a_consumer_or_a_coarse_pass_that_stops_early_leaves_no_decoding_thread(
+    short_sortie: dict[str, Any],
+) -> None:
+    video = Path(short_sortie["folder"]) / short_sortie["video"]
+    index = index_video(video)
+    pairs = iter_pairs(video, index, 160, 90, list(range(0, index.frame_count - 1, 3)), workers=2)
+    assert next(pairs)[0] == 0
+    pairs.close()  # a coarse pass cancelled
+    assert not [t for t in threading.enumerate() if t.name.startswith("spinphase-pairs")]
+    with pytest.raises(ValueError, match="workers must be at least 1"):
+        iter_pairs(video, index, 160, 90, [0], workers=0)
+
+    class CancelledError(Exception):
+        pass
+
+    def cancel(frame: int) -> None:
+        raise CancelledError(frame)
+
+    with pytest.raises(CancelledError):
+        coarse_pass(video, index, DEFAULT, float(short_sortie["fps"]), on_sample=cancel, workers=2)
+    assert not [t for t in threading.enumerate() if t.name.startswith("spinphase-pairs")]
 
 
 def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any]) -> None:
