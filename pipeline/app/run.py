@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import datetime as dt
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -36,13 +36,13 @@ from pipeline.io.eaf import (
     write_method_eaf,
     write_tree,
 )
-from pipeline.io.stretches import index_video
+from pipeline.io.stretches import index_video, iter_stretch
 from pipeline.io.timeseries import link_time_series, time_series_files
 from pipeline.io.video import VideoError, VideoInfo, iter_grey, probe
 from pipeline.method.params import Params
 from pipeline.method.record import FrameRecord
 from pipeline.method.timeline import FpsLike, Segment, frame_to_ms, segments_to_frames, segments_to_ms
-from pipeline.method.types import PHASES, Phase
+from pipeline.method.types import PHASES, GreyImage, Phase
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,6 +105,14 @@ def analyze_video(
     if start_frame == 0 and end_frame is None and worth_scanning(info.frame_count, fps, params):
         index = index_video(path)
         t, scan = analyse_scanned(path, index, params, fps, times, on_frame, keeper)
+    elif start_frame > 0:  # a range of a long file: decoded from the keyframe before it
+        index = index_video(path)
+        end = index.frame_count if end_frame is None else min(end_frame, index.frame_count)
+        frames: Iterator[GreyImage] = iter_stretch(
+            path, index, params.process_width, params.process_height, start_frame, end,
+            skip_loop_filter=params.skip_loop_filter,
+        )  # fmt: skip
+        t, scan = analyse_stream(frames, params, fps, start_frame, times, on_frame, keeper), None
     else:
         frames = iter_grey(
             path, params.process_width, params.process_height, start_frame, end_frame,

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from pipeline.analysis.detector import analyse_stream
 from pipeline.analysis.evaluation import jaccard
 from pipeline.app.run import analyze_video
 from pipeline.app.scanning import analyse_scanned, coarse_pass
@@ -85,6 +86,22 @@ def test_a_consumer_or_a_coarse_pass_that_stops_early_leaves_no_decoding_thread(
     with pytest.raises(CancelledError):
         coarse_pass(video, index, DEFAULT, float(short_sortie["fps"]), on_sample=cancel, workers=2)
     assert not [t for t in threading.enumerate() if t.name.startswith("spinphase-pairs")]
+
+
+def test_a_range_of_a_long_file_reads_as_decoded_from_its_start(short_sortie: dict[str, Any]) -> None:
+    video = Path(short_sortie["folder"]) / short_sortie["video"]
+    params = DEFAULT.with_(camera_hfov_deg=short_sortie["camera_hfov_deg"])
+    part = analyze_video(video, params, start_frame=130, end_frame=400)  # from the keyframe at 119
+    through = analyse_stream(
+        iter_grey(video, params.process_width, params.process_height, 130, 400),
+        part.params,
+        float(part.info.fps),
+        130,
+    )  # decoded from the file's first frame, as before
+    assert [r.frame for r in part.records] == list(range(130, 400))
+    assert repr(part.records) == repr(through.records)  # NaN where a measure is unknown
+    with pytest.raises(ValueError, match="outside"):
+        analyze_video(video, params, start_frame=5000)
 
 
 def test_coarse_to_fine_finds_what_every_frame_finds(short_sortie: dict[str, Any]) -> None:
