@@ -14,7 +14,7 @@ from pathlib import Path
 
 import cv2
 
-from pipeline.analysis.ahead import ANALYSIS_OPENCV_THREADS, opencv_on_one_thread
+from pipeline.analysis.ahead import ANALYSIS_OPENCV_THREADS, decoding_workers, opencv_on_one_thread
 from pipeline.analysis.detector import STAGES, analyze, decide_timeline
 from pipeline.analysis.evaluation import episode_agreement, jaccard
 from pipeline.app.aircraft import with_aircraft_masked
@@ -40,6 +40,7 @@ class Machine:
     opencv_threads: int  # during an analysis
     libavcodec: str  # FFmpeg's decoder library, version
     codec_threads: int  # FFmpeg's decoding threads asked for (0: one per core)
+    sample_decoders: int  # threads a flight's coarse pass decodes its samples in
 
     def describe(self) -> str:
         """One line: CPU, cores, OpenCV and its threads, FFmpeg and its threads."""
@@ -47,7 +48,8 @@ class Machine:
         return (
             f"{self.cpu_model}, {self.cores} cores; OpenCV {self.opencv} on {self.opencv_threads} thread(s) "
             f"(decode-only and analysis); FFmpeg libavcodec {self.libavcodec}, thread_type AUTO, "
-            f"{codec} codec thread(s)"
+            f"{codec} codec thread(s); a flight's coarse pass decodes its samples in "
+            f"{self.sample_decoders} thread(s)"
         )
 
 
@@ -72,6 +74,7 @@ def this_machine(codec_threads: int) -> Machine:
         opencv_threads=ANALYSIS_OPENCV_THREADS,
         libavcodec=decoder_version(),
         codec_threads=codec_threads,
+        sample_decoders=decoding_workers(),
     )
 
 
