@@ -171,6 +171,9 @@ PAIR_BLOCK = 32
 #: (samples between them) with a decode from the keyframe before its first sample, a gap
 #: spent once a block.
 BLOCK_GAPS = 8
+#: Most samples a block may hold (about 66 MB at 480x270): keyframes further apart than
+#: that needs are read by one decoder, streaming, as a file with one keyframe must be.
+MOST_IN_BLOCK = 256
 
 
 def iter_pairs(
@@ -186,17 +189,19 @@ def iter_pairs(
 
     With one worker, one decoder reads them all in the calling thread. With more, that many
     threads decode blocks of samples (:data:`PAIR_BLOCK`, :data:`BLOCK_GAPS`), each with a
-    decoder of its own, at most ``workers + 1`` blocks ahead of the consumer. Decoding is most
+    decoder of its own, at most ``workers + 1`` blocks ahead of the consumer: decoding is most
     of a coarse pass (a keyframe costs three or four other frames; with keyframes far apart,
-    every frame is decoded), and the decoders release the interpreter while they work. The
-    frames are the same either way.
+    every frame is decoded), and the decoders release the interpreter while they work. Where
+    a block would hold more than :data:`MOST_IN_BLOCK` samples, one decoder reads them all.
+    The frames are the same either way.
     """
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
     wanted = [s for s in starts if 0 <= s < index.frame_count - 1]
-    if workers == 1:
+    blocks = _blocks(wanted, index) if workers > 1 else None
+    if blocks is None:
         return _pairs(Path(path), index, width, height, wanted, skip_loop_filter, None)
-    return _pairs_in_threads(Path(path), index, width, height, wanted, skip_loop_filter, workers)
+    return _pairs_in_threads(Path(path), index, width, height, blocks, skip_loop_filter, workers)
 
 
 def _pairs_in_threads(
@@ -204,7 +209,7 @@ def _pairs_in_threads(
     index: FrameIndex,
     width: int,
     height: int,
-    wanted: list[int],
+    blocks: list[list[int]],
     skip_loop_filter: str,
     workers: int,
 ) -> Generator[tuple[int, GreyImage, GreyImage], None, None]:
@@ -213,29 +218,32 @@ def _pairs_in_threads(
     def decode(block: list[int]) -> list[tuple[int, GreyImage, GreyImage]]:
         return list(_pairs(path, index, width, height, block, skip_loop_filter, stop))
 
-    blocks = iter(_blocks(wanted, index))
+    waiting = iter(blocks)
     with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="spinphase-pairs") as pool:
-        ahead = deque(pool.submit(decode, block) for block in itertools.islice(blocks, workers + 1))
+        ahead = deque(pool.submit(decode, block) for block in itertools.islice(waiting, workers + 1))
         try:
             while ahead:
                 decoded = ahead.popleft().result()
-                block = next(blocks, None)
+                block = next(waiting, None)
                 if block is not None:
                     ahead.append(pool.submit(decode, block))
                 yield from decoded
         finally:
             stop.set()
-            for waiting in ahead:
-                waiting.cancel()
+            for future in ahead:
+                future.cancel()
 
 
-def _blocks(wanted: list[int], index: FrameIndex) -> list[list[int]]:
+def _blocks(wanted: list[int], index: FrameIndex) -> list[list[int]] | None:
     """``wanted`` cut into blocks of at least :data:`PAIR_BLOCK` samples spanning at least
-    :data:`BLOCK_GAPS` of the video's widest keyframe gap (frames)."""
+    :data:`BLOCK_GAPS` of the video's widest keyframe gap (frames); None when a block would
+    hold more than :data:`MOST_IN_BLOCK`."""
     gap = int(np.diff(np.append(index.keyframes, index.frame_count)).max())
     blocks: list[list[int]] = []
     for s in wanted:
         if blocks and (len(blocks[-1]) < PAIR_BLOCK or s - blocks[-1][0] < BLOCK_GAPS * gap):
+            if len(blocks[-1]) == MOST_IN_BLOCK:
+                return None
             blocks[-1].append(s)
         else:
             blocks.append([s])

@@ -15,7 +15,7 @@ from pipeline.analysis.evaluation import jaccard
 from pipeline.app.run import analyze_video
 from pipeline.app.scanning import analyse_scanned, coarse_pass
 from pipeline.flight.coarse import plan_samples, stretches, worth_scanning
-from pipeline.io.stretches import _blocks, index_video, iter_pairs, iter_stretch
+from pipeline.io.stretches import FrameIndex, _blocks, index_video, iter_pairs, iter_stretch
 from pipeline.io.video import iter_grey
 from pipeline.method.params import DEFAULT
 
@@ -63,6 +63,18 @@ def test_pairs_decoded_in_threads_are_the_same_and_in_order(short_sortie: dict[s
         np.array_equal(a1, b1) and np.array_equal(a2, b2)
         for (_, a1, a2), (_, b1, b2) in zip(alone, threaded, strict=True)
     )
+
+
+def test_blocks_span_several_keyframe_gaps_and_a_file_of_one_keyframe_streams() -> None:
+    every_second = FrameIndex(np.arange(3000, dtype=np.int64), np.arange(0, 3000, 30, dtype=np.int64))
+    blocks = _blocks(list(range(0, 2999, 30)), every_second)
+    assert blocks is not None and [len(b) for b in blocks] == [32, 32, 32, 4]  # 32 samples, > 8 gaps
+    ten_seconds = FrameIndex(np.arange(9000, dtype=np.int64), np.arange(0, 9000, 300, dtype=np.int64))
+    blocks = _blocks(list(range(0, 8999, 30)), ten_seconds)
+    assert blocks is not None and all(b[-1] - b[0] >= 8 * 300 - 30 for b in blocks[:-1])
+    assert [s for b in blocks for s in b] == list(range(0, 8999, 30))
+    one_key = FrameIndex(np.arange(20_000, dtype=np.int64), np.array([0], np.int64))
+    assert _blocks(list(range(0, 19_999, 30)), one_key) is None  # held whole, too much memory
 
 
 def test_a_consumer_or_a_coarse_pass_that_stops_early_leaves_no_decoding_thread(
