@@ -224,7 +224,9 @@ def analyze(
     turns = SearchedTurns(fps, params.profile_window_s)
     # Detection (and the frame-wide cues) runs a few frames ahead in a thread of its own, so
     # on two cores it overlaps both the decoder and the rest of each frame's analysis.
-    detected = read_ahead(lambda: _detected(frames, params, fps, times), depth=4, name="spinphase-detect")
+    detected = read_ahead(
+        lambda: _detected(frames, params, fps, times, first_frame), depth=4, name="spinphase-detect"
+    )
     try:
         for index, (height, width, drifted, feats) in enumerate(detected):
             t0 = times.start() if times else 0
@@ -269,11 +271,15 @@ def _with_drift(evidence: Evidence, drift: Drift, turns: SearchedTurns, times: S
 
 
 def _detected(
-    frames: Iterable[GreyImage], params: Params, fps: float, times: StageTimer | None
+    frames: Iterable[GreyImage], params: Params, fps: float, times: StageTimer | None, first_frame: int = 0
 ) -> Iterator[tuple[int, int, Drift | None, FrameFeatures]]:
-    """Each frame's size, its frame-wide cues (the profile drift and dense flow) and keypoints."""
+    """Each frame's size, its frame-wide cues (the profile drift and dense flow) and keypoints.
+
+    Fresh corners are due by the video's frame number, not the sequence's: a stretch of a
+    flight read coarse to fine then seeds them on the frames a full-rate run does, and its
+    pairs come close to that run's (on a 20-minute sortie a rotation ended two frames apart)."""
     drift = ProfileTrack(fps, params.profile_window_s, params.static_mask)
-    for index, image in enumerate(frames):
+    for index, image in enumerate(frames, first_frame):
         t0 = times.start() if times else 0
         drifted = drift.step(image)
         feats = frame_features(image, params, index)

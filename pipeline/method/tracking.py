@@ -51,7 +51,7 @@ def pair_params(params: Params) -> Params:
 
 
 def frame_features(image: GreyImage, params: Params, index: int) -> FrameFeatures:
-    """What frame ``index`` of a sequence brings to :func:`pair_step`'s step, made ahead of it.
+    """What frame ``index`` of a video brings to :func:`pair_step`'s step, made ahead of it.
 
     For ``track`` the frame as LK sees it (``track_contrast``), with fresh corners on every
     ``track_redetect_frames``-th frame (elsewhere no points and ``fresh`` False: the step
@@ -124,7 +124,7 @@ class Tracker:
         thinned = len(survivors) < self.params.track_min_share * self._seeded
         if matched is not None and self._matching_left > 0:
             points, motion = _EMPTY, _EMPTY  # matched until LK is tried again: nothing to follow
-        elif matched is not None or feats.fresh or thinned:
+        elif matched is not None or feats.fresh or thinned or followed is None:  # None: the first frame
             points = feats.points if feats.fresh else self._corners(image)
             motion = _predicted(followed, points)
             self._seeded = len(points)

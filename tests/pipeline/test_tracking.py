@@ -7,6 +7,7 @@ import cv2
 import numpy as np
 import pytest
 
+from pipeline.analysis.detector import _detected
 from pipeline.method.features import detect, match
 from pipeline.method.params import Params
 from pipeline.method.tracking import Tracker, frame_features, pair_params, pair_step, similarity
@@ -89,6 +90,33 @@ def test_corners_are_found_again_on_schedule_and_when_too_few_survive() -> None:
     assert pairs is not None and pairs.count < 0.5 * seeded
     found = frame_features(other, params, 0).points  # the frame's own corners, as detection finds them
     assert count == len(found) and np.array_equal(tracker._points, found)
+
+
+def test_a_stretch_begun_off_schedule_seeds_its_first_frame_and_then_keeps_the_videos_schedule() -> None:
+    """A stretch of a flight (the coarse-to-fine pass) starts on any frame: corners are found
+    on its first, and fresh ones are then due on the frames a run from the video's start has
+    them, so the two runs' points are found on the same frames."""
+    params = Params(detector="track", track_redetect_frames=4, track_retry_frames=1)
+    frames = _spin(2.0, 14)
+    start = 5
+    fresh = [f.fresh for *_, f in _detected(frames[start:], params, 30.0, None, start)]
+    assert fresh == [(start + k) % 4 == 0 for k in range(len(frames) - start)]
+    step = pair_step(params)
+    stretch = [step(f) for *_, f in _detected(frames[start:], params, 30.0, None, start)]
+    assert stretch[0][0] is None and stretch[0][1] > 50  # no pair yet, and corners to follow
+    whole = _track_all(frames, params)
+    # Both runs seed afresh on frame 8, so the next pair follows the same points; only their
+    # predicted motion differs, by what the last pair's fit did, and LK lands them alike.
+    ours, theirs = stretch[9 - start][0], whole[9][0]
+    assert ours is not None and theirs is not None
+    common = {tuple(p): q for p, q in zip(theirs.prev_pts.tolist(), theirs.cur_pts.tolist(), strict=True)}
+    shared = [
+        (q, common[tuple(p)])
+        for p, q in zip(ours.prev_pts.tolist(), ours.cur_pts.tolist(), strict=True)
+        if tuple(p) in common
+    ]
+    assert len(shared) >= 0.98 * max(ours.count, theirs.count)
+    assert np.allclose([q for q, _ in shared], [r for _, r in shared], atol=0.05)
 
 
 def test_points_entering_the_static_mask_are_dropped() -> None:
