@@ -3,7 +3,6 @@ and OpenCV kept on the calling thread so its own workers do not fight those thre
 
 from __future__ import annotations
 
-import os
 import queue
 import threading
 from collections.abc import Callable, Generator, Iterator
@@ -31,18 +30,6 @@ def opencv_on_one_thread() -> int:
     if before != ANALYSIS_OPENCV_THREADS:
         cv2.setNumThreads(ANALYSIS_OPENCV_THREADS)
     return before
-
-
-#: Most threads worth decoding sampled frames in: beyond them the one thread that measures
-#: the samples sets the pace.
-MOST_DECODING_WORKERS = 4
-
-
-def decoding_workers() -> int:
-    """Threads to decode a coarse pass's samples in: the cores this process may run on, at
-    least one and at most :data:`MOST_DECODING_WORKERS`."""
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    return max(1, min(MOST_DECODING_WORKERS, cores))
 
 
 def read_ahead(

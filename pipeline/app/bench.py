@@ -14,11 +14,11 @@ from pathlib import Path
 
 import cv2
 
-from pipeline.analysis.ahead import ANALYSIS_OPENCV_THREADS, decoding_workers, opencv_on_one_thread
+from pipeline.analysis.ahead import ANALYSIS_OPENCV_THREADS, opencv_on_one_thread
 from pipeline.analysis.detector import STAGES, analyze, decide_timeline
 from pipeline.analysis.evaluation import episode_agreement, jaccard
 from pipeline.app.aircraft import with_aircraft_masked
-from pipeline.app.scanning import analyse_scanned
+from pipeline.app.scanning import analyse_scanned, decoding_workers
 from pipeline.app.timing import StageTimes
 from pipeline.app.turns import PairKeeper, read_views
 from pipeline.flight.coarse import worth_scanning

@@ -7,13 +7,14 @@ its own. Frames outside every stretch get a record with no measures and *no spin
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from contextlib import closing
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol
 
-from pipeline.analysis.ahead import decoding_workers, opencv_on_one_thread
+from pipeline.analysis.ahead import opencv_on_one_thread
 from pipeline.analysis.detector import PairMeasure, Timeline, analyze, decide_timeline, measure_pair
 from pipeline.app.timing import StageTimes
 from pipeline.app.turns import PairKeeper, read_view
@@ -29,6 +30,17 @@ from pipeline.method.rules import Evidence, Flags
 from pipeline.method.tracking import pair_params
 from pipeline.method.types import Phase
 from pipeline.method.voting import grid_for
+
+#: Most threads worth decoding sampled frames in: beyond them the one thread that measures
+#: the samples sets the pace.
+MOST_DECODING_WORKERS = 4
+
+
+def decoding_workers() -> int:
+    """Threads to decode a coarse pass's samples in: the cores this process may run on, at
+    least one and at most :data:`MOST_DECODING_WORKERS`."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return max(1, min(MOST_DECODING_WORKERS, cores))
 
 
 @dataclass(frozen=True, slots=True)

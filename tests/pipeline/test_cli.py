@@ -206,8 +206,8 @@ def test_bench_reports_stages_speed_and_ratio(tiny_video: Path) -> None:
     for word in (*stages, "frames/s", "decode-only"):
         assert word in out
     # What the figures depend on, so two machines' figures compare.
-    from pipeline.analysis.ahead import decoding_workers
     from pipeline.app.bench import cpu_model
+    from pipeline.app.scanning import decoding_workers
 
     assert cpu_model() in out and "OpenCV" in out and "codec thread" in out
     assert f"decodes its samples in {decoding_workers()} thread" in out
