@@ -105,19 +105,15 @@ def analyze_video(
     if start_frame == 0 and end_frame is None and worth_scanning(info.frame_count, fps, params):
         index = index_video(path)
         t, scan = analyse_scanned(path, index, params, fps, times, on_frame, keeper)
-    elif start_frame > 0:  # a range of a long file: decoded from the keyframe before it
-        index = index_video(path)
-        end = index.frame_count if end_frame is None else min(end_frame, index.frame_count)
-        frames: Iterator[GreyImage] = iter_stretch(
-            path, index, params.process_width, params.process_height, start_frame, end,
-            skip_loop_filter=params.skip_loop_filter,
-        )  # fmt: skip
-        t, scan = analyse_stream(frames, params, fps, start_frame, times, on_frame, keeper), None
     else:
-        frames = iter_grey(
-            path, params.process_width, params.process_height, start_frame, end_frame,
-            skip_loop_filter=params.skip_loop_filter,
-        )  # fmt: skip
+        w, h, skip = params.process_width, params.process_height, params.skip_loop_filter
+        frames: Iterator[GreyImage]
+        if start_frame > 0:  # a range of a long file: decoded from the keyframe before it
+            index = index_video(path)
+            end = index.frame_count if end_frame is None else min(end_frame, index.frame_count)
+            frames = iter_stretch(path, index, w, h, start_frame, end, skip_loop_filter=skip)
+        else:
+            frames = iter_grey(path, w, h, start_frame, end_frame, skip_loop_filter=skip)
         t, scan = analyse_stream(frames, params, fps, start_frame, times, on_frame, keeper), None
     views = read_views(
         path, t.records, t.episodes, params, fps, start_frame, {} if keeper is None else keeper.pairs, index

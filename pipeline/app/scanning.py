@@ -38,9 +38,9 @@ MOST_DECODING_WORKERS = 4
 
 def decoding_workers() -> int:
     """Threads to decode a coarse pass's samples in: the cores this process may run on, at
-    least one and at most :data:`MOST_DECODING_WORKERS`."""
+    most :data:`MOST_DECODING_WORKERS`."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    return max(1, min(MOST_DECODING_WORKERS, cores))
+    return min(MOST_DECODING_WORKERS, cores)
 
 
 @dataclass(frozen=True, slots=True)
