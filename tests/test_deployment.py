@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import fnmatch
 import re
 import shutil
 import subprocess
@@ -53,6 +54,34 @@ def test_dockerfile_builds_the_app_in_node_and_runs_it_as_a_user() -> None:
     users = re.findall(r"^USER (\S+)", text, flags=re.M)
     assert users and users[-1] not in ("root", "0")
     assert "HEALTHCHECK" in text and "/api/health" in text
+
+
+def test_the_build_context_leaves_out_local_environments_but_not_what_the_build_copies() -> None:
+    ignored = [
+        line.strip()
+        for line in (ROOT / ".dockerignore").read_text().splitlines()
+        if line.strip() and not line.startswith("#")
+    ]
+
+    def excluded(path: str) -> bool:
+        parts = path.strip("/").split("/")
+        prefixes = ["/".join(parts[: i + 1]) for i in range(len(parts))]
+        return any(
+            fnmatch.fnmatch(prefix, pattern.removeprefix("**/")) or fnmatch.fnmatch(prefix, pattern)
+            for pattern in ignored
+            for prefix in [*prefixes, parts[-1]]
+        )
+
+    text = (ROOT / "Dockerfile").read_text()
+    copied = [
+        source
+        for line in re.findall(r"^COPY (?!--from)(.+)$", text, flags=re.M)
+        for source in line.split()[:-1]
+    ]
+    assert "pipeline/" in copied and "uv.lock" in copied
+    assert not [source for source in copied if excluded(source)]
+    for local in (".venv", "data", "frontend/node_modules", "pipeline/method/__pycache__", ".git"):
+        assert excluded(local), f"{local} would be sent to the Docker daemon"
 
 
 def test_docker_compose_config_accepts_the_file() -> None:
