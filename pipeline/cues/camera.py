@@ -19,7 +19,6 @@ import numpy as np
 import numpy.typing as npt
 
 from pipeline.cues.lens import LensName, focal_px, unit_rays
-from pipeline.method.compiled import compiled
 
 FloatArray = npt.NDArray[np.float32]
 
@@ -260,80 +259,24 @@ def _consensus(
     n = len(a)
     # A fixed seed: the same pairs give the same answer, run after run.
     rng = np.random.default_rng(n)
-    a, b = np.ascontiguousarray(a, np.float64), np.ascontiguousarray(b, np.float64)
-    rotation, best_rotation, best_count = np.empty((3, 3)), None, 0
+    best = np.zeros(n, bool)
     drawn = 0
     while drawn < _MAX_SAMPLES:
         picks = rng.integers(0, n, size=(_BATCH, 2))
-        picks = np.ascontiguousarray(picks[picks[:, 0] != picks[:, 1]], np.int64)
+        picks = picks[picks[:, 0] != picks[:, 1]]
         drawn += _BATCH
-        count = _best_sample(a, b, picks, min_cos, rotation)
-        if count > best_count:
-            best_count, best_rotation = count, rotation.copy()
-        share = best_count / n
+        rotations = _fit_rotations(a[picks], b[picks])
+        # cos(angle between R a_i and b_i), for every sample at once: one (N, 3) x (3, 3S) product
+        rotated = (a @ rotations.transpose(2, 0, 1).reshape(3, -1)).reshape(n, -1, 3)
+        agree = np.einsum("nsk,nk->ns", rotated, b) > min_cos
+        counts = agree.sum(axis=0)
+        top = int(np.argmax(counts))
+        if counts[top] > best.sum():
+            best = agree[:, top]
+        share = best.sum() / n
         if (1.0 - share * share) ** drawn < 1e-9:
             break
-    if best_rotation is None:
-        return np.zeros(n, bool)
-    return np.asarray(np.einsum("ij,ij->i", a @ best_rotation.T, b) > min_cos)
-
-
-@compiled
-def _best_sample(
-    a: npt.NDArray[np.float64],
-    b: npt.NDArray[np.float64],
-    picks: npt.NDArray[np.int64],
-    min_cos: float,
-    best: npt.NDArray[np.float64],
-) -> int:
-    """The most pairs one sample's rotation agrees with; that rotation is written to ``best``.
-
-    Two pairs of unit rays have Kabsch's rotation in closed form: the sum and the difference
-    of two unit vectors are orthogonal, so the rotation takes the frame (sum, difference,
-    their cross product) of the ``a`` rays onto that of the ``b`` rays (an SVD of the
-    sample's 3 x 3 correlation has these as its singular vectors). A sample of two rays that
-    coincide has no rotation and agrees with nothing.
-    """
-    n = a.shape[0]
-    best_count = -1
-    frames = np.empty((2, 3, 3))  # per side, rows: the unit sum, the unit difference, their cross
-    rotation = np.empty((3, 3))
-    for s in range(picks.shape[0]):
-        i, j = picks[s, 0], picks[s, 1]
-        count = 0
-        usable = True
-        for side in range(2):
-            rays = a if side == 0 else b
-            e = frames[side]
-            for k in range(3):
-                e[0, k] = rays[i, k] + rays[j, k]
-                e[1, k] = rays[i, k] - rays[j, k]
-            for row in range(2):
-                norm = math.sqrt(e[row, 0] ** 2 + e[row, 1] ** 2 + e[row, 2] ** 2)
-                if norm < 1e-12:
-                    usable = False
-                else:
-                    for k in range(3):
-                        e[row, k] /= norm
-            e[2, 0] = e[0, 1] * e[1, 2] - e[0, 2] * e[1, 1]
-            e[2, 1] = e[0, 2] * e[1, 0] - e[0, 0] * e[1, 2]
-            e[2, 2] = e[0, 0] * e[1, 1] - e[0, 1] * e[1, 0]
-        if usable:
-            for k in range(3):
-                for m in range(3):
-                    onto, of = frames[1], frames[0]
-                    rotation[k, m] = onto[0, k] * of[0, m] + onto[1, k] * of[1, m] + onto[2, k] * of[2, m]
-            for p in range(n):
-                cos = 0.0
-                for k in range(3):
-                    turned = rotation[k, 0] * a[p, 0] + rotation[k, 1] * a[p, 1] + rotation[k, 2] * a[p, 2]
-                    cos += turned * b[p, k]
-                if cos > min_cos:
-                    count += 1
-        if count > best_count:
-            best_count = count
-            best[:, :] = rotation
-    return best_count
+    return best
 
 
 _BATCH = 24

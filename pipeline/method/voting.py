@@ -1,9 +1,9 @@
 """Steps 3 and 4 of the method: the voting accumulators A_R (Eq. 3) and A_T (Eq. 4).
 
-A_R is filled in one compiled loop (:mod:`pipeline.method.compiled`): each bisector crosses
-every column (or row) of the grid in one contiguous run of cells, so a run is two entries in
-a difference array, and one cumulative sum turns all runs into votes. Cost is O(N * (W + H)),
-whatever the line thickness.
+A_R is filled without a Python loop over vectors: each bisector crosses every column (or
+row) of the grid in one contiguous run of cells, so a run is two entries in a difference
+array, and one cumulative sum turns all runs into votes. Cost is O(N * (W + H)), whatever
+the line thickness.
 """
 
 from __future__ import annotations
@@ -13,7 +13,6 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.method.compiled import compiled
 from pipeline.method.params import EpsMode, Params
 from pipeline.method.types import DirectionAccumulator, FloatArray, Grid, IntArray, RotationAccumulator
 
@@ -131,71 +130,59 @@ def vote_rotation(
     RotationAccumulator
         ``(rows, cols)`` int32 votes with the grid.
     """
-    p0 = np.ascontiguousarray(prev_pts, np.float64).reshape(-1, 2)
-    p1 = np.ascontiguousarray(cur_pts, np.float64).reshape(-1, 2)
-    votes = _bisector_votes(
-        p0, p1, float(eps), eps_mode == "normalised", grid.rows, grid.cols,
-        float(grid.origin_x), float(grid.origin_y), float(grid.cell_px),
-    )  # fmt: skip
+    p0 = np.asarray(prev_pts, np.float64).reshape(-1, 2)
+    p1 = np.asarray(cur_pts, np.float64).reshape(-1, 2)
+    d = p1 - p0
+    length = np.hypot(d[:, 0], d[:, 1])
+    moving = length > 1e-9
+    p0, p1, d, length = p0[moving], p1[moving], d[moving], length[moving]
+    a, b = d[:, 0], d[:, 1]
+    c = ((p1**2).sum(axis=1) - (p0**2).sum(axis=1)) / 2.0
+    tol = eps * length if eps_mode == "normalised" else np.full_like(length, eps)
+
+    # Mostly-horizontal lines (|b| >= |a|) are walked by column, the others by row.
+    by_col = np.abs(b) >= np.abs(a)
+    votes = _runs(a[by_col], b[by_col], c[by_col], tol[by_col], grid, along_x=True)
+    votes += _runs(b[~by_col], a[~by_col], c[~by_col], tol[~by_col], grid, along_x=False)
     return RotationAccumulator(votes=votes, grid=grid)
 
 
-@compiled
-def _bisector_votes(
-    p0: npt.NDArray[np.float64],
-    p1: npt.NDArray[np.float64],
-    eps: float,
-    normalised: bool,
-    rows: int,
-    cols: int,
-    origin_x: float,
-    origin_y: float,
-    cell: float,
+def _runs(
+    a: npt.NDArray[np.float64],
+    b: npt.NDArray[np.float64],
+    c: npt.NDArray[np.float64],
+    tol: npt.NDArray[np.float64],
+    grid: Grid,
+    along_x: bool,
 ) -> npt.NDArray[np.int32]:
-    """Votes of the lines ``a*x + b*y = c`` (+- tol) of :func:`vote_rotation`, in one loop.
+    """Votes of lines ``a*u + b*v = c`` (+- tol), one run of v-cells per u-cell, ``|b| > 0``.
 
-    A mostly-horizontal line (``|b| >= |a|``) is walked by column u and covers one run of rows
-    v there (the others by row): the run's first cell gets +1 in a difference array and the
-    cell past its end -1, and a cumulative sum down each column (or along each row) makes
-    the votes.
+    ``along_x`` means u is x (columns) and v is y (rows); otherwise the roles swap.
     """
-    votes = np.zeros((rows, cols), np.int32)
-    by_col = np.zeros((rows + 1, cols), np.int32)  # runs down the columns
-    by_row = np.zeros((cols + 1, rows), np.int32)  # runs along the rows, transposed
-    for i in range(p0.shape[0]):
-        a = p1[i, 0] - p0[i, 0]
-        b = p1[i, 1] - p0[i, 1]
-        length = math.hypot(a, b)
-        if not length > 1e-9:
-            continue  # a zero-length vector has no bisector
-        c = ((p1[i, 0] ** 2 + p1[i, 1] ** 2) - (p0[i, 0] ** 2 + p0[i, 1] ** 2)) / 2.0
-        tol = eps * length if normalised else eps
-        if abs(b) >= abs(a):
-            k_u, k_v, n_u, n_v, o_u, o_v, diff = a, b, cols, rows, origin_x, origin_y, by_col
-        else:
-            k_u, k_v, n_u, n_v, o_u, o_v, diff = b, a, rows, cols, origin_y, origin_x, by_row
-        # The line's v at each u, in cell-index units (cell j has its centre at j): k0 - k1 * u.
-        k0 = (c / k_v - o_v) / cell - 0.5
-        k1 = k_u / (k_v * cell)
-        half = tol / (abs(k_v) * cell)
-        for j in range(n_u):
-            centre = k0 - k1 * (o_u + (j + 0.5) * cell)
-            lo = min(max(math.ceil(centre - half), 0.0), float(n_v))
-            end = min(max(math.floor(centre + half) + 1.0, 0.0), float(n_v))
-            if end > lo:
-                diff[int(lo), j] += 1
-                diff[int(end), j] -= 1
-    for j in range(cols):
-        run = 0
-        for v in range(rows):
-            run += by_col[v, j]
-            votes[v, j] += run
-    for j in range(rows):
-        run = 0
-        for v in range(cols):
-            run += by_row[v, j]
-            votes[j, v] += run
-    return votes
+    n_u, n_v = (grid.cols, grid.rows) if along_x else (grid.rows, grid.cols)
+    o_u, o_v = (grid.origin_x, grid.origin_y) if along_x else (grid.origin_y, grid.origin_x)
+    shape = (grid.rows, grid.cols)
+    if len(a) == 0:
+        return np.zeros(shape, np.int32)
+    s = grid.cell_px
+    u = o_u + (np.arange(n_u) + 0.5) * s  # cell centres along u
+    # The line's v at each u, in cell-index units (cell i has its centre at i): k0 - k1 * u.
+    k0 = ((c / b - o_v) / s - 0.5)[:, None]
+    k1 = (a / (b * s))[:, None]
+    half = (tol / (np.abs(b) * s))[:, None]
+    centre = k0 - k1 * u
+    lo = np.ceil(centre - half)
+    end = np.floor(centre + half)
+    end += 1.0
+    np.clip(lo, 0.0, float(n_v), out=lo)
+    np.clip(end, 0.0, float(n_v), out=end)
+    np.maximum(end, lo, out=end)  # an empty run adds +1 and -1 in one slot: nothing
+    cols = np.arange(n_u, dtype=np.int32)
+    size = (n_v + 1) * n_u
+    diff = np.bincount((lo.astype(np.int32) * n_u + cols).ravel(), minlength=size)
+    diff -= np.bincount((end.astype(np.int32) * n_u + cols).ravel(), minlength=size)
+    runs = np.cumsum(diff.reshape(n_v + 1, n_u)[:n_v], axis=0, dtype=np.int32)
+    return runs if along_x else np.ascontiguousarray(runs.T)
 
 
 def direction_bins(prev_pts: FloatArray, cur_pts: FloatArray) -> IntArray:

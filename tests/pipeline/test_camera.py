@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from pipeline.app.run import analyze_video
-from pipeline.cues.camera import _best_sample, _fit_rotations, intrinsics, rotation_between
+from pipeline.cues.camera import intrinsics, rotation_between
 from pipeline.flight.episodes import episodes_of
 from pipeline.flight.summary import spin_summary
 from pipeline.method.params import DEFAULT
@@ -64,30 +64,6 @@ def test_a_rotation_is_recovered_through_wrong_matches() -> None:
     assert found.angle_deg == pytest.approx(6.0, rel=0.03)
     assert found.inliers == 30 - 12
     assert rotation_between(p0, p1, 480, 270, 70.0) == found  # the same pairs, the same answer
-
-
-def test_a_samples_closed_form_rotation_is_kabschs() -> None:
-    # The consensus fits each 2-pair sample in closed form; the refinement fits by SVD. On
-    # noisy rays that no rotation maps exactly, both must be the same least-squares rotation.
-    rng = np.random.default_rng(5)
-    for _ in range(200):
-        a = rng.normal(size=(2, 3))
-        a /= np.linalg.norm(a, axis=1, keepdims=True)
-        r, _ = cv2.Rodrigues(rng.normal(size=3) * 0.2)
-        b = (r @ a.T).T + rng.normal(0, 0.02, (2, 3))
-        b /= np.linalg.norm(b, axis=1, keepdims=True)
-        found = np.empty((3, 3))
-        count = _best_sample(a, b, np.array([[0, 1]], np.int64), -2.0, found)
-        assert count == 2  # a cosine over -2 admits every pair
-        np.testing.assert_allclose(found, _fit_rotations(a[None], b[None])[0], atol=1e-9)
-        np.testing.assert_allclose(found @ found.T, np.eye(3), atol=1e-12)
-        assert np.linalg.det(found) == pytest.approx(1.0)
-
-
-def test_a_sample_of_one_ray_twice_agrees_with_nothing() -> None:
-    a = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.6, 0.0, 0.8]])
-    found = np.full((3, 3), 7.0)
-    assert _best_sample(a, a.copy(), np.array([[0, 1]], np.int64), 0.99, found) == 0
 
 
 def test_pairs_that_agree_on_no_rotation_get_no_answer() -> None:
