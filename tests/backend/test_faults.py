@@ -129,6 +129,7 @@ def test_a_server_killed_mid_upload_registers_nothing_and_keeps_no_partial_file(
         process.wait(timeout=10)
     finally:
         sender.join(timeout=60)
+        base.api.close()
     restarted, base = start_server(data, tmp_path / "second.log")
     try:
         assert base.api.get(f"{base}/api/videos").json()["total"] == 0
@@ -140,6 +141,7 @@ def test_a_server_killed_mid_upload_registers_nothing_and_keeps_no_partial_file(
                 == 201
             )
     finally:
+        base.api.close()
         restarted.terminate()
         restarted.wait(timeout=30)
 
@@ -207,5 +209,6 @@ def test_a_full_disk_while_writing_previews_fails_the_job_clearly_and_the_server
         assert not (data / "analyses" / f"{aid}.partial").exists()
         assert integrity(data / "spinphase.db") == "ok"
     finally:
+        base.api.close()
         process.terminate()
         process.wait(timeout=20)

@@ -134,6 +134,7 @@ def test_a_restart_resumes_a_whole_flight_from_its_last_stretch(
             assert base.api.get(f"{base}/api/analyses/{first}").json()["status"] in ("queued", "running")
             time.sleep(0.05)
     finally:
+        base.api.close()
         process.send_signal(signal.SIGTERM)  # a restart: the job loop ends its analyses
         process.wait(timeout=60)
     saved = _checkpoint(partial)
@@ -155,5 +156,6 @@ def test_a_restart_resumes_a_whole_flight_from_its_last_stretch(
         summary = base.api.get(f"{base}/api/analyses/{first}/summary").json()
         assert summary["spins"] >= 1
     finally:
+        base.api.close()
         process.send_signal(signal.SIGTERM)
         process.wait(timeout=60)

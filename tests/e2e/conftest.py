@@ -80,6 +80,7 @@ def start_server(
                 return process, base
         except httpx.HTTPError:
             time.sleep(0.2)
+    base.api.close()
     process.terminate()
     raise AssertionError("the server did not start: " + log_path.read_text())
 

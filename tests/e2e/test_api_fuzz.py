@@ -45,6 +45,7 @@ def live(tmp_path_factory: pytest.TempPathFactory, short_spin: Written) -> Itera
             base.api.post(f"{base}/api/videos/{video['id']}/eaf", files={"file": (short_spin.eaf.name, f)})
         yield base
     finally:
+        base.api.close()
         process.terminate()
         process.wait(timeout=30)
         log = (root / "server.log").read_text()

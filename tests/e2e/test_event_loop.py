@@ -76,6 +76,9 @@ class HealthWatch:
         self._process.terminate()
         self._process.wait(timeout=30)
         self._reader.join(timeout=30)
+        for pipe in (self._process.stdin, self._process.stdout):
+            if pipe is not None:
+                pipe.close()
         self.seconds = [json.loads(line)[1] for line in self._lines if line.startswith("[")]
 
 
