@@ -99,10 +99,10 @@ def test_a_stretch_begun_off_schedule_seeds_its_first_frame_and_then_keeps_the_v
     params = Params(detector="track", track_redetect_frames=4, track_retry_frames=1)
     frames = _spin(2.0, 14)
     start = 5
-    fresh = [f.fresh for *_, f in _detected(frames[start:], params, 30.0, None, start)]
-    assert fresh == [(start + k) % 4 == 0 for k in range(len(frames) - start)]
+    feats = [f for *_, f in _detected(frames[start:], params, 30.0, None, start)]
+    assert [f.fresh for f in feats] == [(start + k) % 4 == 0 for k in range(len(frames) - start)]
     step = pair_step(params)
-    stretch = [step(f) for *_, f in _detected(frames[start:], params, 30.0, None, start)]
+    stretch = [step(f) for f in feats]
     assert stretch[0][0] is None and stretch[0][1] > 50  # no pair yet, and corners to follow
     whole = _track_all(frames, params)
     # Both runs seed afresh on frame 8, so the next pair follows the same points; only their
