@@ -295,13 +295,17 @@ def final_states(records: Sequence[FrameRecord], params: Params, fps: float) -> 
 
 
 def decide_timeline(
-    records: Sequence[FrameRecord], params: Params, fps: float
+    records: Sequence[FrameRecord], params: Params, fps: float, last_end: int | None = None
 ) -> tuple[list[Phase], list[Episode]]:
     """The final states and spin episodes of analysed records
     (:func:`pipeline.flight.episodes.evidence_timeline` on their states and evidence); records
-    starting after the video's first frame are a stretch of it, not a recording of their own."""
+    starting after the video's first frame are a stretch of it, not a recording of their own,
+    and ``last_end`` is where the last spin before them ended (a video frame), if one did."""
     start = not records or records[0].frame == 0
-    return evidence_timeline([r.state for r in records], [r.evidence for r in records], fps, params, start)
+    before = None if last_end is None or not records else last_end - records[0].frame
+    return evidence_timeline(
+        [r.state for r in records], [r.evidence for r in records], fps, params, start, before
+    )
 
 
 @dataclass(frozen=True, slots=True)

@@ -226,7 +226,8 @@ def analyse_flight(
         a, b = pending.pop(0)
         tell_quiet(a)
         keeper = PairKeeper(then=sink.pairs)  # this stretch's turning frames, for the lenses
-        part = _until_settled(path, index, params, fps, a, b, pending, times, keeper, on_frame)
+        last_end = episodes[-1].end if episodes else None
+        part = _until_settled(path, index, params, fps, a, b, pending, times, keeper, on_frame, last_end)
         sink.records(part.records)
         episodes += part.episodes
         spins += [
@@ -322,12 +323,14 @@ def _until_settled(
     times: StageTimes | None,
     on_measure: Callable[[int, PairMeasure], None] | None,
     on_frame: Callable[[int], None] | None = None,
+    last_end: int | None = None,
 ) -> Timeline:
     """Analyse from ``start`` at full rate, as a video of its own, at least to ``end`` and on
     while a spin in it has not yet ended in level flight (checked each second). Stretches of
     ``pending`` reached on the way are taken in (removed, their ends honoured). ``on_frame``
     is told each frame as its record comes: a stretch can be most of an hour-long video (a
-    sortie spinning from start to end), and progress must not wait for its end."""
+    sortie spinning from start to end), and progress must not wait for its end. ``last_end``:
+    the video frame where the last spin before the stretch ended, if one did."""
     frames = iter_stretch(
         path, index, params.process_width, params.process_height, start, index.frame_count,
         skip_loop_filter=params.skip_loop_filter,
@@ -345,12 +348,12 @@ def _until_settled(
             while pending and pending[0][0] < reached:
                 end = max(end, pending.pop(0)[1])
             if reached >= end and (reached - start) % every == 0:
-                found = decide_timeline(records, params, fps)[1]
+                found = decide_timeline(records, params, fps, last_end)[1]
                 if not found or _settled(found[-1], len(records), fps, params):
                     break
     finally:
         stream.close()
         frames.close()
-    states, found = decide_timeline(records, params, fps)
+    states, found = decide_timeline(records, params, fps, last_end)
     records = [replace(r, outcome=s) for r, s in zip(records, states, strict=True)]
     return Timeline(records, states, phase_segments(states, start), [e.shifted(start) for e in found])

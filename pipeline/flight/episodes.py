@@ -262,6 +262,7 @@ def find_episodes(
     flow_turn_deg_s: Sequence[float | None] | None = None,
     recording_start: bool = True,
     rise_fh_s: Sequence[float | None] | None = None,
+    last_end: int | None = None,
 ) -> list[Episode]:
     """The spin episodes of a flight, in time order (see the module for the reading).
 
@@ -294,6 +295,10 @@ def find_episodes(
     rise_fh_s : sequence of float or None, optional
         How fast the ground slides up the frame (:func:`rise_rates`): a spin's entry. Without
         it, or with ``spin_entry_fh_s`` 0, no entry is looked for.
+    last_end : int, optional
+        For a stretch of a longer video: where the last spin before it ended, in the stretch's
+        frames (0 or less). A core soon after it (``spin_spacing_s``) without an entry is not
+        a new spin, as in the whole video.
 
     Returns
     -------
@@ -334,10 +339,13 @@ def find_episodes(
     windows: list[tuple[int, int, float | None]] = []  # start, end, the first core's yaw rate
     for a, b, rate in cores:
         soon = bool(windows) and a < windows[-1][1] + spacing
+        # A spin that ended before a stretch began is as near as one in it (the coarse pass
+        # analyses the flight in stretches, each until its spin has settled).
+        soon_after_last = not windows and last_end is not None and a < last_end + spacing
         entered = rises is None or _entered(a, rises, fps, params) or (recording_start and a <= early)
         # Without an entry, a core the rules alone read (no rate known) is not a spin, and a
         # core soon after a spin is not more of it. A core whose rate is known stands on it.
-        if not entered and (soon or rate is None):
+        if not entered and (soon or soon_after_last or rate is None):
             continue
         if soon:
             # Too soon after the last pull-up for a new entry: rotation read within it.
@@ -485,6 +493,7 @@ def final_timeline(
     flow_turn_deg_s: Sequence[float | None] | None = None,
     recording_start: bool = True,
     rise_fh_s: Sequence[float | None] | None = None,
+    last_end: int | None = None,
 ) -> tuple[list[Phase], list[Episode]]:
     """The decided timeline of a video from the rules' per-frame states: with ``episodes``,
     its spin episodes and ``no spin`` elsewhere; without, one recovery (ordered if
@@ -494,7 +503,7 @@ def final_timeline(
     ----------
     states, camera_rate_deg_s, yaw_rate_deg_s, fps, params
         As for :func:`find_episodes`.
-    slide_down_fh_s, flow_turn_deg_s, recording_start, rise_fh_s
+    slide_down_fh_s, flow_turn_deg_s, recording_start, rise_fh_s, last_end
         As for :func:`find_episodes`.
 
     Returns
@@ -506,7 +515,7 @@ def final_timeline(
     if params.episodes:
         found = find_episodes(
             states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s, flow_turn_deg_s,
-            recording_start, rise_fh_s,
+            recording_start, rise_fh_s, last_end,
         )  # fmt: skip
         return episode_states(found, len(states)), found
     final = ordered_states(list(states)) if params.ordered else list(states)
@@ -519,6 +528,7 @@ def evidence_timeline(
     fps: float,
     params: Params,
     recording_start: bool = True,
+    last_end: int | None = None,
 ) -> tuple[list[Phase], list[Episode]]:
     """:func:`final_timeline` with every measure it reads derived from the frames' evidence.
 
@@ -528,7 +538,7 @@ def evidence_timeline(
         The rules' per-frame states, frame 0 first.
     evidence : sequence of Evidence or None
         Each frame's evidence, aligned with ``states`` (None: a frame without, such as frame 0).
-    fps, params, recording_start
+    fps, params, recording_start, last_end
         As for :func:`find_episodes`.
 
     Returns
@@ -539,7 +549,7 @@ def evidence_timeline(
     camera, yaw = spin_rates(evidence, params)
     return final_timeline(
         states, camera, yaw, fps, params, slide_rates(evidence), flow_turns(evidence), recording_start,
-        rise_rates(evidence),
+        rise_rates(evidence), last_end,
     )  # fmt: skip
 
 

@@ -367,3 +367,22 @@ def test_rotation_without_an_entry_soon_after_a_spin_does_not_carry_its_episode_
     assert find_episodes(states, rates, rates, FPS, DEFAULT, rise_fh_s=rise) == [Episode(150, 240, 270, 330)]
     (merged,) = find_episodes(states, rates, rates, FPS, DEFAULT.with_(spin_entry_fh_s=0.0), rise_fh_s=rise)
     assert merged.end > 330  # read as more of the spin, as before
+
+
+def test_a_stretch_knows_the_spin_that_ended_before_it() -> None:
+    # The coarse-to-fine pass reads a flight in stretches, each until its spin has settled. The
+    # rotation read 2 s after a spin's end (a sky's faint haze "turning" for the search) then
+    # begins a stretch of its own: told where that spin ended, the stretch reads it as the whole
+    # video does, and a core entered from a stall, or far enough on, is a spin.
+    states, rates = flight((D, 30, 1.0), (R, 60, 120.0), (D, 60, 5.0), (U, 40, 20.0), (D, 90, 1.0))
+    level = [0.02] * len(states)
+
+    def stretch(last_end: int | None, rise: list[float] = level) -> list[Episode]:
+        return find_episodes(
+            states, rates, rates, FPS, DEFAULT, rise_fh_s=rise, recording_start=False, last_end=last_end
+        )
+
+    assert stretch(None) == stretch(-200) == [Episode(30, 90, 150, 190)]  # its rate stands on it
+    assert stretch(-30) == []  # 2 s after the last spin, without an entry: not a new one
+    entry = [*level[:10], *[0.8] * 30, *level[40:]]
+    assert stretch(-30, entry) == [Episode(30, 90, 150, 190)]
