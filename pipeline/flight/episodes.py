@@ -35,9 +35,11 @@ An episode is found from the rules' per-frame states and measures the records ca
    ``spin_entry_fh_s`` from ``ENTRY_BEFORE_S`` before the core to ``ENTRY_AFTER_S`` into it.
    Without one, a core the rules alone read (no rate known: level flight's haze swaying, read
    as rotation by the low-texture cues) is no spin, and a core soon after a spin is not more of
-   it (a steady rate on a few pairs in the level flight after the pull-up). A core whose rate is
-   known stands on its rate: a missed entry (a camera looking down, a cut) does not undo it. A
-   core that early in a recording may have been entered before it began (a cut clip).
+   it (a steady rate on a few pairs in the level flight after the pull-up). A core whose rate the
+   keypoints fit stands on its rate: a missed entry (a camera looking down, a cut) does not undo
+   it. One whose rate only the low-texture cues read (the dense flow's or the search's turn,
+   which a faint sky or haze in a climb reads too) needs its entry. A core that early in a
+   recording may have been entered before it began (a cut clip).
 """
 
 from __future__ import annotations
@@ -144,6 +146,13 @@ def _core_rate(rates: Sequence[float | None], flow_turns: Sequence[float | None]
     if len(seen) >= FLOW_SEEN_SHARE * len(rates):
         return statistics.median(seen)
     return None
+
+
+def _turns_like_a_spin(fitted_rate_deg_s: Sequence[float | None], params: Params) -> bool:
+    """Whether the keypoints' fitted rates of a core read a spin: known on enough of it, and
+    their median at least a spin's rate."""
+    rate = _core_rate(fitted_rate_deg_s, [None] * len(fitted_rate_deg_s))
+    return rate is not None and rate >= params.spin_min_rate_deg_s
 
 
 def _onset(
@@ -263,6 +272,7 @@ def find_episodes(
     recording_start: bool = True,
     rise_fh_s: Sequence[float | None] | None = None,
     last_end: int | None = None,
+    fitted_rate_deg_s: Sequence[float | None] | None = None,
 ) -> list[Episode]:
     """The spin episodes of a flight, in time order (see the module for the reading).
 
@@ -299,6 +309,10 @@ def find_episodes(
         For a stretch of a longer video: where the last spin before it ended, in the stretch's
         frames (0 or less). A core soon after it (``spin_spacing_s``) without an entry is not
         a new spin, as in the whole video.
+    fitted_rate_deg_s : sequence of float or None, optional
+        The camera rate the keypoints fitted per frame (:func:`fitted_rate`), where
+        ``camera_rate_deg_s`` also holds the dense flow's turn (:func:`spin_rates`): a core
+        these do not read as a spin needs its entry. Without it, every known rate stands.
 
     Returns
     -------
@@ -344,8 +358,15 @@ def find_episodes(
         soon_after_last = not windows and last_end is not None and a < last_end + spacing
         entered = rises is None or _entered(a, rises, fps, params) or (recording_start and a <= early)
         # Without an entry, a core the rules alone read (no rate known) is not a spin, and a
-        # core soon after a spin is not more of it. A core whose rate is known stands on it.
-        if not entered and (soon or soon_after_last or rate is None):
+        # core soon after a spin is not more of it. A core whose rate the keypoints fit stands on
+        # it; a rate only the low-texture cues read (the flow's or the search's turn), which a
+        # faint sky or haze can read too, needs the entry as well.
+        by_flow = (
+            fitted_rate_deg_s is not None
+            and rate is not None
+            and not _turns_like_a_spin(fitted_rate_deg_s[a:b], params)
+        )
+        if not entered and (soon or soon_after_last or rate is None or by_flow):
             continue
         if soon:
             # Too soon after the last pull-up for a new entry: rotation read within it.
@@ -494,6 +515,7 @@ def final_timeline(
     recording_start: bool = True,
     rise_fh_s: Sequence[float | None] | None = None,
     last_end: int | None = None,
+    fitted_rate_deg_s: Sequence[float | None] | None = None,
 ) -> tuple[list[Phase], list[Episode]]:
     """The decided timeline of a video from the rules' per-frame states: with ``episodes``,
     its spin episodes and ``no spin`` elsewhere; without, one recovery (ordered if
@@ -515,7 +537,7 @@ def final_timeline(
     if params.episodes:
         found = find_episodes(
             states, camera_rate_deg_s, yaw_rate_deg_s, fps, params, slide_down_fh_s, flow_turn_deg_s,
-            recording_start, rise_fh_s, last_end,
+            recording_start, rise_fh_s, last_end, fitted_rate_deg_s,
         )  # fmt: skip
         return episode_states(found, len(states)), found
     final = ordered_states(list(states)) if params.ordered else list(states)
@@ -549,7 +571,7 @@ def evidence_timeline(
     camera, yaw = spin_rates(evidence, params)
     return final_timeline(
         states, camera, yaw, fps, params, slide_rates(evidence), flow_turns(evidence), recording_start,
-        rise_rates(evidence), last_end,
+        rise_rates(evidence), last_end, [None if e is None else fitted_rate(e) for e in evidence],
     )  # fmt: skip
 
 

@@ -386,3 +386,23 @@ def test_a_stretch_knows_the_spin_that_ended_before_it() -> None:
     assert stretch(-30) == []  # 2 s after the last spin, without an entry: not a new one
     entry = [*level[:10], *[0.8] * 30, *level[40:]]
     assert stretch(-30, entry) == [Episode(30, 90, 150, 190)]
+
+
+def test_a_core_only_the_low_texture_cues_turn_needs_its_entry() -> None:
+    # A climb: above the cowling a sky flat but for a faint haze, which the turn search reads
+    # as turning at 120 deg/s on a third of its frames, while the keypoints fit 2 deg/s. The
+    # flow's turn stands for the camera rate there (spin_rates), but without an entry the
+    # keypoints' own reading decides: no spin. A spin over a faint sea, entered from a stall,
+    # has the same rates and is one.
+    states, rates = flight((D, 150, 1.0), (R, 60, 120.0), (D, 30, 5.0), (U, 40, 20.0), (D, 60, 1.0))
+    fitted = [None if i % 3 else 2.0 for i in range(len(states))]
+    level = [0.02] * len(states)
+    entry = [*level[:110], *[0.6] * 30, *level[140:]]
+
+    def found(fits: list[float | None] | None, rise: list[float]) -> list[Episode]:
+        return find_episodes(states, rates, rates, FPS, DEFAULT, rise_fh_s=rise, fitted_rate_deg_s=fits)
+
+    assert found(None, level) == [Episode(150, 210, 240, 280)]  # the rate alone stands
+    assert found(fitted, level) == []
+    assert found(fitted, entry) == [Episode(150, 210, 240, 280)]
+    assert found(rates, level) == [Episode(150, 210, 240, 280)]  # the keypoints read the spin
