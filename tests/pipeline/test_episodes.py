@@ -390,7 +390,7 @@ def test_a_stretch_knows_the_spin_that_ended_before_it() -> None:
 
 def test_a_core_only_the_low_texture_cues_turn_needs_its_entry() -> None:
     # A climb: above the cowling a sky flat but for a faint haze, which the turn search reads
-    # as turning at 120 deg/s on a third of its frames, while the keypoints fit 2 deg/s. The
+    # as turning at 120 deg/s on some of its frames, while the keypoints fit 2 deg/s. The
     # flow's turn stands for the camera rate there (spin_rates), but without an entry the
     # keypoints' own reading decides: no spin. A spin over a faint sea, entered from a stall,
     # has the same rates and is one.
