@@ -525,7 +525,7 @@ def final_timeline(
     ----------
     states, camera_rate_deg_s, yaw_rate_deg_s, fps, params
         As for :func:`find_episodes`.
-    slide_down_fh_s, flow_turn_deg_s, recording_start, rise_fh_s, last_end
+    slide_down_fh_s, flow_turn_deg_s, recording_start, rise_fh_s, last_end, fitted_rate_deg_s
         As for :func:`find_episodes`.
 
     Returns
