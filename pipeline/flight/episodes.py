@@ -148,11 +148,15 @@ def _core_rate(rates: Sequence[float | None], flow_turns: Sequence[float | None]
     return None
 
 
-def _turns_like_a_spin(fitted_rate_deg_s: Sequence[float | None], params: Params) -> bool:
-    """Whether the keypoints' fitted rates of a core read a spin: known on enough of it, and
-    their median at least a spin's rate."""
-    rate = _core_rate(fitted_rate_deg_s, [None] * len(fitted_rate_deg_s))
-    return rate is not None and rate >= params.spin_min_rate_deg_s
+def _keypoints_read_a_spin(fitted_rate_deg_s: Sequence[float | None] | None, params: Params) -> bool:
+    """Whether the keypoints' fitted rates of a core read a spin: known on ``MEASURED_SHARE``
+    of it, their median at least a spin's rate. Without them (not given) they do not object."""
+    if fitted_rate_deg_s is None:
+        return True
+    known = [v for v in fitted_rate_deg_s if v is not None]
+    return len(known) >= MEASURED_SHARE * len(fitted_rate_deg_s) and (
+        bool(known) and statistics.median(known) >= params.spin_min_rate_deg_s
+    )
 
 
 def _onset(
@@ -361,12 +365,10 @@ def find_episodes(
         # core soon after a spin is not more of it. A core whose rate the keypoints fit stands on
         # it; a rate only the low-texture cues read (the flow's or the search's turn), which a
         # faint sky or haze can read too, needs the entry as well.
-        by_flow = (
-            fitted_rate_deg_s is not None
-            and rate is not None
-            and not _turns_like_a_spin(fitted_rate_deg_s[a:b], params)
-        )
-        if not entered and (soon or soon_after_last or rate is None or by_flow):
+        fitted = None if fitted_rate_deg_s is None else fitted_rate_deg_s[a:b]
+        if not entered and (
+            soon or soon_after_last or rate is None or not _keypoints_read_a_spin(fitted, params)
+        ):
             continue
         if soon:
             # Too soon after the last pull-up for a new entry: rotation read within it.
